@@ -1,0 +1,50 @@
+cmake_minimum_required(VERSION 3.20)
+# C is declared because Debian's PCL config drags in VTK, which needs MPI's C target.
+project(StickyPillarsOdometry VERSION 0.1.0 LANGUAGES C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(SP_BUILD_TESTS "Build the unit tests" ON)
+option(SP_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(SP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(nanoflann REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+# Warnings for our own code only (applied per target through sp_warnings).
+add_library(sp_warnings INTERFACE)
+target_compile_options(sp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter -Wno-restrict)
+if(SP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Every module is one static library; includes are rooted at the repository.
+function(sp_module name)
+  cmake_parse_arguments(M "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(${name} STATIC ${M_SOURCES})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC ${M_DEPS} PRIVATE sp_warnings)
+endfunction()
+
+add_subdirectory(common)
+add_subdirectory(data)
+add_subdirectory(simulator)
+add_subdirectory(apps)
+
+if(SP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

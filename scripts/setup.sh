@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs exactly the Debian 12 packages the project needs that are missing.
+# Idempotent and quiet when everything is present. Usage: scripts/setup.sh [--with-python]
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config
+  libeigen3-dev libceres-dev libpcl-dev libnanoflann-dev libembree-dev libtbb-dev
+  libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev
+  nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
+)
+# The training stack ([train]) runs under Debian's /usr/bin/python3.
+PYTHON_PACKAGES=(python3-torch python3-numpy python3-pytest pybind11-dev python3-dev)
+
+want=("${PACKAGES[@]}")
+if [[ "${1:-}" == "--with-python" || "${SP_WITH_PYTHON:-0}" == "1" ]]; then
+  want+=("${PYTHON_PACKAGES[@]}")
+fi
+
+missing=()
+for p in "${want[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+[[ ${#missing[@]} -eq 0 ]] && exit 0
+
+echo "setup: installing ${missing[*]}"
+SUDO=""
+[[ $(id -u) -ne 0 ]] && SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "setup: done"

@@ -1,0 +1,76 @@
+#include "simulator/lidar.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/error.hpp"
+#include "simulator/random.hpp"
+
+namespace sp {
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+
+// Slab test of a ray from the origin against an axis-aligned box.
+bool ray_hits_box(const Eigen::Vector3f& d, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi) {
+  float t0 = 0.f, t1 = 1e9f;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(d[k]) < 1e-9f) {
+      if (0.f < lo[k] || 0.f > hi[k]) return false;
+      continue;
+    }
+    float a = lo[k] / d[k], b = hi[k] / d[k];
+    if (a > b) std::swap(a, b);
+    t0 = std::max(t0, a), t1 = std::min(t1, b);
+    if (t0 > t1) return false;
+  }
+  return true;
+}
+}  // namespace
+
+Hdl64Model::Hdl64Model(const SensorConfig& c) : cfg_(c) {
+  if (c.upper_top_deg <= c.upper_bottom_deg || c.lower_top_deg <= c.lower_bottom_deg)
+    throw Error("sensor config: each laser block needs top_deg > bottom_deg");
+  Rng rng(0x68646c3634ull);  // fixed: the "calibration" of this unit, the same for every sequence
+  for (int i = 0; i < kLasers; ++i) {
+    const bool upper = i < 32;
+    const double top = upper ? c.upper_top_deg : c.lower_top_deg;
+    const double bottom = upper ? c.upper_bottom_deg : c.lower_bottom_deg;
+    const double f = double(i % 32) / 31.0;
+    const double jitter = c.elevation_jitter_deg * rng.uniform(-1.0, 1.0);
+    elevation_.push_back((top + f * (bottom - top) + jitter) * kDeg);
+  }
+  detection_threshold_ = c.detection_reference / (c.max_range * c.max_range);
+}
+
+Eigen::Vector3f Hdl64Model::direction(int laser, int column, std::uint64_t key) const {
+  const double az = 2.0 * M_PI * double(column) / double(cfg_.columns) +
+                    cfg_.azimuth_jitter_deg * kDeg * (2.0 * ray_uniform(key, 101) - 1.0);
+  const double el = elevation_[std::size_t(laser)];
+  return Eigen::Vector3f(float(std::cos(el) * std::cos(az)), float(std::cos(el) * std::sin(az)), float(std::sin(el)));
+}
+
+bool Hdl64Model::hits_ego_vehicle(const Eigen::Vector3f& d) const {
+  if (d.z() >= 0) return false;
+  const float w = float(cfg_.ego_half_width), ground = float(-cfg_.mount_height);
+  const Eigen::Vector3f hood_lo(float(cfg_.ego_hood_rear), -w, ground), hood_hi(float(cfg_.ego_hood_front), w, float(cfg_.ego_hood_top));
+  const Eigen::Vector3f trunk_lo(float(cfg_.ego_trunk_rear), -w, ground), trunk_hi(float(cfg_.ego_trunk_front), w, float(cfg_.ego_trunk_top));
+  return ray_hits_box(d, hood_lo, hood_hi) || ray_hits_box(d, trunk_lo, trunk_hi);
+}
+
+std::optional<Hdl64Model::Return> Hdl64Model::measure(float range, float cos_inc, float albedo, Material m,
+                                                      std::uint64_t key) const {
+  if (ray_uniform(key, 201) < cfg_.dropout_probability) return std::nullopt;
+  // Apparent reflectance: diffuse surfaces dim towards grazing incidence, retro-reflectors do not.
+  const double rho = material_properties(m).retroreflective ? albedo : albedo * (0.3 + 0.7 * cos_inc);
+  // Received power ~ rho / r^2 against the detection threshold, with a soft edge.
+  const double r = std::max(double(range), 0.5);
+  const double margin = std::log(std::max(rho, 1e-6) / (r * r) / detection_threshold_);
+  const double p_detect = 1.0 / (1.0 + std::exp(-margin / cfg_.detection_softness));
+  if (ray_uniform(key, 202) > p_detect) return std::nullopt;
+  const double measured = range + cfg_.range_noise_sigma * ray_normal(key, 203);
+  if (measured < cfg_.min_range || measured > cfg_.max_range) return std::nullopt;
+  const double intensity = std::clamp(rho * (1.0 + cfg_.intensity_noise * ray_normal(key, 204)), 0.0, 1.0);
+  return Return{float(measured), float(intensity)};
+}
+
+}  // namespace sp

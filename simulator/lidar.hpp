@@ -1,0 +1,43 @@
+#pragma once
+// The Velodyne HDL-64E model: beam directions (KITTI's layout), the ego-vehicle occlusion of the lowest
+// beams, and the return model (noise, dropouts, reflectance from material and incidence, range fall-off).
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "simulator/mesh.hpp"
+#include "simulator/sim_config.hpp"
+
+namespace sp {
+
+class Hdl64Model {
+ public:
+  static constexpr int kLasers = 64;
+  explicit Hdl64Model(const SensorConfig& config);
+
+  int columns() const { return cfg_.columns; }
+  double elevation(int laser) const { return elevation_[std::size_t(laser)]; }  // rad, laser 0 = top
+  // Unit beam direction in the sensor frame (x forward, y left, z up); azimuth grows with the column
+  // from the forward direction, as KITTI stores each ring.
+  Eigen::Vector3f direction(int laser, int column, std::uint64_t ray_key) const;
+  // Beams that end on the ego car's hood or trunk return nothing (KITTI's scans never show the car).
+  bool hits_ego_vehicle(const Eigen::Vector3f& dir) const;
+
+  struct Return {
+    float range, intensity;
+  };
+  // Measurement of a surface hit at `range` with incidence cosine `cos_incidence`; nullopt when the
+  // return is too weak or dropped.
+  std::optional<Return> measure(float range, float cos_incidence, float albedo, Material material,
+                                std::uint64_t ray_key) const;
+
+  const SensorConfig& config() const { return cfg_; }
+
+ private:
+  SensorConfig cfg_;
+  std::vector<double> elevation_;
+  double detection_threshold_;
+};
+
+}  // namespace sp

@@ -1,0 +1,215 @@
+#pragma once
+// Every tunable number of the KITTI-format LiDAR simulator, with KITTI / HDL-64E defaults.
+// Loadable from YAML (configs/simulator.yaml); each run writes its effective config beside the sequence.
+#include <string>
+
+#include "common/config.hpp"
+
+namespace sp {
+
+// Velodyne HDL-64E as mounted on the KITTI car.
+struct SensorConfig {
+  int columns = 2016;                 // azimuth steps a revolution: ~0.179 deg, ~2000 points a ring (KITTI)
+  double upper_top_deg = 2.0;         // upper block: 32 lasers, ~1/3 deg spacing
+  double upper_bottom_deg = -8.33;
+  double lower_top_deg = -8.87;       // lower block: 32 lasers, ~1/2 deg spacing
+  double lower_bottom_deg = -24.87;
+  double elevation_jitter_deg = 0.04; // fixed per-laser calibration irregularity
+  double azimuth_jitter_deg = 0.01;
+  double mount_height = 1.73;         // sensor above the road (KITTI)
+  double min_range = 1.0;
+  double max_range = 120.0;
+  double range_noise_sigma = 0.02;    // HDL-64E: ~2 cm
+  double dropout_probability = 0.004; // random missing returns
+  // A target of this (reflectance x cos incidence) is detected up to max_range; weaker ones fade out
+  // earlier (received power ~ rho cos / r^2), which gives KITTI's ~80 m practical range on most surfaces.
+  double detection_reference = 0.9;
+  double detection_softness = 0.25;   // width of the detection threshold in log power
+  double intensity_noise = 0.06;      // relative noise on reflectance
+  // Ego vehicle (sensor frame): the lowest beams end on the hood and trunk and return nothing.
+  double ego_half_width = 0.9;
+  double ego_hood_front = 2.5, ego_hood_rear = 0.9, ego_hood_top = -0.9;
+  double ego_trunk_front = -0.9, ego_trunk_rear = -2.6, ego_trunk_top = -0.75;
+  double rate_hz = 10.0;
+  bool motion_distortion = false;     // per-point sensor motion along the sweep
+
+  template <class V>
+  void visit(V& v) {
+    v("columns", columns, {360, 10000});
+    v("upper_top_deg", upper_top_deg, {-30, 30});
+    v("upper_bottom_deg", upper_bottom_deg, {-30, 30});
+    v("lower_top_deg", lower_top_deg, {-30, 30});
+    v("lower_bottom_deg", lower_bottom_deg, {-30, 30});
+    v("elevation_jitter_deg", elevation_jitter_deg, {0, 1});
+    v("azimuth_jitter_deg", azimuth_jitter_deg, {0, 1});
+    v("mount_height", mount_height, {0.2, 10});
+    v("min_range", min_range, {0, 10});
+    v("max_range", max_range, {1, 1000});
+    v("range_noise_sigma", range_noise_sigma, {0, 1});
+    v("dropout_probability", dropout_probability, {0, 1});
+    v("detection_reference", detection_reference, {1e-3, 10});
+    v("detection_softness", detection_softness, {1e-3, 5});
+    v("intensity_noise", intensity_noise, {0, 1});
+    v("ego_half_width", ego_half_width, {0, 5});
+    v("ego_hood_front", ego_hood_front, {-10, 10});
+    v("ego_hood_rear", ego_hood_rear, {-10, 10});
+    v("ego_hood_top", ego_hood_top, {-10, 10});
+    v("ego_trunk_front", ego_trunk_front, {-10, 10});
+    v("ego_trunk_rear", ego_trunk_rear, {-10, 10});
+    v("ego_trunk_top", ego_trunk_top, {-10, 10});
+    v("rate_hz", rate_hz, {0.1, 100});
+    v("motion_distortion", motion_distortion);
+  }
+};
+
+// What the world along the route looks like. Presets per profile (profile_preset); YAML overrides fields.
+struct WorldConfig {
+  // Road cross-section (metres). The ego vehicle drives in lane `ego_lane` counted from the right.
+  double lane_width = 3.5;
+  int lanes_same = 1;
+  int lanes_opposite = 1;
+  int ego_lane = 0;
+  double parking_width = 2.3;      // parking lane on the right (0: none)
+  double median_width = 0.0;       // separated carriageways (highway)
+  double shoulder_width = 0.0;     // paved shoulder beyond the outer lane
+  double sidewalk_width = 3.0;     // raised sidewalk (0: none, then an unpaved verge)
+  double verge_width = 1.5;
+  double curb_height = 0.15;
+  double corridor_width = 60.0;    // terrain is modelled this far from the route
+  double terrain_roughness = 0.4;  // metres of relief far from the road
+  double max_slope = 0.03;         // procedural routes: longitudinal grade
+  // Buildings (0 density: none).
+  double building_density = 0.85;  // probability that a frontage slot holds a building
+  double building_setback_min = 0.5, building_setback_max = 4.0;
+  double building_width_min = 10, building_width_max = 30;
+  double building_depth_min = 8, building_depth_max = 16;
+  double building_height_min = 7, building_height_max = 22;
+  double building_gap_min = 0.0, building_gap_max = 8.0;
+  double balcony_probability = 0.3;
+  // Street furniture and vegetation, per 100 m of road side.
+  double trees_per_100m = 5;
+  double forest_density = 0.0;     // trees per 100 m^2 beyond the verge (country)
+  double poles_per_100m = 3;
+  double signs_per_100m = 1.5;
+  double walls_per_100m = 1.0;
+  double fences_per_100m = 1.0;
+  double hedges_per_100m = 0.5;
+  double parked_cars_per_100m = 8; // on the parking lane
+  bool guard_rails = false;
+  bool median_barrier = false;
+  double noise_barriers_per_100m = 0.0;
+  // Traffic (per km of route).
+  double oncoming_per_km = 10;
+  double same_direction_per_km = 3;
+  double lead_vehicle_probability = 0.5;
+
+  template <class V>
+  void visit(V& v) {
+    v("lane_width", lane_width, {2, 6});
+    v("lanes_same", lanes_same, {1, 6});
+    v("lanes_opposite", lanes_opposite, {0, 6});
+    v("ego_lane", ego_lane, {0, 5});
+    v("parking_width", parking_width, {0, 5});
+    v("median_width", median_width, {0, 30});
+    v("shoulder_width", shoulder_width, {0, 5});
+    v("sidewalk_width", sidewalk_width, {0, 10});
+    v("verge_width", verge_width, {0, 10});
+    v("curb_height", curb_height, {0, 0.5});
+    v("corridor_width", corridor_width, {10, 300});
+    v("terrain_roughness", terrain_roughness, {0, 10});
+    v("max_slope", max_slope, {0, 0.15});
+    v("building_density", building_density, {0, 1});
+    v("building_setback_min", building_setback_min, {0, 50});
+    v("building_setback_max", building_setback_max, {0, 50});
+    v("building_width_min", building_width_min, {2, 200});
+    v("building_width_max", building_width_max, {2, 200});
+    v("building_depth_min", building_depth_min, {2, 100});
+    v("building_depth_max", building_depth_max, {2, 100});
+    v("building_height_min", building_height_min, {2, 200});
+    v("building_height_max", building_height_max, {2, 200});
+    v("building_gap_min", building_gap_min, {0, 200});
+    v("building_gap_max", building_gap_max, {0, 200});
+    v("balcony_probability", balcony_probability, {0, 1});
+    v("trees_per_100m", trees_per_100m, {0, 100});
+    v("forest_density", forest_density, {0, 10});
+    v("poles_per_100m", poles_per_100m, {0, 100});
+    v("signs_per_100m", signs_per_100m, {0, 100});
+    v("walls_per_100m", walls_per_100m, {0, 100});
+    v("fences_per_100m", fences_per_100m, {0, 100});
+    v("hedges_per_100m", hedges_per_100m, {0, 100});
+    v("parked_cars_per_100m", parked_cars_per_100m, {0, 30});
+    v("guard_rails", guard_rails);
+    v("median_barrier", median_barrier);
+    v("noise_barriers_per_100m", noise_barriers_per_100m, {0, 100});
+    v("oncoming_per_km", oncoming_per_km, {0, 200});
+    v("same_direction_per_km", same_direction_per_km, {0, 200});
+    v("lead_vehicle_probability", lead_vehicle_probability, {0, 1});
+  }
+};
+
+// Procedural route: a street grid (urban, residential) or a road of straights and arcs (highway, country).
+struct RouteConfig {
+  bool grid = true;
+  double block_min = 70, block_max = 140;   // grid street spacing
+  double turn_probability = 0.35;           // at each grid intersection
+  double turn_radius = 12;
+  double straight_min = 150, straight_max = 600;  // non-grid roads
+  double arc_radius_min = 150, arc_radius_max = 600;
+  double arc_angle_min_deg = 15, arc_angle_max_deg = 90;
+  double cruise_speed = 10;        // m/s
+  double speed_variation = 0.2;    // relative, slowly varying
+  double max_lateral_accel = 2.0;  // m/s^2 in curves
+  double accel = 1.5, decel = 2.5; // m/s^2
+  double stop_probability = 0.25;  // stop at a grid intersection
+  double stop_duration_min = 2, stop_duration_max = 6;  // s
+
+  template <class V>
+  void visit(V& v) {
+    v("grid", grid);
+    v("block_min", block_min, {10, 2000});
+    v("block_max", block_max, {10, 2000});
+    v("turn_probability", turn_probability, {0, 1});
+    v("turn_radius", turn_radius, {3, 200});
+    v("straight_min", straight_min, {1, 10000});
+    v("straight_max", straight_max, {1, 10000});
+    v("arc_radius_min", arc_radius_min, {5, 10000});
+    v("arc_radius_max", arc_radius_max, {5, 10000});
+    v("arc_angle_min_deg", arc_angle_min_deg, {0, 180});
+    v("arc_angle_max_deg", arc_angle_max_deg, {0, 180});
+    v("cruise_speed", cruise_speed, {0.5, 40});
+    v("speed_variation", speed_variation, {0, 0.9});
+    v("max_lateral_accel", max_lateral_accel, {0.1, 10});
+    v("accel", accel, {0.1, 10});
+    v("decel", decel, {0.1, 10});
+    v("stop_probability", stop_probability, {0, 1});
+    v("stop_duration_min", stop_duration_min, {0, 60});
+    v("stop_duration_max", stop_duration_max, {0, 60});
+  }
+};
+
+struct SimulatorConfig {
+  std::string profile = "urban";  // urban | residential | highway | country
+  int frames = 200;
+  int seed = 1;
+  int threads = 0;                // 0: all cores
+  SensorConfig sensor;
+  WorldConfig world;
+  RouteConfig route;
+
+  template <class V>
+  void visit(V& v) {
+    v("profile", profile);
+    v("frames", frames, {1, 1000000});
+    v("seed", seed, {0, 2147483647});
+    v("threads", threads, {0, 256});
+    v.section("sensor", sensor);
+    v.section("world", world);
+    v.section("route", route);
+  }
+};
+
+// The preset world and route of a profile; throws sp::Error on an unknown name.
+void apply_profile(const std::string& profile, WorldConfig& world, RouteConfig& route);
+bool is_known_profile(const std::string& profile);
+
+}  // namespace sp

@@ -1,0 +1,7 @@
+include(GoogleTest)
+function(sp_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main sp_warnings)
+  target_compile_definitions(${name} PRIVATE SP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
