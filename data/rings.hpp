@@ -2,8 +2,7 @@
 // Ring (laser) index of each point of a KITTI-ordered scan.
 //
 // KITTI stores an HDL-64E sweep ring by ring, each ring in increasing azimuth starting near the forward
-// direction. A new ring begins where the azimuth wraps from the last quadrant back into the first, once the
-// ring has swept through the rear half. This is more robust than A-LOAM's vertical-angle formula
+// direction, so a new ring begins wherever the azimuth steps backwards. This is more robust than A-LOAM's vertical-angle formula
 // (../shared/reference/aloam.md, section 1), which mislabels rings on real calibrations.
 #include <vector>
 

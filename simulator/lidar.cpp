@@ -38,6 +38,8 @@ Hdl64Model::Hdl64Model(const SensorConfig& c) : cfg_(c) {
     const double f = double(i % 32) / 31.0;
     const double jitter = c.elevation_jitter_deg * rng.uniform(-1.0, 1.0);
     elevation_.push_back((top + f * (bottom - top) + jitter) * kDeg);
+    // HDL-64E lasers differ in intensity response; KITTI's reflectance shows it ring to ring.
+    gain_.push_back(1.0 + c.laser_gain_spread * rng.uniform(-1.0, 1.0));
   }
   detection_threshold_ = c.detection_reference / (c.max_range * c.max_range);
 }
@@ -57,11 +59,12 @@ bool Hdl64Model::hits_ego_vehicle(const Eigen::Vector3f& d) const {
   return ray_hits_box(d, hood_lo, hood_hi) || ray_hits_box(d, trunk_lo, trunk_hi);
 }
 
-std::optional<Hdl64Model::Return> Hdl64Model::measure(float range, float cos_inc, float albedo, Material m,
-                                                      std::uint64_t key) const {
+std::optional<Hdl64Model::Return> Hdl64Model::measure(int laser, float range, float cos_inc, float albedo,
+                                                      Material m, std::uint64_t key) const {
+  const double gain = gain_[std::size_t(laser)];
   if (ray_uniform(key, 201) < cfg_.dropout_probability) return std::nullopt;
   // Apparent reflectance: diffuse surfaces dim towards grazing incidence, retro-reflectors do not.
-  const double rho = material_properties(m).retroreflective ? albedo : albedo * (0.3 + 0.7 * cos_inc);
+  const double rho = gain * (material_properties(m).retroreflective ? albedo : albedo * (0.55 + 0.45 * cos_inc));
   // Received power ~ rho / r^2 against the detection threshold, with a soft edge.
   const double r = std::max(double(range), 0.5);
   const double margin = std::log(std::max(rho, 1e-6) / (r * r) / detection_threshold_);

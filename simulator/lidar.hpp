@@ -29,14 +29,14 @@ class Hdl64Model {
   };
   // Measurement of a surface hit at `range` with incidence cosine `cos_incidence`; nullopt when the
   // return is too weak or dropped.
-  std::optional<Return> measure(float range, float cos_incidence, float albedo, Material material,
+  std::optional<Return> measure(int laser, float range, float cos_incidence, float albedo, Material material,
                                 std::uint64_t ray_key) const;
 
   const SensorConfig& config() const { return cfg_; }
 
  private:
   SensorConfig cfg_;
-  std::vector<double> elevation_;
+  std::vector<double> elevation_, gain_;
   double detection_threshold_;
 };
 

@@ -21,11 +21,12 @@ struct SensorConfig {
   double max_range = 120.0;
   double range_noise_sigma = 0.02;    // HDL-64E: ~2 cm
   double dropout_probability = 0.004; // random missing returns
-  // A target of this (reflectance x cos incidence) is detected up to max_range; weaker ones fade out
-  // earlier (received power ~ rho cos / r^2), which gives KITTI's ~80 m practical range on most surfaces.
-  double detection_reference = 0.9;
+  // Apparent reflectance detected with 50 % probability at max_range; received power ~ rho / r^2, so
+  // ordinary surfaces (rho ~ 0.3-0.5) fade out at 50-80 m, as KITTI's scans do.
+  double detection_reference = 1.1;
   double detection_softness = 0.25;   // width of the detection threshold in log power
-  double intensity_noise = 0.06;      // relative noise on reflectance
+  double intensity_noise = 0.2;       // relative noise on reflectance
+  double laser_gain_spread = 0.15;    // per-laser intensity gain in [1 - s, 1 + s]
   // Ego vehicle (sensor frame): the lowest beams end on the hood and trunk and return nothing.
   double ego_half_width = 0.9;
   double ego_hood_front = 2.5, ego_hood_rear = 0.9, ego_hood_top = -0.9;
@@ -50,6 +51,7 @@ struct SensorConfig {
     v("detection_reference", detection_reference, {1e-3, 10});
     v("detection_softness", detection_softness, {1e-3, 5});
     v("intensity_noise", intensity_noise, {0, 1});
+    v("laser_gain_spread", laser_gain_spread, {0, 0.9});
     v("ego_half_width", ego_half_width, {0, 5});
     v("ego_hood_front", ego_hood_front, {-10, 10});
     v("ego_hood_rear", ego_hood_rear, {-10, 10});
@@ -80,7 +82,7 @@ struct WorldConfig {
   double max_slope = 0.03;         // procedural routes: longitudinal grade
   // Buildings (0 density: none).
   double building_density = 0.85;  // probability that a frontage slot holds a building
-  double building_setback_min = 0.5, building_setback_max = 4.0;
+  double building_setback_min = 1.0, building_setback_max = 6.0;
   double building_width_min = 10, building_width_max = 30;
   double building_depth_min = 8, building_depth_max = 16;
   double building_height_min = 7, building_height_max = 22;
@@ -94,7 +96,7 @@ struct WorldConfig {
   double walls_per_100m = 1.0;
   double fences_per_100m = 1.0;
   double hedges_per_100m = 0.5;
-  double parked_cars_per_100m = 8; // on the parking lane
+  double parked_cars_per_100m = 5; // on the parking lane
   bool guard_rails = false;
   bool median_barrier = false;
   double noise_barriers_per_100m = 0.0;

@@ -126,7 +126,7 @@ PointCloud ScanSimulator::render(std::size_t frame) {
       }
       if (!accepted) continue;
       const float cos_inc = std::abs(hit.normal.dot(dir));
-      const auto ret = sensor_.measure(travelled, cos_inc, hit.albedo, hit.material, key);
+      const auto ret = sensor_.measure(laser, travelled, cos_inc, hit.albedo, hit.material, key);
       if (!ret) continue;
       Eigen::Vector3f p;
       if (cfg_.sensor.motion_distortion) {  // world point back into the frame-time sensor frame

@@ -251,8 +251,8 @@ class WorldBuilder {
     const CrossSection& xs = seg.xs;
     const auto& S = seg.samples;
     MeshSet& M = world_.static_meshes;
-    const float asphalt = float(rng_.uniform(0.36, 0.46));
-    const float walk = float(rng_.uniform(0.38, 0.5));
+    const float asphalt = float(rng_.uniform(0.33, 0.55));
+    const float walk = float(rng_.uniform(0.45, 0.65));
     const double ch = cfg_.curb_height;
     for (std::size_t i = 0; i + 1 < S.size(); ++i) {
       const PathSample &a = S[i], &b = S[i + 1];
@@ -262,7 +262,7 @@ class WorldBuilder {
       for (int k = 0; k < pieces; ++k) {
         const double l0 = xs.road_lo + (xs.road_hi - xs.road_lo) * k / pieces;
         const double l1 = xs.road_lo + (xs.road_hi - xs.road_lo) * (k + 1) / pieces;
-        const float alb = asphalt * float(1.0 + 0.06 * value_noise(a.s * 0.1, k, seed_));
+        const float alb = asphalt * float(1.0 + 0.15 * value_noise(a.s * 0.1, k, seed_));
         M.add_quad(Material::asphalt, f3(at(a, l0, 0)), f3(at(b, l0, 0)), f3(at(b, l1, 0)), f3(at(a, l1, 0)), alb);
       }
       // Markings: solid lines always, dashed 3 m on / 6 m off.
@@ -282,7 +282,7 @@ class WorldBuilder {
                      f3(at(a, outer, ch)), walk * float(1.0 + 0.05 * value_noise(a.s * 0.2, side, seed_ + 1)));
         } else {
           M.add_quad(Material::gravel, f3(at(a, edge, 0)), f3(at(b, edge, 0)), f3(at(b, outer, -0.12)),
-                     f3(at(a, outer, -0.12)), 0.42f);
+                     f3(at(a, outer, -0.12)), float(0.5 + 0.1 * value_noise(a.s * 0.05, side, seed_ + 2)));
         }
       }
     }
@@ -363,7 +363,7 @@ class WorldBuilder {
             const Vec3f& b = grid[std::size_t(j * (per + 1) + i + 1)];
             const Vec3f& c = grid[std::size_t((j + 1) * (per + 1) + i + 1)];
             const Vec3f& d = grid[std::size_t((j + 1) * (per + 1) + i)];
-            const float alb = float(0.42 + 0.1 * value_noise(a.x() / 7.0, a.y() / 7.0, seed_ + 3));
+            const float alb = float(0.42 + 0.2 * value_noise(a.x() / 7.0, a.y() / 7.0, seed_ + 3));
             M.add_quad(Material::grass, a, b, c, d, alb);
           }
       }
@@ -463,7 +463,7 @@ class WorldBuilder {
     const double base = zmin - 0.5;
     const double top = ground_z(front_mid) + height;
     MeshSet& M = world_.static_meshes;
-    const float alb = float(rng_.uniform(0.22, 0.6));
+    const float alb = float(rng_.uniform(0.1, 0.6));
     // Facade plane at `front`; the body starts 0.8 m behind it so that windows show depth.
     constexpr double kInset = 0.8, kRelief = 0.25;
     const Vec3 body_c = front_mid + ay * (kInset + 0.5 * (depth - kInset));
@@ -592,7 +592,7 @@ class WorldBuilder {
                    float(rng_.uniform(0.25, 0.4)));
     const double crown = rng_.uniform(1.5, 4.0);
     const int blobs = rng_.uniform_int(1, 3);
-    const float alb = float(rng_.uniform(0.32, 0.5));
+    const float alb = float(rng_.uniform(0.18, 0.45));
     for (int b = 0; b < blobs; ++b) {
       const Vec3 off(rng_.uniform(-0.5, 0.5) * crown, rng_.uniform(-0.5, 0.5) * crown, rng_.uniform(0.2, 0.9) * crown);
       const double rr = crown * rng_.uniform(0.6, 1.0);

@@ -1,0 +1,69 @@
+#pragma once
+// Shared test utilities: temporary directories, the ../shared fixture root, and cloud alignment checks.
+#include <gtest/gtest.h>
+#include <nanoflann.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "common/point_cloud.hpp"
+#include "common/pose.hpp"
+
+namespace sp::test {
+
+inline std::filesystem::path temp_dir(const std::string& name) {
+  const auto info = ::testing::UnitTest::GetInstance()->current_test_info();
+  auto dir = std::filesystem::temp_directory_path() / "sp_tests" /
+             (std::string(info->test_suite_name()) + "_" + info->name() + "_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+inline void write_file(const std::filesystem::path& p, const std::string& text) {
+  std::filesystem::create_directories(p.parent_path());
+  std::ofstream(p) << text;
+}
+
+// ../shared/kitti when the fixtures are present, else empty.
+inline std::string shared_kitti_root() {
+  const std::filesystem::path p = std::filesystem::path(SP_SHARED_DIR) / "kitti";
+  return std::filesystem::exists(p / "sequences" / "00" / "velodyne" / "000000.bin") ? p.string() : std::string();
+}
+
+struct CloudAdaptor {
+  const PointCloud& c;
+  std::size_t kdtree_get_point_count() const { return c.size(); }
+  float kdtree_get_pt(std::size_t i, std::size_t d) const { return d == 0 ? c[i].x : d == 1 ? c[i].y : c[i].z; }
+  template <class B>
+  bool kdtree_get_bbox(B&) const { return false; }
+};
+
+// Median nearest-neighbour distance from every `stride`-th point of `moving` (mapped by T_fixed_moving)
+// to `fixed`, over points within `max_range` of the sensor.
+inline double median_nn_distance(const PointCloud& fixed, const PointCloud& moving, const Pose& T_fixed_moving,
+                                 int stride = 20, double max_range = 40.0) {
+  CloudAdaptor adaptor{fixed};
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>, CloudAdaptor, 3,
+                                                   std::size_t>;
+  Tree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  tree.buildIndex();
+  std::vector<double> d;
+  for (std::size_t i = 0; i < moving.size(); i += std::size_t(stride)) {
+    const Eigen::Vector3d p = moving[i].xyzd();
+    if (p.norm() > max_range) continue;
+    const Eigen::Vector3f q = (T_fixed_moving * p).cast<float>();
+    std::size_t idx;
+    float d2;
+    tree.knnSearch(q.data(), 1, &idx, &d2);
+    d.push_back(std::sqrt(double(d2)));
+  }
+  if (d.empty()) return 1e9;
+  std::nth_element(d.begin(), d.begin() + long(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
+}  // namespace sp::test

@@ -1,0 +1,296 @@
+// The KITTI-format LiDAR simulator: exact ray casting, noise, determinism, ground truth consistency,
+// KITTI-like scan statistics, the ego vehicle, pose-file driving, profiles.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <iterator>
+
+#include "common/error.hpp"
+#include "data/frames.hpp"
+#include "data/kitti_io.hpp"
+#include "data/rings.hpp"
+#include "data/scan_stats.hpp"
+#include "data/sequence.hpp"
+#include "simulator/simulator.hpp"
+#include "test_helpers.hpp"
+
+namespace sp {
+namespace {
+
+using test::temp_dir;
+
+// A world of one mesh set, seen from a sensor standing at the origin of a straight road.
+std::unique_ptr<ScanSimulator> static_scene(MeshSet meshes, SimulatorConfig cfg) {
+  Pose T = Pose::Identity();
+  T.translation().z() = cfg.sensor.mount_height;
+  Route route = route_from_lidar_poses({T}, cfg.sensor);
+  World world;
+  world.static_meshes = std::move(meshes);
+  return std::make_unique<ScanSimulator>(cfg, std::move(route), std::move(world));
+}
+
+MeshSet ground_plane(float albedo) {
+  MeshSet m;
+  m.add_quad(Material::asphalt, {-300, -300, 0}, {300, -300, 0}, {300, 300, 0}, {-300, 300, 0}, albedo);
+  return m;
+}
+
+TEST(SimulatorRayCast, PlaneRangesAreExactWithoutNoise) {
+  SimulatorConfig cfg;
+  cfg.sensor.range_noise_sigma = 0;
+  cfg.sensor.dropout_probability = 0;
+  auto sim = static_scene(ground_plane(0.5f), cfg);
+  const PointCloud scan = sim->render(0);
+  ASSERT_GT(scan.size(), 30000u);
+  const RingSplit rings = split_rings_by_azimuth(scan);
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    // Every return lies on the plane 1.73 m below the sensor, at the range its laser's elevation gives.
+    const auto& p = scan[i];
+    ASSERT_NEAR(p.z, -1.73f, 2e-3f) << "point " << i;
+    const double r = p.xyzd().norm();
+    const double el = std::asin(double(p.z) / r);
+    ASSERT_LT(el, 0.0);
+  }
+  // Only downward lasers see a plane below: the upper block's lasers above the horizon return nothing.
+  EXPECT_LT(rings.ring_count, 64);
+  EXPECT_GT(rings.ring_count, 50);
+}
+
+TEST(SimulatorRayCast, RangeNoiseHasTheConfiguredSpread) {
+  SimulatorConfig cfg;  // 2 cm default
+  auto sim = static_scene(ground_plane(0.5f), cfg);
+  const PointCloud scan = sim->render(0);
+  // Along-beam error = (measured range - true range); the true range from the beam's direction.
+  double sum = 0, sum2 = 0;
+  std::size_t n = 0;
+  for (const auto& p : scan) {
+    const Eigen::Vector3d d = p.xyzd().normalized();
+    const double r_true = -1.73 / d.z();
+    const double e = p.xyzd().norm() - r_true;
+    ASSERT_LT(std::abs(e), 6 * 0.02) << "outlier";
+    sum += e, sum2 += e * e, ++n;
+  }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 0.0, 0.002);
+  EXPECT_NEAR(sd, 0.02, 0.002);
+}
+
+TEST(SimulatorRayCast, BoxWallsAtTheirDistance) {
+  SimulatorConfig cfg;
+  cfg.sensor.range_noise_sigma = 0;
+  MeshSet m = ground_plane(0.5f);
+  // A room: walls at x = +-10 m and y = +-8 m around the sensor.
+  m.add_box(Material::wall, {10.2f, 0, 3}, Eigen::Matrix3f::Identity(), {0.2f, 8, 3}, 0.5f);
+  m.add_box(Material::wall, {-10.2f, 0, 3}, Eigen::Matrix3f::Identity(), {0.2f, 8, 3}, 0.5f);
+  m.add_box(Material::wall, {0, 8.2f, 3}, Eigen::Matrix3f::Identity(), {10, 0.2f, 3}, 0.5f);
+  m.add_box(Material::wall, {0, -8.2f, 3}, Eigen::Matrix3f::Identity(), {10, 0.2f, 3}, 0.5f);
+  auto sim = static_scene(std::move(m), cfg);
+  const PointCloud scan = sim->render(0);
+  std::size_t on_walls = 0;
+  for (const auto& p : scan) {
+    if (p.z < -1.7f) continue;  // ground
+    // Above the ground every point is on a wall face: x = +-10 or y = +-8 (sensor frame, ground at -1.73).
+    const double dx = std::abs(std::abs(p.x) - 10.0), dy = std::abs(std::abs(p.y) - 8.0);
+    ASSERT_LT(std::min(dx, dy), 2e-3) << p.x << " " << p.y << " " << p.z;
+    ++on_walls;
+  }
+  EXPECT_GT(on_walls, 60000u);  // the room closes every upper beam
+}
+
+TEST(SimulatorRayCast, EgoVehicleNeverAppearsAndLowBeamsAreBlocked) {
+  SimulatorConfig cfg;
+  cfg.frames = 5;
+  auto sim = ScanSimulator::procedural(cfg);
+  const PointCloud scan = sim->render(4);
+  for (const auto& p : scan) {
+    const bool inside_car = p.x > -2.6f && p.x < 2.5f && std::abs(p.y) < 0.9f && p.z > -1.6f && p.z < -0.5f;
+    ASSERT_FALSE(inside_car) << p.x << " " << p.y << " " << p.z;
+  }
+  // KITTI's lowest rings lose their forward and rear sectors to the car (about 40 % of the ring).
+  const RingSplit rings = split_rings_by_azimuth(scan);
+  std::vector<int> count(std::size_t(rings.ring_count), 0);
+  for (int r : rings.ring_of_point) ++count[std::size_t(r)];
+  ASSERT_EQ(rings.ring_count, 64);
+  EXPECT_LT(count[63], 0.75 * 2016);
+  EXPECT_GT(count[63], 0.4 * 2016);
+  EXPECT_GT(count[40], 0.9 * 2016);
+}
+
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+bool same_sequence(const std::filesystem::path& a, const std::filesystem::path& b, const std::string& id, int frames) {
+  for (int i = 0; i < frames; ++i) {
+    const auto f = std::filesystem::path("sequences") / id / "velodyne" / frame_file_name(std::size_t(i));
+    if (slurp(a / f) != slurp(b / f)) return false;
+  }
+  return slurp(a / "poses" / (id + ".txt")) == slurp(b / "poses" / (id + ".txt"));
+}
+
+TEST(Simulator, SameSeedAndConfigGiveTheSameBytes) {
+  SequenceRequest req;
+  req.sequence = "05";
+  req.config = load_simulator_config("", "urban");
+  req.config.frames = 4;
+  req.progress = false;
+  const auto a = temp_dir("a"), b = temp_dir("b"), c = temp_dir("c"), d = temp_dir("d");
+  req.output_root = a.string();
+  simulate_sequence(req);
+  req.output_root = b.string();
+  simulate_sequence(req);
+  EXPECT_TRUE(same_sequence(a, b, "05", 4));
+  req.config.threads = 1;  // thread count must not change the result
+  req.output_root = d.string();
+  simulate_sequence(req);
+  EXPECT_TRUE(same_sequence(a, d, "05", 4));
+  req.config.seed = 2;
+  req.output_root = c.string();
+  simulate_sequence(req);
+  EXPECT_FALSE(same_sequence(a, c, "05", 4));
+}
+
+TEST(Simulator, WritesTheKittiLayout) {
+  SequenceRequest req;
+  req.sequence = "07";
+  req.config = load_simulator_config("", "residential");
+  req.config.frames = 3;
+  req.progress = false;
+  const auto root = temp_dir("layout");
+  req.output_root = root.string();
+  const SequenceResult r = simulate_sequence(req);
+  EXPECT_EQ(r.frames, 3u);
+  KittiSequence s(root.string(), "07");
+  EXPECT_EQ(s.size(), 3u);
+  ASSERT_TRUE(s.has_ground_truth());
+  ASSERT_TRUE(s.has_calib());
+  EXPECT_TRUE(s.gt_camera(0).isApprox(Pose::Identity(), 1e-9));
+  EXPECT_NEAR(s.time(2), 0.2, 1e-6);
+  EXPECT_TRUE(std::filesystem::exists(root / "sequences" / "07" / "simulator.yaml"));
+  // The written config reloads to the same profile values.
+  const SimulatorConfig back = load_simulator_config((root / "sequences" / "07" / "simulator.yaml").string());
+  EXPECT_EQ(back.profile, "residential");
+  EXPECT_DOUBLE_EQ(back.world.building_setback_max, req.config.world.building_setback_max);
+}
+
+// Ground truth and scans agree: scan j mapped into scan i with the ground-truth motion lands on the same
+// surfaces, and a 0.3 m error in that motion is clearly visible.
+TEST(Simulator, GroundTruthAlignsConsecutiveScans) {
+  for (const std::string profile : {"urban", "residential"}) {
+    SimulatorConfig cfg = load_simulator_config("", profile);
+    cfg.frames = 12;
+    auto sim = ScanSimulator::procedural(cfg);
+    const PointCloud a = sim->render(8), b = sim->render(11);
+    auto above_ground = [](const PointCloud& c) {
+      PointCloud out;
+      for (const auto& p : c)
+        if (p.z > -1.2f) out.push_back(p);
+      return out;
+    };
+    const PointCloud a_up = above_ground(a), b_up = above_ground(b);
+    const Pose T_ab = relative_pose(sim->route().T_w_lidar[8], sim->route().T_w_lidar[11]);
+    EXPECT_GT(T_ab.translation().norm(), 1.0) << profile;  // the car moves
+    const double good = test::median_nn_distance(a_up, b_up, T_ab, 10);
+    Pose off = T_ab;
+    off.translation() += T_ab.linear() * Eigen::Vector3d(0, 0.3, 0);
+    const double bad = test::median_nn_distance(a_up, b_up, off, 10);
+    EXPECT_LT(good, 0.05) << profile;
+    EXPECT_GT(bad, good + 0.08) << profile;
+  }
+}
+
+// KITTI-like statistics (the real scans of ../shared/kitti: ~124k points, 64 rings, ~57 % ground).
+TEST(Simulator, ScanStatisticsAreKittiLike) {
+  for (const std::string profile : {"urban", "residential", "highway", "country"}) {
+    SimulatorConfig cfg = load_simulator_config("", profile);
+    cfg.frames = 30;
+    auto sim = ScanSimulator::procedural(cfg);
+    const ScanStats s = compute_scan_stats(sim->render(29));
+    const bool open = profile == "highway" || profile == "country";
+    EXPECT_GT(s.points, open ? 85000u : 100000u) << profile;
+    EXPECT_LT(s.points, 135000u) << profile;
+    EXPECT_GE(s.rings, open ? 58 : 64) << profile;
+    EXPECT_LE(s.rings, 64) << profile;
+    EXPECT_GT(s.ring_points_median, open ? 1500 : 1800) << profile;  // open land loses upper beams to the sky
+    EXPECT_LT(s.ring_points_median, 2100) << profile;
+    EXPECT_GT(s.ground_fraction, 0.4) << profile;
+    EXPECT_LT(s.ground_fraction, open ? 0.9 : 0.75) << profile;
+    EXPECT_GT(s.reflectance_mean, 0.2) << profile;
+    EXPECT_LT(s.reflectance_mean, 0.45) << profile;
+    EXPECT_LE(s.range_max, 120.0) << profile;
+    EXPECT_GT(s.range_hist[0], 0.4) << profile;  // 0-10 m: the lower block on the road
+    EXPECT_LT(s.range_hist[0], 0.7) << profile;
+    EXPECT_GT(s.range_hist[1] + s.range_hist[2], 0.15) << profile;
+    double far = 0;
+    for (std::size_t b = 3; b < s.range_hist.size(); ++b) far += s.range_hist[b];
+    EXPECT_GT(far, 0.01) << profile;  // structure beyond 30 m
+    EXPECT_LT(far, 0.25) << profile;
+  }
+}
+
+TEST(Simulator, LowestRingSitsAtTheMountHeight) {
+  SimulatorConfig cfg = load_simulator_config("", "highway");
+  cfg.frames = 3;
+  auto sim = ScanSimulator::procedural(cfg);
+  const PointCloud scan = sim->render(2);
+  const RingSplit rings = split_rings_by_azimuth(scan);
+  std::vector<double> z;
+  for (std::size_t i = 0; i < scan.size(); ++i)
+    if (rings.ring_of_point[i] == rings.ring_count - 1) z.push_back(scan[i].z);
+  ASSERT_GT(z.size(), 500u);
+  std::nth_element(z.begin(), z.begin() + long(z.size() / 2), z.end());
+  EXPECT_NEAR(z[z.size() / 2], -1.73, 0.08);
+}
+
+TEST(Simulator, DrivesAlongAKittiPoseFile) {
+  // A camera-frame trajectory: 10 m/s along camera z with a gentle left turn.
+  const auto dir = temp_dir("poses");
+  std::vector<Pose> cam;
+  for (int i = 0; i < 15; ++i) {
+    Pose P = Pose::Identity();
+    const double yaw = 0.01 * i;
+    P.linear() = Eigen::AngleAxisd(yaw, -Eigen::Vector3d::UnitY()).toRotationMatrix();
+    P.translation() = Eigen::Vector3d(-std::sin(yaw) * i, 0.0, std::cos(yaw) * i);
+    cam.push_back(P);
+  }
+  write_poses((dir / "in.txt").string(), cam);
+  SequenceRequest req;
+  req.sequence = "09";
+  req.config = load_simulator_config("", "country");
+  req.config.frames = 1000;
+  req.poses_file = (dir / "in.txt").string();
+  req.progress = false;
+  req.output_root = (dir / "out").string();
+  const auto r = simulate_sequence(req);
+  EXPECT_EQ(r.frames, 15u);
+  const auto out = read_poses((dir / "out" / "poses" / "09.txt").string());
+  ASSERT_EQ(out.size(), cam.size());
+  for (std::size_t i = 0; i < cam.size(); ++i) EXPECT_TRUE(out[i].isApprox(cam[i], 1e-6)) << i;
+}
+
+TEST(Simulator, MotionDistortionMovesTheSweep) {
+  SimulatorConfig cfg = load_simulator_config("", "urban");
+  cfg.frames = 20;
+  auto plain = ScanSimulator::procedural(cfg);
+  cfg.sensor.motion_distortion = true;
+  auto skewed = ScanSimulator::procedural(cfg);
+  const PointCloud a = plain->render(19), b = skewed->render(19);
+  EXPECT_NEAR(double(a.size()), double(b.size()), 0.02 * a.size());
+  // Same rays, but later columns were fired from a sensor further along: the clouds differ by up to the
+  // distance driven in one sweep.
+  EXPECT_GT(test::median_nn_distance(a, b, Pose::Identity(), 10), 0.005);
+}
+
+TEST(Simulator, RejectsBadRequests) {
+  EXPECT_THROW(load_simulator_config("", "moon"), Error);
+  SequenceRequest req;
+  req.config = load_simulator_config("", "urban");
+  req.output_root = temp_dir("bad").string();
+  req.poses_file = (temp_dir("bad") / "missing.txt").string();
+  EXPECT_THROW(simulate_sequence(req), Error);
+}
+
+}  // namespace
+}  // namespace sp
