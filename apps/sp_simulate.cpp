@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
   bool dataset = false, full = false, quiet = false, distortion = false;
   std::string kitti_poses;
   std::vector<std::string> only;
-  app.add_option("--output", output, "dataset root to write (sequences/NN, poses/NN.txt)")->required();
+  app.add_option("--output", output, "dataset root to write (sequences/NN, poses/NN.txt)");
   app.add_option("--seq", seq, "sequence id, e.g. 08");
   app.add_option("--frames", frames, "number of frames (default 200; all poses with --poses)")->check(CLI::PositiveNumber);
   app.add_option("--profile", profile, "scene profile")->check(CLI::IsMember({"urban", "residential", "highway", "country"}));
@@ -33,9 +33,12 @@ int main(int argc, char** argv) {
       ->check(CLI::ExistingDirectory);
   app.add_option("--only", only, "with --dataset: a subset of sequences")->delimiter(',');
   app.add_flag("--quiet", quiet, "no progress bar");
+  bool print_config = false;
+  app.add_flag("--print-config", print_config, "print the effective config (YAML) and exit");
   CLI11_PARSE(app, argc, argv);
 
   try {
+    if (output.empty() && !print_config) throw sp::Error("--output is required");
     if (dataset) {
       sp::DatasetRequest req;
       req.output_root = output;
@@ -59,6 +62,10 @@ int main(int argc, char** argv) {
     if (app.count("--seed")) req.config.seed = seed;
     if (threads > 0) req.config.threads = threads;
     if (distortion) req.config.sensor.motion_distortion = true;
+    if (print_config) {
+      std::fputs(sp::config_to_yaml(req.config).c_str(), stdout);
+      return 0;
+    }
     req.poses_file = poses;
     req.calib_file = calib;
     req.progress = !quiet;

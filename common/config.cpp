@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -132,15 +133,24 @@ struct ConfigWriter::State {
   YAML::Node node{YAML::NodeType::Map};
 };
 
+namespace {
+// Shortest round-tripping text of a number: -8.33, not yaml-cpp's -8.3300000000000001.
+std::string number_text(double v, int digits) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+}  // namespace
+
 ConfigWriter::ConfigWriter() : state_(std::make_shared<State>()) {}
-void ConfigWriter::operator()(const char* key, const double& v, Range) { state_->node[key] = v; }
-void ConfigWriter::operator()(const char* key, const float& v, Range) { state_->node[key] = v; }
+void ConfigWriter::operator()(const char* key, const double& v, Range) { state_->node[key] = number_text(v, 15); }
+void ConfigWriter::operator()(const char* key, const float& v, Range) { state_->node[key] = number_text(v, 7); }
 void ConfigWriter::operator()(const char* key, const int& v, Range) { state_->node[key] = v; }
 void ConfigWriter::operator()(const char* key, const bool& v, Range) { state_->node[key] = v; }
 void ConfigWriter::operator()(const char* key, const std::string& v, Range) { state_->node[key] = v; }
 void ConfigWriter::operator()(const char* key, const std::vector<double>& v, Range) {
   YAML::Node seq(YAML::NodeType::Sequence);
-  for (double x : v) seq.push_back(x);
+  for (double x : v) seq.push_back(number_text(x, 15));
   seq.SetStyle(YAML::EmitterStyle::Flow);
   state_->node[key] = seq;
 }

@@ -26,6 +26,9 @@ void apply_profile(const std::string& profile, WorldConfig& w, RouteConfig& r) {
     w.balcony_probability = 0.15;
     w.trees_per_100m = 8;
     w.hedges_per_100m = 3;
+    w.bushes_per_100m = 14;
+    w.clutter_per_100m = 3;
+    w.building_sections_max = 2;
     w.fences_per_100m = 3;
     w.parked_cars_per_100m = 5;
     w.oncoming_per_km = 5;
@@ -55,6 +58,8 @@ void apply_profile(const std::string& profile, WorldConfig& w, RouteConfig& r) {
     w.walls_per_100m = 0;
     w.fences_per_100m = 0.3;
     w.hedges_per_100m = 0;
+    w.bushes_per_100m = 5;
+    w.clutter_per_100m = 0.3;
     w.parked_cars_per_100m = 0;
     w.guard_rails = true;
     w.median_barrier = true;
@@ -92,6 +97,9 @@ void apply_profile(const std::string& profile, WorldConfig& w, RouteConfig& r) {
     w.walls_per_100m = 0.2;
     w.fences_per_100m = 2;
     w.hedges_per_100m = 1.5;
+    w.bushes_per_100m = 12;
+    w.clutter_per_100m = 0.5;
+    w.building_sections_max = 2;
     w.parked_cars_per_100m = 0;
     w.guard_rails = false;
     w.oncoming_per_km = 4;

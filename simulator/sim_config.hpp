@@ -77,6 +77,7 @@ struct WorldConfig {
   double sidewalk_width = 3.0;     // raised sidewalk (0: none, then an unpaved verge)
   double verge_width = 1.5;
   double curb_height = 0.15;
+  double road_crown = 0.02;        // cross slope from the centre line to the edges
   double corridor_width = 60.0;    // terrain is modelled this far from the route
   double terrain_roughness = 0.4;  // metres of relief far from the road
   double max_slope = 0.03;         // procedural routes: longitudinal grade
@@ -96,6 +97,9 @@ struct WorldConfig {
   double walls_per_100m = 1.0;
   double fences_per_100m = 1.0;
   double hedges_per_100m = 0.5;
+  double bushes_per_100m = 6;      // shrubs beyond the sidewalk / verge
+  double clutter_per_100m = 4;     // bins, bollards, standing pedestrians on the sidewalk / verge
+  int building_sections_max = 3;   // a frontage building is 1..n sections of own height and setback
   double parked_cars_per_100m = 5; // on the parking lane
   bool guard_rails = false;
   bool median_barrier = false;
@@ -117,6 +121,7 @@ struct WorldConfig {
     v("sidewalk_width", sidewalk_width, {0, 10});
     v("verge_width", verge_width, {0, 10});
     v("curb_height", curb_height, {0, 0.5});
+    v("road_crown", road_crown, {0, 0.1});
     v("corridor_width", corridor_width, {10, 300});
     v("terrain_roughness", terrain_roughness, {0, 10});
     v("max_slope", max_slope, {0, 0.15});
@@ -139,6 +144,9 @@ struct WorldConfig {
     v("walls_per_100m", walls_per_100m, {0, 100});
     v("fences_per_100m", fences_per_100m, {0, 100});
     v("hedges_per_100m", hedges_per_100m, {0, 100});
+    v("bushes_per_100m", bushes_per_100m, {0, 200});
+    v("clutter_per_100m", clutter_per_100m, {0, 200});
+    v("building_sections_max", building_sections_max, {1, 10});
     v("parked_cars_per_100m", parked_cars_per_100m, {0, 30});
     v("guard_rails", guard_rails);
     v("median_barrier", median_barrier);

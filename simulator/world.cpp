@@ -254,44 +254,50 @@ class WorldBuilder {
     const float asphalt = float(rng_.uniform(0.33, 0.55));
     const float walk = float(rng_.uniform(0.45, 0.65));
     const double ch = cfg_.curb_height;
+    // Road crown: the surface falls off from the centre line towards both edges (drainage), zero under
+    // the reference line so that the sensor keeps its mount height; plus a gentle surface waviness.
+    const double centre = 0.5 * (xs.road_lo + xs.road_hi);
+    auto road_h = [&](const PathSample& p, double l) {
+      return -cfg_.road_crown * (std::abs(l - centre) - std::abs(centre)) + 0.01 * value_noise(p.s / 6.0, l / 3.0, seed_ + 4);
+    };
+    auto road_pt = [&](const PathSample& p, double l, double above) { return f3(at(p, l, road_h(p, l) + above)); };
     for (std::size_t i = 0; i + 1 < S.size(); ++i) {
       const PathSample &a = S[i], &b = S[i + 1];
       const Vec3 mid = 0.5 * (a.ground + b.ground);
-      // Road surface in lateral pieces so patches vary in albedo.
-      const int pieces = std::max(1, int((xs.road_hi - xs.road_lo) / 3.5));
+      // Road surface in lateral strips (the crown bends at their borders); patches vary in albedo.
+      const int pieces = std::max(2, int((xs.road_hi - xs.road_lo) / 1.75));
       for (int k = 0; k < pieces; ++k) {
         const double l0 = xs.road_lo + (xs.road_hi - xs.road_lo) * k / pieces;
         const double l1 = xs.road_lo + (xs.road_hi - xs.road_lo) * (k + 1) / pieces;
-        const float alb = asphalt * float(1.0 + 0.15 * value_noise(a.s * 0.1, k, seed_));
-        M.add_quad(Material::asphalt, f3(at(a, l0, 0)), f3(at(b, l0, 0)), f3(at(b, l1, 0)), f3(at(a, l1, 0)), alb);
+        const float alb = asphalt * float(1.0 + 0.15 * value_noise(a.s * 0.1, k / 2, seed_));
+        M.add_quad(Material::asphalt, road_pt(a, l0, 0), road_pt(b, l0, 0), road_pt(b, l1, 0), road_pt(a, l1, 0), alb);
       }
       // Markings: solid lines always, dashed 3 m on / 6 m off.
       const bool dash_on = std::fmod(std::fmod(a.s, 9.0) + 9.0, 9.0) < 3.0;
-      for (double m : xs.solid) add_marking(a, b, m);
+      auto marking = [&](double l) {
+        constexpr double w = 0.075, h = 0.004;
+        M.add_quad(Material::marking, road_pt(a, l - w, h), road_pt(b, l - w, h), road_pt(b, l + w, h), road_pt(a, l + w, h), 0.8f);
+      };
+      for (double m : xs.solid) marking(m);
       if (dash_on)
-        for (double m : xs.dashed) add_marking(a, b, m);
+        for (double m : xs.dashed) marking(m);
       // Sides.
       for (int side : {-1, +1}) {
         const double edge = side < 0 ? xs.road_lo : xs.road_hi;
         const double outer = side < 0 ? xs.outer_lo : xs.outer_hi;
         const Vec3 probe = mid + a.left * (0.5 * (edge + outer));
         if (index_->on_road(probe, false, 0.2, g, a.s, 30.0)) continue;  // a crossing street is here
+        const double ea = road_h(a, edge), eb = road_h(b, edge);
         if (xs.sidewalk) {
-          M.add_quad(Material::curb, f3(at(a, edge, 0)), f3(at(b, edge, 0)), f3(at(b, edge, ch)), f3(at(a, edge, ch)), walk);
-          M.add_quad(Material::sidewalk, f3(at(a, edge, ch)), f3(at(b, edge, ch)), f3(at(b, outer, ch)),
-                     f3(at(a, outer, ch)), walk * float(1.0 + 0.05 * value_noise(a.s * 0.2, side, seed_ + 1)));
+          M.add_quad(Material::curb, road_pt(a, edge, 0), road_pt(b, edge, 0), f3(at(b, edge, ch + eb)), f3(at(a, edge, ch + ea)), walk);
+          M.add_quad(Material::sidewalk, f3(at(a, edge, ch + ea)), f3(at(b, edge, ch + eb)), f3(at(b, outer, ch + eb)),
+                     f3(at(a, outer, ch + ea)), walk * float(1.0 + 0.05 * value_noise(a.s * 0.2, side, seed_ + 1)));
         } else {
-          M.add_quad(Material::gravel, f3(at(a, edge, 0)), f3(at(b, edge, 0)), f3(at(b, outer, -0.12)),
-                     f3(at(a, outer, -0.12)), float(0.5 + 0.1 * value_noise(a.s * 0.05, side, seed_ + 2)));
+          M.add_quad(Material::gravel, road_pt(a, edge, 0), road_pt(b, edge, 0), f3(at(b, outer, eb - 0.12)),
+                     f3(at(a, outer, ea - 0.12)), float(0.5 + 0.1 * value_noise(a.s * 0.05, side, seed_ + 2)));
         }
       }
     }
-  }
-
-  void add_marking(const PathSample& a, const PathSample& b, double lateral) {
-    constexpr double w = 0.075, h = 0.004;
-    world_.static_meshes.add_quad(Material::marking, f3(at(a, lateral - w, h)), f3(at(b, lateral - w, h)),
-                                  f3(at(b, lateral + w, h)), f3(at(a, lateral + w, h)), 0.8f);
   }
 
   // ---- terrain --------------------------------------------------------------------------------------------
@@ -404,7 +410,14 @@ class WorldBuilder {
       if (smid > s1) break;
       const PathSample p = sample_at(smid);
       if (rng_.chance(cfg_.building_density)) {
-        add_building(p, side, outer + rng_.uniform(cfg_.building_setback_min, cfg_.building_setback_max), width);
+        // Sections of one block differ in setback and height, like adjoining houses on a street.
+        const int sections = rng_.uniform_int(1, cfg_.building_sections_max);
+        const double setback = rng_.uniform(cfg_.building_setback_min, cfg_.building_setback_max);
+        for (int k = 0; k < sections; ++k) {
+          const double w = width / sections;
+          const double jitter = k == 0 ? 0.0 : rng_.uniform(-0.8, 0.8);
+          add_building(sample_at(s + (k + 0.5) * w), side, outer + std::max(0.3, setback + jitter), w * 0.999);
+        }
       }
       s += width + rng_.uniform(cfg_.building_gap_min, cfg_.building_gap_max);
     }
@@ -419,6 +432,10 @@ class WorldBuilder {
     scatter(cfg_.fences_per_100m, [&](const PathSample& p) { add_fence(p, side, outer + 0.2); });
     scatter(cfg_.hedges_per_100m, [&](const PathSample& p) { add_hedge(p, side, outer + 0.8); });
     scatter(cfg_.poles_per_100m, [&](const PathSample& p) { add_pole(p, side, furniture); });
+    scatter(cfg_.bushes_per_100m, [&](const PathSample& p) { add_bush(p, side, outer + rng_.uniform(0.5, 12.0)); });
+    scatter(cfg_.clutter_per_100m, [&](const PathSample& p) {
+      add_clutter(p, side, xs.sidewalk ? edge + rng_.uniform(0.4, outer - edge - 0.3) : outer + rng_.uniform(0.2, 2.0));
+    });
     scatter(cfg_.signs_per_100m, [&](const PathSample& p) { add_sign(p, side, furniture + 0.2); });
     scatter(cfg_.trees_per_100m, [&](const PathSample& p) {
       const double lat = xs.sidewalk ? edge + 0.5 * (outer - edge) + rng_.uniform(-0.3, 0.3)
@@ -545,6 +562,44 @@ class WorldBuilder {
       const Vec3 q = start + ax * d;
       world_.static_meshes.add_blob(Material::foliage, f3(Vec3(q.x(), q.y(), ground_z(q) + 0.5 * h)),
                                     Vec3f(0.9f, 0.6f, float(0.5 * h)), 0.25f, rng_, float(rng_.uniform(0.3, 0.5)));
+    }
+  }
+
+  void add_bush(const PathSample& p, int side, double lateral) {
+    const Vec3 q = p.ground + p.left * (side * lateral);
+    if (index_->on_road(q, true, 0.0)) return;
+    const double r = rng_.uniform(0.4, 1.4);
+    const int blobs = rng_.uniform_int(1, 3);
+    for (int b = 0; b < blobs; ++b) {
+      const Vec3 off(rng_.uniform(-r, r), rng_.uniform(-r, r), 0);
+      const Vec3 c = q + off;
+      world_.static_meshes.add_blob(Material::foliage, f3(Vec3(c.x(), c.y(), ground_z(c) + 0.6 * r)),
+                                    Vec3f(float(r), float(r * rng_.uniform(0.7, 1.3)), float(r * rng_.uniform(0.6, 1.0))),
+                                    0.35f, rng_, float(rng_.uniform(0.15, 0.45)));
+    }
+  }
+
+  // Small street objects: a waste bin, a bollard or a standing pedestrian.
+  void add_clutter(const PathSample& p, int side, double lateral) {
+    const Vec3 q = p.ground + p.left * (side * lateral);
+    if (index_->on_road(q, false, 0.2)) return;
+    const double z = ground_z(q);
+    MeshSet& M = world_.static_meshes;
+    const Eigen::Matrix3f R = upright_frame(p, side) * Eigen::AngleAxisf(float(rng_.uniform(0, 2 * M_PI)), Vec3f::UnitZ()).toRotationMatrix();
+    switch (rng_.uniform_int(0, 2)) {
+      case 0:
+        M.add_box(Material::concrete, f3(Vec3(q.x(), q.y(), z + 0.5)), R, Vec3f(0.3f, 0.3f, 0.55f), float(rng_.uniform(0.1, 0.5)));
+        break;
+      case 1:
+        M.add_cylinder(Material::metal, f3(Vec3(q.x(), q.y(), z - 0.1)), Vec3f::UnitZ(), 0.09f, 1.0f, 8, float(rng_.uniform(0.2, 0.6)));
+        break;
+      default: {  // legs, torso, head
+        const float h = float(rng_.uniform(1.55, 1.9));
+        const float alb = float(rng_.uniform(0.1, 0.5));
+        M.add_box(Material::concrete, f3(Vec3(q.x(), q.y(), z + 0.22 * h)), R, Vec3f(0.12f, 0.17f, 0.22f * h), alb);
+        M.add_blob(Material::vehicle_body, f3(Vec3(q.x(), q.y(), z + 0.62 * h)), Vec3f(0.15f, 0.24f, 0.2f * h), 0.1f, rng_, alb);
+        M.add_blob(Material::bark, f3(Vec3(q.x(), q.y(), z + 0.92 * h)), Vec3f(0.1f, 0.1f, 0.12f), 0.05f, rng_, 0.3f);
+      }
     }
   }
 
