@@ -41,6 +41,8 @@ endfunction()
 add_subdirectory(common)
 add_subdirectory(data)
 add_subdirectory(simulator)
+add_subdirectory(odometry)
+add_subdirectory(mapping)
 add_subdirectory(apps)
 
 if(SP_BUILD_TESTS)

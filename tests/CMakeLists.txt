@@ -17,3 +17,13 @@ add_test(NAME cli_simulate_bad_profile COMMAND sp_simulate --output ${CMAKE_BINA
 set_tests_properties(cli_simulate_bad_profile PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_scan_stats_bad_file COMMAND sp_scan_stats ${CMAKE_BINARY_DIR}/no_such_scan.bin)
 set_tests_properties(cli_scan_stats_bad_file PROPERTIES WILL_FAIL TRUE)
+# A-LOAM (odometry/, mapping/): the factor test evaluates Ceres cost functions directly.
+find_package(Ceres REQUIRED)
+sp_test(test_loam_features sp_odometry)
+sp_test(test_loam_factors sp_odometry Ceres::ceres)
+sp_test(test_loam_odometry sp_odometry sp_simulator)
+sp_test(test_loam_mapping sp_mapping sp_simulator)
+sp_test(test_loam_pipeline sp_mapping sp_simulator)
+sp_test(test_loam_cli sp_simulator)
+target_compile_definitions(test_loam_cli PRIVATE SP_ODOM_BIN="$<TARGET_FILE:sp_odom>")
+add_dependencies(test_loam_cli sp_odom)

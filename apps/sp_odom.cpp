@@ -1,0 +1,165 @@
+// sp_odom: A-LOAM LiDAR odometry (features, front-end, scan-to-map mapping) on a KITTI-layout sequence.
+//   sp_odom [--kitti-root ROOT] --seq NN [--skip D] [--frontend loam|cv|stickypillars] [--output DIR]
+//           [--first F] [--last L] [--config FILE]
+// Writes DIR/NN.txt (devkit format: camera frame via Tr when calib.txt exists, first pose identity, one line
+// per processed frame, flushed per line), DIR/NN_frames.txt (the original frame index of each line) and
+// DIR/NN_config.yaml (the effective config). The dataset root is --kitti-root, else the config's
+// dataset.kitti_root, else $SP_KITTI_ROOT, else a simulated KITTI-like sequence (generated when missing).
+#include <CLI/CLI.hpp>
+#include <sys/resource.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+
+#include "common/config.hpp"
+#include "common/error.hpp"
+#include "common/progress.hpp"
+#include "data/frames.hpp"
+#include "data/sequence.hpp"
+#include "mapping/odometry_pipeline.hpp"
+#include "simulator/dataset.hpp"
+
+namespace {
+
+// Where the data comes from when no KITTI root is given.
+struct DatasetConfig {
+  std::string kitti_root;     // empty: $SP_KITTI_ROOT, else the simulated default
+  std::string sim_cache_dir;  // empty: the build tree's sim_kitti
+  int sim_frames = sp::kDefaultDatasetFrames;  // frames of a generated sequence
+  int sim_seed = 1;           // as sp_simulate --dataset --seed
+
+  template <class V>
+  void visit(V& v) {
+    v("kitti_root", kitti_root);
+    v("sim_cache_dir", sim_cache_dir);
+    v("sim_frames", sim_frames, {1, 1000000});
+    v("sim_seed", sim_seed, {0, 1000000});
+  }
+};
+
+struct OdomConfig {
+  DatasetConfig dataset;
+  sp::PipelineConfig pipeline;
+
+  template <class V>
+  void visit(V& v) {
+    v.section("dataset", dataset);
+    pipeline.visit(v);  // the pipeline's keys at the top level of configs/aloam.yaml
+  }
+};
+
+bool has_sequence(const std::filesystem::path& root, const std::string& seq) {
+  return std::filesystem::is_directory(root / "sequences" / seq / "velodyne");
+}
+
+// The simulated KITTI-like sequence `seq` (profile by sequence id, simulator/dataset.hpp), generated once.
+std::string simulated_root(const DatasetConfig& cfg, const std::string& seq) {
+  const std::filesystem::path root = cfg.sim_cache_dir.empty() ? SP_DEFAULT_SIM_ROOT : cfg.sim_cache_dir;
+  if (!has_sequence(root, seq)) {
+    std::fprintf(stderr, "sp_odom: no KITTI root given; simulating sequence %s (%d frames) under %s\n", seq.c_str(),
+                 cfg.sim_frames, root.c_str());
+    sp::DatasetRequest req;
+    req.output_root = root.string();
+    req.frames = cfg.sim_frames;
+    req.seed = cfg.sim_seed;
+    req.only = {seq};
+    sp::simulate_dataset(req);
+  }
+  return root.string();
+}
+
+std::string resolve_root(const std::string& flag, const DatasetConfig& cfg, const std::string& seq) {
+  if (!flag.empty()) return flag;
+  if (!cfg.kitti_root.empty()) return cfg.kitti_root;
+  if (const char* env = std::getenv("SP_KITTI_ROOT"); env && *env) return env;
+  return simulated_root(cfg, seq);
+}
+
+void print_stage(const char* name, const sp::StageStats& s) {
+  std::printf("  %-10s mean %7.2f ms   p95 %7.2f ms\n", name, s.mean(), s.percentile(95));
+}
+
+long peak_rss_mib() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024;  // Linux reports KiB
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"A-LOAM LiDAR odometry on a KITTI-layout sequence"};
+  std::string kitti_root, seq, frontend, output = "results", config_file;
+  std::size_t skip = 1, first = 0;
+  std::optional<std::size_t> last;
+  bool quiet = false;
+  app.add_option("--kitti-root", kitti_root, "dataset root holding sequences/ (and poses/)");
+  app.add_option("--seq", seq, "sequence id, e.g. 08")->required();
+  app.add_option("--skip", skip, "feed every D-th frame")->check(CLI::Range(std::size_t(1), std::size_t(1000000)));
+  app.add_option("--frontend", frontend, "front-end (default: the config's, loam)")
+      ->check(CLI::IsMember({"loam", "cv", "stickypillars"}));
+  app.add_option("--output", output, "output directory");
+  app.add_option("--first", first, "first frame");
+  app.add_option("--last", last, "last frame (inclusive)");
+  app.add_option("--config", config_file, "YAML config (see configs/aloam.yaml)")->check(CLI::ExistingFile);
+  app.add_flag("--quiet", quiet, "no progress bar");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    OdomConfig cfg = sp::load_config<OdomConfig>(config_file);
+    if (!frontend.empty()) cfg.pipeline.frontend = frontend;
+    sp::OdometryPipeline pipeline(cfg.pipeline);  // rejects an unavailable front-end before any output
+
+    cfg.dataset.kitti_root = resolve_root(kitti_root, cfg.dataset, seq);
+    const sp::KittiSequence sequence(cfg.dataset.kitti_root, seq);
+    const sp::FrameSkipView view(sequence.size(), skip, first, last);
+    // Tr from a 6-digit calib.txt is rigid only to ~1e-7; projected onto SO(3), P_0 = Tr Tr^-1 is exactly I.
+    sp::Pose Tr = sequence.Tr();
+    Tr.linear() = sp::nearest_rotation(Tr.linear());
+
+    std::filesystem::create_directories(output);
+    const std::filesystem::path out_dir(output);
+    const std::string poses_path = (out_dir / (seq + ".txt")).string();
+    const std::string frames_path = (out_dir / (seq + "_frames.txt")).string();
+    const std::string config_path = (out_dir / (seq + "_config.yaml")).string();
+    sp::write_text_file(config_path, sp::config_to_yaml(cfg));
+    sp::PoseFileWriter poses(poses_path);
+    std::ofstream frames_out(frames_path);
+    if (!frames_out) throw sp::Error(frames_path + ": cannot write");
+
+    std::printf("sp_odom: sequence %s from %s, %zu of %zu frames (skip %zu), front-end %s, %s\n", seq.c_str(),
+                cfg.dataset.kitti_root.c_str(), view.size(), sequence.size(), skip, cfg.pipeline.frontend.c_str(),
+                sequence.has_calib() ? "camera-frame poses via Tr" : "no calib: LiDAR-frame poses");
+    std::fflush(stdout);
+    sp::ProgressBar bar("sp_odom " + seq, view.size(), !quiet);
+    sp::Stopwatch wall;
+    for (std::size_t k = 0; k < view.size(); ++k) {
+      const std::size_t frame = view.frame(k);
+      const sp::FrameResult r = pipeline.process(sequence.cloud(frame));
+      poses.write(sequence.has_calib() ? sp::camera_pose_from_lidar(r.T_w_curr, Tr) : r.T_w_curr);
+      frames_out << frame << '\n' << std::flush;
+      bar.update(k + 1);
+    }
+    bar.finish();
+    const double seconds = wall.elapsed_ms() / 1000.0;
+
+    const sp::PipelineTimings& t = pipeline.timings();
+    std::printf("frames: %zu processed, %zu warnings\n", pipeline.frames(), pipeline.warnings());
+    std::printf("time per frame:\n");
+    print_stage("features", t.features);
+    print_stage("front-end", t.front_end);
+    print_stage("mapping", t.mapping);
+    print_stage("total", t.total);
+    std::printf("rate: %.1f Hz pipeline, %.1f Hz with reading (%.1f s)\n",
+                t.total.mean() > 0 ? 1000.0 / t.total.mean() : 0.0, double(view.size()) / seconds, seconds);
+    std::printf("peak RSS: %ld MiB\n", peak_rss_mib());
+    std::printf("files: %s %s %s\n", poses_path.c_str(), frames_path.c_str(), config_path.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sp_odom: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,70 @@
+# A-LOAM (features, frame-to-frame odometry, scan-to-map mapping) for sp_odom: every parameter with its
+# default, A-LOAM's KITTI / HDL-64E values (../shared/reference/aloam.md). Use: sp_odom --config configs/aloam.yaml
+# Unknown keys and out-of-range values are errors; each run writes its effective config as DIR/NN_config.yaml.
+
+dataset:
+  kitti_root: ""       # dataset root (sequences/, poses/); --kitti-root wins, then this, then $SP_KITTI_ROOT,
+                       # then the simulated default below
+  sim_cache_dir: ""    # where the simulated default is generated when missing ("" : BUILD/sim_kitti)
+  sim_frames: 500      # frames of a generated sequence (profile by id: 00/07 urban, 01 highway, ...)
+  sim_seed: 1          # as sp_simulate --dataset --seed
+
+frontend: loam         # loam (A-LOAM frame-to-frame) | cv (constant velocity, F-LOAM style) | stickypillars (later)
+min_feature_points: 100  # fewer less-sharp + less-flat points: degenerate scan, pose predicted, warning counted
+
+features:              # scan registration (section 1)
+  minimum_range: 5     # m, KITTI launch value (the code default is 0.1)
+  ring_method: azimuth # azimuth: KITTI's ring-by-ring storage | vertical_angle: A-LOAM's formula below
+  max_ring: 50         # rings 0..50 of 64 are used
+  curvature_half_window: 5   # c over 5 neighbours each side
+  sectors: 6
+  sharp_per_sector: 2
+  less_sharp_per_sector: 20  # including the sharp ones
+  flat_per_sector: 4
+  curvature_threshold: 0.1
+  suppression_half_window: 5
+  suppression_gap_sq: 0.05   # m^2
+  less_flat_leaf: 0.2        # m, voxel leaf per ring
+  vertical_angle:            # HDL-64E formula, used with ring_method: vertical_angle
+    top_deg: 2
+    block_split_deg: -8.83
+    bottom_deg: -24.33
+    upper_rings_per_deg: 3
+    lower_rings_per_deg: 2
+    upper_rings: 32
+
+odometry:              # laserOdometry (section 2)
+  association_rounds: 2
+  max_neighbour_dist_sq: 25  # m^2
+  nearby_rings: 2.5
+  min_correspondences: 10    # fewer: warning, the solve still runs
+  solver:
+    max_iterations: 4        # Ceres DENSE_QR, EigenQuaternionManifold
+    huber_delta: 0.1
+
+mapping:               # laserMapping (section 3); every frame is mapped
+  line_leaf: 0.4       # m
+  plane_leaf: 0.8      # m, A-LOAM's KITTI value; the StickyPillars paper uses 1.0
+  rounds: 2
+  neighbours: 5
+  max_neighbour_dist_sq: 1   # m^2, the farthest of the 5 neighbours
+  edge_eigen_ratio: 3
+  edge_half_length: 0.1      # m
+  plane_max_deviation: 0.2   # m
+  min_map_edges: 10
+  min_map_planes: 50
+  solver:
+    max_iterations: 4
+    huber_delta: 0.1
+  grid:                # 21 x 21 x 11 cubes of 50 m, origin cube (10, 10, 5)
+    cube_size: 50
+    width: 21
+    height: 21
+    depth: 11
+    centre_width: 10
+    centre_height: 10
+    centre_depth: 5
+    shift_margin: 3
+    search_half_width: 2     # matching neighbourhood 5 x 5 x 3
+    search_half_height: 2
+    search_half_depth: 1

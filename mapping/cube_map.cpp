@@ -1,0 +1,109 @@
+#include "mapping/cube_map.hpp"
+
+#include <cmath>
+
+#include "common/error.hpp"
+#include "odometry/voxel_filter.hpp"
+
+namespace sp {
+
+CubeMap::CubeMap(const CubeGridConfig& cfg) : cfg_(cfg), centre_(cfg.initial_centre) {
+  for (int a = 0; a < 3; ++a) {
+    if (centre_[a] < 0 || centre_[a] >= cfg_.dims[a]) throw Error("mapping: grid centre outside the grid");
+    if (2 * cfg_.shift_margin >= cfg_.dims[a]) throw Error("mapping: shift margin too large for the grid");
+  }
+  cubes_.resize(std::size_t(cfg_.dims[0]) * std::size_t(cfg_.dims[1]) * std::size_t(cfg_.dims[2]));
+}
+
+// World cube floor((x + size/2) / size), offset by the centre (A-LOAM's int() with its negative fix-up).
+std::array<int, 3> CubeMap::grid_index(const Eigen::Vector3d& p) const {
+  std::array<int, 3> g;
+  for (int a = 0; a < 3; ++a)
+    g[a] = int(std::floor((p[a] + 0.5 * cfg_.cube_size) / cfg_.cube_size)) + centre_[a];
+  return g;
+}
+
+bool CubeMap::inside(const std::array<int, 3>& g) const {
+  for (int a = 0; a < 3; ++a)
+    if (g[a] < 0 || g[a] >= cfg_.dims[a]) return false;
+  return true;
+}
+
+std::size_t CubeMap::flat(const std::array<int, 3>& g) const {
+  return std::size_t(g[0]) + std::size_t(cfg_.dims[0]) * (std::size_t(g[1]) + std::size_t(cfg_.dims[1]) * std::size_t(g[2]));
+}
+
+// Moves every cube one step along `axis` (direction +1: towards higher indices); the slice pushed out is
+// dropped and the one opened is empty.
+void CubeMap::shift(int axis, int direction) {
+  std::vector<Cube> moved(cubes_.size());
+  std::array<int, 3> g;
+  for (g[2] = 0; g[2] < cfg_.dims[2]; ++g[2])
+    for (g[1] = 0; g[1] < cfg_.dims[1]; ++g[1])
+      for (g[0] = 0; g[0] < cfg_.dims[0]; ++g[0]) {
+        std::array<int, 3> src = g;
+        src[axis] -= direction;
+        if (inside(src)) moved[flat(g)] = std::move(cubes_[flat(src)]);
+      }
+  cubes_ = std::move(moved);
+  centre_[axis] += direction;
+  ++shifts_;
+}
+
+void CubeMap::recentre(const Eigen::Vector3d& sensor_position) {
+  for (int a = 0; a < 3; ++a) {
+    while (grid_index(sensor_position)[a] < cfg_.shift_margin) shift(a, +1);
+    while (grid_index(sensor_position)[a] >= cfg_.dims[a] - cfg_.shift_margin) shift(a, -1);
+  }
+}
+
+void CubeMap::gather(const Eigen::Vector3d& sensor_position, PointCloud& edges, PointCloud& planes) const {
+  edges.clear();
+  planes.clear();
+  const std::array<int, 3> c = grid_index(sensor_position);
+  std::array<int, 3> g;
+  for (g[2] = c[2] - cfg_.search_half[2]; g[2] <= c[2] + cfg_.search_half[2]; ++g[2])
+    for (g[1] = c[1] - cfg_.search_half[1]; g[1] <= c[1] + cfg_.search_half[1]; ++g[1])
+      for (g[0] = c[0] - cfg_.search_half[0]; g[0] <= c[0] + cfg_.search_half[0]; ++g[0]) {
+        if (!inside(g)) continue;
+        const Cube& cube = cubes_[flat(g)];
+        edges.insert(edges.end(), cube.edges.begin(), cube.edges.end());
+        planes.insert(planes.end(), cube.planes.begin(), cube.planes.end());
+      }
+}
+
+void CubeMap::insert(const PointCloud& edges, const PointCloud& planes, double edge_leaf, double plane_leaf) {
+  std::vector<bool> touched(cubes_.size(), false);
+  auto add = [&](const PointCloud& cloud, PointCloud Cube::*member) {
+    for (const PointXYZI& p : cloud) {
+      const std::array<int, 3> g = grid_index(p.xyzd());
+      if (!inside(g)) continue;
+      const std::size_t i = flat(g);
+      (cubes_[i].*member).push_back(p);
+      touched[i] = true;
+    }
+  };
+  add(edges, &Cube::edges);
+  add(planes, &Cube::planes);
+  // A-LOAM re-filters the cubes around the sensor after each insertion; the cubes that received points
+  // are the ones that can have changed.
+  for (std::size_t i = 0; i < cubes_.size(); ++i) {
+    if (!touched[i]) continue;
+    cubes_[i].edges = voxel_downsample(cubes_[i].edges, edge_leaf);
+    cubes_[i].planes = voxel_downsample(cubes_[i].planes, plane_leaf);
+  }
+}
+
+std::size_t CubeMap::edge_points() const {
+  std::size_t n = 0;
+  for (const Cube& c : cubes_) n += c.edges.size();
+  return n;
+}
+
+std::size_t CubeMap::plane_points() const {
+  std::size_t n = 0;
+  for (const Cube& c : cubes_) n += c.planes.size();
+  return n;
+}
+
+}  // namespace sp

@@ -1,0 +1,68 @@
+#include "mapping/odometry_pipeline.hpp"
+
+#include "common/log.hpp"
+
+namespace sp {
+
+OdometryPipeline::OdometryPipeline(const PipelineConfig& cfg)
+    : cfg_(cfg), front_end_(make_front_end(cfg.frontend, cfg.odometry)), mapping_(cfg.mapping) {}
+
+OdometryPipeline::~OdometryPipeline() = default;
+
+void OdometryPipeline::warn(const std::string& message) {
+  ++warnings_;
+  log_warn("frame " + std::to_string(frames_) + ": " + message);
+}
+
+FrameResult OdometryPipeline::process(const PointCloud& cloud) {
+  FrameResult r;
+  Stopwatch total, stage;
+  const Features features = extract_features(cloud, cfg_.features);
+  r.ms_features = stage.elapsed_ms();
+  r.sharp = features.sharp.size();
+  r.flat = features.flat.size();
+  r.less_sharp = features.less_sharp.size();
+  r.less_flat = features.less_flat.size();
+
+  if (features.less_sharp.size() + features.less_flat.size() < std::size_t(cfg_.min_feature_points)) {
+    // Degenerate scan (empty, tiny, or blinded): keep the constant-velocity prediction from the refined
+    // motion, and restart the front-end's reference on the next good scan.
+    r.degenerate = true;
+    warn("degenerate scan (" + std::to_string(cloud.size()) + " points, " +
+         std::to_string(r.less_sharp + r.less_flat) + " feature points): pose predicted");
+    front_end_->reset();
+    r.T_w_curr = T_w_last_ * T_last_curr_;
+    r.T_wodom_curr = mapping_.T_wmap_wodom().inverse() * r.T_w_curr;
+  } else {
+    stage.reset();
+    const FrontEndResult fe = front_end_->estimate(features);
+    r.ms_front_end = stage.elapsed_ms();
+    r.front_end = fe.status;
+    if (fe.status == FrontEndStatus::few_correspondences) warn("front-end found few correspondences");
+    r.T_wodom_curr = T_wodom_last_ * fe.T_last_curr();  // the first result is the identity
+
+    stage.reset();
+    const MappingResult m = mapping_.process(features, r.T_wodom_curr);
+    r.ms_mapping = stage.elapsed_ms();
+    r.T_w_curr = m.T_w_curr;
+    r.mapped = m.matched;
+    if (!m.matched && mapped_frames_ > 0) warn("map too small to match (" + std::to_string(m.map_edges) + " edge, " +
+                                        std::to_string(m.map_planes) + " plane points)");
+    ++mapped_frames_;
+  }
+  if (frames_ > 0) {
+    T_last_curr_ = T_w_last_.inverse() * r.T_w_curr;
+    front_end_->observe_refined(T_last_curr_);
+  }
+  T_wodom_last_ = r.T_wodom_curr;
+  T_w_last_ = r.T_w_curr;
+  ++frames_;
+
+  timings_.features.add(r.ms_features);
+  timings_.front_end.add(r.ms_front_end);
+  timings_.mapping.add(r.ms_mapping);
+  timings_.total.add(total.elapsed_ms());
+  return r;
+}
+
+}  // namespace sp

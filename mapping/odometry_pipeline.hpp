@@ -1,0 +1,83 @@
+#pragma once
+// The whole LiDAR odometry, one scan at a time: feature extraction, a front-end (A-LOAM frame-to-frame,
+// constant velocity, later StickyPillars) for the odometry pose, and A-LOAM scan-to-map mapping for the
+// refined pose T_w_curr (../shared/reference/aloam.md). Lives in mapping/ because it uses both odometry
+// and mapping (dependencies point one way: odometry <- mapping <- apps).
+#include <cstddef>
+#include <memory>
+#include <string>
+
+#include "common/config.hpp"
+#include "common/pose.hpp"
+#include "common/timing.hpp"
+#include "mapping/laser_mapping.hpp"
+#include "odometry/feature_extraction.hpp"
+#include "odometry/front_end.hpp"
+#include "odometry/laser_odometry.hpp"
+
+namespace sp {
+
+struct PipelineConfig {
+  std::string frontend = "loam";  // loam | cv | stickypillars (not available yet)
+  // A scan with fewer feature points (less-sharp + less-flat) is degenerate: its pose is the
+  // constant-velocity prediction (last refined motion), it is neither matched nor mapped, and a warning
+  // is counted.
+  int min_feature_points = 100;
+  FeatureConfig features;
+  LaserOdometryConfig odometry;
+  MappingConfig mapping;
+
+  template <class V>
+  void visit(V& v) {
+    v("frontend", frontend);
+    v("min_feature_points", min_feature_points, {0, 10000000});
+    v.section("features", features);
+    v.section("odometry", odometry);
+    v.section("mapping", mapping);
+  }
+};
+
+struct FrameResult {
+  Pose T_w_curr = Pose::Identity();     // refined (mapping) pose, world = first scan's frame
+  Pose T_wodom_curr = Pose::Identity(); // front-end (odometry) pose
+  bool degenerate = false;
+  bool mapped = false;                  // matched against the map
+  FrontEndStatus front_end = FrontEndStatus::initialising;
+  std::size_t sharp = 0, flat = 0, less_sharp = 0, less_flat = 0;
+  double ms_features = 0, ms_front_end = 0, ms_mapping = 0;
+};
+
+struct PipelineTimings {
+  StageStats features, front_end, mapping, total;
+};
+
+class OdometryPipeline {
+ public:
+  // Throws sp::Error for an unknown or unavailable front-end.
+  explicit OdometryPipeline(const PipelineConfig& cfg);
+  ~OdometryPipeline();
+
+  FrameResult process(const PointCloud& cloud);
+
+  std::size_t frames() const { return frames_; }
+  // Degenerate scans, front-end frames with few correspondences, and scans (after the first mapped one)
+  // whose map neighbourhood was too small to match.
+  std::size_t warnings() const { return warnings_; }
+  const PipelineTimings& timings() const { return timings_; }
+  const FrontEnd& front_end() const { return *front_end_; }
+  const LaserMapping& mapping() const { return mapping_; }
+
+ private:
+  void warn(const std::string& message);
+
+  PipelineConfig cfg_;
+  std::unique_ptr<FrontEnd> front_end_;
+  LaserMapping mapping_;
+  Pose T_wodom_last_ = Pose::Identity(), T_w_last_ = Pose::Identity();
+  Pose T_last_curr_ = Pose::Identity();  // the last refined motion: the degenerate-scan prediction
+  std::size_t frames_ = 0, warnings_ = 0;
+  std::size_t mapped_frames_ = 0;  // scans added to the map
+  PipelineTimings timings_;
+};
+
+}  // namespace sp

@@ -1,0 +1,48 @@
+#include "odometry/kdtree.hpp"
+
+#include <nanoflann.hpp>
+#include <vector>
+
+namespace sp {
+
+struct KdTree::Impl {
+  // nanoflann's dataset adaptor over our own copy of the coordinates.
+  struct Points {
+    std::vector<Eigen::Vector3f> xyz;
+    std::size_t kdtree_get_point_count() const { return xyz.size(); }
+    float kdtree_get_pt(std::size_t i, std::size_t dim) const { return xyz[i][Eigen::Index(dim)]; }
+    template <class BBox>
+    bool kdtree_get_bbox(BBox&) const { return false; }
+  };
+  using Index = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Points, float, std::size_t>,
+                                                    Points, 3, std::size_t>;
+  static constexpr std::size_t kLeafMaxSize = 10;  // nanoflann's default leaf size
+
+  Points points;
+  std::unique_ptr<Index> index;
+};
+
+KdTree::KdTree() : impl_(std::make_unique<Impl>()) {}
+KdTree::~KdTree() = default;
+KdTree::KdTree(KdTree&&) noexcept = default;
+KdTree& KdTree::operator=(KdTree&&) noexcept = default;
+
+void KdTree::build(const PointCloud& cloud) {
+  impl_->index.reset();
+  impl_->points.xyz.resize(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) impl_->points.xyz[i] = cloud[i].xyz();
+  if (cloud.empty()) return;
+  impl_->index = std::make_unique<Impl::Index>(3, impl_->points,
+                                               nanoflann::KDTreeSingleIndexAdaptorParams(Impl::kLeafMaxSize));
+  impl_->index->buildIndex();
+}
+
+std::size_t KdTree::size() const { return impl_->points.xyz.size(); }
+
+std::size_t KdTree::knn(const Eigen::Vector3f& q, std::size_t k, std::size_t* indices,
+                        float* squared_distances) const {
+  if (!impl_->index || k == 0) return 0;
+  return impl_->index->knnSearch(q.data(), k, indices, squared_distances);
+}
+
+}  // namespace sp

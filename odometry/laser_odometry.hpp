@@ -1,0 +1,49 @@
+#pragma once
+// A-LOAM frame-to-frame odometry (laserOdometry, ../shared/reference/aloam.md section 2): the current
+// sharp / flat points against the last scan's less-sharp / less-flat clouds, point-to-line and
+// point-to-plane residuals, 2 association rounds x Ceres, starting from the previous relative motion.
+#include "odometry/front_end.hpp"
+#include "odometry/kdtree.hpp"
+#include "odometry/pose_problem.hpp"
+
+namespace sp {
+
+struct LaserOdometryConfig {
+  int association_rounds = 2;           // data association redone before each Ceres solve
+  double max_neighbour_dist_sq = 25.0;  // m^2; nearest-neighbour limit of every correspondence
+  double nearby_rings = 2.5;            // second / third points come from rings within +-2.5
+  int min_correspondences = 10;         // fewer: a warning, the solve still runs
+  SolverConfig solver;
+
+  template <class V>
+  void visit(V& v) {
+    v("association_rounds", association_rounds, {1, 100});
+    v("max_neighbour_dist_sq", max_neighbour_dist_sq, {0, 1e6});
+    v("nearby_rings", nearby_rings, {0, 100});
+    v("min_correspondences", min_correspondences, {0, 1000000});
+    v.section("solver", solver);
+  }
+};
+
+class LaserOdometry : public FrontEnd {
+ public:
+  explicit LaserOdometry(const LaserOdometryConfig& cfg) : cfg_(cfg) {}
+  std::string name() const override { return "loam"; }
+  FrontEndResult estimate(const Features& curr) override;
+  void reset() override { has_last_ = false; }
+
+ private:
+  int add_edges(const PointCloud& sharp, PoseProblem& problem) const;
+  int add_planes(const PointCloud& flat, PoseProblem& problem) const;
+  void set_last(const Features& curr);
+
+  LaserOdometryConfig cfg_;
+  bool has_last_ = false;
+  PointCloud corner_last_, surf_last_;  // the last scan's less-sharp and less-flat clouds
+  KdTree corner_tree_, surf_tree_;
+  // The estimate, kept between frames: each frame starts from the previous relative motion.
+  Eigen::Quaterniond q_last_curr_ = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d t_last_curr_ = Eigen::Vector3d::Zero();
+};
+
+}  // namespace sp

@@ -1,0 +1,51 @@
+#include "odometry/voxel_filter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <utility>
+
+namespace sp {
+namespace {
+
+// 21 bits a coordinate: +-2^20 voxels, i.e. +-200 km at a 0.2 m leaf, far beyond any KITTI drive.
+constexpr int kKeyBits = 21;
+constexpr std::int64_t kKeyOffset = std::int64_t(1) << (kKeyBits - 1);
+constexpr std::uint64_t kKeyMask = (std::uint64_t(1) << kKeyBits) - 1;
+
+std::uint64_t voxel_key(const PointXYZI& p, double inv_leaf) {
+  auto cell = [&](float v) {
+    return std::uint64_t(std::int64_t(std::floor(double(v) * inv_leaf)) + kKeyOffset) & kKeyMask;
+  };
+  return (cell(p.x) << (2 * kKeyBits)) | (cell(p.y) << kKeyBits) | cell(p.z);
+}
+
+}  // namespace
+
+PointCloud voxel_downsample(const PointCloud& cloud, double leaf) {
+  if (leaf <= 0.0 || cloud.empty()) return cloud;
+  const double inv_leaf = 1.0 / leaf;
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) keyed[i] = {voxel_key(cloud[i], inv_leaf), std::uint32_t(i)};
+  std::sort(keyed.begin(), keyed.end());
+
+  PointCloud out;
+  out.reserve(cloud.size() / 2);
+  for (std::size_t begin = 0; begin < keyed.size();) {
+    std::size_t end = begin;
+    double sx = 0, sy = 0, sz = 0, si = 0;
+    for (; end < keyed.size() && keyed[end].first == keyed[begin].first; ++end) {
+      const PointXYZI& p = cloud[keyed[end].second];
+      sx += p.x;
+      sy += p.y;
+      sz += p.z;
+      si += p.intensity;
+    }
+    const double n = double(end - begin);
+    out.push_back({float(sx / n), float(sy / n), float(sz / n), float(si / n)});
+    begin = end;
+  }
+  return out;
+}
+
+}  // namespace sp

@@ -1,0 +1,91 @@
+// A-LOAM scan-to-map mapping: convergence from a perturbed start, the odometry-to-map correction, and the
+// cube map's shifting and neighbourhood.
+#include <gtest/gtest.h>
+
+#include "mapping/cube_map.hpp"
+#include "mapping/laser_mapping.hpp"
+#include "simulator/simulator.hpp"
+
+namespace {
+
+double rotation_deg(const sp::Pose& T) { return sp::rotation_angle(T.rotation()) * 180.0 / M_PI; }
+
+sp::Pose perturbation(double metres, double degrees) {
+  sp::Pose D = sp::Pose::Identity();
+  D.translation() = Eigen::Vector3d(0.8, -0.5, 0.3).normalized() * metres;
+  D.linear() = Eigen::AngleAxisd(degrees * M_PI / 180.0, Eigen::Vector3d(0.2, 0.1, 1).normalized()).toRotationMatrix();
+  return D;
+}
+
+// Refines `features` from the odometry pose `start` and checks the error against `truth`.
+void expect_refined(sp::LaserMapping& mapping, const sp::Features& features, const sp::Pose& start,
+                         const sp::Pose& truth, double max_m, double max_deg) {
+  const sp::MappingResult r = mapping.process(features, start);
+  ASSERT_TRUE(r.matched);
+  EXPECT_GT(r.plane_matches, 500);
+  EXPECT_GT(r.edge_matches, 50);
+  const sp::Pose E = r.T_w_curr.inverse() * truth;
+  EXPECT_LT(E.translation().norm(), max_m);
+  EXPECT_LT(rotation_deg(E), max_deg);
+  // The correction maps the (perturbed) odometry pose onto the refined one.
+  EXPECT_LT(((mapping.T_wmap_wodom() * start).translation() - r.T_w_curr.translation()).norm(), 1e-9);
+}
+
+}  // namespace
+
+TEST(LoamMapping, ConvergesFromAPerturbedStart) {
+  sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
+  cfg.frames = 24;
+  cfg.seed = 5;
+  auto sim = sp::ScanSimulator::procedural(cfg);
+  const sp::FeatureConfig fc;
+  const std::size_t a = 18, b = 22;  // 3.6 m apart
+  const sp::Pose truth = sim->route().T_w_lidar[a].inverse() * sim->route().T_w_lidar[b];
+
+  const sp::Features features_a = sp::extract_features(sim->render(a), fc);
+  const sp::Features features_b = sp::extract_features(sim->render(b), fc);
+  sp::LaserMapping mapping(sp::MappingConfig{});
+  const sp::MappingResult first = mapping.process(features_a, sp::Pose::Identity());
+  EXPECT_FALSE(first.matched);  // the map is empty
+  EXPECT_GT(mapping.map().plane_points(), 1000u);
+  EXPECT_GT(mapping.map().edge_points(), 100u);
+
+  // A-LOAM's 2 rounds x 4 iterations contract a 0.2 m / 1 deg error about fivefold in one frame ...
+  const sp::Pose start = truth * perturbation(0.2, 1.0);
+  expect_refined(mapping, features_b, start, truth, 0.05, 0.1);
+  // ... and with more rounds they converge from 0.4 m / 2 deg.
+  sp::MappingConfig more;
+  more.rounds = 6;
+  sp::LaserMapping converging(more);
+  converging.process(features_a, sp::Pose::Identity());
+  expect_refined(converging, features_b, truth * perturbation(0.4, 2.0), truth, 0.02, 0.05);
+}
+
+TEST(LoamCubeMap, ShiftsAndClearsTheFarSlice) {
+  sp::CubeGridConfig cfg;  // 21 x 21 x 11 cubes of 50 m, origin in cube (10, 10, 5)
+  sp::CubeMap map(cfg);
+  // One point in grid column 0 (world x in [-525, -475)), one at the origin.
+  map.insert({{-500, 0, 0, 0}, {0, 0, 0, 0}}, {}, 0.4, 0.8);
+  EXPECT_EQ(map.edge_points(), 2u);
+  map.recentre(Eigen::Vector3d(300, 0, 0));  // grid column 16: inside the margin, no shift
+  EXPECT_EQ(map.shifts(), 0u);
+  map.recentre(Eigen::Vector3d(400, 0, 0));  // column 18 = 21 - 3: shift once, column 0 falls off
+  EXPECT_EQ(map.shifts(), 1u);
+  EXPECT_EQ(map.edge_points(), 1u);
+
+  sp::PointCloud edges, planes;
+  map.gather(Eigen::Vector3d(400, 0, 0), edges, planes);
+  EXPECT_TRUE(edges.empty());  // the origin is 8 cubes away, outside the 5 x 5 x 3 neighbourhood
+  map.gather(Eigen::Vector3d(60, 0, 0), edges, planes);
+  EXPECT_EQ(edges.size(), 1u);
+}
+
+TEST(LoamCubeMap, RefiltersCubesOnInsertion) {
+  sp::CubeMap map(sp::CubeGridConfig{});
+  sp::PointCloud planes;
+  for (int i = 0; i < 100; ++i) planes.push_back({0.01f * float(i % 10), 0.01f * float(i / 10), 0, 0});
+  map.insert({}, planes, 0.4, 0.8);
+  EXPECT_EQ(map.plane_points(), 1u);  // all in one 0.8 m voxel
+  map.insert({}, planes, 0.4, 0.8);
+  EXPECT_EQ(map.plane_points(), 1u);  // the map does not grow with repeated points
+}

@@ -1,0 +1,134 @@
+// A-LOAM frame-to-frame odometry: recovery of a known motion between two simulated scans (and between two
+// real KITTI scans when ../shared/kitti is present), the constant-velocity front-end and the factory.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <vector>
+
+#include "common/error.hpp"
+#include "data/frames.hpp"
+#include "data/kitti_io.hpp"
+#include "data/sequence.hpp"
+#include "odometry/constant_velocity.hpp"
+#include "odometry/laser_odometry.hpp"
+#include "simulator/simulator.hpp"
+
+namespace {
+
+double rotation_deg(const sp::Pose& T) { return sp::rotation_angle(T.rotation()) * 180.0 / M_PI; }
+
+// Error of an estimated relative pose against the truth: translation (m) and rotation (deg).
+std::pair<double, double> pose_error(const sp::Pose& estimate, const sp::Pose& truth) {
+  const sp::Pose E = estimate.inverse() * truth;
+  return {E.translation().norm(), rotation_deg(E)};
+}
+
+// Feeds `scans` in order; returns the estimated motion of each scan after the first (the last one's
+// status and correspondence counts are checked).
+std::vector<sp::Pose> estimate_motions(sp::FrontEnd& fe, const std::vector<sp::PointCloud>& scans) {
+  const sp::FeatureConfig features;
+  std::vector<sp::Pose> motions;
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    const sp::FrontEndResult r = fe.estimate(sp::extract_features(scans[i], features));
+    EXPECT_EQ(r.status, i == 0 ? sp::FrontEndStatus::initialising : sp::FrontEndStatus::tracked);
+    if (i == 0) continue;
+    EXPECT_GT(r.edge_correspondences, 50);
+    EXPECT_GT(r.plane_correspondences, 200);
+    motions.push_back(r.T_last_curr());
+  }
+  return motions;
+}
+
+}  // namespace
+
+// A-LOAM solves 2 rounds x 4 Ceres iterations with a Huber loss: from a standing start it recovers only part
+// of a 0.9 m motion (about 0.25 m a round), and the constant-velocity start carries the estimate to the
+// truth within three frames. That is the regime it runs in, and the one tested here.
+TEST(LoamOdometry, RecoversSimulatedMotion) {
+  sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
+  cfg.frames = 24;
+  cfg.seed = 3;
+  auto sim = sp::ScanSimulator::procedural(cfg);
+  const std::size_t first = 15, last = 21;
+  std::vector<sp::PointCloud> scans;
+  for (std::size_t i = first; i <= last; ++i) scans.push_back(sim->render(i));
+
+  sp::LaserOdometry odometry(sp::LaserOdometryConfig{});
+  const std::vector<sp::Pose> motions = estimate_motions(odometry, scans);
+  for (std::size_t k = 3; k < motions.size(); ++k) {  // after three frames of warm-up
+    const std::size_t i = first + k + 1;
+    const sp::Pose truth = sim->route().T_w_lidar[i - 1].inverse() * sim->route().T_w_lidar[i];
+    ASSERT_GT(truth.translation().norm(), 0.5);  // the car is moving
+    const auto [t_err, r_err] = pose_error(motions[k], truth);
+    EXPECT_LT(t_err, 0.02) << "frame " << i << ", motion " << truth.translation().transpose();
+    EXPECT_LT(r_err, 0.05) << "frame " << i;
+  }
+
+  // With enough association rounds the estimator converges from identity in a single frame pair.
+  sp::LaserOdometryConfig many;
+  many.association_rounds = 8;
+  sp::LaserOdometry converged(many);
+  const sp::Pose truth = sim->route().T_w_lidar[last - 1].inverse() * sim->route().T_w_lidar[last];
+  const auto [t_err, r_err] = pose_error(estimate_motions(converged, {scans[scans.size() - 2], scans.back()})[0], truth);
+  EXPECT_LT(t_err, 0.02);
+  EXPECT_LT(r_err, 0.05);
+}
+
+TEST(LoamOdometry, RecoversRealKittiMotion) {
+  const std::filesystem::path root = std::filesystem::path(SP_SHARED_DIR) / "kitti";
+  if (!std::filesystem::exists(root / "sequences/00/velodyne/000002.bin") ||
+      !std::filesystem::exists(root / "semantic_kitti_poses/00.txt"))
+    GTEST_SKIP() << "no real KITTI fixtures under " << root;
+  const sp::KittiSequence seq(root.string(), "00");
+  // SemanticKITTI's poses are frame-to-frame accurate (~2 cm) at the start of 00; the official ones are not.
+  const std::vector<sp::Pose> P = sp::read_poses((root / "semantic_kitti_poses/00.txt").string());
+  auto truth = [&](std::size_t i) {
+    return sp::relative_pose(sp::lidar_pose_from_camera(P[i - 1], seq.Tr()), sp::lidar_pose_from_camera(P[i], seq.Tr()));
+  };
+  sp::LaserOdometry odometry(sp::LaserOdometryConfig{});
+  const std::vector<sp::Pose> motions = estimate_motions(odometry, {seq.cloud(0), seq.cloud(1), seq.cloud(2)});
+  // 0 -> 1 starts from a standing start (0.67 m to recover), 1 -> 2 from the 0 -> 1 estimate.
+  const auto [t01, r01] = pose_error(motions[0], truth(1));
+  EXPECT_LT(t01, 0.10);
+  EXPECT_LT(r01, 0.15);
+  const auto [t12, r12] = pose_error(motions[1], truth(2));
+  EXPECT_LT(t12, 0.03) << "motion " << truth(2).translation().transpose();
+  EXPECT_LT(r12, 0.1);
+}
+
+TEST(LoamOdometry, ConstantVelocityPredictsTheRefinedMotion) {
+  sp::ConstantVelocityFrontEnd cv;
+  const sp::Features none;
+  EXPECT_EQ(cv.estimate(none).status, sp::FrontEndStatus::initialising);
+  sp::Pose motion = sp::Pose::Identity();
+  motion.translation() = Eigen::Vector3d(1.0, 0.1, 0);
+  motion.linear() = Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  cv.observe_refined(motion);
+  const sp::FrontEndResult r = cv.estimate(none);
+  EXPECT_EQ(r.status, sp::FrontEndStatus::tracked);
+  EXPECT_LT(pose_error(r.T_last_curr(), motion).first, 1e-12);
+  EXPECT_LT(pose_error(r.T_last_curr(), motion).second, 1e-6);
+}
+
+TEST(LoamOdometry, FrontEndFactory) {
+  const sp::LaserOdometryConfig cfg;
+  EXPECT_EQ(sp::make_front_end("loam", cfg)->name(), "loam");
+  EXPECT_EQ(sp::make_front_end("cv", cfg)->name(), "cv");
+  try {
+    sp::make_front_end("stickypillars", cfg);
+    FAIL() << "stickypillars must not be available yet";
+  } catch (const sp::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not available yet"), std::string::npos);
+  }
+  EXPECT_THROW(sp::make_front_end("icp", cfg), sp::Error);
+}
+
+TEST(LoamOdometry, FewCorrespondencesAreReported) {
+  sp::LaserOdometry odometry(sp::LaserOdometryConfig{});
+  sp::Features f;
+  f.flat = f.less_flat = {{10, 0, 0, 0}, {10, 1, 0, 0}};
+  odometry.estimate(f);
+  const sp::FrontEndResult r = odometry.estimate(f);
+  EXPECT_EQ(r.status, sp::FrontEndStatus::few_correspondences);
+  EXPECT_LT(r.T_last_curr().translation().norm(), 1e-9);  // nothing to move the estimate
+}

@@ -1,0 +1,123 @@
+// The whole pipeline (features, A-LOAM front-end, mapping): drift on a short simulated sequence, the
+// constant-velocity front-end, and bad input (empty and tiny scans must not crash: pose kept, warning
+// counted).
+#include <gtest/gtest.h>
+
+#include "common/log.hpp"
+#include "mapping/odometry_pipeline.hpp"
+#include "simulator/simulator.hpp"
+
+namespace {
+
+double rotation_deg(const sp::Pose& T) { return sp::rotation_angle(T.rotation()) * 180.0 / M_PI; }
+
+struct Drift {
+  double distance = 0, final_error = 0, final_rotation_deg = 0;
+};
+
+// Runs `frames` simulated frames through a pipeline; errors against the route relative to frame 0.
+Drift run_sequence(const std::string& profile, int frames, const std::string& frontend) {
+  sp::SimulatorConfig sim_cfg = sp::load_simulator_config("", profile);
+  sim_cfg.frames = frames;
+  sim_cfg.seed = 11;
+  auto sim = sp::ScanSimulator::procedural(sim_cfg);
+  sp::PipelineConfig cfg;
+  cfg.frontend = frontend;
+  sp::OdometryPipeline pipeline(cfg);
+  const auto& T = sim->route().T_w_lidar;
+  Drift d;
+  sp::Pose estimate = sp::Pose::Identity();
+  for (int i = 0; i < frames; ++i) {
+    estimate = pipeline.process(sim->render(std::size_t(i))).T_w_curr;
+    if (i > 0) d.distance += (T[std::size_t(i)].translation() - T[std::size_t(i) - 1].translation()).norm();
+  }
+  const sp::Pose truth = T[0].inverse() * T.back();
+  const sp::Pose E = estimate.inverse() * truth;
+  d.final_error = E.translation().norm();
+  d.final_rotation_deg = rotation_deg(E);
+  EXPECT_EQ(pipeline.frames(), std::size_t(frames));
+  EXPECT_EQ(pipeline.warnings(), 0u);
+  EXPECT_EQ(pipeline.timings().total.count(), std::size_t(frames));
+  return d;
+}
+
+sp::PointCloud ring_of_points(std::size_t n) {
+  sp::PointCloud c;
+  for (std::size_t i = 0; i < n; ++i) c.push_back({10.f, float(i) * 0.01f, 0.f, 1.f});
+  return c;
+}
+
+}  // namespace
+
+TEST(LoamPipeline, DriftOnASimulatedUrbanSequence) {
+  const Drift d = run_sequence("urban", 80, "loam");
+  RecordProperty("distance_m", std::to_string(d.distance));
+  RecordProperty("final_error_m", std::to_string(d.final_error));
+  ASSERT_GT(d.distance, 30.0);
+  // A-LOAM's own level on real KITTI is ~1 % t_rel; on this sequence it reaches ~0.2 % of the distance.
+  EXPECT_LT(d.final_error, 0.01 * d.distance) << d.final_error << " m over " << d.distance << " m";
+  EXPECT_LT(d.final_rotation_deg, 0.5);
+}
+
+TEST(LoamPipeline, ConstantVelocityFrontEndRuns) {
+  const Drift d = run_sequence("residential", 40, "cv");
+  EXPECT_LT(d.final_error, 0.02 * d.distance) << d.final_error << " m over " << d.distance << " m";
+}
+
+TEST(LoamPipeline, EmptyAndTinyScansKeepThePredictedPose) {
+  sp::set_log_level(sp::LogLevel::error);  // the warnings are expected here
+  sp::SimulatorConfig sim_cfg = sp::load_simulator_config("", "urban");
+  sim_cfg.frames = 30;
+  sim_cfg.seed = 2;
+  auto sim = sp::ScanSimulator::procedural(sim_cfg);
+  const auto& T = sim->route().T_w_lidar;
+  sp::OdometryPipeline pipeline(sp::PipelineConfig{});
+  sp::FrameResult good;
+  for (std::size_t i = 10; i < 20; ++i) good = pipeline.process(sim->render(i));
+  EXPECT_EQ(pipeline.warnings(), 0u);
+  // Errors of the poses of frames after 19 relative to frame 19's estimate.
+  auto error_from_19 = [&](const sp::FrameResult& r, std::size_t i) {
+    const sp::Pose estimate = good.T_w_curr.inverse() * r.T_w_curr, truth = T[19].inverse() * T[i];
+    return (estimate.translation() - truth.translation()).norm();
+  };
+
+  // Frame 20 arrives empty, frame 21 with a handful of points: predicted at constant velocity.
+  const sp::FrameResult empty = pipeline.process({});
+  EXPECT_TRUE(empty.degenerate);
+  EXPECT_FALSE(empty.mapped);
+  EXPECT_EQ(pipeline.warnings(), 1u);
+  EXPECT_LT(error_from_19(empty, 20), 0.03);
+  const sp::FrameResult tiny = pipeline.process(ring_of_points(20));
+  EXPECT_TRUE(tiny.degenerate);
+  EXPECT_EQ(pipeline.warnings(), 2u);
+  EXPECT_LT(error_from_19(tiny, 21), 0.06);
+
+  // Good scans afterwards are tracked again (the front-end restarts, mapping refines).
+  for (std::size_t i = 22; i < 25; ++i) {
+    const sp::FrameResult back = pipeline.process(sim->render(i));
+    EXPECT_FALSE(back.degenerate);
+    EXPECT_TRUE(back.mapped);
+    EXPECT_LT(error_from_19(back, i), 0.05) << "frame " << i;
+  }
+  EXPECT_EQ(pipeline.warnings(), 2u);
+  EXPECT_EQ(pipeline.frames(), 15u);
+  sp::set_log_level(sp::LogLevel::info);
+}
+
+TEST(LoamPipeline, EmptyFirstScans) {
+  sp::set_log_level(sp::LogLevel::error);
+  sp::OdometryPipeline pipeline(sp::PipelineConfig{});
+  for (int i = 0; i < 3; ++i) {
+    const sp::FrameResult r = pipeline.process(i == 1 ? ring_of_points(3) : sp::PointCloud{});
+    EXPECT_TRUE(r.degenerate);
+    EXPECT_TRUE(r.T_w_curr.isApprox(sp::Pose::Identity()));
+  }
+  EXPECT_EQ(pipeline.warnings(), 3u);
+  sp::set_log_level(sp::LogLevel::info);
+}
+
+TEST(LoamPipeline, UnknownFrontEndIsRejected) {
+  sp::PipelineConfig cfg;
+  cfg.frontend = "stickypillars";
+  EXPECT_ANY_THROW(sp::OdometryPipeline{cfg});
+}
