@@ -12,6 +12,7 @@
 #include "data/rings.hpp"
 #include "data/scan_stats.hpp"
 #include "data/sequence.hpp"
+#include "simulator/dataset.hpp"
 #include "simulator/simulator.hpp"
 #include "test_helpers.hpp"
 
@@ -290,6 +291,92 @@ TEST(Simulator, RejectsBadRequests) {
   req.output_root = temp_dir("bad").string();
   req.poses_file = (temp_dir("bad") / "missing.txt").string();
   EXPECT_THROW(simulate_sequence(req), Error);
+}
+
+
+double yaw_of(const Pose& T) { return std::atan2(T.linear()(1, 0), T.linear()(0, 0)); }
+
+TEST(SimulatorRoute, GridRoutesTurnStopAndRespectSpeeds) {
+  SimulatorConfig cfg = load_simulator_config("", "urban");
+  cfg.route.stop_probability = 0.6;
+  cfg.route.turn_probability = 0.6;
+  const Route r = make_procedural_route(cfg.route, cfg.world, cfg.sensor, 900, 3);
+  ASSERT_EQ(r.T_w_lidar.size(), 900u);
+  double max_speed = 0, total_yaw = 0;
+  int standing = 0;
+  for (std::size_t i = 1; i < r.T_w_lidar.size(); ++i) {
+    const double v = (r.T_w_lidar[i].translation() - r.T_w_lidar[i - 1].translation()).norm() / 0.1;
+    max_speed = std::max(max_speed, v);
+    if (v < 0.05) ++standing;
+    total_yaw += std::abs(std::remainder(yaw_of(r.T_w_lidar[i]) - yaw_of(r.T_w_lidar[i - 1]), 2 * M_PI));
+  }
+  EXPECT_LE(max_speed, cfg.route.cruise_speed * (1 + cfg.route.speed_variation) + 0.1);
+  EXPECT_GT(max_speed, 0.8 * cfg.route.cruise_speed);
+  EXPECT_GE(standing, 10);                // at least one stop of a second or more
+  EXPECT_GT(total_yaw, M_PI_2 * 0.9);     // at least one corner
+  EXPECT_EQ(r.times.size(), 900u);
+  EXPECT_NEAR(r.times[10] - r.times[9], 0.1, 1e-12);
+}
+
+TEST(SimulatorRoute, HighwayIsFastAndSmooth) {
+  SimulatorConfig cfg = load_simulator_config("", "highway");
+  const Route r = make_procedural_route(cfg.route, cfg.world, cfg.sensor, 300, 5);
+  double vmin = 1e9, vmax = 0, max_pitch = 0;
+  for (std::size_t i = 1; i < r.T_w_lidar.size(); ++i) {
+    const double v = (r.T_w_lidar[i].translation() - r.T_w_lidar[i - 1].translation()).norm() / 0.1;
+    vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+    max_pitch = std::max(max_pitch, std::abs(std::asin(r.T_w_lidar[i].linear()(2, 0))));
+  }
+  EXPECT_GT(vmax, 20.0);
+  EXPECT_LE(vmax, 25.0);
+  EXPECT_GT(vmin, 12.0);
+  EXPECT_LT(max_pitch, std::atan(cfg.world.max_slope) + 0.005);
+}
+
+TEST(SimulatorWorld, TrafficMovesAlongTheRoad) {
+  SimulatorConfig cfg = load_simulator_config("", "highway");
+  cfg.frames = 100;
+  auto sim = ScanSimulator::procedural(cfg);
+  const World& w = sim->world();
+  ASSERT_GT(w.actors.size(), 3u);
+  int oncoming = 0, same = 0;
+  for (const Actor& a : w.actors) {
+    const auto p0 = actor_pose(a, sim->route().path, 2.0, sim->route().s_of_frame[20]);
+    const auto p1 = actor_pose(a, sim->route().path, 3.0, sim->route().s_of_frame[30]);
+    if (!p0 || !p1) continue;
+    const double moved = (p1->translation() - p0->translation()).norm();
+    EXPECT_GT(moved, 5.0);   // vehicles drive (a speed of at least 5 m/s here)
+    EXPECT_LT(moved, 40.0);
+    // Driving direction: oncoming vehicles face against the ego's heading.
+    const Eigen::Vector3d fwd = p0->linear().col(0);
+    const Eigen::Vector3d ego_fwd = sim->route().path.at(sim->route().s_of_frame[20]).tangent;
+    (a.oncoming ? oncoming : same) += 1;
+    if (a.oncoming) EXPECT_LT(fwd.dot(ego_fwd), 0.0);
+    // Nobody drives through the ego car.
+    const Eigen::Vector3d ego = sim->route().T_w_lidar[20].translation();
+    EXPECT_GT((p0->translation() - ego).head<2>().norm(), 3.0);
+  }
+  EXPECT_GT(oncoming, 0);
+  EXPECT_GT(same, 0);
+}
+
+TEST(SimulatorDataset, WritesTheRequestedSequences) {
+  DatasetRequest req;
+  req.output_root = temp_dir("ds").string();
+  req.frames = 2;
+  req.only = {"04", "10"};
+  req.progress = false;
+  EXPECT_EQ(simulate_dataset(req), 2);
+  EXPECT_EQ(KittiSequence(req.output_root, "04").size(), 2u);
+  EXPECT_EQ(KittiSequence(req.output_root, "10").size(), 2u);
+  EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(req.output_root) / "sequences" / "05"));
+  const SimulatorConfig c10 = load_simulator_config(req.output_root + "/sequences/10/simulator.yaml");
+  EXPECT_EQ(c10.profile, "country");  // 10 is a test sequence of the country profile
+  req.only = {"11"};
+  EXPECT_THROW(simulate_dataset(req), Error);
+  int train = 0;
+  for (const auto& s : kitti_like_sequences()) train += s.train;
+  EXPECT_EQ(train, 7);  // 00-06 train, 07-10 test
 }
 
 }  // namespace
