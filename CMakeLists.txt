@@ -43,6 +43,7 @@ add_subdirectory(data)
 add_subdirectory(simulator)
 add_subdirectory(odometry)
 add_subdirectory(mapping)
+add_subdirectory(evaluation)
 add_subdirectory(apps)
 
 if(SP_BUILD_TESTS)

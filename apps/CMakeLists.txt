@@ -6,3 +6,5 @@ add_executable(sp_odom sp_odom.cpp)
 target_link_libraries(sp_odom PRIVATE sp_mapping sp_simulator CLI11::CLI11 sp_warnings)
 # Where sp_odom generates its default simulated sequence when no KITTI root is given.
 target_compile_definitions(sp_odom PRIVATE SP_DEFAULT_SIM_ROOT="${PROJECT_BINARY_DIR}/sim_kitti")
+add_executable(sp_eval sp_eval.cpp)
+target_link_libraries(sp_eval PRIVATE sp_evaluation CLI11::CLI11 nlohmann_json::nlohmann_json sp_warnings)

@@ -170,6 +170,22 @@ void write_times(const std::string& path, const std::vector<double>& times) {
   if (!out) throw Error(path + ": write failed");
 }
 
+std::vector<std::size_t> read_frame_indices(const std::string& path) {
+  auto in = open_text(path);
+  std::vector<std::size_t> out;
+  std::string line;
+  for (std::size_t ln = 1; std::getline(in, line); ++ln) {
+    if (blank(line)) continue;
+    std::istringstream is(line);
+    long long v;
+    std::string rest;
+    if (!(is >> v) || (is >> rest) || v < 0) throw Error(where(path, ln) + ": expected one non-negative frame index");
+    if (!out.empty() && std::size_t(v) <= out.back()) throw Error(where(path, ln) + ": frame indices must increase");
+    out.push_back(std::size_t(v));
+  }
+  return out;
+}
+
 std::vector<Pose> read_poses(const std::string& path, double rigid_tol) {
   auto in = open_text(path);
   std::vector<Pose> poses;

@@ -55,6 +55,10 @@ class PoseFileWriter {
   std::ofstream out_;
 };
 
+// sp_odom's NN_frames.txt: the original frame index of each pose line, one non-negative integer a line,
+// strictly increasing.
+std::vector<std::size_t> read_frame_indices(const std::string& path);
+
 // Frame file name inside a velodyne directory: 000042.bin
 std::string frame_file_name(std::size_t index);
 

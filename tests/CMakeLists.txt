@@ -27,3 +27,8 @@ sp_test(test_loam_pipeline sp_mapping sp_simulator)
 sp_test(test_loam_cli sp_simulator)
 target_compile_definitions(test_loam_cli PRIVATE SP_ODOM_BIN="$<TARGET_FILE:sp_odom>")
 add_dependencies(test_loam_cli sp_odom)
+
+# Evaluation (evaluation/, sp_eval).
+sp_test(test_eval sp_evaluation nlohmann_json::nlohmann_json)
+target_compile_definitions(test_eval PRIVATE SP_EVAL_BIN="$<TARGET_FILE:sp_eval>")
+add_dependencies(test_eval sp_eval)
