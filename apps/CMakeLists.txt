@@ -8,3 +8,5 @@ target_link_libraries(sp_odom PRIVATE sp_mapping sp_simulator CLI11::CLI11 sp_wa
 target_compile_definitions(sp_odom PRIVATE SP_DEFAULT_SIM_ROOT="${PROJECT_BINARY_DIR}/sim_kitti")
 add_executable(sp_eval sp_eval.cpp)
 target_link_libraries(sp_eval PRIVATE sp_evaluation CLI11::CLI11 nlohmann_json::nlohmann_json sp_warnings)
+add_executable(sp_register_bench sp_register_bench.cpp)
+target_link_libraries(sp_register_bench PRIVATE sp_evaluation sp_simulator CLI11::CLI11 nlohmann_json::nlohmann_json sp_warnings)

@@ -1,0 +1,86 @@
+// sp_register_bench: the registration benchmark of the paper's Table 1 on a dataset root (real KITTI when
+// given, the simulated KITTI-like set otherwise): sources every 30 frames of 08-10, all targets within 5 m,
+// every method from identity, errors against ground truth.
+//   sp_register_bench [--kitti-root ROOT] [--seqs 08,09,10] [--methods icp_p2p,icp_p2plane,gicp,ndt,loam]
+//                     [--max-pairs N] [--skip-first F] [--threads T] [--output DIR] [--config FILE]
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "common/config.hpp"
+#include "common/error.hpp"
+#include "evaluation/registration_bench.hpp"
+#include "simulator/dataset.hpp"
+
+namespace {
+struct BenchAppConfig {
+  sp::DatasetSourceConfig dataset;
+  sp::RegistrationBenchConfig bench;
+  template <class V>
+  void visit(V& v) {
+    v.section("dataset", dataset);
+    v.section("bench", bench);
+  }
+};
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Registration benchmark (the paper's Table 1)"};
+  std::string root, output = "results/registration", config;
+  std::vector<std::string> seqs, methods = sp::registration_method_names();
+  int max_pairs = -1, skip_first = -1, threads = 1;
+  bool quiet = false, no_paper = false;
+  app.add_option("--kitti-root", root, "dataset root with sequences/ and poses/");
+  app.add_option("--seqs", seqs, "test sequences (default 08,09,10)")->delimiter(',');
+  app.add_option("--methods", methods, "methods to run")->delimiter(',');
+  app.add_option("--max-pairs", max_pairs, "at most this many pairs a sequence (even subsample; 0: all)");
+  app.add_option("--skip-first", skip_first, "drop the first frames of each sequence (paper: 500 of real 08)");
+  app.add_option("--threads", threads, "pairs registered in parallel (timings stay per pair and core)")->check(CLI::PositiveNumber);
+  app.add_option("--output", output, "directory for the per-pair CSV, the table and the JSON");
+  app.add_option("--config", config, "YAML with dataset / bench sections")->check(CLI::ExistingFile);
+  app.add_flag("--quiet", quiet, "no progress bar");
+  app.add_flag("--no-paper", no_paper, "leave out the paper's reference rows");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    BenchAppConfig cfg = sp::load_config<BenchAppConfig>(config);
+    if (!seqs.empty()) {
+      cfg.bench.sequences.clear();
+      for (const auto& s : seqs) cfg.bench.sequences.push_back(std::stoi(s));
+    }
+    if (max_pairs >= 0) cfg.bench.max_pairs = max_pairs;
+    if (skip_first >= 0) cfg.bench.skip_first = skip_first;
+    std::vector<std::string> ids;
+    for (double s : cfg.bench.sequences) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "%02d", int(s));
+      ids.push_back(buf);
+    }
+    const std::string data_root = sp::resolve_dataset_root(root, cfg.dataset, ids, "sp_register_bench");
+    std::filesystem::create_directories(output);
+    const auto out = std::filesystem::path(output);
+    sp::write_text_file((out / "config.yaml").string(), sp::config_to_yaml(cfg));
+    const auto rows = sp::run_registration_bench(data_root, methods, cfg.bench, (out / "registration_pairs.csv").string(),
+                                                 threads, !quiet);
+    const std::string table = sp::registration_table_markdown(rows, !no_paper);
+    std::printf("Registration on %s, sequences", data_root.c_str());
+    for (const auto& id : ids) std::printf(" %s", id.c_str());
+    std::printf(" (times on one core a pair)\n\n%s", table.c_str());
+    sp::write_text_file((out / "registration.md").string(), table);
+    nlohmann::json j;
+    j["root"] = data_root;
+    for (const auto& r : rows) {
+      const auto& s = r.summary;
+      j["methods"][r.method] = {{"label", r.label},       {"rot_mean_deg", s.rot_mean}, {"rot_max_deg", s.rot_max},
+                                {"trans_mean_m", s.trans_mean}, {"trans_max_m", s.trans_max}, {"time_mean_s", s.time_mean_ms / 1000.0},
+                                {"recall", s.recall},     {"pairs", s.pairs},         {"refused", s.refused}};
+    }
+    sp::write_text_file((out / "registration.json").string(), j.dump(2) + "\n");
+    std::printf("\nwritten: %s/{registration_pairs.csv,registration.md,registration.json,config.yaml}\n", output.c_str());
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sp_register_bench: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,77 @@
+// Registration methods and the benchmark runner on simulated pairs.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "common/error.hpp"
+#include "data/frames.hpp"
+#include "evaluation/registration_bench.hpp"
+#include "simulator/simulator.hpp"
+#include "test_helpers.hpp"
+
+namespace sp {
+namespace {
+
+TEST(RegistrationMethods, RecoverTheMotionOfAConsecutivePair) {
+  SimulatorConfig cfg = load_simulator_config("", "urban");
+  cfg.frames = 40;
+  auto sim = ScanSimulator::procedural(cfg);
+  const PointCloud a = sim->render(38), b = sim->render(39);
+  const Pose T_gt = relative_pose(sim->route().T_w_lidar[38], sim->route().T_w_lidar[39]);
+  ASSERT_GT(T_gt.translation().norm(), 0.5);
+  RegistrationMethodsConfig mc;
+  for (const std::string name : {"icp_p2plane", "gicp", "ndt"}) {
+    auto m = make_registration_method(name, mc);
+    const RegistrationOutput out = m->align(a, b);
+    ASSERT_TRUE(out.ok) << name;
+    const double terr = (out.T_source_target.translation() - T_gt.translation()).norm();
+    const double rerr = rotation_error_chordal(out.T_source_target.linear(), T_gt.linear()) * 180.0 / M_PI;
+    EXPECT_LT(terr, 0.15) << name << " true motion " << T_gt.translation().norm();
+    EXPECT_LT(rerr, 0.3) << name;
+  }
+  // The A-LOAM step is built for small residual motions after a constant-velocity prediction: from
+  // identity it moves towards the truth in its 2 x 4 iterations but does not reach it (why A-LOAM breaks
+  // when frames are skipped).
+  const RegistrationOutput loam = make_registration_method("loam", mc)->align(a, b);
+  ASSERT_TRUE(loam.ok);
+  const double loam_err = (loam.T_source_target.translation() - T_gt.translation()).norm();
+  EXPECT_LT(loam_err, 0.9 * T_gt.translation().norm());
+  EXPECT_THROW(make_registration_method("magic", mc), Error);
+  EXPECT_THROW(make_registration_method("stickypillars", mc), Error);
+}
+
+TEST(RegistrationBench, WritesPairsAsProducedAndResumes) {
+  const auto root = test::temp_dir("root");
+  SequenceRequest req;
+  req.output_root = root.string();
+  req.sequence = "09";
+  req.config = load_simulator_config("", "country");
+  req.config.frames = 35;
+  req.progress = false;
+  simulate_sequence(req);
+  RegistrationBenchConfig cfg;
+  cfg.sequences = {9};
+  cfg.max_pairs = 3;
+  const std::string csv = (root / "pairs.csv").string();
+  const auto rows = run_registration_bench(root.string(), {"loam"}, cfg, csv, 1, false);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].summary.pairs, 3);
+  auto lines = [&] {
+    std::ifstream in(csv);
+    int n = 0;
+    for (std::string l; std::getline(in, l);) ++n;
+    return n;
+  };
+  EXPECT_EQ(lines(), 4);  // header + 3 pairs
+  // A rerun finds every pair in the CSV and registers nothing again.
+  const auto again = run_registration_bench(root.string(), {"loam"}, cfg, csv, 1, false);
+  EXPECT_EQ(lines(), 4);
+  EXPECT_NEAR(again[0].summary.trans_mean, rows[0].summary.trans_mean, 1e-5);  // CSV keeps 6 decimals
+  const std::string md = registration_table_markdown(rows);
+  EXPECT_NE(md.find("A-LOAM frame-to-frame"), std::string::npos);
+  EXPECT_NE(md.find("StickyPillars (paper, real KITTI) | 0.109 / 1.439"), std::string::npos);
+  EXPECT_THROW(run_registration_bench(root.string(), {"loam"}, RegistrationBenchConfig{}, csv, 1, false), Error);  // no 08
+}
+
+}  // namespace
+}  // namespace sp
