@@ -11,6 +11,7 @@ namespace sp {
 namespace {
 
 std::string num(double v) {
+  if (std::abs(v) < 1e-9) v = 0.0;  // no "-0" tick labels
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.6g", v);
   return buf;
