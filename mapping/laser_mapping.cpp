@@ -27,9 +27,9 @@ Pose pose_from(const Eigen::Quaterniond& q, const Eigen::Vector3d& t) {
 // The k nearest map points of x, when the farthest of them is within the limit.
 bool close_neighbours(const KdTree& tree, const PointCloud& map, const Eigen::Vector3d& x, int k,
                       double max_dist_sq, Eigen::MatrixXd& points) {
-  std::size_t idx[64];
-  float d2[64];
-  const std::size_t want = std::size_t(std::min(k, 64));
+  std::size_t idx[MappingConfig::kMaxNeighbours];
+  float d2[MappingConfig::kMaxNeighbours];
+  const std::size_t want = std::size_t(std::min(k, MappingConfig::kMaxNeighbours));
   if (tree.knn(x.cast<float>(), want, idx, d2) != want || d2[want - 1] >= max_dist_sq) return false;
   points.resize(Eigen::Index(want), 3);
   for (std::size_t i = 0; i < want; ++i) points.row(Eigen::Index(i)) = map[idx[i]].xyzd().transpose();

@@ -14,6 +14,7 @@
 namespace sp {
 
 struct MappingConfig {
+  static constexpr int kMaxNeighbours = 64;  // bound of `neighbours` (stack buffers of the searches)
   double line_leaf = 0.4;   // m; voxel leaf of the current less-sharp cloud and the map's edge points
   double plane_leaf = 0.8;  // m; A-LOAM's KITTI value; the StickyPillars paper uses 1.0
   int rounds = 2;           // association rounds, each followed by a Ceres solve
@@ -32,7 +33,7 @@ struct MappingConfig {
     v("line_leaf", line_leaf, {0, 10});
     v("plane_leaf", plane_leaf, {0, 10});
     v("rounds", rounds, {1, 100});
-    v("neighbours", neighbours, {3, 100});
+    v("neighbours", neighbours, {3, kMaxNeighbours});
     v("max_neighbour_dist_sq", max_neighbour_dist_sq, {0, 1e6});
     v("edge_eigen_ratio", edge_eigen_ratio, {1, 1e6});
     v("edge_half_length", edge_half_length, {1e-3, 100});

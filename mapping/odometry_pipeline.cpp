@@ -5,7 +5,9 @@
 namespace sp {
 
 OdometryPipeline::OdometryPipeline(const PipelineConfig& cfg)
-    : cfg_(cfg), front_end_(make_front_end(cfg.frontend, cfg.odometry)), mapping_(cfg.mapping) {}
+    : cfg_(cfg), front_end_(make_front_end(cfg.frontend, cfg.odometry)), mapping_(cfg.mapping) {
+  validate(cfg.features);
+}
 
 OdometryPipeline::~OdometryPipeline() = default;
 

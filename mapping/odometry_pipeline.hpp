@@ -53,7 +53,7 @@ struct PipelineTimings {
 
 class OdometryPipeline {
  public:
-  // Throws sp::Error for an unknown or unavailable front-end.
+  // Throws sp::Error for an unknown or unavailable front-end or an unusable feature config.
   explicit OdometryPipeline(const PipelineConfig& cfg);
   ~OdometryPipeline();
 

@@ -135,14 +135,17 @@ class RingSelector {
 
 }  // namespace
 
+void validate(const FeatureConfig& cfg) {
+  if (cfg.ring_method != "azimuth" && cfg.ring_method != "vertical_angle")
+    throw Error("features: unknown ring_method '" + cfg.ring_method + "' (expected azimuth or vertical_angle)");
+}
+
 std::vector<int> assign_rings(const PointCloud& cloud, const FeatureConfig& cfg) {
+  validate(cfg);
   if (cfg.ring_method == "azimuth") return split_rings_by_azimuth(cloud).ring_of_point;
-  if (cfg.ring_method == "vertical_angle") {
-    std::vector<int> rings(cloud.size());
-    for (std::size_t i = 0; i < cloud.size(); ++i) rings[i] = vertical_angle_ring(cloud[i], cfg.vertical_angle);
-    return rings;
-  }
-  throw Error("features: unknown ring_method '" + cfg.ring_method + "' (expected azimuth or vertical_angle)");
+  std::vector<int> rings(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) rings[i] = vertical_angle_ring(cloud[i], cfg.vertical_angle);
+  return rings;
 }
 
 Features extract_features(const PointCloud& cloud, const FeatureConfig& cfg) {

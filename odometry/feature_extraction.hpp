@@ -75,6 +75,9 @@ struct Features {
   std::size_t used_points = 0;   // after the range and ring filters
 };
 
+// Throws sp::Error when the config cannot work (an unknown ring_method), so that runs fail before output.
+void validate(const FeatureConfig& cfg);
+
 // Throws sp::Error on an unknown ring_method. Any cloud (also an empty one) is accepted.
 Features extract_features(const PointCloud& cloud, const FeatureConfig& cfg);
 

@@ -116,8 +116,11 @@ TEST(LoamPipeline, EmptyFirstScans) {
   sp::set_log_level(sp::LogLevel::info);
 }
 
-TEST(LoamPipeline, UnknownFrontEndIsRejected) {
+TEST(LoamPipeline, UnusableConfigIsRejected) {
   sp::PipelineConfig cfg;
   cfg.frontend = "stickypillars";
   EXPECT_ANY_THROW(sp::OdometryPipeline{cfg});
+  sp::PipelineConfig bad_rings;
+  bad_rings.features.ring_method = "by_colour";
+  EXPECT_ANY_THROW(sp::OdometryPipeline{bad_rings});
 }
