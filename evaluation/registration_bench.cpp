@@ -138,7 +138,7 @@ std::string registration_table_markdown(const std::vector<BenchRow>& rows, bool 
   char buf[300];
   for (const auto& r : rows) {
     const auto& s = r.summary;
-    std::snprintf(buf, sizeof buf, "| %s (ours) | %.3f / %.3f | %.3f / %.3f | %.3f | %.1f %% | %d%s |\n", r.label.c_str(),
+    std::snprintf(buf, sizeof buf, "| ours: %s | %.3f / %.3f | %.3f / %.3f | %.3f | %.1f %% | %d%s |\n", r.label.c_str(),
                   s.rot_mean, s.rot_max, s.trans_mean, s.trans_max, s.time_mean_ms / 1000.0, 100.0 * s.recall, s.pairs,
                   s.refused ? (" (" + std::to_string(s.refused) + " refused)").c_str() : "");
     o += buf;
@@ -154,7 +154,7 @@ std::string registration_table_markdown(const std::vector<BenchRow>& rows, bool 
                        {"DeepVCP", 0.164, 1.212, 0.071, 0.482, 2.3},             {"D3Feat", 0.110, 1.819, 0.087, 0.734, 0.43},
                        {"StickyPillars", 0.109, 1.439, 0.073, 1.451, 0.12}};
     for (const auto& p : paper) {
-      std::snprintf(buf, sizeof buf, "| %s (paper, real KITTI) | %.3f / %.3f | %.3f / %.3f | %.2f | - | - |\n", p.name, p.rm,
+      std::snprintf(buf, sizeof buf, "| paper (real KITTI): %s | %.3f / %.3f | %.3f / %.3f | %.2f | - | - |\n", p.name, p.rm,
                     p.rx, p.tm, p.tx, p.time);
       o += buf;
     }

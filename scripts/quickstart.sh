@@ -1,28 +1,47 @@
 #!/usr/bin/env bash
 # The main job on the embedded default: install what is missing, build, simulate a KITTI-format test
-# sequence (07, urban) when it is not there yet, and report what was written and how long it took.
-# Usage: scripts/quickstart.sh        (env: SP_BUILD_DIR=build, SP_FRAMES=300)
+# sequence (07, urban) when it is not there yet, run the odometry (A-LOAM baseline) at frame deltas 1 and
+# 5, evaluate with the KITTI devkit metric, and write the table and the trajectory plot.
+# Usage: scripts/quickstart.sh        (env: SP_BUILD_DIR=build, SP_FRAMES=300, SP_OUTPUT=results/quickstart)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
 bash scripts/setup.sh
 BUILD_DIR=${SP_BUILD_DIR:-build}
 FRAMES=${SP_FRAMES:-300}
+OUT=${SP_OUTPUT:-results/quickstart}
 ROOT="$BUILD_DIR/sim_kitti"
+SEQ=07
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$BUILD_DIR" -j"$(nproc)" --target sp_simulate sp_scan_stats
-built=$(date +%s)
-echo "== build: $((built - start)) s"
+cmake --build "$BUILD_DIR" -j"$(nproc)" --target sp_simulate sp_scan_stats sp_odom sp_eval sp_plot_trajectories
+echo "== build: $(( $(date +%s) - start )) s"
 
-if [[ ! -f "$ROOT/poses/07.txt" ]] || [[ $(wc -l < "$ROOT/poses/07.txt") -lt $FRAMES ]]; then
-  "$BUILD_DIR/apps/sp_simulate" --output "$ROOT" --seq 07 --frames "$FRAMES" --profile urban
+if [[ ! -f "$ROOT/poses/$SEQ.txt" ]] || [[ $(wc -l < "$ROOT/poses/$SEQ.txt") -lt $FRAMES ]]; then
+  rm -rf "$ROOT/sequences/$SEQ"
+  "$BUILD_DIR/apps/sp_simulate" --output "$ROOT" --seq $SEQ --frames "$FRAMES" --profile urban
 else
-  echo "== $ROOT/sequences/07 exists ($(wc -l < "$ROOT/poses/07.txt") frames), not regenerated"
+  echo "== $ROOT/sequences/$SEQ exists ($(wc -l < "$ROOT/poses/$SEQ.txt") frames), not regenerated"
 fi
-echo "== written under $ROOT:"
-du -sh "$ROOT/sequences/07/velodyne" "$ROOT/poses/07.txt" "$ROOT/sequences/07/calib.txt" "$ROOT/sequences/07/times.txt"
-echo "== scan statistics (first simulated scan$( [[ -f ../shared/kitti/sequences/00/velodyne/000000.bin ]] && echo ' beside a real KITTI scan')):"
+echo "== scan statistics$( [[ -f ../shared/kitti/sequences/00/velodyne/000000.bin ]] && echo ' beside a real KITTI scan'):"
 real=()
 [[ -f ../shared/kitti/sequences/00/velodyne/000000.bin ]] && real=(../shared/kitti/sequences/00/velodyne/000000.bin --name "real KITTI 00")
-"$BUILD_DIR/apps/sp_scan_stats" "${real[@]}" "$ROOT/sequences/07/velodyne/000000.bin" --name "sim 07" | head -8
+"$BUILD_DIR/apps/sp_scan_stats" "${real[@]}" "$ROOT/sequences/$SEQ/velodyne/000000.bin" --name "sim $SEQ" | head -6
+
+mkdir -p "$OUT"
+table="| front-end | delta | frames | t_rel [%] | r_rel [deg/100 m] | segments |\n|---|---|---|---|---|---|\n"
+plot_args=()
+for delta in 1 5; do
+  dir="$OUT/loam_d$delta"
+  echo "== sp_odom --seq $SEQ --skip $delta --frontend loam"
+  "$BUILD_DIR/apps/sp_odom" --kitti-root "$ROOT" --seq $SEQ --skip $delta --frontend loam --output "$dir" --quiet
+  "$BUILD_DIR/apps/sp_eval" --gt "$ROOT/poses/$SEQ.txt" --result "$dir/$SEQ.txt" --frames "$dir/${SEQ}_frames.txt" \
+    --json "$dir/${SEQ}_eval.json" --plots "$dir/plots" > "$dir/${SEQ}_eval.txt"
+  read -r t r n f < <(python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print(j['t_rel'], j['r_rel'], j['segments'], j['frames'])" "$dir/${SEQ}_eval.json")
+  table+=$(printf '| A-LOAM | %d | %d | %.2f | %.2f | %d |' "$delta" "$f" "$t" "$r" "$n")"\n"
+  plot_args+=(--result "$dir/$SEQ.txt" --label "A-LOAM delta $delta")
+done
+"$BUILD_DIR/apps/sp_plot_trajectories" --gt "$ROOT/poses/$SEQ.txt" "${plot_args[@]}" --output "$OUT/trajectory_$SEQ.svg" \
+  --title "Sequence $SEQ (simulated): A-LOAM at delta 1 and 5" >/dev/null
+printf "$table" | tee "$OUT/table.md"
+echo "== written: $OUT/table.md, $OUT/trajectory_$SEQ.svg, $OUT/loam_d{1,5}/ (poses, frames, config, eval JSON, plots)"
 echo "== total: $(( $(date +%s) - start )) s"

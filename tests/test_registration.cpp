@@ -69,7 +69,7 @@ TEST(RegistrationBench, WritesPairsAsProducedAndResumes) {
   EXPECT_NEAR(again[0].summary.trans_mean, rows[0].summary.trans_mean, 1e-5);  // CSV keeps 6 decimals
   const std::string md = registration_table_markdown(rows);
   EXPECT_NE(md.find("A-LOAM frame-to-frame"), std::string::npos);
-  EXPECT_NE(md.find("StickyPillars (paper, real KITTI) | 0.109 / 1.439"), std::string::npos);
+  EXPECT_NE(md.find("paper (real KITTI): StickyPillars | 0.109 / 1.439"), std::string::npos);
   EXPECT_THROW(run_registration_bench(root.string(), {"loam"}, RegistrationBenchConfig{}, csv, 1, false), Error);  // no 08
 }
 
