@@ -118,6 +118,18 @@ TEST(SimulatorRayCast, EgoVehicleNeverAppearsAndLowBeamsAreBlocked) {
   EXPECT_GT(count[40], 0.9 * 2016);
 }
 
+// A quiet request for a short sequence of `profile` under `root`.
+SequenceRequest short_request(const std::string& seq, const std::string& profile, int frames,
+                              const std::filesystem::path& root) {
+  SequenceRequest req;
+  req.sequence = seq;
+  req.config = load_simulator_config("", profile);
+  req.config.frames = frames;
+  req.progress = false;
+  req.output_root = root.string();
+  return req;
+}
+
 std::string slurp(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), {}};
@@ -132,13 +144,8 @@ bool same_sequence(const std::filesystem::path& a, const std::filesystem::path& 
 }
 
 TEST(Simulator, SameSeedAndConfigGiveTheSameBytes) {
-  SequenceRequest req;
-  req.sequence = "05";
-  req.config = load_simulator_config("", "urban");
-  req.config.frames = 4;
-  req.progress = false;
   const auto a = temp_dir("a"), b = temp_dir("b"), c = temp_dir("c"), d = temp_dir("d");
-  req.output_root = a.string();
+  SequenceRequest req = short_request("05", "urban", 4, a);
   simulate_sequence(req);
   req.output_root = b.string();
   simulate_sequence(req);
@@ -154,13 +161,8 @@ TEST(Simulator, SameSeedAndConfigGiveTheSameBytes) {
 }
 
 TEST(Simulator, WritesTheKittiLayout) {
-  SequenceRequest req;
-  req.sequence = "07";
-  req.config = load_simulator_config("", "residential");
-  req.config.frames = 3;
-  req.progress = false;
   const auto root = temp_dir("layout");
-  req.output_root = root.string();
+  const SequenceRequest req = short_request("07", "residential", 3, root);
   const SequenceResult r = simulate_sequence(req);
   EXPECT_EQ(r.frames, 3u);
   KittiSequence s(root.string(), "07");
@@ -257,13 +259,8 @@ TEST(Simulator, DrivesAlongAKittiPoseFile) {
     cam.push_back(P);
   }
   write_poses((dir / "in.txt").string(), cam);
-  SequenceRequest req;
-  req.sequence = "09";
-  req.config = load_simulator_config("", "country");
-  req.config.frames = 1000;
+  SequenceRequest req = short_request("09", "country", 1000, dir / "out");
   req.poses_file = (dir / "in.txt").string();
-  req.progress = false;
-  req.output_root = (dir / "out").string();
   const auto r = simulate_sequence(req);
   EXPECT_EQ(r.frames, 15u);
   const auto out = read_poses((dir / "out" / "poses" / "09.txt").string());
