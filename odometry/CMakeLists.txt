@@ -1,6 +1,6 @@
 find_package(Ceres REQUIRED)
 sp_module(sp_odometry
-  SOURCES voxel_filter.cpp kdtree.cpp feature_extraction.cpp pose_problem.cpp laser_odometry.cpp
+  SOURCES voxel_filter.cpp kdtree.cpp ring_index.cpp feature_extraction.cpp pose_problem.cpp laser_odometry.cpp
           constant_velocity.cpp front_end.cpp
   DEPS sp_data)
 # Ceres and nanoflann stay private: only pose_problem.cpp and kdtree.cpp include them.

@@ -1,5 +1,6 @@
 #include "odometry/laser_odometry.hpp"
 
+#include <cmath>
 #include <string>
 
 #include "common/log.hpp"
@@ -9,87 +10,69 @@ namespace {
 
 int ring_of(const PointXYZI& p) { return int(p.intensity); }  // features carry the ring as intensity
 
-double squared_distance(const PointXYZI& a, const Eigen::Vector3d& b) { return (a.xyzd() - b).squaredNorm(); }
-
 struct Nearest {
   std::size_t index = 0;
   bool found = false;
 };
 
-Nearest nearest_within(const KdTree& tree, const Eigen::Vector3d& x, double max_dist_sq) {
+Nearest nearest_within(const KdTree& tree, const Eigen::Vector3f& x, double max_dist_sq) {
   std::size_t index = 0;
   float d2 = 0;
   Nearest n;
-  if (tree.knn(x.cast<float>(), 1, &index, &d2) == 1 && d2 < max_dist_sq) n = {index, true};
+  if (tree.knn(x, 1, &index, &d2) == 1 && d2 < max_dist_sq) n = {index, true};
   return n;
+}
+
+// The nearest point closer than max_dist_sq on the rings ring +- 1 .. span (not on `ring` itself).
+RingIndex::Hit nearest_on_other_rings(const RingIndex& rings, int ring, int span, const Eigen::Vector3d& x,
+                                      double max_dist_sq) {
+  RingIndex::Hit best;
+  best.squared_distance = max_dist_sq;
+  for (int r = ring - span; r <= ring + span; ++r) {
+    if (r == ring) continue;
+    const RingIndex::Hit h = rings.nearest(r, x, best.squared_distance, rings.size());
+    if (h.found) best = h;
+  }
+  return best;
 }
 
 }  // namespace
 
 // Edge correspondences (section 2): the nearest last less-sharp point a, then the nearest point b on
-// another ring within +-nearby_rings, searched outwards from a in the ring-ordered cloud.
+// another ring within +-nearby_rings.
 int LaserOdometry::add_edges(const PointCloud& sharp, PoseProblem& problem) const {
   int added = 0;
-  const long n = long(corner_last_.size());
+  const int span = int(std::floor(cfg_.nearby_rings));
   for (const PointXYZI& point : sharp) {
     const Eigen::Vector3d p = point.xyzd();
     const Eigen::Vector3d x = q_last_curr_ * p + t_last_curr_;
-    const Nearest a = nearest_within(corner_tree_, x, cfg_.max_neighbour_dist_sq);
+    const Nearest a = nearest_within(corner_tree_, x.cast<float>(), cfg_.max_neighbour_dist_sq);
     if (!a.found) continue;
-    const int ring_a = ring_of(corner_last_[a.index]);
-    long best = -1;
-    double best_d2 = cfg_.max_neighbour_dist_sq;
-    for (long j = long(a.index) + 1; j < n; ++j) {  // rings above a's
-      const int r = ring_of(corner_last_[std::size_t(j)]);
-      if (r <= ring_a) continue;
-      if (r > ring_a + cfg_.nearby_rings) break;
-      const double d2 = squared_distance(corner_last_[std::size_t(j)], x);
-      if (d2 < best_d2) best_d2 = d2, best = j;
-    }
-    for (long j = long(a.index) - 1; j >= 0; --j) {  // rings below a's
-      const int r = ring_of(corner_last_[std::size_t(j)]);
-      if (r >= ring_a) continue;
-      if (r < ring_a - cfg_.nearby_rings) break;
-      const double d2 = squared_distance(corner_last_[std::size_t(j)], x);
-      if (d2 < best_d2) best_d2 = d2, best = j;
-    }
-    if (best < 0) continue;
-    problem.add_point_to_line(p, corner_last_[a.index].xyzd(), corner_last_[std::size_t(best)].xyzd());
+    const RingIndex::Hit b =
+        nearest_on_other_rings(corner_rings_, ring_of(corner_last_[a.index]), span, x, cfg_.max_neighbour_dist_sq);
+    if (!b.found) continue;
+    problem.add_point_to_line(p, corner_last_[a.index].xyzd(), corner_last_[b.index].xyzd());
     ++added;
   }
   return added;
 }
 
-// Plane correspondences (section 2): the nearest last less-flat point j, then l, the nearest on j's ring
-// or a lower-index one, and m, the nearest on an adjacent ring, both within +-nearby_rings.
+// Plane correspondences (section 2): the nearest last less-flat point j, then l, the nearest other point
+// on j's ring, and m, the nearest on another ring within +-nearby_rings.
 int LaserOdometry::add_planes(const PointCloud& flat, PoseProblem& problem) const {
   int added = 0;
-  const long n = long(surf_last_.size());
+  const int span = int(std::floor(cfg_.nearby_rings));
   for (const PointXYZI& point : flat) {
     const Eigen::Vector3d p = point.xyzd();
     const Eigen::Vector3d x = q_last_curr_ * p + t_last_curr_;
-    const Nearest jn = nearest_within(surf_tree_, x, cfg_.max_neighbour_dist_sq);
-    if (!jn.found) continue;
-    const int ring_j = ring_of(surf_last_[jn.index]);
-    long l = -1, m = -1;
-    double l_d2 = cfg_.max_neighbour_dist_sq, m_d2 = cfg_.max_neighbour_dist_sq;
-    for (long k = long(jn.index) + 1; k < n; ++k) {
-      const int r = ring_of(surf_last_[std::size_t(k)]);
-      if (r > ring_j + cfg_.nearby_rings) break;
-      const double d2 = squared_distance(surf_last_[std::size_t(k)], x);
-      if (r <= ring_j && d2 < l_d2) l_d2 = d2, l = k;
-      else if (r > ring_j && d2 < m_d2) m_d2 = d2, m = k;
-    }
-    for (long k = long(jn.index) - 1; k >= 0; --k) {
-      const int r = ring_of(surf_last_[std::size_t(k)]);
-      if (r < ring_j - cfg_.nearby_rings) break;
-      const double d2 = squared_distance(surf_last_[std::size_t(k)], x);
-      if (r >= ring_j && d2 < l_d2) l_d2 = d2, l = k;
-      else if (r < ring_j && d2 < m_d2) m_d2 = d2, m = k;
-    }
-    if (l < 0 || m < 0) continue;
-    problem.add_point_to_plane(p, surf_last_[jn.index].xyzd(), surf_last_[std::size_t(l)].xyzd(),
-                               surf_last_[std::size_t(m)].xyzd());
+    const Nearest j = nearest_within(surf_tree_, x.cast<float>(), cfg_.max_neighbour_dist_sq);
+    if (!j.found) continue;
+    const int ring_j = ring_of(surf_last_[j.index]);
+    const RingIndex::Hit l = surf_rings_.nearest(ring_j, x, cfg_.max_neighbour_dist_sq, j.index);
+    if (!l.found) continue;
+    const RingIndex::Hit m = nearest_on_other_rings(surf_rings_, ring_j, span, x, cfg_.max_neighbour_dist_sq);
+    if (!m.found) continue;
+    problem.add_point_to_plane(p, surf_last_[j.index].xyzd(), surf_last_[l.index].xyzd(), surf_last_[m.index].xyzd());
     ++added;
   }
   return added;
@@ -100,6 +83,8 @@ void LaserOdometry::set_last(const Features& curr) {
   surf_last_ = curr.less_flat;
   corner_tree_.build(corner_last_);
   surf_tree_.build(surf_last_);
+  corner_rings_.build(corner_last_);
+  surf_rings_.build(surf_last_);
   has_last_ = true;
 }
 

@@ -5,6 +5,7 @@
 #include "odometry/front_end.hpp"
 #include "odometry/kdtree.hpp"
 #include "odometry/pose_problem.hpp"
+#include "odometry/ring_index.hpp"
 
 namespace sp {
 
@@ -40,7 +41,8 @@ class LaserOdometry : public FrontEnd {
   LaserOdometryConfig cfg_;
   bool has_last_ = false;
   PointCloud corner_last_, surf_last_;  // the last scan's less-sharp and less-flat clouds
-  KdTree corner_tree_, surf_tree_;
+  KdTree corner_tree_, surf_tree_;     // the first correspondence point
+  RingIndex corner_rings_, surf_rings_;  // the second and third, ring by ring
   // The estimate, kept between frames: each frame starts from the previous relative motion.
   Eigen::Quaterniond q_last_curr_ = Eigen::Quaterniond::Identity();
   Eigen::Vector3d t_last_curr_ = Eigen::Vector3d::Zero();

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <random>
 #include <vector>
 
 #include "common/error.hpp"
@@ -11,6 +12,7 @@
 #include "data/sequence.hpp"
 #include "odometry/constant_velocity.hpp"
 #include "odometry/laser_odometry.hpp"
+#include "odometry/ring_index.hpp"
 #include "simulator/simulator.hpp"
 
 namespace {
@@ -131,4 +133,41 @@ TEST(LoamOdometry, FewCorrespondencesAreReported) {
   const sp::FrontEndResult r = odometry.estimate(f);
   EXPECT_EQ(r.status, sp::FrontEndStatus::few_correspondences);
   EXPECT_LT(r.T_last_curr().translation().norm(), 1e-9);  // nothing to move the estimate
+}
+
+TEST(LoamRingIndex, MatchesBruteForce) {
+  // Five rings of random points (ranges 5-60 m, any azimuth, some heights), stored ring by ring.
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> range(5, 60), azimuth(-M_PI, M_PI), height(-2, 3);
+  sp::PointCloud cloud;
+  for (int r = 0; r < 5; ++r)
+    for (int k = 0; k < 400; ++k) {
+      const double rho = range(rng), a = azimuth(rng);
+      cloud.push_back({float(rho * std::cos(a)), float(rho * std::sin(a)), float(height(rng)), float(r)});
+    }
+  sp::RingIndex index;
+  index.build(cloud);
+  ASSERT_EQ(index.size(), cloud.size());
+  int found = 0;
+  for (int q = 0; q < 300; ++q) {
+    const double rho = range(rng), a = azimuth(rng);
+    const Eigen::Vector3d x(rho * std::cos(a), rho * std::sin(a), height(rng));
+    const int ring = q % 6;  // ring 5 is empty
+    const std::size_t exclude = std::size_t(q) % cloud.size();
+    const double max_d2 = q % 2 ? 25.0 : 4.0;
+    std::size_t best = cloud.size();
+    double best_d2 = max_d2;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      if (int(cloud[i].intensity) != ring || i == exclude) continue;
+      const double d2 = (cloud[i].xyzd() - x).squaredNorm();
+      if (d2 < best_d2) best_d2 = d2, best = i;
+    }
+    const sp::RingIndex::Hit hit = index.nearest(ring, x, max_d2, exclude);
+    ASSERT_EQ(hit.found, best < cloud.size()) << q;
+    if (hit.found) {
+      EXPECT_EQ(hit.index, best) << q;
+      ++found;
+    }
+  }
+  EXPECT_GT(found, 100);  // the queries do find points
 }
