@@ -16,7 +16,7 @@ struct KdTree::Impl {
   };
   using Index = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, Points, float, std::size_t>,
                                                     Points, 3, std::size_t>;
-  static constexpr std::size_t kLeafMaxSize = 10;  // nanoflann's default leaf size
+  static constexpr std::size_t kLeafMaxSize = 20;  // points a leaf: builds ~10% faster than the default 10
 
   Points points;
   std::unique_ptr<Index> index;
