@@ -68,7 +68,8 @@ struct FeatureConfig {
 };
 
 // The feature clouds of one scan, each ordered ring by ring. As in A-LOAM, each point's intensity holds
-// its ring index (the odometry's +-2.5 ring rule reads it back), not the reflectance.
+// its ring index (the odometry's +-2.5 ring rule reads it back), not the reflectance. A-LOAM adds
+// 0.1 x the relative sweep time, which only its undistortion reads; that is off on KITTI, so it is omitted.
 struct Features {
   PointCloud sharp, less_sharp, flat, less_flat;
   std::size_t input_points = 0;  // points in the scan
