@@ -24,24 +24,8 @@
 
 namespace {
 
-// Where the data comes from when no KITTI root is given.
-struct DatasetConfig {
-  std::string kitti_root;     // empty: $SP_KITTI_ROOT, else the simulated default
-  std::string sim_cache_dir;  // empty: the build tree's sim_kitti
-  int sim_frames = sp::kDefaultDatasetFrames;  // frames of a generated sequence
-  int sim_seed = 1;           // as sp_simulate --dataset --seed
-
-  template <class V>
-  void visit(V& v) {
-    v("kitti_root", kitti_root);
-    v("sim_cache_dir", sim_cache_dir);
-    v("sim_frames", sim_frames, {1, 1000000});
-    v("sim_seed", sim_seed, {0, 1000000});
-  }
-};
-
 struct OdomConfig {
-  DatasetConfig dataset;
+  sp::DatasetSourceConfig dataset;  // where the data comes from (simulator/dataset.hpp)
   sp::PipelineConfig pipeline;
 
   template <class V>
@@ -50,33 +34,6 @@ struct OdomConfig {
     pipeline.visit(v);  // the pipeline's keys at the top level of configs/aloam.yaml
   }
 };
-
-bool has_sequence(const std::filesystem::path& root, const std::string& seq) {
-  return std::filesystem::is_directory(root / "sequences" / seq / "velodyne");
-}
-
-// The simulated KITTI-like sequence `seq` (profile by sequence id, simulator/dataset.hpp), generated once.
-std::string simulated_root(const DatasetConfig& cfg, const std::string& seq) {
-  const std::filesystem::path root = cfg.sim_cache_dir.empty() ? SP_DEFAULT_SIM_ROOT : cfg.sim_cache_dir;
-  if (!has_sequence(root, seq)) {
-    std::fprintf(stderr, "sp_odom: no KITTI root given; simulating sequence %s (%d frames) under %s\n", seq.c_str(),
-                 cfg.sim_frames, root.c_str());
-    sp::DatasetRequest req;
-    req.output_root = root.string();
-    req.frames = cfg.sim_frames;
-    req.seed = cfg.sim_seed;
-    req.only = {seq};
-    sp::simulate_dataset(req);
-  }
-  return root.string();
-}
-
-std::string resolve_root(const std::string& flag, const DatasetConfig& cfg, const std::string& seq) {
-  if (!flag.empty()) return flag;
-  if (!cfg.kitti_root.empty()) return cfg.kitti_root;
-  if (const char* env = std::getenv("SP_KITTI_ROOT"); env && *env) return env;
-  return simulated_root(cfg, seq);
-}
 
 void print_stage(const char* name, const sp::StageStats& s) {
   std::printf("  %-10s mean %7.2f ms   p95 %7.2f ms\n", name, s.mean(), s.percentile(95));
@@ -113,7 +70,7 @@ int main(int argc, char** argv) {
     if (!frontend.empty()) cfg.pipeline.frontend = frontend;
     sp::OdometryPipeline pipeline(cfg.pipeline);  // rejects an unavailable front-end before any output
 
-    cfg.dataset.kitti_root = resolve_root(kitti_root, cfg.dataset, seq);
+    cfg.dataset.kitti_root = sp::resolve_dataset_root(kitti_root, cfg.dataset, {seq}, "sp_odom");
     const sp::KittiSequence sequence(cfg.dataset.kitti_root, seq);
     const sp::FrameSkipView view(sequence.size(), skip, first, last);
     // Tr from a 6-digit calib.txt is rigid only to ~1e-7; projected onto SO(3), P_0 = Tr Tr^-1 is exactly I.

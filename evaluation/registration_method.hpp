@@ -42,7 +42,13 @@ struct BaselineConfig {
 struct RegistrationMethodsConfig {
   BaselineConfig pcl;
   FeatureConfig features;
-  LaserOdometryConfig loam;
+  // A-LOAM's 2 association rounds assume a constant-velocity prediction; a pair registered from identity
+  // gets 8, so that the benchmark measures its registration rather than its start-up.
+  LaserOdometryConfig loam = [] {
+    LaserOdometryConfig c;
+    c.association_rounds = 8;
+    return c;
+  }();
 
   template <class V>
   void visit(V& v) {

@@ -20,7 +20,7 @@ TEST(RegistrationMethods, RecoverTheMotionOfAConsecutivePair) {
   const Pose T_gt = relative_pose(sim->route().T_w_lidar[38], sim->route().T_w_lidar[39]);
   ASSERT_GT(T_gt.translation().norm(), 0.5);
   RegistrationMethodsConfig mc;
-  for (const std::string name : {"icp_p2plane", "gicp", "ndt"}) {
+  for (const std::string name : {"icp_p2plane", "gicp", "ndt", "loam"}) {
     auto m = make_registration_method(name, mc);
     const RegistrationOutput out = m->align(a, b);
     ASSERT_TRUE(out.ok) << name;
@@ -29,13 +29,15 @@ TEST(RegistrationMethods, RecoverTheMotionOfAConsecutivePair) {
     EXPECT_LT(terr, 0.15) << name << " true motion " << T_gt.translation().norm();
     EXPECT_LT(rerr, 0.3) << name;
   }
-  // The A-LOAM step is built for small residual motions after a constant-velocity prediction: from
-  // identity it moves towards the truth in its 2 x 4 iterations but does not reach it (why A-LOAM breaks
-  // when frames are skipped).
-  const RegistrationOutput loam = make_registration_method("loam", mc)->align(a, b);
+  // With A-LOAM's own 2 rounds (built for a constant-velocity prediction) the step from identity moves
+  // towards the truth but does not reach it: why A-LOAM breaks when frames are skipped.
+  RegistrationMethodsConfig two_rounds = mc;
+  two_rounds.loam.association_rounds = 2;
+  const RegistrationOutput loam = make_registration_method("loam", two_rounds)->align(a, b);
   ASSERT_TRUE(loam.ok);
   const double loam_err = (loam.T_source_target.translation() - T_gt.translation()).norm();
   EXPECT_LT(loam_err, 0.9 * T_gt.translation().norm());
+  EXPECT_GT(loam_err, 0.15);
   EXPECT_THROW(make_registration_method("magic", mc), Error);
   EXPECT_THROW(make_registration_method("stickypillars", mc), Error);
 }
