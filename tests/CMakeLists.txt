@@ -34,3 +34,9 @@ target_compile_definitions(test_eval PRIVATE SP_EVAL_BIN="$<TARGET_FILE:sp_eval>
 add_dependencies(test_eval sp_eval)
 sp_test(test_registration sp_evaluation sp_simulator)
 add_test(NAME experiments_runner COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_experiments.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+
+# StickyPillars matcher (matcher/, sp_match).
+sp_test(test_matcher_keypoints sp_matcher sp_simulator nanoflann::nanoflann)
+sp_test(test_matcher_sinkhorn sp_matcher)
+sp_test(test_matcher_pose sp_matcher)
+sp_test(test_matcher_model sp_matcher nanoflann::nanoflann)

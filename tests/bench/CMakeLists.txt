@@ -1,3 +1,6 @@
 find_package(benchmark REQUIRED)
 add_executable(bench_simulator bench_simulator.cpp)
 target_link_libraries(bench_simulator PRIVATE sp_simulator benchmark::benchmark sp_warnings)
+add_executable(bench_matcher bench_matcher.cpp)
+target_link_libraries(bench_matcher PRIVATE sp_matcher sp_simulator benchmark::benchmark sp_warnings)
+target_compile_definitions(bench_matcher PRIVATE SP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")

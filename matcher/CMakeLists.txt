@@ -1,0 +1,12 @@
+sp_module(sp_matcher
+  SOURCES keypoints.cpp pillars.cpp safetensors.cpp kernels.cpp linear.cpp model.cpp sinkhorn.cpp matches.cpp
+          rigid_fit.cpp stickypillars.cpp
+  DEPS sp_data Eigen3::Eigen)
+target_link_libraries(sp_matcher PRIVATE nanoflann::nanoflann nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+# The shipped weights ([train]): used without flags once the file exists.
+target_compile_definitions(sp_matcher PRIVATE SP_DEFAULT_WEIGHTS="${PROJECT_SOURCE_DIR}/models/stickypillars.safetensors")
+# The matcher's parallelism is explicit (the two scans, the two graphs: MatcherConfig::threads); Eigen's own
+# OpenMP GEMM threading would ignore that setting.
+target_compile_definitions(sp_matcher PRIVATE EIGEN_DONT_PARALLELIZE)
+# The kernels' branch-free exp needs if-converted clamps to vectorise; we never inspect FP exception flags.
+set_source_files_properties(kernels.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)

@@ -1,0 +1,150 @@
+#include "matcher/kernels.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cstdint>
+
+// Each kernel body is an always-inlined function, instantiated twice: inside an AVX2+FMA function and
+// inside a baseline one; the CPU's features pick one at run time. (GCC's target_clones("arch=haswell")
+// would dispatch on the CPU model, i.e. never on AMD.)
+#if defined(__x86_64__) && defined(__GNUC__)
+#define SP_AVX2 __attribute__((target("avx2,fma")))
+#define SP_HAVE_DISPATCH 1
+#else
+#define SP_AVX2
+#define SP_HAVE_DISPATCH 0
+#endif
+#define SP_BODY __attribute__((always_inline)) inline
+
+namespace sp::kernels {
+
+namespace {
+
+// Cephes-style expf: 2^k * p(r) with r = x - k ln 2, branch free so that `omp simd` loops vectorise.
+// Always inlined, so that every clone of the callers vectorises it with its own instruction set.
+__attribute__((always_inline)) inline float fast_exp(float x) {
+  constexpr float kLog2e = 1.44269504088896341f, kLn2Hi = 0.693359375f, kLn2Lo = -2.12194440e-4f;
+  constexpr float kMin = -87.3f, kMax = 88.3f;
+  constexpr float kRound = 12582912.f;  // 1.5 * 2^23: adding and subtracting it rounds to the nearest integer
+  x = x < kMin ? kMin : x;
+  x = x > kMax ? kMax : x;
+  const float fk = (x * kLog2e + kRound) - kRound;
+  const float r = x - fk * kLn2Hi - fk * kLn2Lo;
+  float p = 1.9875691500e-4f;
+  p = p * r + 1.3981999507e-3f;
+  p = p * r + 8.3334519073e-3f;
+  p = p * r + 4.1665795894e-2f;
+  p = p * r + 1.6666665459e-1f;
+  p = p * r + 5.0000001201e-1f;
+  p = p * r * r + r + 1.0f;
+  return p * std::bit_cast<float>((std::int32_t(fk) + 127) << 23);
+}
+
+SP_BODY void exp_body(float* x, int n) {
+#pragma omp simd
+  for (int i = 0; i < n; ++i) x[i] = fast_exp(x[i]);
+}
+
+// Passes over the keys a query: logits and their maximum, exp and sum, then one weighted sum a channel.
+// D > 0 fixes the head width at compile time (the inner channel loops unroll); D == 0 reads it from d.
+template <int D>
+SP_BODY void attention_body(const float* q, int q_stride, const float* kt, const float* vt, int d, int n, int m,
+                            float scale, float* out, int out_stride, float* s) {
+  constexpr int kMaxWidth = 64;  // generic path: widths up to this (checked by the dispatcher)
+  const int w = D > 0 ? D : d;
+  for (int i = 0; i < n; ++i) {
+    const float* qi = q + std::ptrdiff_t(i) * q_stride;
+    float qs[kMaxWidth];
+    for (int c = 0; c < w; ++c) qs[c] = qi[c] * scale;
+    float mx = -3.4e38f;
+#pragma omp simd reduction(max : mx)
+    for (int j = 0; j < m; ++j) {
+      float acc = 0.f;
+      for (int c = 0; c < w; ++c) acc += qs[c] * kt[std::ptrdiff_t(c) * m + j];
+      s[j] = acc;
+      mx = acc > mx ? acc : mx;
+    }
+    // softmax over the keys (max subtracted: exp never overflows)
+    float sum = 0.f;
+#pragma omp simd reduction(+ : sum)
+    for (int j = 0; j < m; ++j) {
+      const float e = fast_exp(s[j] - mx);
+      s[j] = e;
+      sum += e;
+    }
+    const float inv = 1.f / sum;
+    float* o = out + std::ptrdiff_t(i) * out_stride;
+    for (int c = 0; c < w; ++c) {
+      const float* v = vt + std::ptrdiff_t(c) * m;
+      float acc = 0.f;
+#pragma omp simd reduction(+ : acc)
+      for (int j = 0; j < m; ++j) acc += s[j] * v[j];
+      o[c] = acc * inv;
+    }
+  }
+}
+
+SP_BODY void matvec_body(const float* K, int rows, int cols, const float* x, float* y) {
+  for (int r = 0; r < rows; ++r) y[r] = 0.f;
+  for (int c = 0; c < cols; ++c) {
+    const float xc = x[c];
+    const float* col = K + std::ptrdiff_t(c) * rows;
+#pragma omp simd
+    for (int r = 0; r < rows; ++r) y[r] += col[r] * xc;
+  }
+}
+
+SP_BODY void matvec_transposed_body(const float* K, int rows, int cols, const float* x, float* y) {
+  for (int c = 0; c < cols; ++c) {
+    const float* col = K + std::ptrdiff_t(c) * rows;
+    float acc = 0.f;
+#pragma omp simd reduction(+ : acc)
+    for (int r = 0; r < rows; ++r) acc += col[r] * x[r];
+    y[c] = acc;
+  }
+}
+
+bool avx2_fma() {
+#if SP_HAVE_DISPATCH
+  static const bool supported = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return supported;
+#else
+  return false;
+#endif
+}
+
+SP_AVX2 void exp_avx2(float* x, int n) { exp_body(x, n); }
+void exp_base(float* x, int n) { exp_body(x, n); }
+SP_AVX2 void attention_avx2(const float* q, int qs, const float* kt, const float* vt, int d, int n, int m, float scale,
+                            float* out, int os, float* s) {
+  if (d == 4) attention_body<4>(q, qs, kt, vt, d, n, m, scale, out, os, s);
+  else if (d == 8) attention_body<8>(q, qs, kt, vt, d, n, m, scale, out, os, s);
+  else attention_body<0>(q, qs, kt, vt, d, n, m, scale, out, os, s);
+}
+void attention_base(const float* q, int qs, const float* kt, const float* vt, int d, int n, int m, float scale,
+                    float* out, int os, float* s) {
+  attention_body<0>(q, qs, kt, vt, d, n, m, scale, out, os, s);
+}
+SP_AVX2 void matvec_avx2(const float* K, int r, int c, const float* x, float* y) { matvec_body(K, r, c, x, y); }
+void matvec_base(const float* K, int r, int c, const float* x, float* y) { matvec_body(K, r, c, x, y); }
+SP_AVX2 void matvec_t_avx2(const float* K, int r, int c, const float* x, float* y) {
+  matvec_transposed_body(K, r, c, x, y);
+}
+void matvec_t_base(const float* K, int r, int c, const float* x, float* y) { matvec_transposed_body(K, r, c, x, y); }
+
+}  // namespace
+
+void exp_inplace(float* x, int n) { avx2_fma() ? exp_avx2(x, n) : exp_base(x, n); }
+void attention_head(const float* q, int q_stride, const float* kt, const float* vt, int d, int n, int m,
+                    float scale, float* out, int out_stride, float* scratch) {
+  if (avx2_fma()) attention_avx2(q, q_stride, kt, vt, d, n, m, scale, out, out_stride, scratch);
+  else attention_base(q, q_stride, kt, vt, d, n, m, scale, out, out_stride, scratch);
+}
+void matvec(const float* K, int rows, int cols, const float* x, float* y) {
+  avx2_fma() ? matvec_avx2(K, rows, cols, x, y) : matvec_base(K, rows, cols, x, y);
+}
+void matvec_transposed(const float* K, int rows, int cols, const float* x, float* y) {
+  avx2_fma() ? matvec_t_avx2(K, rows, cols, x, y) : matvec_t_base(K, rows, cols, x, y);
+}
+
+}  // namespace sp::kernels

@@ -1,0 +1,20 @@
+#pragma once
+// The hot loops of inference on raw float arrays: the fused per-query attention head and Sinkhorn's two
+// matrix-vector products. They are built twice (AVX2+FMA and baseline x86-64) and picked at run time
+// (GCC function multi-versioning), so the rest of the code keeps the project's default flags and Eigen ABI.
+namespace sp::kernels {
+
+// One attention head (paper Eq. 7, per-head scaling as in SuperGlue) for n queries over m keys, head
+// width d. q: column i at q + i * q_stride (d contiguous values); kt, vt: the head's d channels, channel c
+// at kt + c * m (all m nodes contiguous); out: column i at out + i * out_stride. scratch: m floats.
+void attention_head(const float* q, int q_stride, const float* kt, const float* vt, int d, int n, int m,
+                    float scale, float* out, int out_stride, float* scratch);
+
+// y = K x for a column-major rows x cols K (y: rows values).
+void matvec(const float* K, int rows, int cols, const float* x, float* y);
+// y = K^T x for a column-major rows x cols K (y: cols values).
+void matvec_transposed(const float* K, int rows, int cols, const float* x, float* y);
+// x = exp(x), n values; accurate to a few float ulp for x in [-87, 88], clamped beyond.
+void exp_inplace(float* x, int n);
+
+}  // namespace sp::kernels

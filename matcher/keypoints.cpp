@@ -1,0 +1,181 @@
+#include "matcher/keypoints.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <unordered_map>
+
+#include "data/rings.hpp"
+#include "matcher/kdtree.hpp"
+
+namespace sp {
+
+std::vector<float> smoothness(const PointCloud& cloud, const KeypointConfig& cfg) {
+  const int N = int(cloud.size()), w = cfg.half_window;
+  std::vector<float> c(cloud.size(), -1.f);
+  if (N < 2 * w + 1) return c;
+  const RingSplit rings = split_rings_by_azimuth(cloud);
+  std::vector<float> range(cloud.size());
+  for (int k = 0; k < N; ++k) range[k] = cloud[k].xyz().norm();
+  const float min_r = float(cfg.min_range), max_r = float(cfg.max_range), gap = float(cfg.max_neighbour_gap);
+  for (int k = w; k < N - w; ++k) {
+    const int ring = rings.ring_of_point[k];
+    // S: the w neighbours on each side within the same ring (rings are contiguous in a KITTI scan).
+    if (rings.ring_of_point[k - w] != ring || rings.ring_of_point[k + w] != ring) continue;
+    const float r = range[k];
+    if (r < min_r || r > max_r) continue;
+    Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+    bool ok = true;
+    for (int o = -w; o <= w && ok; ++o) {
+      if (o == 0) continue;
+      ok = std::abs(range[k + o] - r) <= gap * r;
+      sum += cloud[k].xyz() - cloud[k + o].xyz();
+    }
+    // Eq. 1: c = |sum_{k' in S} (p_k - p_k')| / (|S| |p_k|)
+    if (ok) c[k] = sum.norm() / (float(2 * w) * r);
+  }
+  return c;
+}
+
+namespace {
+
+// Greedy non-maximum suppression in 3-D with a hash grid of cell size = radius.
+class SpreadPicker {
+ public:
+  SpreadPicker(const PointCloud& cloud, std::vector<char>& taken) : cloud_(cloud), taken_(taken) {}
+
+  void set_radius(float r) {
+    radius_ = r;
+    grid_.clear();
+    if (r <= 0) return;
+    for (int i : picked_) grid_[key(cell(cloud_[i].xyz()))].push_back(i);
+  }
+
+  // Walks `order` and picks points not taken and not within the radius of a pick, until `quota` picks.
+  int pick(const std::vector<int>& order, int quota, std::vector<int>& out) {
+    int got = 0;
+    for (int i : order) {
+      if (got >= quota) break;
+      if (taken_[i] || !free_around(cloud_[i].xyz())) continue;
+      taken_[i] = 1;
+      picked_.push_back(i);
+      out.push_back(i);
+      if (radius_ > 0) grid_[key(cell(cloud_[i].xyz()))].push_back(i);
+      ++got;
+    }
+    return got;
+  }
+
+ private:
+  Eigen::Vector3i cell(const Eigen::Vector3f& p) const { return (p / radius_).array().floor().cast<int>(); }
+  static std::uint64_t key(const Eigen::Vector3i& c) {
+    constexpr std::uint64_t kMask = (1u << 21) - 1;  // 21 bits an axis
+    return (std::uint64_t(c.x()) & kMask) | ((std::uint64_t(c.y()) & kMask) << 21) |
+           ((std::uint64_t(c.z()) & kMask) << 42);
+  }
+  bool free_around(const Eigen::Vector3f& p) const {
+    if (radius_ <= 0) return true;
+    const Eigen::Vector3i c = cell(p);
+    const float r2 = radius_ * radius_;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = grid_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == grid_.end()) continue;
+          for (int j : it->second)
+            if ((cloud_[j].xyz() - p).squaredNorm() < r2) return false;
+        }
+    return true;
+  }
+
+  const PointCloud& cloud_;
+  std::vector<char>& taken_;
+  std::vector<int> picked_;
+  float radius_ = 0;
+  std::unordered_map<std::uint64_t, std::vector<int>> grid_;
+};
+
+// The `count` usable indices with the largest (descending) or smallest c, sorted.
+std::vector<int> extreme_candidates(const std::vector<int>& usable, const std::vector<float>& c, std::size_t count,
+                                    bool descending) {
+  std::vector<int> v = usable;
+  auto less = [&](int a, int b) { return descending ? c[a] > c[b] : c[a] < c[b]; };
+  count = std::min(count, v.size());
+  std::nth_element(v.begin(), v.begin() + long(count) - (count > 0), v.end(), less);
+  v.resize(count);
+  std::sort(v.begin(), v.end(), less);
+  return v;
+}
+
+}  // namespace
+
+Keypoints select_keypoints(const PointCloud& cloud, const KeypointConfig& cfg) {
+  const std::vector<float> c = smoothness(cloud, cfg);
+  std::vector<int> usable;
+  usable.reserve(cloud.size());
+  for (int k = 0; k < int(c.size()); ++k)
+    if (c[k] >= 0) usable.push_back(k);
+
+  Keypoints kp;
+  kp.usable_points = int(usable.size());
+  const int n = std::min(cfg.count, int(usable.size()));
+  const std::size_t pool = std::size_t(std::ceil(cfg.candidate_factor * cfg.count));
+  const std::vector<int> sharp = extreme_candidates(usable, c, pool, true);
+  const std::vector<int> planar = extreme_candidates(usable, c, pool, false);
+
+  std::vector<char> taken(cloud.size(), 0);
+  SpreadPicker picker(cloud, taken);
+  std::vector<int> sharp_picks, planar_picks;
+  const int want_sharp = int(std::lround(cfg.sharp_fraction * n));
+  // Rounds of shrinking suppression radius; the last round (radius 0) fills whatever is still missing, so
+  // the count is exact whenever enough usable points exist. A side that runs dry hands its share over.
+  for (int step = 0; step <= cfg.shrink_steps + 1; ++step) {
+    const float r = step > cfg.shrink_steps ? 0.f : float(cfg.suppression_radius * std::pow(cfg.radius_shrink, step));
+    picker.set_radius(r);
+    picker.pick(sharp, want_sharp - int(sharp_picks.size()), sharp_picks);
+    picker.pick(planar, n - want_sharp - int(planar_picks.size()), planar_picks);
+    const int missing = n - int(sharp_picks.size() + planar_picks.size());
+    if (missing > 0) picker.pick(sharp, missing, sharp_picks);
+    const int still = n - int(sharp_picks.size() + planar_picks.size());
+    if (still > 0) picker.pick(planar, still, planar_picks);
+    if (int(sharp_picks.size() + planar_picks.size()) >= n) break;
+  }
+
+  kp.index = sharp_picks;
+  kp.index.insert(kp.index.end(), planar_picks.begin(), planar_picks.end());
+  kp.xyz.resize(3, long(kp.index.size()));
+  kp.smoothness.resize(kp.index.size());
+  kp.sharp.resize(kp.index.size());
+  kp.c_max = sharp_picks.empty() ? 0.f : c[sharp_picks.front()];
+  kp.c_min = planar_picks.empty() ? 0.f : c[planar_picks.front()];
+  for (std::size_t i = 0; i < kp.index.size(); ++i) {
+    const int k = kp.index[i];
+    kp.xyz.col(long(i)) = cloud[k].xyz();
+    kp.smoothness[i] = c[k];
+    kp.sharp[i] = i < sharp_picks.size();
+    if (kp.sharp[i]) kp.c_max = std::min(kp.c_max, c[k]);
+    else kp.c_min = std::max(kp.c_min, c[k]);
+  }
+  return kp;
+}
+
+double keypoint_repeatability(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b, const Eigen::Matrix4d& T_a_b,
+                              double radius) {
+  if (a.cols() == 0 || b.cols() == 0) return 0.0;
+  const Eigen::Matrix3Xf b_in_a =
+      ((T_a_b.topLeftCorner<3, 3>().cast<float>() * b).colwise() + T_a_b.topRightCorner<3, 1>().cast<float>()).eval();
+  ColumnPointsAdaptor<3> adaptor{&b_in_a};
+  ColumnKdTree<3> tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  tree.buildIndex();
+  int hits = 0;
+  for (Eigen::Index i = 0; i < a.cols(); ++i) {
+    const Eigen::Vector3f q = a.col(i);
+    std::size_t idx;
+    float d2;
+    tree.knnSearch(q.data(), 1, &idx, &d2);
+    hits += d2 < radius * radius;
+  }
+  return double(hits) / double(a.cols());
+}
+
+}  // namespace sp

@@ -1,0 +1,105 @@
+#pragma once
+// The StickyPillars network (paper Sec. 3.1-3.3), inference only, in one place:
+//
+//   f'  = ReLU(BN(W_f f))                         pillar encoder, D = z * 11 -> D' (Eq. 4)
+//   pi' = MLP_pi(pi / position_scale)              positional encoder 3 -> 32, 64, 128, 256 -> D' (Eq. 5),
+//                                                  Linear + BN + ReLU except the last (bare linear)
+//   n0  = pi' + f'                                 node state (Eq. 6)
+//   for l = 0 .. l_max-1:                          even l: self, odd l: cross attention (Eq. 9)
+//     n <- n + W_0 [head_1 || ... || head_h] + b_0 (Eq. 8, 10, 11), both graphs from the previous states
+//   m   = W_m n                                    final projection (Eq. 12)
+//   S   = m_K^T m_L / sqrt(D')                     scores (Eq. 13, SuperGlue's scaling)
+//
+// Residual update: the paper's direct form n + W_0[heads] (Eq. 8, 10), NOT SuperGlue's message MLP
+// ([2D', 2D', D'] on [n, message]). The paper's layer count is the reason: 1 + 5 + 6 * 4 + 1 = 31 linear
+// layers is closest to its "33" (with the message MLP it would be 43), and it is the cheaper of the two.
+//
+// Heads (SuperGlue's split): head width d = D' / h; head j owns the interleaved channels j, j + h, j + 2h...
+// of q, k, v and of W_0's input; logits are scaled by 1 / sqrt(d). At load time the rows of W_q, W_k, W_v
+// and the columns of W_0 are permuted so that each head's channels are contiguous, which leaves the
+// function unchanged and lets the kernel stream them.
+//
+// Weight file (safetensors, matcher/safetensors.hpp), PyTorch layouts (Linear weight [out, in]):
+//   pillar_encoder.linear.{weight,bias}, pillar_encoder.bn.{weight,bias,running_mean,running_var}
+//   positional_encoder.<i>.linear.*, positional_encoder.<i>.bn.* (i < last), positional_encoder.<last>.linear.*
+//   graph.<l>.{query,key,value,merge}.{weight,bias}
+//   final_projection.{weight,bias}
+//   bin_score (shape [] or [1]; the dustbin scalar, SuperGlue initialises it to 1.0)
+// Metadata (strings): see ModelDims::to_metadata.
+#include <Eigen/Core>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "matcher/linear.hpp"
+#include "matcher/safetensors.hpp"
+
+namespace sp {
+
+struct ModelDims {
+  int points_per_pillar = 128;  // z
+  int point_features = 11;      // features a point (matcher/pillars.hpp)
+  int feature_dim = 32;         // D'
+  std::vector<int> positional_widths = {32, 64, 128, 256};  // hidden widths; the last layer outputs D'
+  int layers = 6;               // l_max
+  int heads = 8;                // h
+  double bn_eps = 1e-5;         // PyTorch's BatchNorm default
+  double position_scale = 1.0;  // key-point coordinates are divided by this before the positional MLP
+
+  int input_dim() const { return points_per_pillar * point_features; }
+  int head_dim() const { return feature_dim / heads; }
+  std::map<std::string, std::string> to_metadata() const;
+  // Throws sp::Error naming the key when one is missing, malformed or inconsistent.
+  static ModelDims from_metadata(const SafeTensors& st);
+};
+
+class StickyPillarsNet {
+ public:
+  // Checks every tensor's name, shape and dtype against the metadata's dimensions (sp::Error on mismatch).
+  explicit StickyPillarsNet(const SafeTensors& weights);
+  static StickyPillarsNet from_file(const std::string& path);
+
+  const ModelDims& dims() const { return dims_; }
+  float bin_score() const { return bin_score_; }
+  void set_threads(int threads) { threads_ = threads; }
+
+  // Scores S (n x m) for key-points (3 x n, 3 x m) and their pillars (D x n, D x m).
+  // Reuses internal buffers: one instance must not run two calls at the same time.
+  void scores(const Eigen::Matrix3Xf& kp_a, const Eigen::MatrixXf& pillars_a, const Eigen::Matrix3Xf& kp_b,
+              const Eigen::MatrixXf& pillars_b, Eigen::MatrixXf& scores) const;
+
+ private:
+  struct AttentionLayer {
+    Linear query, key, value, merge;  // head-contiguous channel order (see above)
+    bool cross = false;
+  };
+  struct Workspace {
+    Eigen::MatrixXf state, delta, q, kt, vt, heads, hidden_a, hidden_b, desc;
+    std::vector<float> scratch;
+  };
+
+  void encode(const Eigen::Matrix3Xf& kp, const Eigen::MatrixXf& pillars, Workspace& ws) const;
+  void attention_delta(const AttentionLayer& layer, const Eigen::MatrixXf& x, const Eigen::MatrixXf& source,
+                       Workspace& ws) const;
+
+  ModelDims dims_;
+  Linear pillar_encoder_;
+  std::vector<Linear> positional_;
+  std::vector<AttentionLayer> layers_;
+  Linear final_;
+  float bin_score_ = 1.f;
+  int threads_ = 0;
+  mutable Workspace ws_[2];
+};
+
+// Tensor names and shapes of a model (used by the loader's checks and by the random-weight writer).
+struct TensorSpec {
+  std::string name;
+  std::vector<std::int64_t> shape;
+};
+std::vector<TensorSpec> model_tensor_specs(const ModelDims& dims);
+
+// A model with random weights and BatchNorm statistics (tests, benchmarks; until [train] ships weights).
+SafeTensors random_model(const ModelDims& dims, unsigned seed);
+
+}  // namespace sp

@@ -1,0 +1,33 @@
+#pragma once
+// Pose from matched key-points: weighted SVD (Kabsch; the paper's last step), then beyond the paper a
+// RANSAC over the matches with weighted refits on the inliers, which reports its inliers and refuses to
+// return a pose when the evidence is too thin.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "matcher/matcher_config.hpp"
+
+namespace sp {
+
+// The rigid T (4x4) minimising sum_k w_k |a_k - (R b_k + t)|^2 (a, b: 3 x K). Needs >= 3 points of
+// positive weight; returns false when the points are (nearly) collinear.
+bool weighted_kabsch(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const Eigen::VectorXd& w,
+                     Eigen::Matrix4d& T_a_b);
+
+enum class PoseStatus { ok, too_few_keypoints, too_few_matches, too_few_inliers, degenerate };
+std::string to_string(PoseStatus s);
+
+struct RobustPose {
+  PoseStatus status = PoseStatus::too_few_matches;
+  Eigen::Matrix4d T_a_b = Eigen::Matrix4d::Identity();  // valid only when status == ok
+  std::vector<bool> inlier;                              // a flag a correspondence
+  int inliers = 0;
+  double rmse = 0;  // of the inliers after the last refit, m
+};
+
+// a_k <-> b_k with confidences w_k (all 3 x K, K).
+RobustPose robust_pose(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const Eigen::VectorXd& w,
+                       const PoseConfig& cfg);
+
+}  // namespace sp

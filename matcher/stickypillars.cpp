@@ -1,0 +1,90 @@
+#include "matcher/stickypillars.hpp"
+
+#include <filesystem>
+
+#include "common/timing.hpp"
+#include "matcher/pillars.hpp"
+
+namespace sp {
+
+StickyPillarsMatcher::StickyPillarsMatcher(MatcherConfig cfg, const std::string& weights_path)
+    : StickyPillarsMatcher(cfg, StickyPillarsNet::from_file(weights_path)) {}
+
+StickyPillarsMatcher::StickyPillarsMatcher(MatcherConfig cfg, StickyPillarsNet net)
+    : cfg_(cfg), net_(std::move(net)), sinkhorn_(cfg.sinkhorn) {
+  net_.set_threads(cfg_.threads);
+}
+
+ScanFeatures StickyPillarsMatcher::describe(const PointCloud& scan) const {
+  ScanFeatures f;
+  Stopwatch sw;
+  f.keypoints = select_keypoints(scan, cfg_.keypoints);
+  f.keypoints_ms = sw.elapsed_ms();
+  sw.reset();
+  f.pillars = pillar_features(scan, f.keypoints.xyz, net_.dims().points_per_pillar, cfg_.pillars, cfg_.threads);
+  f.pillars_ms = sw.elapsed_ms();
+  return f;
+}
+
+MatchResult StickyPillarsMatcher::match(const PointCloud& scan_a, const PointCloud& scan_b) {
+  Stopwatch total;
+  const PointCloud* scans[2] = {&scan_a, &scan_b};
+  ScanFeatures f[2];
+  const int threads = cfg_.threads > 0 ? std::min(cfg_.threads, 2) : 2;
+#pragma omp parallel for num_threads(threads) schedule(static, 1)
+  for (int s = 0; s < 2; ++s) f[s] = describe(*scans[s]);
+  MatchResult r = match(f[0], f[1]);
+  r.timings.total = total.elapsed_ms();
+  return r;
+}
+
+MatchResult StickyPillarsMatcher::match(const ScanFeatures& a, const ScanFeatures& b) {
+  Stopwatch total;
+  MatchResult r;
+  r.keypoints_a = a.keypoints;
+  r.keypoints_b = b.keypoints;
+  r.timings.keypoints = a.keypoints_ms + b.keypoints_ms;
+  r.timings.pillars = a.pillars_ms + b.pillars_ms;
+  const int min_kp = cfg_.pose.min_matches;
+  if (a.keypoints.size() < min_kp || b.keypoints.size() < min_kp) {
+    r.status = PoseStatus::too_few_keypoints;
+    return r;
+  }
+  Stopwatch sw;
+  net_.scores(a.keypoints.xyz, a.pillars, b.keypoints.xyz, b.pillars, scores_);
+  r.timings.network = sw.elapsed_ms();
+  sw.reset();
+  r.sinkhorn_log_domain = sinkhorn_.solve(scores_, net_.bin_score(), log_p_).log_domain;
+  r.timings.sinkhorn = sw.elapsed_ms();
+  sw.reset();
+  r.matches = extract_matches(log_p_, cfg_.matching);
+  r.timings.matching = sw.elapsed_ms();
+  sw.reset();
+  const Eigen::Index K = Eigen::Index(r.matches.size());
+  Eigen::Matrix3Xd pa(3, K), pb(3, K);
+  Eigen::VectorXd w(K);
+  for (Eigen::Index k = 0; k < K; ++k) {
+    const Match& m = r.matches[std::size_t(k)];
+    pa.col(k) = a.keypoints.xyz.col(m.a).cast<double>();
+    pb.col(k) = b.keypoints.xyz.col(m.b).cast<double>();
+    w(k) = m.confidence;
+  }
+  const RobustPose pose = robust_pose(pa, pb, w, cfg_.pose);
+  r.status = pose.status;
+  r.T_a_b = pose.T_a_b;
+  r.inlier = pose.inlier;
+  r.inliers = pose.inliers;
+  r.inlier_rmse = pose.rmse;
+  r.timings.pose = sw.elapsed_ms();
+  r.timings.total = total.elapsed_ms() + r.timings.keypoints + r.timings.pillars;
+  return r;
+}
+
+std::string default_weights_path() {
+#ifdef SP_DEFAULT_WEIGHTS
+  if (std::filesystem::exists(SP_DEFAULT_WEIGHTS)) return SP_DEFAULT_WEIGHTS;
+#endif
+  return {};
+}
+
+}  // namespace sp

@@ -1,0 +1,65 @@
+#pragma once
+// StickyPillars end to end: key-points and pillars of both scans, the network, Sinkhorn, mutual matches,
+// and the robust pose T_a_b (maps B's points into A's frame), with per-stage timings.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "common/point_cloud.hpp"
+#include "matcher/keypoints.hpp"
+#include "matcher/matcher_config.hpp"
+#include "matcher/matches.hpp"
+#include "matcher/model.hpp"
+#include "matcher/rigid_fit.hpp"
+#include "matcher/sinkhorn.hpp"
+
+namespace sp {
+
+struct ScanFeatures {
+  Keypoints keypoints;
+  Eigen::MatrixXf pillars;  // D x n (matcher/pillars.hpp)
+  double keypoints_ms = 0, pillars_ms = 0;
+};
+
+struct MatchTimings {  // milliseconds; key-points and pillars summed over both scans
+  double keypoints = 0, pillars = 0, network = 0, sinkhorn = 0, matching = 0, pose = 0, total = 0;
+};
+
+struct MatchResult {
+  Keypoints keypoints_a, keypoints_b;
+  std::vector<Match> matches;  // mutual, confidence >= matching.min_confidence
+  PoseStatus status = PoseStatus::too_few_keypoints;
+  Eigen::Matrix4d T_a_b = Eigen::Matrix4d::Identity();  // valid only when status == ok
+  std::vector<bool> inlier;  // one flag a match
+  int inliers = 0;
+  double inlier_rmse = 0;
+  bool sinkhorn_log_domain = false;
+  MatchTimings timings;
+  bool ok() const { return status == PoseStatus::ok; }
+};
+
+class StickyPillarsMatcher {
+ public:
+  // Throws sp::Error when the weight file is missing or does not fit (matcher/model.hpp).
+  StickyPillarsMatcher(MatcherConfig cfg, const std::string& weights_path);
+  StickyPillarsMatcher(MatcherConfig cfg, StickyPillarsNet net);
+
+  const MatcherConfig& config() const { return cfg_; }
+  const StickyPillarsNet& network() const { return net_; }
+
+  ScanFeatures describe(const PointCloud& scan) const;
+  // Not reentrant (buffers are reused): one instance a thread.
+  MatchResult match(const PointCloud& scan_a, const PointCloud& scan_b);
+  MatchResult match(const ScanFeatures& a, const ScanFeatures& b);
+
+ private:
+  MatcherConfig cfg_;
+  StickyPillarsNet net_;
+  Sinkhorn sinkhorn_;
+  Eigen::MatrixXf scores_, log_p_;
+};
+
+// models/stickypillars.safetensors of the source tree when it exists (the shipped weights), else "".
+std::string default_weights_path();
+
+}  // namespace sp

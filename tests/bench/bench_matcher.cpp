@@ -1,0 +1,116 @@
+// StickyPillars speed (Google Benchmark). Targets (issue 5): inference n = m = 500 <= 20 ms a pair with
+// Sinkhorn, key-points + pillars <= 10 ms a scan, both on ONE core; the second argument is the thread count.
+//   build/tests/bench/bench_matcher [--benchmark_filter=Inference]
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <random>
+
+#include "data/kitti_io.hpp"
+#include "matcher/keypoints.hpp"
+#include "matcher/pillars.hpp"
+#include "matcher/stickypillars.hpp"
+#include "simulator/simulator.hpp"
+
+namespace {
+
+// A real KITTI scan when ../shared is present (arg 0 = real), else / also a simulated one.
+const sp::PointCloud& scan(int which) {
+  static const sp::PointCloud sim = [] {
+    sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
+    cfg.frames = 2;
+    return sp::ScanSimulator::procedural(cfg)->render(1);
+  }();
+  static const sp::PointCloud real = [] {
+    const std::string p = std::string(SP_SHARED_DIR) + "/kitti/sequences/00/velodyne/000000.bin";
+    return std::filesystem::exists(p) ? sp::read_velodyne_bin(p) : sp::PointCloud{};
+  }();
+  return which == 0 && !real.empty() ? real : sim;
+}
+
+sp::MatcherConfig config(int threads) {
+  sp::MatcherConfig cfg;
+  cfg.threads = threads;
+  return cfg;
+}
+
+sp::StickyPillarsMatcher full_size_matcher(int threads) {
+  return sp::StickyPillarsMatcher(config(threads), sp::StickyPillarsNet(sp::random_model(sp::ModelDims{}, 1)));
+}
+
+void BM_Keypoints(benchmark::State& state) {
+  const sp::PointCloud& c = scan(int(state.range(0)));
+  const sp::KeypointConfig kc;
+  for (auto _ : state) benchmark::DoNotOptimize(sp::select_keypoints(c, kc));
+  state.SetLabel(state.range(0) == 0 ? "real" : "simulated");
+}
+BENCHMARK(BM_Keypoints)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Pillars(benchmark::State& state) {
+  const sp::PointCloud& c = scan(0);
+  const sp::Keypoints kp = sp::select_keypoints(c, sp::KeypointConfig{});
+  for (auto _ : state)
+    benchmark::DoNotOptimize(sp::pillar_features(c, kp.xyz, 128, sp::PillarConfig{}, int(state.range(0))));
+}
+BENCHMARK(BM_Pillars)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Key-points + pillars of one scan (the 10 ms target).
+void BM_DescribeScan(benchmark::State& state) {
+  const sp::StickyPillarsMatcher m = full_size_matcher(int(state.range(1)));
+  const sp::PointCloud& c = scan(int(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(m.describe(c));
+  state.SetLabel(state.range(0) == 0 ? "real" : "simulated");
+}
+BENCHMARK(BM_DescribeScan)->ArgsProduct({{0, 1}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Network + Sinkhorn (100 iterations) for n = m = 500 (the 20 ms target).
+void BM_Inference(benchmark::State& state) {
+  sp::StickyPillarsNet net(sp::random_model(sp::ModelDims{}, 1));
+  net.set_threads(int(state.range(0)));
+  const sp::StickyPillarsMatcher m = full_size_matcher(1);
+  const sp::ScanFeatures a = m.describe(scan(0)), b = m.describe(scan(1));
+  sp::Sinkhorn sk(sp::SinkhornConfig{});
+  Eigen::MatrixXf s, log_p;
+  for (auto _ : state) {
+    net.scores(a.keypoints.xyz, a.pillars, b.keypoints.xyz, b.pillars, s);
+    sk.solve(s, net.bin_score(), log_p);
+    benchmark::DoNotOptimize(log_p.data());
+  }
+}
+BENCHMARK(BM_Inference)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Network(benchmark::State& state) {
+  sp::StickyPillarsNet net(sp::random_model(sp::ModelDims{}, 1));
+  net.set_threads(int(state.range(0)));
+  const sp::StickyPillarsMatcher m = full_size_matcher(1);
+  const sp::ScanFeatures a = m.describe(scan(0)), b = m.describe(scan(1));
+  Eigen::MatrixXf s;
+  for (auto _ : state) net.scores(a.keypoints.xyz, a.pillars, b.keypoints.xyz, b.pillars, s);
+}
+BENCHMARK(BM_Network)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// 501 x 501 with dustbin, 100 iterations; arg: 0 scaling domain, 1 log domain.
+void BM_Sinkhorn(benchmark::State& state) {
+  std::mt19937 rng(1);
+  std::normal_distribution<float> g(0.f, 2.f);
+  Eigen::MatrixXf s(500, 500);
+  for (Eigen::Index i = 0; i < s.size(); ++i) s.data()[i] = g(rng);
+  sp::SinkhornConfig cfg;
+  cfg.force_log_domain = state.range(0) == 1;
+  sp::Sinkhorn sk(cfg);
+  Eigen::MatrixXf log_p;
+  for (auto _ : state) benchmark::DoNotOptimize(sk.solve(s, 1.f, log_p));
+  state.SetLabel(state.range(0) ? "log domain" : "scaling domain");
+}
+BENCHMARK(BM_Sinkhorn)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Everything: two raw scans to a pose.
+void BM_MatchPair(benchmark::State& state) {
+  sp::StickyPillarsMatcher m = full_size_matcher(int(state.range(0)));
+  for (auto _ : state) benchmark::DoNotOptimize(m.match(scan(0), scan(1)));
+}
+BENCHMARK(BM_MatchPair)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

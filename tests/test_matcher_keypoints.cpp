@@ -1,0 +1,140 @@
+// Key-point selection (paper Eq. 1) and pillars: exact counts on real and simulated scans, fewer usable
+// points, the pillar feature layout, and the repeatability the ground truth depends on (printed).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include "data/frames.hpp"
+#include "data/sequence.hpp"
+#include "matcher/keypoints.hpp"
+#include "matcher/pillars.hpp"
+#include "simulator/simulator.hpp"
+#include "test_helpers.hpp"
+
+namespace sp {
+namespace {
+
+constexpr double kRepeatRadius = 0.1;  // m, the paper's ground-truth match distance
+
+void expect_valid(const Keypoints& kp, const PointCloud& cloud, int expected) {
+  ASSERT_EQ(kp.size(), expected);
+  std::set<int> unique(kp.index.begin(), kp.index.end());
+  EXPECT_EQ(int(unique.size()), expected);
+  for (int i = 0; i < kp.size(); ++i) {
+    EXPECT_FLOAT_EQ(kp.xyz(0, i), cloud[std::size_t(kp.index[std::size_t(i)])].x);
+    EXPECT_GE(kp.smoothness[std::size_t(i)], 0.f);
+  }
+}
+
+// A KITTI-ordered toy scan: `rings` rings of `per_ring` points on a cylinder wall, azimuth increasing.
+PointCloud toy_scan(int rings, int per_ring) {
+  PointCloud c;
+  for (int r = 0; r < rings; ++r)
+    for (int k = 0; k < per_ring; ++k) {
+      const double az = 2 * M_PI * (k + 0.5) / per_ring;
+      c.push_back({float(10 * std::cos(az)), float(10 * std::sin(az)), float(-0.2 * r), 0.5f});
+    }
+  return c;
+}
+
+TEST(MatcherKeypoints, ExactCountOnSimulatedScan) {
+  SimulatorConfig cfg = load_simulator_config("", "urban");
+  cfg.frames = 2;
+  const PointCloud scan = ScanSimulator::procedural(cfg)->render(1);
+  const KeypointConfig kc;
+  const Keypoints kp = select_keypoints(scan, kc);
+  expect_valid(kp, scan, kc.count);
+  EXPECT_LE(kp.c_min, kp.c_max);
+}
+
+TEST(MatcherKeypoints, ExactCountOnRealScan) {
+  const std::string root = test::shared_kitti_root();
+  if (root.empty()) GTEST_SKIP() << "../shared/kitti absent";
+  const PointCloud scan = KittiSequence(root, "00").cloud(0);
+  const KeypointConfig kc;
+  const Keypoints kp = select_keypoints(scan, kc);
+  expect_valid(kp, scan, kc.count);
+  std::printf("real scan: %zu points, %d usable, c_min %.4f c_max %.4f\n", scan.size(), kp.usable_points, kp.c_min,
+              kp.c_max);
+}
+
+TEST(MatcherKeypoints, FewerUsablePointsGivesAllOfThem) {
+  const PointCloud scan = toy_scan(3, 60);
+  KeypointConfig kc;
+  const Keypoints kp = select_keypoints(scan, kc);
+  ASSERT_GT(kp.usable_points, 0);
+  ASSERT_LT(kp.usable_points, kc.count);
+  expect_valid(kp, scan, kp.usable_points);
+  EXPECT_EQ(select_keypoints(PointCloud{}, kc).size(), 0);
+  // Exactly n again once n is below the usable count, even with suppression far larger than the scan.
+  kc.count = kp.usable_points / 2;
+  kc.suppression_radius = 50;
+  expect_valid(select_keypoints(scan, kc), scan, kc.count);
+}
+
+TEST(MatcherKeypoints, SmoothnessFollowsEquationOne) {
+  // A straight wall (planar, c ~ 0) with one ring point pushed out by 0.5 m (sharp); azimuth increasing.
+  PointCloud scan;
+  for (int k = 0; k < 41; ++k) scan.push_back({10.f, 0.1f + float(k) * 0.1f, 0.f, 0.f});
+  scan[20].x = 10.5f;
+  KeypointConfig kc;
+  kc.half_window = 2;
+  const std::vector<float> c = smoothness(scan, kc);
+  EXPECT_LT(c[5], 1e-5f);
+  // |sum (p_k - p_k')| = 4 * 0.5 m, |S| = 4
+  EXPECT_NEAR(c[20], 0.5f / scan[20].xyz().norm(), 1e-5f);
+  EXPECT_LT(c[0], 0.f);  // no full neighbourhood
+}
+
+TEST(MatcherPillars, FeatureLayout) {
+  PointCloud scan = {{1.f, 0.f, 0.f, 0.2f}, {1.2f, 0.f, 1.f, 0.4f}, {3.f, 0.f, 0.f, 0.f}};
+  Eigen::Matrix3Xf kp(3, 1);
+  kp << 1.f, 0.f, 0.f;
+  const int z = 4;
+  const Eigen::MatrixXf f = pillar_features(scan, kp, z, PillarConfig{});
+  ASSERT_EQ(f.rows(), z * kPillarPointFeatures);
+  // nearest first: point 0 (distance 0), then point 1 (0.2 m); point 2 is 2 m away in x-y: rejected
+  const Eigen::Vector3f centre(1.1f, 0.f, 0.5f);
+  EXPECT_FLOAT_EQ(f(0, 0), 1.f);
+  EXPECT_FLOAT_EQ(f(3, 0), 0.2f);
+  EXPECT_NEAR(f(4, 0), 1.f - centre.x(), 1e-6);
+  EXPECT_NEAR(f(6, 0), -centre.z(), 1e-6);
+  EXPECT_FLOAT_EQ(f(7, 0), 1.f);
+  EXPECT_FLOAT_EQ(f(11 + 2, 0), 1.f);
+  EXPECT_NEAR(f(11 + 8, 0), 0.2f, 1e-6);
+  EXPECT_FLOAT_EQ(f(11 + 10, 0), 1.f);
+  EXPECT_EQ(f.bottomRows(2 * kPillarPointFeatures).cwiseAbs().maxCoeff(), 0.f);  // zero padding
+}
+
+// Repeatability: the fraction of A's key-points with one of B's within 0.1 m under the true motion.
+TEST(MatcherKeypoints, RepeatabilitySimulatedAndReal) {
+  const KeypointConfig kc;
+  SimulatorConfig cfg = load_simulator_config("", "urban");
+  cfg.frames = 12;
+  auto sim = ScanSimulator::procedural(cfg);
+  const Keypoints k0 = select_keypoints(sim->render(1), kc);
+  for (int delta : {1, 5, 10}) {
+    const Keypoints kd = select_keypoints(sim->render(std::size_t(1 + delta)), kc);
+    const Pose T = relative_pose(sim->route().T_w_lidar[1], sim->route().T_w_lidar[std::size_t(1 + delta)]);
+    const double rep = keypoint_repeatability(k0.xyz, kd.xyz, T.matrix(), kRepeatRadius);
+    std::printf("repeatability simulated delta %2d: %.3f\n", delta, rep);
+    EXPECT_GT(rep, 0.0);
+  }
+  const std::string root = test::shared_kitti_root();
+  if (root.empty()) return;
+  const KittiSequence seq(root, "00");
+  const std::string gt = std::string(SP_SHARED_DIR) + "/kitti/semantic_kitti_poses/00.txt";
+  if (!std::filesystem::exists(gt)) return;
+  const std::vector<Pose> P = read_poses(gt);
+  const Keypoints r0 = select_keypoints(seq.cloud(0), kc);
+  for (std::size_t j : {std::size_t(1), std::size_t(2)}) {
+    const Pose T = relative_pose(lidar_pose_from_camera(P[0], seq.Tr()), lidar_pose_from_camera(P[j], seq.Tr()));
+    const double rep = keypoint_repeatability(r0.xyz, select_keypoints(seq.cloud(j), kc).xyz, T.matrix(), kRepeatRadius);
+    std::printf("repeatability real (00, 0-%zu) delta %zu: %.3f\n", j, j, rep);
+  }
+}
+
+}  // namespace
+}  // namespace sp

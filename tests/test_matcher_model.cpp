@@ -1,0 +1,216 @@
+// The network and its weight file: BatchNorm folding, the interleaved head split against a direct
+// reference implementation, permutation equivariance through network + Sinkhorn, and the loader's
+// rejections (truncated file, wrong shape, missing tensor) naming what is wrong.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "common/error.hpp"
+#include "matcher/model.hpp"
+#include "matcher/sinkhorn.hpp"
+#include "test_helpers.hpp"
+
+namespace sp {
+namespace {
+
+ModelDims small_dims() {
+  ModelDims d;
+  d.points_per_pillar = 4;
+  d.feature_dim = 16;
+  d.heads = 4;
+  d.positional_widths = {8, 16};
+  d.layers = 2;  // one self, one cross layer
+  d.position_scale = 10.0;
+  return d;
+}
+
+Eigen::MatrixXf random_matrix(Eigen::Index r, Eigen::Index c, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> g;
+  Eigen::MatrixXf m(r, c);
+  for (Eigen::Index j = 0; j < c; ++j)
+    for (Eigen::Index i = 0; i < r; ++i) m(i, j) = g(rng);
+  return m;
+}
+
+// ---- A direct reference: PyTorch layouts, BatchNorm unfolded, heads by explicit interleaved indexing.
+struct Reference {
+  const SafeTensors& st;
+  ModelDims d;
+  Eigen::MatrixXf lin(const std::string& name, const Eigen::MatrixXf& x) const {
+    const Tensor& w = st.tensors.at(name + ".weight");
+    const Eigen::MatrixXf W =
+        Eigen::Map<const Eigen::Matrix<float, -1, -1, Eigen::RowMajor>>(w.data.data(), w.shape[0], w.shape[1]);
+    const Eigen::VectorXf b = Eigen::Map<const Eigen::VectorXf>(st.tensors.at(name + ".bias").data.data(), w.shape[0]);
+    return (W * x).colwise() + b;
+  }
+  Eigen::MatrixXf bn(const std::string& name, Eigen::MatrixXf x) const {
+    auto v = [&](const char* s) { return st.tensors.at(name + s).data; };
+    const auto g = v(".weight"), b = v(".bias"), mu = v(".running_mean"), var = v(".running_var");
+    for (Eigen::Index c = 0; c < x.rows(); ++c)
+      x.row(c) = ((x.row(c).array() - mu[c]) / std::sqrt(var[c] + float(d.bn_eps)) * g[c] + b[c]).matrix();
+    return x;
+  }
+  Eigen::MatrixXf encode(const Eigen::Matrix3Xf& kp, const Eigen::MatrixXf& pillars) const {
+    Eigen::MatrixXf f = bn("pillar_encoder.bn", lin("pillar_encoder.linear", pillars)).cwiseMax(0.f);
+    Eigen::MatrixXf h = kp / float(d.position_scale);
+    const std::size_t L = d.positional_widths.size();
+    for (std::size_t i = 0; i <= L; ++i) {
+      const std::string n = "positional_encoder." + std::to_string(i);
+      h = lin(n + ".linear", h);
+      if (i < L) h = bn(n + ".bn", h).cwiseMax(0.f);
+    }
+    return f + h;
+  }
+  Eigen::MatrixXf attention(int l, const Eigen::MatrixXf& x, const Eigen::MatrixXf& src) const {
+    const std::string n = "graph." + std::to_string(l);
+    const Eigen::MatrixXf q = lin(n + ".query", x), k = lin(n + ".key", src), v = lin(n + ".value", src);
+    const int H = d.heads, hd = d.head_dim();
+    Eigen::MatrixXf out = Eigen::MatrixXf::Zero(d.feature_dim, x.cols());
+    for (int j = 0; j < H; ++j)  // head j: channels j, j + H, j + 2H, ... (SuperGlue's view(b, d, h, n))
+      for (Eigen::Index i = 0; i < x.cols(); ++i) {
+        Eigen::VectorXf logit(src.cols());
+        for (Eigen::Index s = 0; s < src.cols(); ++s) {
+          float dot = 0;
+          for (int c = 0; c < hd; ++c) dot += q(c * H + j, i) * k(c * H + j, s);
+          logit(s) = dot / std::sqrt(float(hd));
+        }
+        const Eigen::VectorXf p = (logit.array() - logit.maxCoeff()).exp();
+        const Eigen::VectorXf prob = p / p.sum();
+        for (int c = 0; c < hd; ++c) out(c * H + j, i) = v.row(c * H + j).dot(prob);
+      }
+    return lin(n + ".merge", out);
+  }
+  Eigen::MatrixXf scores(const Eigen::Matrix3Xf& ka, const Eigen::MatrixXf& pa, const Eigen::Matrix3Xf& kb,
+                         const Eigen::MatrixXf& pb) const {
+    Eigen::MatrixXf a = encode(ka, pa), b = encode(kb, pb);
+    for (int l = 0; l < d.layers; ++l) {
+      const bool cross = l % 2 == 1;
+      const Eigen::MatrixXf da = attention(l, a, cross ? b : a), db = attention(l, b, cross ? a : b);
+      a += da, b += db;
+    }
+    return lin("final_projection", a).transpose() * lin("final_projection", b) / std::sqrt(float(d.feature_dim));
+  }
+};
+
+struct Inputs {
+  Eigen::Matrix3Xf ka, kb;
+  Eigen::MatrixXf pa, pb;
+};
+
+Inputs random_inputs(const ModelDims& d, int n, int m) {
+  return {random_matrix(3, n, 11) * 10, random_matrix(3, m, 12) * 10, random_matrix(d.input_dim(), n, 13),
+          random_matrix(d.input_dim(), m, 14)};
+}
+
+TEST(MatcherModel, FoldedBatchNormEqualsUnfolded) {
+  Linear l{random_matrix(6, 5, 1), random_matrix(6, 1, 2)};
+  BatchNorm bn{random_matrix(6, 1, 3), random_matrix(6, 1, 4), random_matrix(6, 1, 5),
+               random_matrix(6, 1, 6).cwiseAbs().array() + 0.1f};
+  const float eps = 1e-5f;
+  const Linear folded = fold_batchnorm(l, bn, eps);
+  const Eigen::MatrixXf x = random_matrix(5, 9, 7);
+  Eigen::MatrixXf y, direct;
+  folded.apply(x, y);
+  l.apply(x, direct);
+  for (Eigen::Index c = 0; c < 6; ++c)
+    direct.row(c) = ((direct.row(c).array() - bn.mean(c)) / std::sqrt(bn.var(c) + eps) * bn.gamma(c) + bn.beta(c)).matrix();
+  EXPECT_LT((y - direct).cwiseAbs().maxCoeff(), 1e-5f);
+}
+
+TEST(MatcherModel, HeadsSplitAsSpecified) {
+  const ModelDims d = small_dims();
+  const SafeTensors st = random_model(d, 5);
+  const StickyPillarsNet net(st);
+  const Inputs in = random_inputs(d, 7, 9);
+  Eigen::MatrixXf s;
+  net.scores(in.ka, in.pa, in.kb, in.pb, s);
+  const Eigen::MatrixXf ref = Reference{st, d}.scores(in.ka, in.pa, in.kb, in.pb);
+  ASSERT_EQ(s.rows(), 7);
+  ASSERT_EQ(s.cols(), 9);
+  EXPECT_LT((s - ref).cwiseAbs().maxCoeff(), 1e-4f * std::max(1.f, ref.cwiseAbs().maxCoeff()));
+  EXPECT_FLOAT_EQ(net.bin_score(), 1.f);
+}
+
+TEST(MatcherModel, PermutingOneScanPermutesP) {
+  const ModelDims d = small_dims();
+  const StickyPillarsNet net(random_model(d, 6));
+  const Inputs in = random_inputs(d, 20, 25);
+  std::vector<int> perm(25);
+  for (int j = 0; j < 25; ++j) perm[std::size_t(j)] = (j * 11 + 4) % 25;
+  Inputs p = in;
+  for (int j = 0; j < 25; ++j) p.kb.col(j) = in.kb.col(perm[std::size_t(j)]), p.pb.col(j) = in.pb.col(perm[std::size_t(j)]);
+  Eigen::MatrixXf s, sp_, log_p, log_pp;
+  net.scores(in.ka, in.pa, in.kb, in.pb, s);
+  net.scores(p.ka, p.pa, p.kb, p.pb, sp_);
+  Sinkhorn sk(SinkhornConfig{});
+  sk.solve(s, net.bin_score(), log_p);
+  sk.solve(sp_, net.bin_score(), log_pp);
+  for (int j = 0; j < 25; ++j)
+    EXPECT_LT((log_pp.col(j) - log_p.col(perm[std::size_t(j)])).cwiseAbs().maxCoeff(), 1e-3f) << "column " << j;
+}
+
+// ---- the loader
+
+void expect_error_naming(const std::string& path, const std::string& needle) {
+  try {
+    StickyPillarsNet::from_file(path);
+    FAIL() << "loaded a broken file; expected an error naming " << needle;
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(MatcherWeights, RoundTripAndRejections) {
+  const auto dir = test::temp_dir("weights");
+  const ModelDims d = small_dims();
+  const SafeTensors st = random_model(d, 7);
+  const std::string good = (dir / "good.safetensors").string();
+  write_safetensors(good, st);
+  const SafeTensors back = read_safetensors(good);
+  EXPECT_EQ(back.metadata, st.metadata);
+  ASSERT_EQ(back.tensors.size(), st.tensors.size());
+  for (const auto& [name, t] : st.tensors) {
+    EXPECT_EQ(back.tensors.at(name).shape, t.shape) << name;
+    EXPECT_EQ(back.tensors.at(name).data, t.data) << name;
+  }
+  EXPECT_EQ(StickyPillarsNet::from_file(good).dims().feature_dim, 16);
+
+  // truncated: the last bytes of the data section are missing
+  const std::string truncated = (dir / "truncated.safetensors").string();
+  std::filesystem::copy_file(good, truncated);
+  std::filesystem::resize_file(truncated, std::filesystem::file_size(good) - 10);
+  expect_error_naming(truncated, "truncated");
+
+  // wrong shape
+  SafeTensors wrong = st;
+  wrong.tensors["graph.1.key.weight"] = Tensor{{16, 8}, std::vector<float>(128, 0.f)};
+  const std::string wrong_path = (dir / "wrong.safetensors").string();
+  write_safetensors(wrong_path, wrong);
+  expect_error_naming(wrong_path, "graph.1.key.weight");
+  expect_error_naming(wrong_path, "[16, 8]");
+
+  // missing tensor
+  SafeTensors missing = st;
+  missing.tensors.erase("positional_encoder.1.bn.running_var");
+  const std::string missing_path = (dir / "missing.safetensors").string();
+  write_safetensors(missing_path, missing);
+  expect_error_naming(missing_path, "missing tensor 'positional_encoder.1.bn.running_var'");
+
+  // an unexpected tensor and a wrong dimension in the metadata
+  SafeTensors extra = st;
+  extra.tensors["graph.2.query.weight"] = Tensor{{16, 16}, std::vector<float>(256, 0.f)};
+  write_safetensors(missing_path, extra);
+  expect_error_naming(missing_path, "graph.2.query.weight");
+  SafeTensors meta = st;
+  meta.metadata.erase("heads");
+  write_safetensors(missing_path, meta);
+  expect_error_naming(missing_path, "heads");
+  expect_error_naming((dir / "absent.safetensors").string(), "absent.safetensors");
+}
+
+}  // namespace
+}  // namespace sp
