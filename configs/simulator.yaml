@@ -22,6 +22,7 @@ sensor:
   detection_softness: 0.25
   intensity_noise: 0.2
   laser_gain_spread: 0.15
+  elevation_bias_deg: 0.205
   ego_half_width: 0.9
   ego_hood_front: 2.5
   ego_hood_rear: 0.9
@@ -42,6 +43,7 @@ world:
   sidewalk_width: 3
   verge_width: 1.5
   curb_height: 0.15
+  road_crown: 0.02
   corridor_width: 60
   terrain_roughness: 0.4
   max_slope: 0.03
@@ -64,10 +66,16 @@ world:
   walls_per_100m: 1
   fences_per_100m: 1
   hedges_per_100m: 0.5
+  bushes_per_100m: 6
+  clutter_per_100m: 4
+  building_sections_max: 3
   parked_cars_per_100m: 5
   guard_rails: false
   median_barrier: false
   noise_barriers_per_100m: 0
+  gantries_per_km: 0
+  overpasses_per_km: 0
+  cross_fences_per_100m: 0
   oncoming_per_km: 10
   same_direction_per_km: 3
   lead_vehicle_probability: 0.5
@@ -87,6 +95,7 @@ route:
   speed_variation: 0.2
   max_lateral_accel: 2
   accel: 1.5
+  start_speed_max: 0.4
   decel: 2.5
   stop_probability: 0.25
   stop_duration_min: 2

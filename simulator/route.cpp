@@ -195,7 +195,8 @@ Route make_procedural_route(const RouteConfig& rc, const WorldConfig& wc, const 
   auto index_of = [&](double s) { return std::size_t(std::clamp((s - S.front().s) / kPathSpacing, 0.0, double(n - 1))); };
   for (const auto& st : stops) v[index_of(st.first)] = 0.0;
   const std::size_t start = index_of(0.0);
-  v[start] = std::min(v[start], rc.grid ? 0.6 * rc.cruise_speed : rc.cruise_speed);
+  // KITTI drives start anywhere from standing to moving (0.09-1.0 m a frame in 00-10): not at cruise speed.
+  v[start] = std::min(v[start], rng.uniform(0.0, rc.start_speed_max) * rc.cruise_speed);
   for (std::size_t i = start + 1; i < n; ++i)
     v[i] = std::min(v[i], std::sqrt(v[i - 1] * v[i - 1] + 2 * rc.accel * kPathSpacing));
   for (std::size_t i = n - 1; i-- > start;)

@@ -28,6 +28,7 @@ void apply_profile(const std::string& profile, WorldConfig& w, RouteConfig& r) {
     w.hedges_per_100m = 3;
     w.bushes_per_100m = 14;
     w.clutter_per_100m = 3;
+    w.cross_fences_per_100m = 1.0;  // property boundaries between houses
     w.building_sections_max = 2;
     w.fences_per_100m = 3;
     w.parked_cars_per_100m = 5;
@@ -64,6 +65,8 @@ void apply_profile(const std::string& profile, WorldConfig& w, RouteConfig& r) {
     w.guard_rails = true;
     w.median_barrier = true;
     w.noise_barriers_per_100m = 0.15;
+    w.gantries_per_km = 1.5;
+    w.overpasses_per_km = 0.6;
     w.oncoming_per_km = 12;
     w.same_direction_per_km = 8;
     w.lead_vehicle_probability = 0.3;
@@ -99,6 +102,8 @@ void apply_profile(const std::string& profile, WorldConfig& w, RouteConfig& r) {
     w.hedges_per_100m = 1.5;
     w.bushes_per_100m = 12;
     w.clutter_per_100m = 0.5;
+    w.cross_fences_per_100m = 1.5;
+    w.gantries_per_km = 0.2;
     w.building_sections_max = 2;
     w.parked_cars_per_100m = 0;
     w.guard_rails = false;

@@ -27,6 +27,9 @@ struct SensorConfig {
   double detection_softness = 0.25;   // width of the detection threshold in log power
   double intensity_noise = 0.2;       // relative noise on reflectance
   double laser_gain_spread = 0.15;    // per-laser intensity gain in [1 - s, 1 + s]
+  // KITTI's scans carry a known intrinsic-calibration artefact: every point sits about 0.205 deg too low
+  // (loaders such as KISS-ICP correct it). Simulated scans reproduce it; 0 gives ideal geometry.
+  double elevation_bias_deg = 0.205;
   // Ego vehicle (sensor frame): the lowest beams end on the hood and trunk and return nothing.
   double ego_half_width = 0.9;
   double ego_hood_front = 2.5, ego_hood_rear = 0.9, ego_hood_top = -0.9;
@@ -52,6 +55,7 @@ struct SensorConfig {
     v("detection_softness", detection_softness, {1e-3, 5});
     v("intensity_noise", intensity_noise, {0, 1});
     v("laser_gain_spread", laser_gain_spread, {0, 0.9});
+    v("elevation_bias_deg", elevation_bias_deg, {-2, 2});
     v("ego_half_width", ego_half_width, {0, 5});
     v("ego_hood_front", ego_hood_front, {-10, 10});
     v("ego_hood_rear", ego_hood_rear, {-10, 10});
@@ -104,6 +108,10 @@ struct WorldConfig {
   bool guard_rails = false;
   bool median_barrier = false;
   double noise_barriers_per_100m = 0.0;
+  // Structure facing the direction of travel (it constrains the motion along the road).
+  double gantries_per_km = 0.0;      // overhead sign gantries
+  double overpasses_per_km = 0.0;    // bridges across the road
+  double cross_fences_per_100m = 0.0;  // field boundaries running away from the road
   // Traffic (per km of route).
   double oncoming_per_km = 10;
   double same_direction_per_km = 3;
@@ -151,6 +159,9 @@ struct WorldConfig {
     v("guard_rails", guard_rails);
     v("median_barrier", median_barrier);
     v("noise_barriers_per_100m", noise_barriers_per_100m, {0, 100});
+    v("gantries_per_km", gantries_per_km, {0, 100});
+    v("overpasses_per_km", overpasses_per_km, {0, 100});
+    v("cross_fences_per_100m", cross_fences_per_100m, {0, 100});
     v("oncoming_per_km", oncoming_per_km, {0, 200});
     v("same_direction_per_km", same_direction_per_km, {0, 200});
     v("lead_vehicle_probability", lead_vehicle_probability, {0, 1});
@@ -170,6 +181,7 @@ struct RouteConfig {
   double speed_variation = 0.2;    // relative, slowly varying
   double max_lateral_accel = 2.0;  // m/s^2 in curves
   double accel = 1.5, decel = 2.5; // m/s^2
+  double start_speed_max = 0.4;    // the first frame's speed is uniform in [0, this] x cruise_speed
   double stop_probability = 0.25;  // stop at a grid intersection
   double stop_duration_min = 2, stop_duration_max = 6;  // s
 
@@ -190,6 +202,7 @@ struct RouteConfig {
     v("speed_variation", speed_variation, {0, 0.9});
     v("max_lateral_accel", max_lateral_accel, {0.1, 10});
     v("accel", accel, {0.1, 10});
+    v("start_speed_max", start_speed_max, {0, 1});
     v("decel", decel, {0.1, 10});
     v("stop_probability", stop_probability, {0, 1});
     v("stop_duration_min", stop_duration_min, {0, 60});

@@ -94,6 +94,7 @@ PointCloud ScanSimulator::render(std::size_t frame) {
   const int columns = sensor_.columns();
   const float t_near = float(cfg_.sensor.min_range), t_far = float(cfg_.sensor.max_range);
   const std::uint64_t frame_key = hash_combine(std::uint64_t(cfg_.seed), frame);
+  const float elevation_bias = float(cfg_.sensor.elevation_bias_deg * M_PI / 180.0);
   std::vector<PointCloud> rings(Hdl64Model::kLasers);
 
 #pragma omp parallel for schedule(dynamic, 1) num_threads(cfg_.threads > 0 ? cfg_.threads : omp_get_max_threads())
@@ -134,6 +135,12 @@ PointCloud ScanSimulator::render(std::size_t frame) {
         p = (T_s_w * pw).cast<float>();
       } else {
         p = dir_s * ret->range;
+      }
+      if (elevation_bias != 0.f) {  // KITTI's intrinsic artefact: the point is reported slightly too low
+        const float h = std::hypot(p.x(), p.y()), r = p.norm();
+        const float el = std::atan2(p.z(), h) - elevation_bias;
+        const float k = h > 1e-6f ? r * std::cos(el) / h : 0.f;
+        p = Eigen::Vector3f(p.x() * k, p.y() * k, r * std::sin(el));
       }
       ring.push_back({p.x(), p.y(), p.z(), ret->intensity});
     }

@@ -432,6 +432,7 @@ class WorldBuilder {
     scatter(cfg_.fences_per_100m, [&](const PathSample& p) { add_fence(p, side, outer + 0.2); });
     scatter(cfg_.hedges_per_100m, [&](const PathSample& p) { add_hedge(p, side, outer + 0.8); });
     scatter(cfg_.poles_per_100m, [&](const PathSample& p) { add_pole(p, side, furniture); });
+    scatter(cfg_.cross_fences_per_100m, [&](const PathSample& p) { add_cross_fence(p, side, outer + rng_.uniform(0.5, 3.0)); });
     scatter(cfg_.bushes_per_100m, [&](const PathSample& p) { add_bush(p, side, outer + rng_.uniform(0.5, 12.0)); });
     scatter(cfg_.clutter_per_100m, [&](const PathSample& p) {
       add_clutter(p, side, xs.sidewalk ? edge + rng_.uniform(0.4, outer - edge - 0.3) : outer + rng_.uniform(0.2, 2.0));
@@ -692,10 +693,79 @@ class WorldBuilder {
         }
       }
     }
+    auto scatter_route = [&](double per_km, auto&& place) {
+      if (per_km <= 0) return;
+      for (double t = s0 + rng_.exponential(per_km / 1000.0); t < s1; t += rng_.exponential(per_km / 1000.0))
+        place(route_.path.at(t));
+    };
+    scatter_route(cfg_.gantries_per_km, [&](const PathSample& p) { add_gantry(p, xs); });
+    scatter_route(cfg_.overpasses_per_km, [&](const PathSample& p) { add_overpass(p, xs); });
     if (cfg_.median_barrier && xs.median_hi > xs.median_lo) {
       const double lat = 0.5 * (xs.median_lo + xs.median_hi);
       add_sweep_along(0, s0, s1, lat, {{-0.35f, -0.1f}, {-0.12f, 0.85f}, {0.12f, 0.85f}, {0.35f, -0.1f}}, Material::concrete, 0.45f);
     }
+  }
+
+  // Box with axes along the road (x), across it (y) and up (z), centred laterally at `lateral`.
+  void add_road_box(Material m, const PathSample& p, double lateral, double z_mid, const Vec3f& half, float albedo) {
+    Eigen::Matrix3f R;
+    Vec3 t = p.tangent;
+    t.z() = 0;
+    t.normalize();
+    R.col(0) = f3(t);
+    R.col(1) = f3(Vec3::UnitZ().cross(t));
+    R.col(2) = Vec3f::UnitZ();
+    const Vec3 c = p.ground + p.left * lateral;
+    world_.static_meshes.add_box(m, f3(Vec3(c.x(), c.y(), z_mid)), R, half, albedo);
+  }
+
+  // Overhead sign gantry: two posts beside the road, a beam across it and panels facing the traffic.
+  void add_gantry(const PathSample& p, const CrossSection& xs) {
+    const double lo = xs.road_lo - 1.2, hi = xs.road_hi + 1.2, z0 = p.ground.z();
+    for (double lat : {lo, hi}) {
+      const Vec3 q = p.ground + p.left * lat;
+      world_.static_meshes.add_cylinder(Material::metal, f3(Vec3(q.x(), q.y(), ground_z(q) - 0.3)), Vec3f::UnitZ(), 0.25f,
+                                        float(z0 + 7.6 - ground_z(q)), 10, 0.45f);
+    }
+    add_road_box(Material::metal, p, 0.5 * (lo + hi), z0 + 7.2, Vec3f(0.3f, float(0.5 * (hi - lo)), 0.3f), 0.45f);
+    const int panels = std::max(1, int((hi - lo) / 5.0));
+    for (int k = 0; k < panels; ++k)
+      if (rng_.chance(0.7))
+        add_road_box(Material::sign, p, lo + (k + 0.5) * (hi - lo) / panels, z0 + 5.9,
+                     Vec3f(0.05f, float(rng_.uniform(1.2, 2.0)), float(rng_.uniform(0.6, 1.0))), float(rng_.uniform(0.6, 0.9)));
+  }
+
+  // A bridge across the road: deck and abutment walls, faces perpendicular to the direction of travel.
+  void add_overpass(const PathSample& p, const CrossSection& xs) {
+    const double width = rng_.uniform(8, 16), clearance = rng_.uniform(5.0, 6.5), z0 = p.ground.z();
+    const double lo = xs.outer_lo - 4.0, hi = xs.outer_hi + 4.0;
+    const float alb = float(rng_.uniform(0.3, 0.55));
+    add_road_box(Material::concrete, p, 0.5 * (lo + hi), z0 + clearance + 0.7, Vec3f(float(0.5 * width), float(0.5 * (hi - lo) + 20), 0.7f), alb);
+    add_road_box(Material::concrete, p, 0.5 * (lo + hi), z0 + clearance + 1.8, Vec3f(float(0.5 * width), float(0.5 * (hi - lo) + 20), 0.15f), alb);
+    for (double lat : {lo - 0.8, hi + 0.8})
+      add_road_box(Material::concrete, p, lat, z0 + 0.5 * clearance - 0.5, Vec3f(float(0.5 * width), 0.8f, float(0.5 * clearance + 0.5)), alb);
+  }
+
+  // A field or property boundary running away from the road: posts and a mesh or rail.
+  void add_cross_fence(const PathSample& p, int side, double start) {
+    const double len = rng_.uniform(8, 40), h = rng_.uniform(1.0, 1.6);
+    const Eigen::Matrix3f R0 = upright_frame(p, side);
+    const Vec3 away = R0.col(1).cast<double>(), along = R0.col(0).cast<double>();
+    Eigen::Matrix3f R;  // x away from the road
+    R.col(0) = f3(away);
+    R.col(1) = f3(Vec3::UnitZ().cross(away));
+    R.col(2) = Vec3f::UnitZ();
+    const Vec3 base = p.ground + p.left * (side * start);
+    if (!footprint_free(base + away * (0.5 * len), away, along, 0.5 * len, 0.05, -0.1)) return;
+    const float alb = float(rng_.uniform(0.25, 0.5));
+    for (double d = 0; d <= len; d += 2.5) {
+      const Vec3 q = base + away * d;
+      world_.static_meshes.add_box(Material::bark, f3(Vec3(q.x(), q.y(), ground_z(q) + 0.5 * h - 0.1)), R,
+                                   Vec3f(0.06f, 0.06f, float(0.5 * h + 0.1)), alb);
+    }
+    const Vec3 mid = base + away * (0.5 * len);
+    world_.static_meshes.add_box(Material::fence, f3(Vec3(mid.x(), mid.y(), ground_z(mid) + 0.5 * h)), R,
+                                 Vec3f(float(0.5 * len), 0.02f, float(0.5 * h - 0.05)), alb);
   }
 
   void build_parked_cars() {

@@ -40,6 +40,7 @@ MeshSet ground_plane(float albedo) {
 TEST(SimulatorRayCast, PlaneRangesAreExactWithoutNoise) {
   SimulatorConfig cfg;
   cfg.sensor.range_noise_sigma = 0;
+  cfg.sensor.elevation_bias_deg = 0;
   cfg.sensor.dropout_probability = 0;
   auto sim = static_scene(ground_plane(0.5f), cfg);
   const PointCloud scan = sim->render(0);
@@ -60,6 +61,7 @@ TEST(SimulatorRayCast, PlaneRangesAreExactWithoutNoise) {
 
 TEST(SimulatorRayCast, RangeNoiseHasTheConfiguredSpread) {
   SimulatorConfig cfg;  // 2 cm default
+  cfg.sensor.elevation_bias_deg = 0;
   auto sim = static_scene(ground_plane(0.5f), cfg);
   const PointCloud scan = sim->render(0);
   // Along-beam error = (measured range - true range); the true range from the beam's direction.
@@ -80,6 +82,7 @@ TEST(SimulatorRayCast, RangeNoiseHasTheConfiguredSpread) {
 TEST(SimulatorRayCast, BoxWallsAtTheirDistance) {
   SimulatorConfig cfg;
   cfg.sensor.range_noise_sigma = 0;
+  cfg.sensor.elevation_bias_deg = 0;
   MeshSet m = ground_plane(0.5f);
   // A room: walls at x = +-10 m and y = +-8 m around the sensor.
   m.add_box(Material::wall, {10.2f, 0, 3}, Eigen::Matrix3f::Identity(), {0.2f, 8, 3}, 0.5f);
@@ -97,6 +100,28 @@ TEST(SimulatorRayCast, BoxWallsAtTheirDistance) {
     ++on_walls;
   }
   EXPECT_GT(on_walls, 60000u);  // the room closes every upper beam
+}
+
+// KITTI's artefact: with the default 0.205 deg bias a flat road bends into a bowl, lower with range.
+TEST(SimulatorRayCast, ElevationBiasLowersPointsLikeKittis) {
+  SimulatorConfig cfg;
+  cfg.sensor.range_noise_sigma = 0;
+  ASSERT_NEAR(cfg.sensor.elevation_bias_deg, 0.205, 1e-12);
+  auto sim = static_scene(ground_plane(0.5f), cfg);
+  const PointCloud scan = sim->render(0);
+  std::size_t checked = 0;
+  for (const auto& p : scan) {
+    const double h = std::hypot(double(p.x), double(p.y)), r = p.xyzd().norm();
+    // The true point lies on z = -1.73 at elevation el; the reported one 0.205 deg lower at the same range.
+    const double el_reported = std::atan2(double(p.z), h);
+    const double el_true = el_reported + 0.205 * M_PI / 180.0;
+    ASSERT_NEAR(r * std::sin(el_true), -1.73, 2e-3);
+    if (h > 20) {
+      EXPECT_LT(p.z, -1.73 - 0.9 * h * std::tan(0.205 * M_PI / 180.0));
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 100u);
 }
 
 TEST(SimulatorRayCast, EgoVehicleNeverAppearsAndLowBeamsAreBlocked) {
@@ -317,11 +342,14 @@ TEST(SimulatorRoute, GridRoutesTurnStopAndRespectSpeeds) {
 
 TEST(SimulatorRoute, HighwayIsFastAndSmooth) {
   SimulatorConfig cfg = load_simulator_config("", "highway");
-  const Route r = make_procedural_route(cfg.route, cfg.world, cfg.sensor, 300, 5);
+  const Route r = make_procedural_route(cfg.route, cfg.world, cfg.sensor, 400, 5);
+  auto speed = [&](std::size_t i) { return (r.T_w_lidar[i].translation() - r.T_w_lidar[i - 1].translation()).norm() / 0.1; };
+  // Starts below cruise speed (KITTI's drives do not start at full speed), then accelerates.
+  EXPECT_LE(speed(1), cfg.route.start_speed_max * cfg.route.cruise_speed + 0.5);
   double vmin = 1e9, vmax = 0, max_pitch = 0;
   for (std::size_t i = 1; i < r.T_w_lidar.size(); ++i) {
-    const double v = (r.T_w_lidar[i].translation() - r.T_w_lidar[i - 1].translation()).norm() / 0.1;
-    vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+    if (i > 250) vmin = std::min(vmin, speed(i));
+    vmax = std::max(vmax, speed(i));
     max_pitch = std::max(max_pitch, std::abs(std::asin(r.T_w_lidar[i].linear()(2, 0))));
   }
   EXPECT_GT(vmax, 20.0);
