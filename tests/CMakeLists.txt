@@ -40,3 +40,7 @@ sp_test(test_matcher_keypoints sp_matcher sp_simulator nanoflann::nanoflann)
 sp_test(test_matcher_sinkhorn sp_matcher)
 sp_test(test_matcher_pose sp_matcher)
 sp_test(test_matcher_model sp_matcher nanoflann::nanoflann)
+sp_test(test_matcher_end_to_end sp_matcher sp_simulator nanoflann::nanoflann nlohmann_json::nlohmann_json)
+target_compile_definitions(test_matcher_end_to_end PRIVATE SP_MATCH_BIN="$<TARGET_FILE:sp_match>"
+                                                           SP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_matcher_end_to_end sp_match)

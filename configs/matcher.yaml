@@ -1,0 +1,45 @@
+# StickyPillars matcher (matcher/, sp_match): every parameter with its default. Use: sp_match A.bin B.bin --config configs/matcher.yaml
+# Unknown keys and out-of-range values are errors. The network's dimensions (z, D', widths, layers, heads)
+# are not here: they are stored in the weight file's metadata (matcher/model.hpp).
+
+threads: 0                   # OpenMP threads (0: OpenMP's default); the two scans / two graphs run in parallel
+
+keypoints:                   # selection by the smoothness term c (paper Eq. 1)
+  count: 500                 # n = m = 500 key-points a scan
+  half_window: 5             # ring neighbours on each side (|S| = 10)
+  min_range: 3.0             # m
+  max_range: 80.0            # m
+  max_neighbour_gap: 0.5     # relative range jump to a ring neighbour that marks an occlusion border (unusable)
+  sharp_fraction: 0.5        # share taken from the sharp end (c > c_max), the rest from the planar end (c < c_min)
+  suppression_radius: 1.0    # m, non-maximum suppression spreading the picks over the scene
+  radius_shrink: 0.5         # factor applied to the radius when too few picks survive it
+  shrink_steps: 3            # shrinks before the rest is filled without suppression (count stays exact)
+  candidate_factor: 20       # candidates kept a side before sorting: candidate_factor * count
+
+pillars:                     # paper Eq. 2-3
+  radius: 0.5                # d, m, in the x-y plane (up to z nearest points; z comes from the weights)
+  leaf_size: 16              # nanoflann leaf size
+
+sinkhorn:                    # optimal transport (paper Sec. 3.3)
+  iterations: 100            # T
+  max_scaling_range: 80      # score range beyond which the scaling domain would underflow float: log domain
+  force_log_domain: false
+
+matching:
+  min_confidence: 0.6        # mutual argmax matches kept at P >= this (paper)
+
+pose:                        # weighted Kabsch inside RANSAC (beyond the paper)
+  min_matches: 8             # fewer kept matches: status too_few_matches
+  min_inliers: 8             # fewer inliers: status too_few_inliers
+  min_inlier_ratio: 0.3      # inliers / kept matches below this: too_few_inliers
+  inlier_distance: 0.5       # m
+  ransac_iterations: 200
+  refinement_steps: 3        # weighted refits on the inliers
+  min_spread: 0.5            # m; inliers (nearly) on a line: status degenerate
+  seed: 1
+
+svg:                         # sp_match --svg
+  correct_distance: 0.5      # m; green (correct) / red (wrong) under --gt-pose
+  view_range: 50.0           # m, half width of the view
+  pixels_per_metre: 8.0
+  point_stride: 4            # every k-th point drawn

@@ -1,0 +1,109 @@
+// StickyPillarsMatcher end to end with a random-weight model (a refusal is fine with random weights: the
+// status logic is asserted, not accuracy), the shipped config, and the sp_match command-line contract.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "common/config.hpp"
+#include "common/error.hpp"
+#include "data/frames.hpp"
+#include "data/kitti_io.hpp"
+#include "matcher/stickypillars.hpp"
+#include "simulator/simulator.hpp"
+#include "test_helpers.hpp"
+
+namespace sp {
+namespace {
+
+ModelDims test_dims() {
+  ModelDims d;
+  d.points_per_pillar = 32;  // smaller than the paper's 128: a fast test
+  d.position_scale = 20.0;
+  return d;
+}
+
+struct Pair {
+  PointCloud a, b;
+  Pose T_a_b;
+};
+
+Pair simulated_pair() {
+  SimulatorConfig cfg = load_simulator_config("", "urban");
+  cfg.frames = 3;
+  auto sim = ScanSimulator::procedural(cfg);
+  return {sim->render(1), sim->render(2), relative_pose(sim->route().T_w_lidar[1], sim->route().T_w_lidar[2])};
+}
+
+TEST(MatcherEndToEnd, RandomWeightsGiveAStatus) {
+  const Pair p = simulated_pair();
+  MatcherConfig cfg;
+  StickyPillarsMatcher m(cfg, StickyPillarsNet(random_model(test_dims(), 3)));
+  const MatchResult r = m.match(p.a, p.b);
+  EXPECT_EQ(r.keypoints_a.size(), cfg.keypoints.count);
+  EXPECT_EQ(r.keypoints_b.size(), cfg.keypoints.count);
+  EXPECT_NE(to_string(r.status), "unknown");
+  EXPECT_EQ(r.inlier.size(), r.matches.size());
+  for (const Match& x : r.matches) EXPECT_GE(x.confidence, cfg.matching.min_confidence);
+  if (r.ok()) {
+    EXPECT_GE(r.inliers, cfg.pose.min_inliers);
+    EXPECT_TRUE(is_rigid(r.T_a_b.topLeftCorner<3, 3>(), 1e-6));
+  } else {
+    EXPECT_TRUE(r.T_a_b.isIdentity());  // a refusal never carries a pose
+  }
+  if (int(r.matches.size()) < cfg.pose.min_matches) {
+    EXPECT_EQ(r.status, PoseStatus::too_few_matches);
+  }
+  EXPECT_GT(r.timings.network, 0.0);
+  EXPECT_GE(r.timings.total, r.timings.network + r.timings.sinkhorn);
+
+  // Scans too small for key-points: a clear refusal before the network.
+  const PointCloud tiny(std::size_t(5), PointXYZI{5.f, 1.f, 0.f, 0.f});
+  EXPECT_EQ(m.match(tiny, p.b).status, PoseStatus::too_few_keypoints);
+}
+
+TEST(MatcherEndToEnd, ShippedConfigIsTheDefaults) {
+  const std::string path = std::string(SP_SOURCE_DIR) + "/configs/matcher.yaml";
+  const MatcherConfig loaded = load_config<MatcherConfig>(path);
+  EXPECT_EQ(config_to_yaml(loaded), config_to_yaml(MatcherConfig{}));
+  const auto dir = test::temp_dir("cfg");
+  test::write_file(dir / "bad.yaml", "keypoints:\n  cuont: 3\n");
+  EXPECT_THROW(load_config<MatcherConfig>((dir / "bad.yaml").string()), Error);
+}
+
+int run(const std::string& cmd) { return std::system((cmd + " > /dev/null 2>&1").c_str()); }
+
+TEST(MatcherEndToEnd, CommandLineContract) {
+  const auto dir = test::temp_dir("cli");
+  const Pair p = simulated_pair();
+  const std::string a = (dir / "a.bin").string(), b = (dir / "b.bin").string();
+  write_velodyne_bin(a, p.a);
+  write_velodyne_bin(b, p.b);
+  const std::string w = (dir / "w.safetensors").string();
+  write_safetensors(w, random_model(test_dims(), 4));
+  std::ofstream(dir / "gt.txt") << format_kitti_pose(p.T_a_b) << "\n";
+  const std::string bin = SP_MATCH_BIN, json = (dir / "out.json").string(), svg = (dir / "out.svg").string();
+  ASSERT_EQ(run(bin + " " + a + " " + b + " --weights " + w + " --json " + json + " --svg " + svg + " --gt-pose " +
+                (dir / "gt.txt").string() + " --threads 1"),
+            0);
+  std::ifstream in(json);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_TRUE(j["status"].is_string());
+  EXPECT_TRUE(j["matches"].is_number_integer());
+  EXPECT_TRUE(j["inliers"].is_number_integer());
+  ASSERT_EQ(j["T_a_b"].size(), 4u);
+  for (const auto& row : j["T_a_b"]) EXPECT_EQ(row.size(), 4u);
+  EXPECT_EQ(j["T_a_b"][3][3].get<double>(), 1.0);
+  EXPECT_TRUE(std::filesystem::file_size(svg) > 1000);
+  // Errors: a broken weight file, no weights, a missing scan.
+  std::ofstream(dir / "broken.safetensors") << "not a model";
+  EXPECT_NE(run(bin + " " + a + " " + b + " --weights " + (dir / "broken.safetensors").string()), 0);
+  if (default_weights_path().empty()) {
+    EXPECT_NE(run(bin + " " + a + " " + b), 0);
+  }
+  EXPECT_NE(run(bin + " " + a + " " + (dir / "none.bin").string() + " --weights " + w), 0);
+}
+
+}  // namespace
+}  // namespace sp
