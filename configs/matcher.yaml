@@ -8,17 +8,17 @@ keypoints:                   # selection by the smoothness term c (paper Eq. 1)
   count: 500                 # n = m = 500 key-points a scan
   half_window: 5             # ring neighbours on each side (|S| = 10)
   min_range: 3.0             # m
-  max_range: 80.0            # m
+  max_range: 40.0            # m (farther rings are too sparse to find a key-point again within 0.1 m)
   max_neighbour_gap: 0.5     # relative range jump to a ring neighbour that marks an occlusion border (unusable)
-  sharp_fraction: 0.5        # share taken from the sharp end (c > c_max), the rest from the planar end (c < c_min)
-  suppression_radius: 1.0    # m, non-maximum suppression spreading the picks over the scene
+  sharp_fraction: 0.9        # share taken from the sharp end (c > c_max), the rest from the planar end (c < c_min)
+  suppression_radius: 0.3    # m, non-maximum suppression spreading the picks over the scene
   radius_shrink: 0.5         # factor applied to the radius when too few picks survive it
   shrink_steps: 3            # shrinks before the rest is filled without suppression (count stays exact)
   candidate_factor: 20       # candidates kept a side before sorting: candidate_factor * count
 
 pillars:                     # paper Eq. 2-3
   radius: 0.5                # d, m, in the x-y plane (up to z nearest points; z comes from the weights)
-  leaf_size: 16              # nanoflann leaf size
+  leaf_size: 128             # nanoflann leaf size (the tree build dominates the stage: large leaves)
 
 sinkhorn:                    # optimal transport (paper Sec. 3.3)
   iterations: 100            # T

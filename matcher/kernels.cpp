@@ -4,14 +4,16 @@
 #include <bit>
 #include <cstdint>
 
-// Each kernel body is an always-inlined function, instantiated twice: inside an AVX2+FMA function and
-// inside a baseline one; the CPU's features pick one at run time. (GCC's target_clones("arch=haswell")
+// Each kernel body is an always-inlined function, instantiated three times: inside an AVX-512, an
+// AVX2+FMA and a baseline function; the CPU's features pick one at run time. (GCC's target_clones("arch=haswell")
 // would dispatch on the CPU model, i.e. never on AMD.)
 #if defined(__x86_64__) && defined(__GNUC__)
 #define SP_AVX2 __attribute__((target("avx2,fma")))
+#define SP_AVX512 __attribute__((target("avx512f,avx512vl,avx2,fma")))
 #define SP_HAVE_DISPATCH 1
 #else
 #define SP_AVX2
+#define SP_AVX512
 #define SP_HAVE_DISPATCH 0
 #endif
 #define SP_BODY __attribute__((always_inline)) inline
@@ -84,6 +86,36 @@ SP_BODY void attention_body(const float* q, int q_stride, const float* kt, const
   }
 }
 
+SP_BODY void linear_body(const float* W, int rows, int cols, const float* b, const float* X, int n, float* Y) {
+  constexpr int kBlock = 4;
+  alignas(64) float acc[kBlock][kLinearMaxRows];
+  for (int i0 = 0; i0 < n; i0 += kBlock) {
+    const int nb = std::min(kBlock, n - i0);
+    for (int t = 0; t < kBlock; ++t)
+#pragma omp simd
+      for (int r = 0; r < rows; ++r) acc[t][r] = b[r];
+    const float* x[kBlock];
+    for (int t = 0; t < kBlock; ++t) x[t] = X + std::ptrdiff_t(i0 + std::min(t, nb - 1)) * cols;
+    for (int k = 0; k < cols; ++k) {
+      const float* w = W + std::ptrdiff_t(k) * rows;
+      const float x0 = x[0][k], x1 = x[1][k], x2 = x[2][k], x3 = x[3][k];
+#pragma omp simd
+      for (int r = 0; r < rows; ++r) {
+        const float wr = w[r];
+        acc[0][r] += wr * x0;
+        acc[1][r] += wr * x1;
+        acc[2][r] += wr * x2;
+        acc[3][r] += wr * x3;
+      }
+    }
+    for (int t = 0; t < nb; ++t) {
+      float* y = Y + std::ptrdiff_t(i0 + t) * rows;
+#pragma omp simd
+      for (int r = 0; r < rows; ++r) y[r] = acc[t][r];
+    }
+  }
+}
+
 SP_BODY void matvec_body(const float* K, int rows, int cols, const float* x, float* y) {
   for (int r = 0; r < rows; ++r) y[r] = 0.f;
   for (int c = 0; c < cols; ++c) {
@@ -104,6 +136,15 @@ SP_BODY void matvec_transposed_body(const float* K, int rows, int cols, const fl
   }
 }
 
+bool avx512() {
+#if SP_HAVE_DISPATCH
+  static const bool supported = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+  return supported;
+#else
+  return false;
+#endif
+}
+
 bool avx2_fma() {
 #if SP_HAVE_DISPATCH
   static const bool supported = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
@@ -115,8 +156,15 @@ bool avx2_fma() {
 
 SP_AVX2 void exp_avx2(float* x, int n) { exp_body(x, n); }
 void exp_base(float* x, int n) { exp_body(x, n); }
+SP_AVX512 void exp_avx512(float* x, int n) { exp_body(x, n); }
 SP_AVX2 void attention_avx2(const float* q, int qs, const float* kt, const float* vt, int d, int n, int m, float scale,
                             float* out, int os, float* s) {
+  if (d == 4) attention_body<4>(q, qs, kt, vt, d, n, m, scale, out, os, s);
+  else if (d == 8) attention_body<8>(q, qs, kt, vt, d, n, m, scale, out, os, s);
+  else attention_body<0>(q, qs, kt, vt, d, n, m, scale, out, os, s);
+}
+SP_AVX512 void attention_avx512(const float* q, int qs, const float* kt, const float* vt, int d, int n, int m,
+                                float scale, float* out, int os, float* s) {
   if (d == 4) attention_body<4>(q, qs, kt, vt, d, n, m, scale, out, os, s);
   else if (d == 8) attention_body<8>(q, qs, kt, vt, d, n, m, scale, out, os, s);
   else attention_body<0>(q, qs, kt, vt, d, n, m, scale, out, os, s);
@@ -127,24 +175,46 @@ void attention_base(const float* q, int qs, const float* kt, const float* vt, in
 }
 SP_AVX2 void matvec_avx2(const float* K, int r, int c, const float* x, float* y) { matvec_body(K, r, c, x, y); }
 void matvec_base(const float* K, int r, int c, const float* x, float* y) { matvec_body(K, r, c, x, y); }
+SP_AVX512 void matvec_avx512(const float* K, int r, int c, const float* x, float* y) { matvec_body(K, r, c, x, y); }
+SP_AVX512 void matvec_t_avx512(const float* K, int r, int c, const float* x, float* y) {
+  matvec_transposed_body(K, r, c, x, y);
+}
 SP_AVX2 void matvec_t_avx2(const float* K, int r, int c, const float* x, float* y) {
   matvec_transposed_body(K, r, c, x, y);
 }
 void matvec_t_base(const float* K, int r, int c, const float* x, float* y) { matvec_transposed_body(K, r, c, x, y); }
 
+SP_AVX512 void linear_avx512(const float* W, int r, int c, const float* b, const float* X, int n, float* Y) {
+  linear_body(W, r, c, b, X, n, Y);
+}
+SP_AVX2 void linear_avx2(const float* W, int r, int c, const float* b, const float* X, int n, float* Y) {
+  linear_body(W, r, c, b, X, n, Y);
+}
+void linear_base(const float* W, int r, int c, const float* b, const float* X, int n, float* Y) {
+  linear_body(W, r, c, b, X, n, Y);
+}
+
 }  // namespace
 
-void exp_inplace(float* x, int n) { avx2_fma() ? exp_avx2(x, n) : exp_base(x, n); }
+void linear(const float* W, int rows, int cols, const float* b, const float* X, int n, float* Y) {
+  if (avx512()) linear_avx512(W, rows, cols, b, X, n, Y);
+  else if (avx2_fma()) linear_avx2(W, rows, cols, b, X, n, Y);
+  else linear_base(W, rows, cols, b, X, n, Y);
+}
+
+void exp_inplace(float* x, int n) { avx512() ? exp_avx512(x, n) : avx2_fma() ? exp_avx2(x, n) : exp_base(x, n); }
 void attention_head(const float* q, int q_stride, const float* kt, const float* vt, int d, int n, int m,
                     float scale, float* out, int out_stride, float* scratch) {
-  if (avx2_fma()) attention_avx2(q, q_stride, kt, vt, d, n, m, scale, out, out_stride, scratch);
+  if (avx512()) attention_avx512(q, q_stride, kt, vt, d, n, m, scale, out, out_stride, scratch);
+  else if (avx2_fma()) attention_avx2(q, q_stride, kt, vt, d, n, m, scale, out, out_stride, scratch);
   else attention_base(q, q_stride, kt, vt, d, n, m, scale, out, out_stride, scratch);
 }
 void matvec(const float* K, int rows, int cols, const float* x, float* y) {
-  avx2_fma() ? matvec_avx2(K, rows, cols, x, y) : matvec_base(K, rows, cols, x, y);
+  avx512() ? matvec_avx512(K, rows, cols, x, y) : avx2_fma() ? matvec_avx2(K, rows, cols, x, y) : matvec_base(K, rows, cols, x, y);
 }
 void matvec_transposed(const float* K, int rows, int cols, const float* x, float* y) {
-  avx2_fma() ? matvec_t_avx2(K, rows, cols, x, y) : matvec_t_base(K, rows, cols, x, y);
+  avx512() ? matvec_t_avx512(K, rows, cols, x, y)
+  : avx2_fma() ? matvec_t_avx2(K, rows, cols, x, y) : matvec_t_base(K, rows, cols, x, y);
 }
 
 }  // namespace sp::kernels

@@ -1,6 +1,6 @@
 #pragma once
 // The hot loops of inference on raw float arrays: the fused per-query attention head and Sinkhorn's two
-// matrix-vector products. They are built twice (AVX2+FMA and baseline x86-64) and picked at run time
+// matrix-vector products. They are built for AVX-512, AVX2+FMA and baseline x86-64 and picked at run time
 // (GCC function multi-versioning), so the rest of the code keeps the project's default flags and Eigen ABI.
 namespace sp::kernels {
 
@@ -14,6 +14,10 @@ void attention_head(const float* q, int q_stride, const float* kt, const float* 
 void matvec(const float* K, int rows, int cols, const float* x, float* y);
 // y = K^T x for a column-major rows x cols K (y: cols values).
 void matvec_transposed(const float* K, int rows, int cols, const float* x, float* y);
+// Y = W X + b for a column-major rows x cols W, X (cols x n) and Y (rows x n): the shared linear layers.
+// Four nodes share each pass over W's columns. rows <= kLinearMaxRows.
+inline constexpr int kLinearMaxRows = 1024;
+void linear(const float* W, int rows, int cols, const float* b, const float* X, int n, float* Y);
 // x = exp(x), n values; accurate to a few float ulp for x in [-87, 88], clamped beyond.
 void exp_inplace(float* x, int n);
 

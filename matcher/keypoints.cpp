@@ -95,15 +95,23 @@ class SpreadPicker {
   std::unordered_map<std::uint64_t, std::vector<int>> grid_;
 };
 
-// The `count` usable indices with the largest (descending) or smallest c, sorted.
+// The `count` usable indices with the largest (descending) or smallest c, sorted. The threshold is found on
+// a copy of the values (nth_element on floats), so only the candidates themselves are sorted by index.
 std::vector<int> extreme_candidates(const std::vector<int>& usable, const std::vector<float>& c, std::size_t count,
                                     bool descending) {
-  std::vector<int> v = usable;
-  auto less = [&](int a, int b) { return descending ? c[a] > c[b] : c[a] < c[b]; };
-  count = std::min(count, v.size());
-  std::nth_element(v.begin(), v.begin() + long(count) - (count > 0), v.end(), less);
-  v.resize(count);
+  count = std::min(count, usable.size());
+  std::vector<int> v;
+  if (count == 0) return v;
+  std::vector<float> values(usable.size());
+  for (std::size_t i = 0; i < usable.size(); ++i) values[i] = descending ? -c[std::size_t(usable[i])] : c[std::size_t(usable[i])];
+  std::nth_element(values.begin(), values.begin() + long(count) - 1, values.end());
+  const float limit = values[count - 1];
+  v.reserve(count + 16);
+  for (int k : usable)
+    if ((descending ? -c[std::size_t(k)] : c[std::size_t(k)]) <= limit) v.push_back(k);
+  auto less = [&](int a, int b) { return descending ? c[std::size_t(a)] > c[std::size_t(b)] : c[std::size_t(a)] < c[std::size_t(b)]; };
   std::sort(v.begin(), v.end(), less);
+  v.resize(std::min(v.size(), count));  // ties at the limit
   return v;
 }
 

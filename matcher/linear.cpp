@@ -1,8 +1,21 @@
 #include "matcher/linear.hpp"
 
 #include "common/error.hpp"
+#include "matcher/kernels.hpp"
 
 namespace sp {
+
+void Linear::apply(const Eigen::MatrixXf& X, Eigen::MatrixXf& Y) const {
+  if (X.rows() != W.cols()) throw Error("Linear: input has " + std::to_string(X.rows()) + " rows, the layer takes " +
+                                        std::to_string(W.cols()));
+  Y.resize(W.rows(), X.cols());
+  if (W.rows() <= kernels::kLinearMaxRows) {
+    kernels::linear(W.data(), int(W.rows()), int(W.cols()), b.data(), X.data(), int(X.cols()), Y.data());
+  } else {
+    Y.noalias() = W * X;
+    Y.colwise() += b;
+  }
+}
 
 Linear fold_batchnorm(const Linear& layer, const BatchNorm& bn, float eps) {
   const Eigen::VectorXf s = (bn.gamma.array() / (bn.var.array() + eps).sqrt()).matrix();

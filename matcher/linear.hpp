@@ -15,10 +15,7 @@ struct Linear {
   int out() const { return int(W.rows()); }
   int in() const { return int(W.cols()); }
   // Y = W X + b, one column a node; Y is resized only when its shape changes.
-  void apply(const Eigen::MatrixXf& X, Eigen::MatrixXf& Y) const {
-    Y.noalias() = W * X;
-    Y.colwise() += b;
-  }
+  void apply(const Eigen::MatrixXf& X, Eigen::MatrixXf& Y) const;
 };
 
 struct BatchNorm {

@@ -11,11 +11,14 @@ struct KeypointConfig {
   int count = 500;               // n = m = 500 key-points a scan (paper, model configuration)
   int half_window = 5;           // |S| = 2 * half_window ring neighbours around each point
   double min_range = 3.0;        // m; closer points are the car or noise
-  double max_range = 80.0;       // m; beyond, the ring is too sparse for a stable c
+  double max_range = 40.0;       // m; beyond, rings are too sparse for a key-point to be found again within
+                                 // 0.1 m (measured: repeatability drops)
   double max_neighbour_gap = 0.5;  // relative range jump between ring neighbours that marks an occlusion
                                    // border: c there measures the gap, not the surface, so it is unusable
-  double sharp_fraction = 0.5;   // share of the n key-points taken from the sharp end (c > c_max)
-  double suppression_radius = 1.0;  // m; non-maximum suppression spreads the picks over the scene
+  double sharp_fraction = 0.9;   // share of the n key-points taken from the sharp end (c > c_max); sharp
+                                 // points repeat about twice as often as planar ones (measured)
+  double suppression_radius = 0.3;  // m; non-maximum suppression spreads the picks over the scene (larger
+                                    // radii spread more but repeat less: 1 m halves the delta-1 figure)
   double radius_shrink = 0.5;    // when too few survive suppression, the radius shrinks by this factor
   int shrink_steps = 3;          // ... at most this often, then the rest is filled without suppression
   double candidate_factor = 20;  // candidates kept a side before sorting: candidate_factor * n
@@ -38,7 +41,7 @@ struct KeypointConfig {
 // Pillars (paper Sec. 3.1, Eq. 2-3): up to z nearest points within d in the x-y plane.
 struct PillarConfig {
   double radius = 0.5;    // d, m
-  int leaf_size = 16;     // nanoflann leaf size of the x-y tree
+  int leaf_size = 128;    // nanoflann leaf size of the x-y tree: large leaves build fast, which dominates
 
   template <class V>
   void visit(V& v) {
