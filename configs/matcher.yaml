@@ -14,7 +14,7 @@ keypoints:                   # selection by the smoothness term c (paper Eq. 1)
   suppression_radius: 0.3    # m, non-maximum suppression spreading the picks over the scene
   radius_shrink: 0.5         # factor applied to the radius when too few picks survive it
   shrink_steps: 3            # shrinks before the rest is filled without suppression (count stays exact)
-  candidate_factor: 20       # candidates kept a side before sorting: candidate_factor * count
+  candidate_factor: 6        # candidates kept a side before sorting: candidate_factor * count
 
 pillars:                     # paper Eq. 2-3
   radius: 0.5                # d, m, in the x-y plane (up to z nearest points; z comes from the weights)

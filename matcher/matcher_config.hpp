@@ -21,7 +21,8 @@ struct KeypointConfig {
                                     // radii spread more but repeat less: 1 m halves the delta-1 figure)
   double radius_shrink = 0.5;    // when too few survive suppression, the radius shrinks by this factor
   int shrink_steps = 3;          // ... at most this often, then the rest is filled without suppression
-  double candidate_factor = 20;  // candidates kept a side before sorting: candidate_factor * n
+  double candidate_factor = 6;   // candidates kept a side before sorting: candidate_factor * n (measured:
+                                 // repeatability is unchanged from 4 up, drops at 2)
 
   template <class V>
   void visit(V& v) {

@@ -12,25 +12,32 @@ namespace sp {
 
 namespace {
 
-// Only points near some key-point can enter a pillar: a coarse x-y occupancy grid (cell = d) around the
-// key-points keeps the k-d tree small, which is most of the pillar stage's time on a 120k-point scan.
+// Only points near some key-point can enter a pillar: a coarse x-y occupancy grid around the key-points
+// keeps the k-d tree small (its build is most of this stage). Cells of d / kCellsPerRadius: a point within d
+// of a key-point lies at most kCellsPerRadius cells away on each axis; finer cells admit fewer extra points.
+constexpr int kCellsPerRadius = 2;
+
 std::vector<int> points_near_keypoints(const PointCloud& cloud, const Eigen::Matrix3Xf& kp, float d) {
   std::vector<int> near;
   if (kp.cols() == 0) return near;
+  const float cell = d / float(kCellsPerRadius);
+  const int reach = kCellsPerRadius;
   const Eigen::Vector2f lo = kp.topRows<2>().rowwise().minCoeff().array() - 2 * d;
   const Eigen::Vector2f hi = kp.topRows<2>().rowwise().maxCoeff().array() + 2 * d;
-  const int nx = int(std::ceil((hi.x() - lo.x()) / d)) + 1, ny = int(std::ceil((hi.y() - lo.y()) / d)) + 1;
+  const int nx = int(std::ceil((hi.x() - lo.x()) / cell)) + 1, ny = int(std::ceil((hi.y() - lo.y()) / cell)) + 1;
   std::vector<char> occupied(std::size_t(nx) * std::size_t(ny), 0);
   for (Eigen::Index i = 0; i < kp.cols(); ++i) {
-    const int cx = int((kp(0, i) - lo.x()) / d), cy = int((kp(1, i) - lo.y()) / d);
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy) occupied[std::size_t(cx + dx) * std::size_t(ny) + std::size_t(cy + dy)] = 1;
+    const int cx = int((kp(0, i) - lo.x()) / cell), cy = int((kp(1, i) - lo.y()) / cell);
+    for (int dx = -reach; dx <= reach; ++dx)
+      for (int dy = -reach; dy <= reach; ++dy)
+        occupied[std::size_t(cx + dx) * std::size_t(ny) + std::size_t(cy + dy)] = 1;
   }
-  near.reserve(cloud.size() / 4);
+  near.reserve(cloud.size() / 2);
   for (int k = 0; k < int(cloud.size()); ++k) {
     const float x = cloud[k].x, y = cloud[k].y;
     if (!(x >= lo.x() && x < hi.x() && y >= lo.y() && y < hi.y())) continue;
-    if (occupied[std::size_t((x - lo.x()) / d) * std::size_t(ny) + std::size_t((y - lo.y()) / d)]) near.push_back(k);
+    if (occupied[std::size_t((x - lo.x()) / cell) * std::size_t(ny) + std::size_t((y - lo.y()) / cell)])
+      near.push_back(k);
   }
   return near;
 }
