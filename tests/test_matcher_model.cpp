@@ -210,6 +210,23 @@ TEST(MatcherWeights, RoundTripAndRejections) {
   write_safetensors(missing_path, meta);
   expect_error_naming(missing_path, "heads");
   expect_error_naming((dir / "absent.safetensors").string(), "absent.safetensors");
+
+  // a dtype other than F32 (hand-written file: our writer only writes F32)
+  const std::string header = R"({"final_projection.bias":{"dtype":"F16","shape":[1],"data_offsets":[0,2]}})";
+  const std::uint64_t size = header.size();
+  const std::string f16 = (dir / "f16.safetensors").string();
+  {
+    std::ofstream out(f16, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(&size), 8);
+    out << header << "ab";
+  }
+  try {
+    read_safetensors(f16);
+    FAIL() << "read an F16 tensor";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("final_projection.bias"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("F16"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
