@@ -67,21 +67,38 @@ SP_BODY void attention_body(const float* q, int q_stride, const float* kt, const
       mx = acc > mx ? acc : mx;
     }
     // softmax over the keys (max subtracted: exp never overflows)
-    float sum = 0.f;
-#pragma omp simd reduction(+ : sum)
-    for (int j = 0; j < m; ++j) {
-      const float e = fast_exp(s[j] - mx);
-      s[j] = e;
-      sum += e;
-    }
-    const float inv = 1.f / sum;
     float* o = out + std::ptrdiff_t(i) * out_stride;
-    for (int c = 0; c < w; ++c) {
-      const float* v = vt + std::ptrdiff_t(c) * m;
-      float acc = 0.f;
+    if constexpr (D == 4) {
+      // exp, its sum and the four value sums in one pass (the common head width D' / h = 32 / 8)
+      const float *v0 = vt, *v1 = vt + m, *v2 = vt + 2 * std::ptrdiff_t(m), *v3 = vt + 3 * std::ptrdiff_t(m);
+      float sum = 0.f, a0 = 0.f, a1 = 0.f, a2 = 0.f, a3 = 0.f;
+#pragma omp simd reduction(+ : sum, a0, a1, a2, a3)
+      for (int j = 0; j < m; ++j) {
+        const float e = fast_exp(s[j] - mx);
+        sum += e;
+        a0 += e * v0[j];
+        a1 += e * v1[j];
+        a2 += e * v2[j];
+        a3 += e * v3[j];
+      }
+      const float inv = 1.f / sum;
+      o[0] = a0 * inv, o[1] = a1 * inv, o[2] = a2 * inv, o[3] = a3 * inv;
+    } else {
+      float sum = 0.f;
+#pragma omp simd reduction(+ : sum)
+      for (int j = 0; j < m; ++j) {
+        const float e = fast_exp(s[j] - mx);
+        s[j] = e;
+        sum += e;
+      }
+      const float inv = 1.f / sum;
+      for (int c = 0; c < w; ++c) {
+        const float* v = vt + std::ptrdiff_t(c) * m;
+        float acc = 0.f;
 #pragma omp simd reduction(+ : acc)
-      for (int j = 0; j < m; ++j) acc += s[j] * v[j];
-      o[c] = acc * inv;
+        for (int j = 0; j < m; ++j) acc += s[j] * v[j];
+        o[c] = acc * inv;
+      }
     }
   }
 }

@@ -122,17 +122,21 @@ TEST(MatcherModel, FoldedBatchNormEqualsUnfolded) {
 }
 
 TEST(MatcherModel, HeadsSplitAsSpecified) {
-  const ModelDims d = small_dims();
-  const SafeTensors st = random_model(d, 5);
-  const StickyPillarsNet net(st);
-  const Inputs in = random_inputs(d, 7, 9);
-  Eigen::MatrixXf s;
-  net.scores(in.ka, in.pa, in.kb, in.pb, s);
-  const Eigen::MatrixXf ref = Reference{st, d}.scores(in.ka, in.pa, in.kb, in.pb);
-  ASSERT_EQ(s.rows(), 7);
-  ASSERT_EQ(s.cols(), 9);
-  EXPECT_LT((s - ref).cwiseAbs().maxCoeff(), 1e-4f * std::max(1.f, ref.cwiseAbs().maxCoeff()));
-  EXPECT_FLOAT_EQ(net.bin_score(), 1.f);
+  // Head widths 4 (the fused kernel path), 8 and 2 (the generic paths).
+  for (int heads : {4, 2, 8}) {
+    ModelDims d = small_dims();
+    d.heads = heads;
+    const SafeTensors st = random_model(d, 5);
+    const StickyPillarsNet net(st);
+    const Inputs in = random_inputs(d, 7, 9);
+    Eigen::MatrixXf s;
+    net.scores(in.ka, in.pa, in.kb, in.pb, s);
+    const Eigen::MatrixXf ref = Reference{st, d}.scores(in.ka, in.pa, in.kb, in.pb);
+    ASSERT_EQ(s.rows(), 7);
+    ASSERT_EQ(s.cols(), 9);
+    EXPECT_LT((s - ref).cwiseAbs().maxCoeff(), 1e-4f * std::max(1.f, ref.cwiseAbs().maxCoeff())) << heads << " heads";
+    EXPECT_FLOAT_EQ(net.bin_score(), 1.f);
+  }
 }
 
 TEST(MatcherModel, PermutingOneScanPermutesP) {
