@@ -4,3 +4,6 @@ target_link_libraries(bench_simulator PRIVATE sp_simulator benchmark::benchmark 
 add_executable(bench_matcher bench_matcher.cpp)
 target_link_libraries(bench_matcher PRIVATE sp_matcher sp_simulator benchmark::benchmark sp_warnings)
 target_compile_definitions(bench_matcher PRIVATE SP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+add_executable(bench_loam bench_loam.cpp)
+target_link_libraries(bench_loam PRIVATE sp_mapping sp_simulator benchmark::benchmark sp_warnings)
+target_compile_definitions(bench_loam PRIVATE SP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
