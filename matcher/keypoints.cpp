@@ -24,15 +24,19 @@ std::vector<float> smoothness(const PointCloud& cloud, const KeypointConfig& cfg
     if (rings.ring_of_point[k - w] != ring || rings.ring_of_point[k + w] != ring) continue;
     const float r = range[k];
     if (r < min_r || r > max_r) continue;
-    Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+    // Eq. 1: c = |sum_{k' in S} (p_k - p_k')| / (|S| |p_k|) = |2w p_k - sum_{k' in S} p_k'| / (2w |p_k|)
+    float sx = 0.f, sy = 0.f, sz = 0.f;
     bool ok = true;
-    for (int o = -w; o <= w && ok; ++o) {
-      if (o == 0) continue;
-      ok = std::abs(range[k + o] - r) <= gap * r;
-      sum += cloud[k].xyz() - cloud[k + o].xyz();
+    for (int o = -w; o <= w; ++o) {
+      const PointXYZI& q = cloud[std::size_t(k + o)];
+      ok = ok && std::abs(range[std::size_t(k + o)] - r) <= gap * r;
+      sx += q.x, sy += q.y, sz += q.z;  // includes p_k itself, removed below
     }
-    // Eq. 1: c = |sum_{k' in S} (p_k - p_k')| / (|S| |p_k|)
-    if (ok) c[k] = sum.norm() / (float(2 * w) * r);
+    if (!ok) continue;
+    const PointXYZI& p = cloud[std::size_t(k)];
+    const float n = float(2 * w);
+    sx = (n + 1) * p.x - sx, sy = (n + 1) * p.y - sy, sz = (n + 1) * p.z - sz;
+    c[std::size_t(k)] = std::sqrt(sx * sx + sy * sy + sz * sz) / (n * r);
   }
   return c;
 }
@@ -95,24 +99,37 @@ class SpreadPicker {
   std::unordered_map<std::uint64_t, std::vector<int>> grid_;
 };
 
-// The `count` usable indices with the largest (descending) or smallest c, sorted. The threshold is found on
-// a copy of the values (nth_element on floats), so only the candidates themselves are sorted by index.
-std::vector<int> extreme_candidates(const std::vector<int>& usable, const std::vector<float>& c, std::size_t count,
-                                    bool descending) {
-  count = std::min(count, usable.size());
-  std::vector<int> v;
-  if (count == 0) return v;
-  std::vector<float> values(usable.size());
-  for (std::size_t i = 0; i < usable.size(); ++i) values[i] = descending ? -c[std::size_t(usable[i])] : c[std::size_t(usable[i])];
-  std::nth_element(values.begin(), values.begin() + long(count) - 1, values.end());
-  const float limit = values[count - 1];
-  v.reserve(count + 16);
-  for (int k : usable)
-    if ((descending ? -c[std::size_t(k)] : c[std::size_t(k)]) <= limit) v.push_back(k);
-  auto less = [&](int a, int b) { return descending ? c[std::size_t(a)] > c[std::size_t(b)] : c[std::size_t(a)] < c[std::size_t(b)]; };
-  std::sort(v.begin(), v.end(), less);
-  v.resize(std::min(v.size(), count));  // ties at the limit
-  return v;
+struct Candidates {
+  std::vector<int> sharp, planar;  // by decreasing resp. increasing c
+};
+
+// The `count` usable indices with the largest c and the `count` with the smallest, each sorted. The two
+// thresholds come from one array of the usable values: nth_element for the top, then again on the rest.
+Candidates extreme_candidates(const std::vector<int>& usable, const std::vector<float>& c, std::size_t count) {
+  Candidates out;
+  const std::size_t N = usable.size();
+  count = std::min(count, N);
+  if (count == 0) return out;
+  std::vector<float> values(N);
+  for (std::size_t i = 0; i < N; ++i) values[i] = c[std::size_t(usable[i])];
+  std::nth_element(values.begin(), values.begin() + long(N - count), values.end());
+  const float sharp_limit = values[N - count];  // c >= this: among the `count` largest
+  const std::size_t rest = std::max<std::size_t>(N - count, 1);
+  const std::size_t low = std::min(count, rest) - 1;
+  std::nth_element(values.begin(), values.begin() + long(low), values.begin() + long(rest));
+  const float planar_limit = values[low];  // c <= this: among the `count` smallest
+  out.sharp.reserve(count + 16);
+  out.planar.reserve(count + 16);
+  for (int k : usable) {
+    const float v = c[std::size_t(k)];
+    if (v >= sharp_limit) out.sharp.push_back(k);
+    if (v <= planar_limit) out.planar.push_back(k);
+  }
+  std::sort(out.sharp.begin(), out.sharp.end(), [&](int a, int b) { return c[std::size_t(a)] > c[std::size_t(b)]; });
+  std::sort(out.planar.begin(), out.planar.end(), [&](int a, int b) { return c[std::size_t(a)] < c[std::size_t(b)]; });
+  out.sharp.resize(std::min(out.sharp.size(), count));  // ties at the limits
+  out.planar.resize(std::min(out.planar.size(), count));
+  return out;
 }
 
 }  // namespace
@@ -128,8 +145,9 @@ Keypoints select_keypoints(const PointCloud& cloud, const KeypointConfig& cfg) {
   kp.usable_points = int(usable.size());
   const int n = std::min(cfg.count, int(usable.size()));
   const std::size_t pool = std::size_t(std::ceil(cfg.candidate_factor * cfg.count));
-  const std::vector<int> sharp = extreme_candidates(usable, c, pool, true);
-  const std::vector<int> planar = extreme_candidates(usable, c, pool, false);
+  const Candidates cand = extreme_candidates(usable, c, pool);
+  const std::vector<int>& sharp = cand.sharp;
+  const std::vector<int>& planar = cand.planar;
 
   std::vector<char> taken(cloud.size(), 0);
   SpreadPicker picker(cloud, taken);
