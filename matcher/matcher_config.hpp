@@ -42,7 +42,8 @@ struct KeypointConfig {
 // Pillars (paper Sec. 3.1, Eq. 2-3): up to z nearest points within d in the x-y plane.
 struct PillarConfig {
   double radius = 0.5;    // d, m
-  int leaf_size = 128;    // nanoflann leaf size of the x-y tree: large leaves build fast, which dominates
+  int leaf_size = 512;    // nanoflann leaf size of the x-y tree: the build dominates this stage and
+                          // large leaves build fast (measured: 16 -> 10 ms, 512 -> 6 ms a scan)
 
   template <class V>
   void visit(V& v) {
