@@ -34,6 +34,20 @@ inline std::string shared_kitti_root() {
   return std::filesystem::exists(p / "sequences" / "00" / "velodyne" / "000000.bin") ? p.string() : std::string();
 }
 
+// First frame i >= from such that every step of frames i .. i + length moves at least `min_step` metres and
+// changes by at most `max_step_change` (steady driving); throws when the trajectory has none.
+inline std::size_t first_steady_window(const std::vector<Pose>& T, std::size_t length, double min_step,
+                                       double max_step_change, std::size_t from = 1) {
+  auto step = [&](std::size_t i) { return (T[i].translation() - T[i - 1].translation()).norm(); };
+  for (std::size_t i = std::max<std::size_t>(from, 1); i + length < T.size(); ++i) {
+    bool ok = true;
+    for (std::size_t k = i; k <= i + length && ok; ++k)
+      ok = step(k) >= min_step && (k == i || std::abs(step(k) - step(k - 1)) <= max_step_change);
+    if (ok) return i;
+  }
+  throw std::runtime_error("no steady window in the simulated route");
+}
+
 struct CloudAdaptor {
   const PointCloud& c;
   std::size_t kdtree_get_point_count() const { return c.size(); }

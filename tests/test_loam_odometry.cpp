@@ -2,6 +2,8 @@
 // real KITTI scans when ../shared/kitti is present), the constant-velocity front-end and the factory.
 #include <gtest/gtest.h>
 
+#include "test_helpers.hpp"
+
 #include <filesystem>
 #include <random>
 #include <vector>
@@ -48,10 +50,13 @@ std::vector<sp::Pose> estimate_motions(sp::FrontEnd& fe, const std::vector<sp::P
 // truth within three frames. That is the regime it runs in, and the one tested here.
 TEST(LoamOdometry, RecoversSimulatedMotion) {
   sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
-  cfg.frames = 24;
+  cfg.frames = 150;
   cfg.seed = 3;
+  // Ideal sensor geometry: this tests the estimator; KITTI's elevation artefact is covered by the real scans.
+  cfg.sensor.elevation_bias_deg = 0;
   auto sim = sp::ScanSimulator::procedural(cfg);
-  const std::size_t first = 15, last = 21;
+  // Drives start slowly (as KITTI's do): test where the car moves steadily at more than 0.6 m a frame.
+  const std::size_t first = sp::test::first_steady_window(sim->route().T_w_lidar, 7, 0.6, 0.05, 10), last = first + 6;
   std::vector<sp::PointCloud> scans;
   for (std::size_t i = first; i <= last; ++i) scans.push_back(sim->render(i));
 

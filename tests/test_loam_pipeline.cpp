@@ -6,6 +6,7 @@
 #include "common/log.hpp"
 #include "mapping/odometry_pipeline.hpp"
 #include "simulator/simulator.hpp"
+#include "test_helpers.hpp"
 
 namespace {
 
@@ -67,17 +68,19 @@ TEST(LoamPipeline, ConstantVelocityFrontEndRuns) {
 TEST(LoamPipeline, EmptyAndTinyScansKeepThePredictedPose) {
   sp::set_log_level(sp::LogLevel::error);  // the warnings are expected here
   sp::SimulatorConfig sim_cfg = sp::load_simulator_config("", "urban");
-  sim_cfg.frames = 30;
+  sim_cfg.frames = 150;
   sim_cfg.seed = 2;
   auto sim = sp::ScanSimulator::procedural(sim_cfg);
   const auto& T = sim->route().T_w_lidar;
+  // A stretch of steady driving (constant velocity is the right prediction there): frames f0 .. f0 + 15.
+  const std::size_t f0 = sp::test::first_steady_window(T, 15, 0.5, 0.02, 10), f19 = f0 + 9;
   sp::OdometryPipeline pipeline(sp::PipelineConfig{});
   sp::FrameResult good;
-  for (std::size_t i = 10; i < 20; ++i) good = pipeline.process(sim->render(i));
+  for (std::size_t i = f0; i <= f19; ++i) good = pipeline.process(sim->render(i));
   EXPECT_EQ(pipeline.warnings(), 0u);
-  // Errors of the poses of frames after 19 relative to frame 19's estimate.
+  // Errors of the poses of the frames after f19 relative to frame f19's estimate.
   auto error_from_19 = [&](const sp::FrameResult& r, std::size_t i) {
-    const sp::Pose estimate = good.T_w_curr.inverse() * r.T_w_curr, truth = T[19].inverse() * T[i];
+    const sp::Pose estimate = good.T_w_curr.inverse() * r.T_w_curr, truth = T[f19].inverse() * T[i];
     return (estimate.translation() - truth.translation()).norm();
   };
 
@@ -86,14 +89,14 @@ TEST(LoamPipeline, EmptyAndTinyScansKeepThePredictedPose) {
   EXPECT_TRUE(empty.degenerate);
   EXPECT_FALSE(empty.mapped);
   EXPECT_EQ(pipeline.warnings(), 1u);
-  EXPECT_LT(error_from_19(empty, 20), 0.03);
+  EXPECT_LT(error_from_19(empty, f19 + 1), 0.03);
   const sp::FrameResult tiny = pipeline.process(ring_of_points(20));
   EXPECT_TRUE(tiny.degenerate);
   EXPECT_EQ(pipeline.warnings(), 2u);
-  EXPECT_LT(error_from_19(tiny, 21), 0.06);
+  EXPECT_LT(error_from_19(tiny, f19 + 2), 0.06);
 
   // Good scans afterwards are tracked again (the front-end restarts, mapping refines).
-  for (std::size_t i = 22; i < 25; ++i) {
+  for (std::size_t i = f19 + 3; i < f19 + 6; ++i) {
     const sp::FrameResult back = pipeline.process(sim->render(i));
     EXPECT_FALSE(back.degenerate);
     EXPECT_TRUE(back.mapped);
