@@ -42,6 +42,6 @@ for delta in 1 5; do
 done
 "$BUILD_DIR/apps/sp_plot_trajectories" --gt "$ROOT/poses/$SEQ.txt" "${plot_args[@]}" --output "$OUT/trajectory_$SEQ.svg" \
   --title "Sequence $SEQ (simulated): A-LOAM at delta 1 and 5" >/dev/null
-printf "$table" | tee "$OUT/table.md"
+printf "%b" "$table" | tee "$OUT/table.md"
 echo "== written: $OUT/table.md, $OUT/trajectory_$SEQ.svg, $OUT/loam_d{1,5}/ (poses, frames, config, eval JSON, plots)"
 echo "== total: $(( $(date +%s) - start )) s"
