@@ -2,13 +2,12 @@
 # The main job on the embedded default: install what is missing, build, simulate a KITTI-format test
 # sequence (07, urban) when it is not there yet, run the odometry (A-LOAM baseline) at frame deltas 1 and
 # 5, evaluate with the KITTI devkit metric, and write the table and the trajectory plot.
-# Usage: scripts/quickstart.sh        (env: SP_BUILD_DIR=build, SP_FRAMES=300, SP_OUTPUT=results/quickstart)
+# Usage: scripts/quickstart.sh        (env: SP_BUILD_DIR=build, SP_OUTPUT=results/quickstart)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
 bash scripts/setup.sh
 BUILD_DIR=${SP_BUILD_DIR:-build}
-FRAMES=${SP_FRAMES:-300}
 OUT=${SP_OUTPUT:-results/quickstart}
 ROOT="$BUILD_DIR/sim_kitti"
 SEQ=07
@@ -16,9 +15,9 @@ cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$BUILD_DIR" -j"$(nproc)" --target sp_simulate sp_scan_stats sp_odom sp_eval sp_plot_trajectories
 echo "== build: $(( $(date +%s) - start )) s"
 
-if [[ ! -f "$ROOT/poses/$SEQ.txt" ]] || [[ $(wc -l < "$ROOT/poses/$SEQ.txt") -lt $FRAMES ]]; then
-  rm -rf "$ROOT/sequences/$SEQ"
-  "$BUILD_DIR/apps/sp_simulate" --output "$ROOT" --seq $SEQ --frames "$FRAMES" --profile urban
+# The same sequence as `sp_simulate --dataset` writes (and sp_odom / run_experiments.py reuse).
+if [[ ! -f "$ROOT/poses/$SEQ.txt" ]]; then
+  "$BUILD_DIR/apps/sp_simulate" --output "$ROOT" --dataset --only $SEQ
 else
   echo "== $ROOT/sequences/$SEQ exists ($(wc -l < "$ROOT/poses/$SEQ.txt") frames), not regenerated"
 fi
