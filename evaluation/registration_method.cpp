@@ -35,7 +35,7 @@ const std::vector<std::string>& registration_method_names() {
 std::unique_ptr<RegistrationMethod> make_registration_method(const std::string& name, const RegistrationMethodsConfig& cfg) {
   if (name == "loam") return std::make_unique<LoamStep>(cfg);
   if (name == "icp_p2p" || name == "icp_p2plane" || name == "gicp" || name == "ndt") return make_pcl_method(name, cfg.pcl);
-  if (name == "stickypillars") throw Error("registration method 'stickypillars' is not available yet (issue [matcher])");
+  if (name == "stickypillars") throw Error("registration method 'stickypillars' is not available yet (it needs trained weights, issue [train])");
   throw Error("unknown registration method '" + name + "' (expected icp_p2p, icp_p2plane, gicp, ndt or loam)");
 }
 

@@ -26,8 +26,8 @@ std::unique_ptr<FrontEnd> make_front_end(const std::string& name, const LaserOdo
   if (name == "loam") return std::make_unique<LaserOdometry>(cfg);
   if (name == "cv") return std::make_unique<ConstantVelocityFrontEnd>();
   if (name == "stickypillars")
-    throw Error("front-end 'stickypillars' is not available yet (the StickyPillars matcher has not landed); "
-                "use loam or cv");
+    throw Error("front-end 'stickypillars' is not available yet (it needs trained weights, issue [train], "
+                "and its front-end, issue [odometry]); use loam or cv");
   throw Error("unknown front-end '" + name + "' (expected loam, cv or stickypillars)");
 }
 
