@@ -376,7 +376,9 @@ TEST(SimulatorWorld, TrafficMovesAlongTheRoad) {
     const Eigen::Vector3d fwd = p0->linear().col(0);
     const Eigen::Vector3d ego_fwd = sim->route().path.at(sim->route().s_of_frame[20]).tangent;
     (a.oncoming ? oncoming : same) += 1;
-    if (a.oncoming) EXPECT_LT(fwd.dot(ego_fwd), 0.0);
+    if (a.oncoming) {
+      EXPECT_LT(fwd.dot(ego_fwd), 0.0);
+    }
     // Nobody drives through the ego car.
     const Eigen::Vector3d ego = sim->route().T_w_lidar[20].translation();
     EXPECT_GT((p0->translation() - ego).head<2>().norm(), 3.0);
