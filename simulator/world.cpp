@@ -408,7 +408,6 @@ class WorldBuilder {
       const double width = rng_.uniform(cfg_.building_width_min, cfg_.building_width_max);
       const double smid = s + 0.5 * width;
       if (smid > s1) break;
-      const PathSample p = sample_at(smid);
       if (rng_.chance(cfg_.building_density)) {
         // Sections of one block differ in setback and height, like adjoining houses on a street.
         const int sections = rng_.uniform_int(1, cfg_.building_sections_max);
