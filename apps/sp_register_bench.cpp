@@ -3,6 +3,7 @@
 // every method from identity, errors against ground truth.
 //   sp_register_bench [--kitti-root ROOT] [--seqs 08,09,10] [--methods icp_p2p,icp_p2plane,gicp,ndt,loam]
 //                     [--max-pairs N] [--skip-first F] [--threads T] [--output DIR] [--config FILE]
+//                     [--weights FILE]   (StickyPillars: --methods ...,stickypillars)
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -40,6 +41,8 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "pairs registered in parallel (timings stay per pair and core)")->check(CLI::PositiveNumber);
   app.add_option("--output", output, "directory for the per-pair CSV, the table and the JSON");
   app.add_option("--config", config, "YAML with dataset / bench sections")->check(CLI::ExistingFile);
+  std::string weights;
+  app.add_option("--weights", weights, "StickyPillars weights (for --methods ...,stickypillars)")->check(CLI::ExistingFile);
   app.add_flag("--quiet", quiet, "no progress bar");
   app.add_flag("--no-paper", no_paper, "leave out the paper's reference rows");
   CLI11_PARSE(app, argc, argv);
@@ -50,6 +53,7 @@ int main(int argc, char** argv) {
       for (const auto& s : seqs) cfg.bench.sequences.push_back(std::stoi(s));
     }
     if (max_pairs >= 0) cfg.bench.max_pairs = max_pairs;
+    if (!weights.empty()) cfg.bench.methods.stickypillars_weights = weights;
     if (skip_first >= 0) cfg.bench.skip_first = skip_first;
     std::vector<std::string> ids;
     for (double s : cfg.bench.sequences) {

@@ -1,6 +1,7 @@
 #include "evaluation/registration_method.hpp"
 
 #include "common/error.hpp"
+#include "matcher/stickypillars.hpp"
 
 namespace sp {
 namespace {
@@ -25,6 +26,24 @@ class LoamStep : public RegistrationMethod {
   RegistrationMethodsConfig cfg_;
 };
 
+// StickyPillars: key-points, pillars, network, Sinkhorn, mutual matches, robust SVD; refusals count as such.
+class StickyPillarsRegistration : public RegistrationMethod {
+ public:
+  StickyPillarsRegistration(const MatcherConfig& cfg, const std::string& weights) : matcher_(cfg, weights) {}
+  std::string name() const override { return "stickypillars"; }
+  std::string label() const override { return "StickyPillars"; }
+  RegistrationOutput align(const PointCloud& source, const PointCloud& target) override {
+    const MatchResult r = matcher_.match(source, target);  // T_a_b maps target (b) points into source (a)
+    RegistrationOutput out;
+    out.ok = r.ok();
+    out.T_source_target.matrix() = r.T_a_b;
+    return out;
+  }
+
+ private:
+  StickyPillarsMatcher matcher_;
+};
+
 }  // namespace
 
 const std::vector<std::string>& registration_method_names() {
@@ -35,7 +54,13 @@ const std::vector<std::string>& registration_method_names() {
 std::unique_ptr<RegistrationMethod> make_registration_method(const std::string& name, const RegistrationMethodsConfig& cfg) {
   if (name == "loam") return std::make_unique<LoamStep>(cfg);
   if (name == "icp_p2p" || name == "icp_p2plane" || name == "gicp" || name == "ndt") return make_pcl_method(name, cfg.pcl);
-  if (name == "stickypillars") throw Error("registration method 'stickypillars' is not available yet (it needs trained weights, issue [train])");
+  if (name == "stickypillars") {
+    const std::string weights = cfg.stickypillars_weights.empty() ? default_weights_path() : cfg.stickypillars_weights;
+    if (weights.empty())
+      throw Error("registration method 'stickypillars' needs a weight file: none shipped yet (issue [train]); set "
+                  "bench.methods.stickypillars_weights");
+    return std::make_unique<StickyPillarsRegistration>(cfg.matcher, weights);
+  }
   throw Error("unknown registration method '" + name + "' (expected icp_p2p, icp_p2plane, gicp, ndt or loam)");
 }
 

@@ -9,6 +9,7 @@
 #include "common/point_cloud.hpp"
 #include "common/pose.hpp"
 #include "odometry/feature_extraction.hpp"
+#include "matcher/matcher_config.hpp"
 #include "odometry/laser_odometry.hpp"
 
 namespace sp {
@@ -49,12 +50,16 @@ struct RegistrationMethodsConfig {
     c.association_rounds = 8;
     return c;
   }();
+  MatcherConfig matcher;
+  std::string stickypillars_weights;  // empty: the shipped models/stickypillars.safetensors
 
   template <class V>
   void visit(V& v) {
     v.section("pcl", pcl);
     v.section("features", features);
     v.section("loam", loam);
+    v.section("matcher", matcher);
+    v("stickypillars_weights", stickypillars_weights);
   }
 };
 
@@ -71,7 +76,8 @@ class RegistrationMethod {
   virtual RegistrationOutput align(const PointCloud& source, const PointCloud& target) = 0;
 };
 
-// Names: icp_p2p, icp_p2plane, gicp, ndt, loam. Throws sp::Error on an unknown name.
+// Names: icp_p2p, icp_p2plane, gicp, ndt, loam, stickypillars (needs a weight file). Throws sp::Error on an
+// unknown name or when StickyPillars has no weights.
 std::unique_ptr<RegistrationMethod> make_registration_method(const std::string& name, const RegistrationMethodsConfig& cfg);
 const std::vector<std::string>& registration_method_names();
 

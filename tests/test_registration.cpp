@@ -6,6 +6,9 @@
 #include "common/error.hpp"
 #include "data/frames.hpp"
 #include "evaluation/registration_bench.hpp"
+#include "matcher/model.hpp"
+#include "matcher/safetensors.hpp"
+#include "matcher/stickypillars.hpp"
 #include "simulator/simulator.hpp"
 #include "test_helpers.hpp"
 
@@ -39,7 +42,9 @@ TEST(RegistrationMethods, RecoverTheMotionOfAConsecutivePair) {
   EXPECT_LT(loam_err, 0.9 * T_gt.translation().norm());
   EXPECT_GT(loam_err, 0.15);
   EXPECT_THROW(make_registration_method("magic", mc), Error);
-  EXPECT_THROW(make_registration_method("stickypillars", mc), Error);
+  if (default_weights_path().empty()) {  // no shipped weights yet: a clear error, not a random pose
+    EXPECT_THROW(make_registration_method("stickypillars", mc), Error);
+  }
 }
 
 TEST(RegistrationBench, WritesPairsAsProducedAndResumes) {
@@ -73,6 +78,24 @@ TEST(RegistrationBench, WritesPairsAsProducedAndResumes) {
   EXPECT_NE(md.find("A-LOAM frame-to-frame"), std::string::npos);
   EXPECT_NE(md.find("paper (real KITTI): StickyPillars | 0.109 / 1.439"), std::string::npos);
   EXPECT_THROW(run_registration_bench(root.string(), {"loam"}, RegistrationBenchConfig{}, csv, 1, false), Error);  // no 08
+}
+
+// StickyPillars behind the same interface: with a (random-weight) model file it runs on a pair and either
+// returns a rigid pose or refuses; it never returns a non-rigid transform.
+TEST(RegistrationMethods, StickyPillarsRunsWithAWeightFile) {
+  const auto dir = test::temp_dir("sp");
+  RegistrationMethodsConfig mc;
+  mc.stickypillars_weights = (dir / "random.safetensors").string();
+  write_safetensors(mc.stickypillars_weights, random_model(ModelDims{}, 7));
+  SimulatorConfig cfg = load_simulator_config("", "urban");
+  cfg.frames = 12;
+  auto sim = ScanSimulator::procedural(cfg);
+  auto m = make_registration_method("stickypillars", mc);
+  EXPECT_EQ(m->label(), "StickyPillars");
+  const RegistrationOutput out = m->align(sim->render(10), sim->render(11));
+  EXPECT_TRUE(is_rigid(out.T_source_target.linear(), 1e-6));
+  mc.stickypillars_weights = (dir / "missing.safetensors").string();
+  EXPECT_THROW(make_registration_method("stickypillars", mc), Error);
 }
 
 }  // namespace
