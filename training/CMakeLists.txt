@@ -1,0 +1,19 @@
+# The Python module over the C++ core (issue [train]); built when pybind11 and Debian's python3-dev exist.
+# Training runs under /usr/bin/python3 (Debian's python3-torch), so the module is built for that interpreter.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+if(NOT pybind11_FOUND)
+  message(STATUS "pybind11 not found: the training module (_spcore) is not built (scripts/setup.sh --with-python)")
+  return()
+endif()
+# The module is a shared object: the static libraries it links must be position independent.
+set_target_properties(sp_common sp_data sp_matcher PROPERTIES POSITION_INDEPENDENT_CODE ON)
+pybind11_add_module(_spcore bindings.cpp augment.cpp)
+target_include_directories(_spcore PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(_spcore PRIVATE sp_matcher sp_warnings)
+# Next to the Python package, so `import stickypillars_train` finds it with PYTHONPATH=<build>/training.
+set_target_properties(_spcore PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/training)
+set(SP_PYTHON_MODULE_DIR ${CMAKE_BINARY_DIR}/training PARENT_SCOPE)

@@ -1,0 +1,175 @@
+// _spcore: the C++ pipeline seen from Python, so that training uses exactly the key-points, pillars and
+// ground truth that inference uses (no second implementation in Python). Arrays cross as numpy float32
+// (points, key-points, pillars) and float64 (poses); key-points are (n, 3), pillars (n, D) row-major, which
+// is the memory layout of the C++ D x n column-major matrix.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <random>
+
+#include "common/config.hpp"
+#include "common/error.hpp"
+#include "data/kitti_io.hpp"
+#include "data/sequence.hpp"
+#include "matcher/ground_truth.hpp"
+#include "matcher/keypoints.hpp"
+#include "matcher/model.hpp"
+#include "matcher/pillars.hpp"
+#include "matcher/rigid_fit.hpp"
+#include "matcher/sinkhorn.hpp"
+#include "matcher/stickypillars.hpp"
+#include "training/augment.hpp"
+
+namespace py = pybind11;
+using RowMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using Points = py::array_t<float, py::array::c_style | py::array::forcecast>;
+
+namespace sp {
+namespace {
+
+PointCloud cloud_from_numpy(const Points& a) {
+  if (a.ndim() != 2 || (a.shape(1) != 4 && a.shape(1) != 3))
+    throw Error("points must be an (N, 4) or (N, 3) float array, got ndim " + std::to_string(a.ndim()));
+  const auto v = a.unchecked<2>();
+  PointCloud c(std::size_t(a.shape(0)));
+  for (py::ssize_t i = 0; i < a.shape(0); ++i)
+    c[std::size_t(i)] = {v(i, 0), v(i, 1), v(i, 2), a.shape(1) == 4 ? v(i, 3) : 0.f};
+  return c;
+}
+
+py::array_t<float> cloud_to_numpy(const PointCloud& c) {
+  py::array_t<float> out({py::ssize_t(c.size()), py::ssize_t(4)});
+  auto v = out.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < c.size(); ++i)
+    v(py::ssize_t(i), 0) = c[i].x, v(py::ssize_t(i), 1) = c[i].y, v(py::ssize_t(i), 2) = c[i].z,
+                  v(py::ssize_t(i), 3) = c[i].intensity;
+  return out;
+}
+
+Eigen::Matrix3Xf keypoints_from_numpy(const RowMatrixXf& kp) {
+  if (kp.cols() != 3) throw Error("key-points must be an (n, 3) array, got " + std::to_string(kp.cols()) + " columns");
+  return kp.transpose();
+}
+
+MatcherConfig matcher_config(const std::string& path) {
+  return path.empty() ? MatcherConfig{} : load_config<MatcherConfig>(path);
+}
+
+// Features of one frame (Sec. 3.1) under a training augmentation (training/augment.hpp).
+py::dict describe(const Points& points, const Eigen::Matrix3d& rotation, double dropout, double jitter,
+                  unsigned seed, int points_per_pillar, const std::string& config) {
+  const MatcherConfig cfg = matcher_config(config);
+  AugmentedFeatures f =
+      augmented_features(cloud_from_numpy(points), {rotation, dropout, jitter, seed}, points_per_pillar, cfg);
+  py::dict d;
+  d["keypoints"] = RowMatrixXf(f.keypoints.xyz.transpose());
+  d["pillars"] = RowMatrixXf(Eigen::Map<const RowMatrixXf>(f.pillars.data(), f.pillars.cols(), f.pillars.rows()));
+  d["sharp"] = std::vector<bool>(f.keypoints.sharp.begin(), f.keypoints.sharp.end());
+  d["usable_points"] = f.keypoints.usable_points;
+  return d;
+}
+
+py::dict label(const RowMatrixXf& kp_a, const RowMatrixXf& kp_b, const Eigen::Matrix4d& T_a_b, double match_distance,
+               double unmatched_distance) {
+  const GroundTruth gt = label_ground_truth(keypoints_from_numpy(kp_a), keypoints_from_numpy(kp_b), T_a_b,
+                                            {match_distance, unmatched_distance});
+  Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> matches(Eigen::Index(gt.matches.size()), 2);
+  for (std::size_t k = 0; k < gt.matches.size(); ++k) matches.row(Eigen::Index(k)) = gt.matches[k].transpose();
+  py::dict d;
+  d["matches"] = matches;
+  d["unmatched_a"] = gt.unmatched_a;
+  d["unmatched_b"] = gt.unmatched_b;
+  d["ignored_a"] = gt.ignored_a;
+  d["ignored_b"] = gt.ignored_b;
+  return d;
+}
+
+// The C++ forward pass + Sinkhorn: log P, (n+1) x (m+1) with the dustbins last (for the parity test).
+RowMatrixXf log_assignment(const std::string& weights, const RowMatrixXf& kp_a, const RowMatrixXf& pillars_a,
+                           const RowMatrixXf& kp_b, const RowMatrixXf& pillars_b, int iterations, bool log_domain) {
+  const StickyPillarsNet net = StickyPillarsNet::from_file(weights);
+  Eigen::MatrixXf scores, log_p;
+  net.scores(keypoints_from_numpy(kp_a), pillars_a.transpose(), keypoints_from_numpy(kp_b), pillars_b.transpose(),
+             scores);
+  SinkhornConfig sc;
+  sc.iterations = iterations;
+  sc.force_log_domain = log_domain;
+  Sinkhorn(sc).solve(scores, net.bin_score(), log_p);
+  return log_p;
+}
+
+py::dict robust_pose_py(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const Eigen::VectorXd& w,
+                        const std::string& config) {
+  const RobustPose p = robust_pose(a, b, w, matcher_config(config).pose);
+  py::dict d;
+  d["status"] = to_string(p.status);
+  d["T_a_b"] = Eigen::Matrix4d(p.T_a_b);
+  d["inliers"] = p.inliers;
+  d["rmse"] = p.rmse;
+  return d;
+}
+
+py::dict match_result_to_dict(const MatchResult& r) {
+  Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> idx(Eigen::Index(r.matches.size()), 2);
+  std::vector<float> conf;
+  for (std::size_t k = 0; k < r.matches.size(); ++k) {
+    idx(Eigen::Index(k), 0) = r.matches[k].a, idx(Eigen::Index(k), 1) = r.matches[k].b;
+    conf.push_back(r.matches[k].confidence);
+  }
+  py::dict d;
+  d["status"] = to_string(r.status);
+  d["T_a_b"] = Eigen::Matrix4d(r.T_a_b);
+  d["matches"] = idx;
+  d["confidence"] = conf;
+  d["inliers"] = r.inliers;
+  d["keypoints_a"] = RowMatrixXf(r.keypoints_a.xyz.transpose());
+  d["keypoints_b"] = RowMatrixXf(r.keypoints_b.xyz.transpose());
+  d["network_ms"] = r.timings.network;
+  d["sinkhorn_ms"] = r.timings.sinkhorn;
+  return d;
+}
+
+}  // namespace
+}  // namespace sp
+
+PYBIND11_MODULE(_spcore, m) {
+  using namespace sp;
+  m.doc() = "StickyPillars C++ core for training (key-points, pillars, ground truth, forward pass)";
+  py::register_exception<Error>(m, "Error", PyExc_ValueError);
+
+  py::class_<KittiSequence>(m, "Sequence")
+      .def(py::init<std::string, std::string>(), py::arg("root"), py::arg("id"))
+      .def("__len__", &KittiSequence::size)
+      .def("has_ground_truth", &KittiSequence::has_ground_truth)
+      .def("cloud", [](const KittiSequence& s, std::size_t i) { return cloud_to_numpy(s.cloud(i)); })
+      .def("gt_lidar", [](const KittiSequence& s, std::size_t i) { return Eigen::Matrix4d(s.gt_lidar(i).matrix()); });
+
+  m.def("read_bin", [](const std::string& path) { return cloud_to_numpy(read_velodyne_bin(path)); }, py::arg("path"));
+  m.def("describe", &describe, py::arg("points"), py::arg("rotation") = Eigen::Matrix3d::Identity(),
+        py::arg("dropout") = 0.0, py::arg("jitter") = 0.0, py::arg("seed") = 0u, py::arg("points_per_pillar") = 128,
+        py::arg("config") = "",
+        "Key-points (n, 3) and pillars (n, z*11) of a scan; dropout/jitter before selection, rotation after.");
+  m.def("label", &label, py::arg("kp_a"), py::arg("kp_b"), py::arg("T_a_b"), py::arg("match_distance") = 0.1,
+        py::arg("unmatched_distance") = 0.5);
+  m.def("log_assignment", &log_assignment, py::arg("weights"), py::arg("kp_a"), py::arg("pillars_a"),
+        py::arg("kp_b"), py::arg("pillars_b"), py::arg("iterations") = 100, py::arg("log_domain") = false);
+  m.def("robust_pose", &robust_pose_py, py::arg("a"), py::arg("b"), py::arg("w"), py::arg("config") = "",
+        "RANSAC + weighted Kabsch on correspondences a_k <-> b_k (3 x K each).");
+  m.def("write_random_model", [](const std::string& path, int points_per_pillar, int feature_dim, int layers,
+                                 int heads, unsigned seed) {
+    ModelDims d;
+    d.points_per_pillar = points_per_pillar, d.feature_dim = feature_dim, d.layers = layers, d.heads = heads;
+    write_safetensors(path, random_model(d, seed));
+  });
+
+  py::class_<StickyPillarsMatcher>(m, "Matcher")
+      .def(py::init([](const std::string& weights, const std::string& config) {
+             return StickyPillarsMatcher(matcher_config(config), weights);
+           }),
+           py::arg("weights"), py::arg("config") = "")
+      .def("match", [](StickyPillarsMatcher& sm, const Points& a, const Points& b) {
+        return match_result_to_dict(sm.match(cloud_from_numpy(a), cloud_from_numpy(b)));
+      });
+}

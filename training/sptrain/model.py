@@ -1,0 +1,166 @@
+"""The StickyPillars network in PyTorch, name for name the C++ model (matcher/model.hpp):
+
+    f'  = ReLU(BN(W_f f))                    pillar encoder, D = z * 11 -> D'        (paper Eq. 4)
+    pi' = MLP_pi(pi / position_scale)         3 -> 32, 64, 128, 256 -> D'             (Eq. 5)
+    n0  = pi' + f'                                                                    (Eq. 6)
+    l = 0..5: even self, odd cross attention, n <- n + W_0[head_1 || .. || head_h]    (Eq. 8-11)
+    m   = W_m n;  S = m_A^T m_B / sqrt(D')                                            (Eq. 12-13)
+    log P = Sinkhorn(S, dustbin a), log domain                                        (Eq. 14)
+
+Heads are SuperGlue's interleaved split (head j owns channels j, j + h, ...), logits / sqrt(D'/h). The
+parameter names are the safetensors names the C++ loader expects (export.py writes them).
+"""
+import math
+from dataclasses import dataclass, field
+from typing import List
+
+import torch
+from torch import nn
+
+
+@dataclass
+class ModelDims:
+    points_per_pillar: int = 128       # z
+    point_features: int = 11           # matcher/pillars.hpp
+    feature_dim: int = 32              # D'
+    positional_widths: List[int] = field(default_factory=lambda: [32, 64, 128, 256])
+    layers: int = 6                    # l_max
+    heads: int = 8                     # h
+    bn_eps: float = 1e-5
+    position_scale: float = 20.0       # key-point coordinates (m) / this before the positional MLP
+
+    def metadata(self):
+        return {"format": "stickypillars", "points_per_pillar": str(self.points_per_pillar),
+                "point_features": str(self.point_features), "feature_dim": str(self.feature_dim),
+                "positional_widths": ",".join(str(w) for w in self.positional_widths),
+                "layers": str(self.layers), "heads": str(self.heads), "bn_eps": repr(self.bn_eps),
+                "position_scale": repr(self.position_scale)}
+
+
+class LinearBN(nn.Module):
+    """Shared linear layer + BatchNorm over the channel axis (+ ReLU in forward); BN folds at C++ load."""
+
+    def __init__(self, inp, out, eps):
+        super().__init__()
+        self.linear = nn.Linear(inp, out)
+        self.bn = nn.BatchNorm1d(out, eps=eps)
+
+    def forward(self, x):  # x: (B, n, inp)
+        y = self.linear(x)
+        return torch.relu(self.bn(y.flatten(0, 1)).view_as(y))
+
+
+class Bare(nn.Module):
+    """The last layer of an MLP: linear only (named `<i>.linear` like the others)."""
+
+    def __init__(self, inp, out):
+        super().__init__()
+        self.linear = nn.Linear(inp, out)
+
+    def forward(self, x):
+        return self.linear(x)
+
+
+class Attention(nn.Module):
+    def __init__(self, dim, heads):
+        super().__init__()
+        self.heads = heads
+        self.query, self.key, self.value, self.merge = (nn.Linear(dim, dim) for _ in range(4))
+
+    def forward(self, x, source):  # (B, n, F), (B, m, F) -> the residual delta (B, n, F)
+        B, n, F = x.shape
+        h, d = self.heads, F // self.heads
+
+        def split(t):  # channel c * h + j -> head j, offset c
+            return t.view(B, t.shape[1], d, h).permute(0, 3, 1, 2)  # (B, h, n, d)
+
+        q, k, v = split(self.query(x)), split(self.key(source)), split(self.value(source))
+        a = torch.softmax(q @ k.transpose(-1, -2) / math.sqrt(d), dim=-1)
+        heads = (a @ v).permute(0, 2, 3, 1).reshape(B, n, F)  # back to channel c * h + j
+        return self.merge(heads)
+
+
+def log_sinkhorn(scores, bin_score, iterations):
+    """SuperGlue's log-domain optimal transport with a dustbin row and column (matcher/sinkhorn.hpp)."""
+    B, n, m = scores.shape
+    bins_col = bin_score.expand(B, n, 1)
+    bins_row = bin_score.expand(B, 1, m + 1)
+    Z = torch.cat([torch.cat([scores, bins_col], -1), bins_row], 1)
+    norm = -math.log(n + m)
+    log_mu = torch.cat([torch.full((n,), norm), torch.tensor([math.log(m) + norm])]).to(scores)
+    log_nu = torch.cat([torch.full((m,), norm), torch.tensor([math.log(n) + norm])]).to(scores)
+    u = torch.zeros(B, n + 1, dtype=scores.dtype)
+    v = torch.zeros(B, m + 1, dtype=scores.dtype)
+    for _ in range(iterations):
+        u = log_mu - torch.logsumexp(Z + v.unsqueeze(1), dim=2)
+        v = log_nu - torch.logsumexp(Z + u.unsqueeze(2), dim=1)
+    return Z + u.unsqueeze(2) + v.unsqueeze(1) - norm
+
+
+class StickyPillarsNet(nn.Module):
+    def __init__(self, dims: ModelDims = ModelDims()):
+        super().__init__()
+        self.dims = dims
+        F, eps = dims.feature_dim, dims.bn_eps
+        self.pillar_encoder = LinearBN(dims.points_per_pillar * dims.point_features, F, eps)
+        widths = [3] + list(dims.positional_widths)
+        self.positional_encoder = nn.ModuleList(
+            [LinearBN(widths[i], widths[i + 1], eps) for i in range(len(widths) - 1)] + [Bare(widths[-1], F)])
+        self.graph = nn.ModuleList([Attention(F, dims.heads) for _ in range(dims.layers)])
+        self.final_projection = nn.Linear(F, F)
+        self.bin_score = nn.Parameter(torch.tensor(1.0))
+
+    def encode(self, kp, pillars):  # (B, n, 3), (B, n, D) -> (B, n, F)
+        p = kp / self.dims.position_scale
+        for layer in self.positional_encoder:
+            p = layer(p)
+        return self.pillar_encoder(pillars) + p
+
+    def scores(self, kp_a, pillars_a, kp_b, pillars_b):
+        a, b = self.encode(kp_a, pillars_a), self.encode(kp_b, pillars_b)
+        for l, layer in enumerate(self.graph):
+            cross = l % 2 == 1  # Eq. 9
+            da = layer(a, b if cross else a)
+            db = layer(b, a if cross else b)
+            a, b = a + da, b + db  # both from the previous states
+        ma, mb = self.final_projection(a), self.final_projection(b)
+        return ma @ mb.transpose(1, 2) / math.sqrt(self.dims.feature_dim)
+
+    def forward(self, kp_a, pillars_a, kp_b, pillars_b, iterations=100):
+        """log P: (B, n+1, m+1), dustbins last."""
+        return log_sinkhorn(self.scores(kp_a, pillars_a, kp_b, pillars_b), self.bin_score, iterations)
+
+
+def nll_loss(log_p, matches, unmatched_a, unmatched_b):
+    """Balanced negative log-likelihood (one pair): 0.5 * mean over ground-truth matches of -log P_ij +
+    0.5 * mean over unmatched key-points of -log P_(i, dustbin) / -log P_(dustbin, j).
+
+    Balanced rather than the paper's plain sum: a pair has ~100-180 matches but ~150-200 unmatched points
+    and, at larger deltas, the dustbin terms would dominate the plain sum and teach "match nothing"."""
+    n, m = log_p.shape[0] - 1, log_p.shape[1] - 1
+    terms = []
+    if len(matches):
+        terms.append(-log_p[matches[:, 0], matches[:, 1]].mean())
+    dust = []
+    if len(unmatched_a):
+        dust.append(-log_p[unmatched_a, m])
+    if len(unmatched_b):
+        dust.append(-log_p[n, unmatched_b])
+    if dust:
+        terms.append(torch.cat(dust).mean())
+    if not terms:
+        return log_p.sum() * 0
+    return sum(terms) / len(terms)
+
+
+def mutual_matches(log_p, min_confidence):
+    """Mutual argmax over the inner block, confidence exp(log P) >= min_confidence (matcher/matches.hpp).
+    Returns (indices (K, 2), confidences (K,))."""
+    inner = log_p[:-1, :-1]
+    best_b = inner.argmax(dim=1)
+    best_a = inner.argmax(dim=0)
+    i = torch.arange(inner.shape[0])
+    mutual = best_a[best_b] == i
+    conf = inner[i, best_b].exp()
+    keep = mutual & (conf >= min_confidence)
+    return torch.stack([i[keep], best_b[keep]], 1), conf[keep]
