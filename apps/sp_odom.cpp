@@ -1,12 +1,16 @@
-// sp_odom: A-LOAM LiDAR odometry (features, front-end, scan-to-map mapping) on a KITTI-layout sequence.
-//   sp_odom [--kitti-root ROOT] --seq NN [--skip D] [--frontend loam|cv|stickypillars] [--output DIR]
-//           [--first F] [--last L] [--config FILE]
+// sp_odom: LiDAR odometry (A-LOAM features, a front-end, A-LOAM scan-to-map mapping) on a KITTI-layout
+// sequence; the front-end is StickyPillars by default (shipped weights), or A-LOAM's step, or constant velocity.
+//   sp_odom [--kitti-root ROOT] --seq NN [--skip D] [--frontend stickypillars|loam|cv] [--output DIR]
+//           [--first F] [--last L] [--config FILE] [--weights FILE]
 // Writes DIR/NN.txt (devkit format: camera frame via Tr when calib.txt exists, first pose identity, one line
-// per processed frame, flushed per line), DIR/NN_frames.txt (the original frame index of each line) and
-// DIR/NN_config.yaml (the effective config). The dataset root is --kitti-root, else the config's
+// per processed frame, flushed per line), DIR/NN_frames.txt (the original frame index of each line),
+// DIR/NN_config.yaml (the effective config) and DIR/NN_summary.json (frames, warnings, fallbacks, stage
+// timings). The dataset root is --kitti-root, else the config's
 // dataset.kitti_root, else $SP_KITTI_ROOT, else a simulated KITTI-like sequence (generated when missing).
 #include <CLI/CLI.hpp>
 #include <sys/resource.h>
+
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <cstdlib>
@@ -39,6 +43,8 @@ void print_stage(const char* name, const sp::StageStats& s) {
   std::printf("  %-10s mean %7.2f ms   p95 %7.2f ms\n", name, s.mean(), s.percentile(95));
 }
 
+nlohmann::json stage_json(const sp::StageStats& s) { return {{"mean_ms", s.mean()}, {"p95_ms", s.percentile(95)}}; }
+
 long peak_rss_mib() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
@@ -49,15 +55,17 @@ long peak_rss_mib() {
 
 int main(int argc, char** argv) {
   CLI::App app{"A-LOAM LiDAR odometry on a KITTI-layout sequence"};
-  std::string kitti_root, seq, frontend, output = "results", config_file;
+  std::string kitti_root, seq, frontend, output = "results", config_file, weights;
   std::size_t skip = 1, first = 0;
   std::optional<std::size_t> last;
   bool quiet = false;
   app.add_option("--kitti-root", kitti_root, "dataset root holding sequences/ (and poses/)");
   app.add_option("--seq", seq, "sequence id, e.g. 08")->required();
   app.add_option("--skip", skip, "feed every D-th frame")->check(CLI::Range(std::size_t(1), std::size_t(1000000)));
-  app.add_option("--frontend", frontend, "front-end (default: the config's, loam)")
+  app.add_option("--frontend", frontend, "front-end (default: the config's, stickypillars)")
       ->check(CLI::IsMember({"loam", "cv", "stickypillars"}));
+  app.add_option("--weights", weights, "StickyPillars weights (default: models/stickypillars.safetensors)")
+      ->check(CLI::ExistingFile);
   app.add_option("--output", output, "output directory");
   app.add_option("--first", first, "first frame");
   app.add_option("--last", last, "last frame (inclusive)");
@@ -68,6 +76,7 @@ int main(int argc, char** argv) {
   try {
     OdomConfig cfg = sp::load_config<OdomConfig>(config_file);
     if (!frontend.empty()) cfg.pipeline.frontend = frontend;
+    if (!weights.empty()) cfg.pipeline.stickypillars.weights = weights;
     sp::OdometryPipeline pipeline(cfg.pipeline);  // rejects an unavailable front-end before any output
 
     cfg.dataset.kitti_root = sp::resolve_dataset_root(kitti_root, cfg.dataset, {seq}, "sp_odom");
@@ -104,7 +113,8 @@ int main(int argc, char** argv) {
     const double seconds = wall.elapsed_ms() / 1000.0;
 
     const sp::PipelineTimings& t = pipeline.timings();
-    std::printf("frames: %zu processed, %zu warnings\n", pipeline.frames(), pipeline.warnings());
+    std::printf("frames: %zu processed, %zu warnings, %zu front-end fallbacks\n", pipeline.frames(),
+                pipeline.warnings(), pipeline.fallbacks());
     std::printf("time per frame:\n");
     print_stage("features", t.features);
     print_stage("front-end", t.front_end);
@@ -113,7 +123,17 @@ int main(int argc, char** argv) {
     std::printf("rate: %.1f Hz pipeline, %.1f Hz with reading (%.1f s)\n",
                 t.total.mean() > 0 ? 1000.0 / t.total.mean() : 0.0, double(view.size()) / seconds, seconds);
     std::printf("peak RSS: %ld MiB\n", peak_rss_mib());
-    std::printf("files: %s %s %s\n", poses_path.c_str(), frames_path.c_str(), config_path.c_str());
+    const std::string summary_path = (out_dir / (seq + "_summary.json")).string();
+    const nlohmann::json summary = {
+        {"sequence", seq}, {"frontend", cfg.pipeline.frontend}, {"skip", skip},
+        {"frames", pipeline.frames()}, {"warnings", pipeline.warnings()}, {"fallbacks", pipeline.fallbacks()},
+        {"stages", {{"features", stage_json(t.features)}, {"front_end", stage_json(t.front_end)},
+                    {"mapping", stage_json(t.mapping)}, {"total", stage_json(t.total)}}},
+        {"pipeline_hz", t.total.mean() > 0 ? 1000.0 / t.total.mean() : 0.0},
+        {"wall_s", seconds}, {"peak_rss_mib", peak_rss_mib()}};
+    sp::write_text_file(summary_path, summary.dump(1) + "\n");
+    std::printf("files: %s %s %s %s\n", poses_path.c_str(), frames_path.c_str(), config_path.c_str(),
+                summary_path.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sp_odom: error: %s\n", e.what());

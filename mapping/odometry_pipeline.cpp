@@ -4,8 +4,20 @@
 
 namespace sp {
 
+namespace {
+
+MappingConfig mapping_for(const PipelineConfig& cfg) {
+  MappingConfig m = cfg.mapping;
+  if (cfg.frontend == "stickypillars") m.plane_leaf = cfg.stickypillars.mapping_plane_leaf;
+  return m;
+}
+
+}  // namespace
+
 OdometryPipeline::OdometryPipeline(const PipelineConfig& cfg)
-    : cfg_(cfg), front_end_(make_front_end(cfg.frontend, cfg.odometry)), mapping_(cfg.mapping) {
+    : cfg_(cfg),
+      front_end_(make_front_end(cfg.frontend, cfg.odometry, cfg.stickypillars)),
+      mapping_(mapping_for(cfg)) {
   validate(cfg.features);
 }
 
@@ -37,9 +49,14 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud) {
     r.T_wodom_curr = mapping_.T_wmap_wodom().inverse() * r.T_w_curr;
   } else {
     stage.reset();
-    const FrontEndResult fe = front_end_->estimate(features);
+    const FrontEndResult fe = front_end_->estimate(cloud, features);
     r.ms_front_end = stage.elapsed_ms();
     r.front_end = fe.status;
+    r.fallback = fe.fallback;
+    if (fe.fallback) {
+      ++fallbacks_;
+      log_warn("frame " + std::to_string(frames_) + ": " + front_end_->name() + " fell back (" + fe.fallback_reason + ")");
+    }
     if (fe.status == FrontEndStatus::few_correspondences) warn("front-end found few correspondences");
     r.T_wodom_curr = T_wodom_last_ * fe.T_last_curr();  // the first result is the identity
 

@@ -1,6 +1,6 @@
 #pragma once
 // The whole LiDAR odometry, one scan at a time: feature extraction, a front-end (A-LOAM frame-to-frame,
-// constant velocity, later StickyPillars) for the odometry pose, and A-LOAM scan-to-map mapping for the
+// constant velocity, StickyPillars) for the odometry pose, and A-LOAM scan-to-map mapping for the
 // refined pose T_w_curr (../shared/reference/aloam.md). Lives in mapping/ because it uses both odometry
 // and mapping (dependencies point one way: odometry <- mapping <- apps).
 #include <cstddef>
@@ -14,11 +14,12 @@
 #include "odometry/feature_extraction.hpp"
 #include "odometry/front_end.hpp"
 #include "odometry/laser_odometry.hpp"
+#include "odometry/stickypillars_front_end.hpp"
 
 namespace sp {
 
 struct PipelineConfig {
-  std::string frontend = "loam";  // loam | cv | stickypillars (not available yet)
+  std::string frontend = "stickypillars";  // stickypillars | loam (A-LOAM frame-to-frame) | cv
   // A scan with fewer feature points (less-sharp + less-flat) is degenerate: its pose is the
   // constant-velocity prediction (last refined motion), it is neither matched nor mapped, and a warning
   // is counted.
@@ -26,6 +27,8 @@ struct PipelineConfig {
   FeatureConfig features;
   LaserOdometryConfig odometry;
   MappingConfig mapping;
+  // With frontend stickypillars; its mapping_plane_leaf replaces mapping.plane_leaf (the paper's setting).
+  StickyPillarsFrontEndConfig stickypillars;
 
   template <class V>
   void visit(V& v) {
@@ -34,6 +37,7 @@ struct PipelineConfig {
     v.section("features", features);
     v.section("odometry", odometry);
     v.section("mapping", mapping);
+    v.section("stickypillars", stickypillars);
   }
 };
 
@@ -43,6 +47,7 @@ struct FrameResult {
   bool degenerate = false;
   bool mapped = false;                  // matched against the map
   FrontEndStatus front_end = FrontEndStatus::initialising;
+  bool fallback = false;                // the front-end used its fallback (counted in fallbacks())
   std::size_t sharp = 0, flat = 0, less_sharp = 0, less_flat = 0;
   double ms_features = 0, ms_front_end = 0, ms_mapping = 0;
 };
@@ -63,6 +68,8 @@ class OdometryPipeline {
   // Degenerate scans, front-end frames with few correspondences, and scans (after the first mapped one)
   // whose map neighbourhood was too small to match.
   std::size_t warnings() const { return warnings_; }
+  // Frames where the front-end's own estimate was refused and its fallback's used (StickyPillars).
+  std::size_t fallbacks() const { return fallbacks_; }
   const PipelineTimings& timings() const { return timings_; }
   const FrontEnd& front_end() const { return *front_end_; }
   const LaserMapping& mapping() const { return mapping_; }
@@ -75,7 +82,7 @@ class OdometryPipeline {
   LaserMapping mapping_;
   Pose T_wodom_last_ = Pose::Identity(), T_w_last_ = Pose::Identity();
   Pose T_last_curr_ = Pose::Identity();  // the last refined motion: the degenerate-scan prediction
-  std::size_t frames_ = 0, warnings_ = 0;
+  std::size_t frames_ = 0, warnings_ = 0, fallbacks_ = 0;
   std::size_t mapped_frames_ = 0;  // scans added to the map
   PipelineTimings timings_;
 };

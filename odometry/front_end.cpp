@@ -3,6 +3,7 @@
 #include "common/error.hpp"
 #include "odometry/constant_velocity.hpp"
 #include "odometry/laser_odometry.hpp"
+#include "odometry/stickypillars_front_end.hpp"
 
 namespace sp {
 
@@ -23,11 +24,14 @@ Pose FrontEndResult::T_last_curr() const {
 }
 
 std::unique_ptr<FrontEnd> make_front_end(const std::string& name, const LaserOdometryConfig& cfg) {
+  return make_front_end(name, cfg, StickyPillarsFrontEndConfig{});
+}
+
+std::unique_ptr<FrontEnd> make_front_end(const std::string& name, const LaserOdometryConfig& cfg,
+                                         const StickyPillarsFrontEndConfig& sp_cfg) {
   if (name == "loam") return std::make_unique<LaserOdometry>(cfg);
   if (name == "cv") return std::make_unique<ConstantVelocityFrontEnd>();
-  if (name == "stickypillars")
-    throw Error("front-end 'stickypillars' is not available yet (it needs trained weights, issue [train], "
-                "and its front-end, issue [odometry]); use loam or cv");
+  if (name == "stickypillars") return std::make_unique<StickyPillarsFrontEnd>(sp_cfg, cfg);
   throw Error("unknown front-end '" + name + "' (expected loam, cv or stickypillars)");
 }
 

@@ -1,8 +1,8 @@
 #pragma once
 // The odometry front-end interface: from the features of the current scan to the relative pose
 // (q_last_curr, t_last_curr) that maps current points into the last frame. The A-LOAM frame-to-frame
-// estimator ("loam") and a constant-velocity predictor ("cv", F-LOAM style) implement it; the StickyPillars
-// matcher will be a third.
+// estimator ("loam"), a constant-velocity predictor ("cv", F-LOAM style) and the StickyPillars matcher
+// ("stickypillars", odometry/stickypillars_front_end.hpp) implement it.
 #include <Eigen/Geometry>
 #include <memory>
 #include <string>
@@ -24,6 +24,9 @@ struct FrontEndResult {
   Eigen::Vector3d t_last_curr = Eigen::Vector3d::Zero();
   FrontEndStatus status = FrontEndStatus::initialising;
   int edge_correspondences = 0, plane_correspondences = 0;
+  int matches = 0, inliers = 0;      // StickyPillars: kept matches and RANSAC inliers
+  bool fallback = false;             // the front-end's own estimate was refused; this is the fallback's
+  std::string fallback_reason;
 
   Pose T_last_curr() const;
 };
@@ -34,6 +37,8 @@ class FrontEnd {
   virtual std::string name() const = 0;
   // Estimates the motion from the last scan given to estimate() to `curr`; `curr` becomes the last scan.
   virtual FrontEndResult estimate(const Features& curr) = 0;
+  // The same with the raw scan, for front-ends that describe it themselves (StickyPillars).
+  virtual FrontEndResult estimate(const PointCloud& /*cloud*/, const Features& curr) { return estimate(curr); }
   // The refined (mapping) motion of the scan just estimated; predictors that use it override this.
   virtual void observe_refined(const Pose& /*T_last_curr*/) {}
   // Drops the reference scan (e.g. after a degenerate scan); the motion prediction is kept.
@@ -41,9 +46,12 @@ class FrontEnd {
 };
 
 struct LaserOdometryConfig;
+struct StickyPillarsFrontEndConfig;
 
-// "loam" (A-LOAM frame-to-frame) or "cv" (constant velocity); "stickypillars" and anything else throw
-// sp::Error with a clear message.
+// "loam" (A-LOAM frame-to-frame), "cv" (constant velocity) or "stickypillars"; anything else, or
+// StickyPillars without usable weights, throws sp::Error with a clear message.
+std::unique_ptr<FrontEnd> make_front_end(const std::string& name, const LaserOdometryConfig& cfg,
+                                         const StickyPillarsFrontEndConfig& sp_cfg);
 std::unique_ptr<FrontEnd> make_front_end(const std::string& name, const LaserOdometryConfig& cfg);
 
 }  // namespace sp

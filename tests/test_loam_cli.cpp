@@ -55,7 +55,9 @@ fs::path LoamCli::root_;
 
 TEST_F(LoamCli, WritesDevkitPosesAndFrameIndices) {
   const fs::path out = root_ / "out";
-  ASSERT_EQ(run("--kitti-root " + root_.string() + " --seq 07 --skip 2 --first 1 --last 9 --output " + out.string()), 0);
+  ASSERT_EQ(run("--kitti-root " + root_.string() + " --seq 07 --frontend loam --skip 2 --first 1 --last 9 --output " +
+                out.string()),
+            0);
   const auto poses = read_rows(out / "07.txt");
   ASSERT_EQ(poses.size(), 5u);
   for (const auto& row : poses) EXPECT_EQ(row.size(), 12u);
@@ -66,6 +68,7 @@ TEST_F(LoamCli, WritesDevkitPosesAndFrameIndices) {
   ASSERT_EQ(frames.size(), 5u);
   for (std::size_t k = 0; k < frames.size(); ++k) EXPECT_EQ(frames[k], std::vector<double>{double(1 + 2 * k)});
   EXPECT_TRUE(fs::exists(out / "07_config.yaml"));
+  EXPECT_TRUE(fs::exists(out / "07_summary.json"));
   // The effective config is a valid config again.
   EXPECT_EQ(run("--kitti-root " + root_.string() + " --seq 07 --last 1 --frontend cv --output " +
                 (root_ / "out2").string() + " --config " + (out / "07_config.yaml").string()), 0);
@@ -73,11 +76,17 @@ TEST_F(LoamCli, WritesDevkitPosesAndFrameIndices) {
 
 TEST_F(LoamCli, BadInputFails) {
   const std::string root = "--kitti-root " + root_.string();
-  EXPECT_NE(run(root + " --seq 07 --frontend stickypillars --output " + (root_ / "sp").string()), 0);
-  EXPECT_FALSE(fs::exists(root_ / "sp" / "07.txt"));  // rejected before any output
-  EXPECT_NE(run(root + " --seq 08"), 0);
-  EXPECT_NE(run(root + " --seq 07 --first 50"), 0);
-  EXPECT_NE(run(root + " --seq 07 --skip 0"), 0);
-  EXPECT_NE(run(root + " --seq 07 --config " + (root_ / "missing.yaml").string()), 0);
-  EXPECT_NE(run("--kitti-root " + (root_ / "nothing").string() + " --seq 07"), 0);
+  // Weights that are not a weight file: rejected before any output.
+  const fs::path bad_weights = root_ / "bad.safetensors";
+  std::ofstream(bad_weights) << "not a weight file";
+  EXPECT_NE(run(root + " --seq 07 --frontend stickypillars --weights " + bad_weights.string() + " --output " +
+                (root_ / "sp").string()),
+            0);
+  EXPECT_FALSE(fs::exists(root_ / "sp" / "07.txt"));
+  EXPECT_NE(run(root + " --seq 07 --frontend stickypillars --weights " + (root_ / "none.safetensors").string()), 0);
+  EXPECT_NE(run(root + " --frontend loam --seq 08"), 0);
+  EXPECT_NE(run(root + " --frontend loam --seq 07 --first 50"), 0);
+  EXPECT_NE(run(root + " --frontend loam --seq 07 --skip 0"), 0);
+  EXPECT_NE(run(root + " --frontend loam --seq 07 --config " + (root_ / "missing.yaml").string()), 0);
+  EXPECT_NE(run("--kitti-root " + (root_ / "nothing").string() + " --frontend loam --seq 07"), 0);
 }

@@ -17,6 +17,12 @@ struct Drift {
 };
 
 // Runs `frames` simulated frames through a pipeline; errors against the route relative to frame 0.
+sp::PipelineConfig loam_config() {
+  sp::PipelineConfig cfg;
+  cfg.frontend = "loam";
+  return cfg;
+}
+
 Drift run_sequence(const std::string& profile, int frames, const std::string& frontend) {
   sp::SimulatorConfig sim_cfg = sp::load_simulator_config("", profile);
   sim_cfg.frames = frames;
@@ -74,7 +80,7 @@ TEST(LoamPipeline, EmptyAndTinyScansKeepThePredictedPose) {
   const auto& T = sim->route().T_w_lidar;
   // A stretch of steady driving (constant velocity is the right prediction there): frames f0 .. f0 + 15.
   const std::size_t f0 = sp::test::first_steady_window(T, 15, 0.5, 0.02, 10), f19 = f0 + 9;
-  sp::OdometryPipeline pipeline(sp::PipelineConfig{});
+  sp::OdometryPipeline pipeline(loam_config());
   sp::FrameResult good;
   for (std::size_t i = f0; i <= f19; ++i) good = pipeline.process(sim->render(i));
   EXPECT_EQ(pipeline.warnings(), 0u);
@@ -109,7 +115,7 @@ TEST(LoamPipeline, EmptyAndTinyScansKeepThePredictedPose) {
 
 TEST(LoamPipeline, EmptyFirstScans) {
   sp::set_log_level(sp::LogLevel::error);
-  sp::OdometryPipeline pipeline(sp::PipelineConfig{});
+  sp::OdometryPipeline pipeline(loam_config());
   for (int i = 0; i < 3; ++i) {
     const sp::FrameResult r = pipeline.process(i == 1 ? ring_of_points(3) : sp::PointCloud{});
     EXPECT_TRUE(r.degenerate);
@@ -122,8 +128,11 @@ TEST(LoamPipeline, EmptyFirstScans) {
 TEST(LoamPipeline, UnusableConfigIsRejected) {
   sp::PipelineConfig cfg;
   cfg.frontend = "stickypillars";
+  cfg.stickypillars.weights = "/no/such/weights.safetensors";
   EXPECT_ANY_THROW(sp::OdometryPipeline{cfg});
-  sp::PipelineConfig bad_rings;
+  cfg.frontend = "orb";
+  EXPECT_ANY_THROW(sp::OdometryPipeline{cfg});
+  sp::PipelineConfig bad_rings = loam_config();
   bad_rings.features.ring_method = "by_colour";
   EXPECT_ANY_THROW(sp::OdometryPipeline{bad_rings});
 }

@@ -1,0 +1,91 @@
+#include "odometry/stickypillars_front_end.hpp"
+
+#include <cmath>
+
+#include "common/error.hpp"
+
+namespace sp {
+
+namespace {
+
+std::string weights_or_default(const std::string& path) {
+  if (!path.empty()) return path;
+  const std::string shipped = default_weights_path();
+  if (shipped.empty())
+    throw Error("front-end stickypillars: no weights given (stickypillars.weights) and the shipped "
+                "models/stickypillars.safetensors is missing");
+  return shipped;
+}
+
+}  // namespace
+
+StickyPillarsFrontEnd::StickyPillarsFrontEnd(const StickyPillarsFrontEndConfig& cfg, const LaserOdometryConfig& loam)
+    : cfg_(cfg), matcher_(cfg.matcher, weights_or_default(cfg.weights)) {
+  if (cfg.fallback == "loam") loam_ = std::make_unique<LaserOdometry>(loam);
+  else if (cfg.fallback != "cv")
+    throw Error("stickypillars.fallback: '" + cfg.fallback + "' is not a fallback (expected cv or loam)");
+}
+
+StickyPillarsFrontEnd::~StickyPillarsFrontEnd() = default;
+
+FrontEndResult StickyPillarsFrontEnd::estimate(const Features&) {
+  throw Error("front-end stickypillars needs the raw scan: call estimate(cloud, features)");
+}
+
+void StickyPillarsFrontEnd::observe_refined(const Pose& T_last_curr) {
+  prediction_.observe_refined(T_last_curr);
+  has_motion_ = true;
+}
+
+void StickyPillarsFrontEnd::reset() {
+  has_last_ = false;
+  if (loam_) loam_->reset();
+}
+
+FrontEndResult StickyPillarsFrontEnd::fall_back(const Features& curr, const FrontEndResult& predicted,
+                                                const std::string& why) {
+  FrontEndResult r = loam_ ? loam_->estimate(curr) : predicted;
+  r.status = FrontEndStatus::tracked;
+  r.fallback = true;
+  r.fallback_reason = why;
+  return r;
+}
+
+FrontEndResult StickyPillarsFrontEnd::estimate(const PointCloud& cloud, const Features& curr) {
+  const FrontEndResult predicted = prediction_.estimate(curr);  // the last refined motion
+  ScanFeatures described = matcher_.describe(cloud);
+  const bool had_last = has_last_;
+  last_match_ = had_last ? matcher_.match(last_, described) : MatchResult{};
+  last_ = std::move(described);  // this scan is the next pair's source
+  has_last_ = true;
+  if (!had_last) {
+    // The first scan, or the first after a reset: nothing to match. The prediction stands in (identity at
+    // the start), and the A-LOAM fallback takes this scan as its reference.
+    if (loam_) loam_->estimate(curr);
+    FrontEndResult r = predicted;
+    r.status = FrontEndStatus::initialising;
+    return r;
+  }
+  if (!last_match_.ok()) return fall_back(curr, predicted, "matcher: " + to_string(last_match_.status));
+
+  const Pose T(last_match_.T_a_b);  // maps the current scan (B) into the last one (A): T_last_curr
+  if (has_motion_) {
+    const Pose P = predicted.T_last_curr();
+    const double gap_m = (T.translation() - P.translation()).norm();
+    const double gap_deg = rotation_angle(P.rotation().transpose() * T.rotation()) * 180.0 / M_PI;
+    if (gap_m > cfg_.max_prediction_gap_m || gap_deg > cfg_.max_prediction_gap_deg)
+      return fall_back(curr, predicted,
+                       "matcher disagrees with the motion prediction by " + std::to_string(gap_m) + " m, " +
+                           std::to_string(gap_deg) + " deg");
+  }
+  if (loam_) loam_->estimate(curr);  // keeps the fallback's reference scan current
+  FrontEndResult r;
+  r.q_last_curr = Eigen::Quaterniond(T.rotation()).normalized();
+  r.t_last_curr = T.translation();
+  r.status = FrontEndStatus::tracked;
+  r.matches = int(last_match_.matches.size());
+  r.inliers = last_match_.inliers;
+  return r;
+}
+
+}  // namespace sp

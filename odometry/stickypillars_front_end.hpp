@@ -1,0 +1,69 @@
+#pragma once
+// The StickyPillars front-end (issue [odometry]): the learned matcher replaces A-LOAM's frame-to-frame
+// step. Each scan is described once (key-points + pillars, matcher/stickypillars.hpp) and kept as the
+// source of the next pair; the match gives T_last_curr through the confidence filter, weighted SVD and
+// RANSAC, and scan-to-map mapping refines it (paper Sec. 4.2).
+//
+// Beyond the paper: when the matcher refuses (too few inliers, a degenerate spread) or its motion
+// disagrees wildly with the constant-velocity prediction, the front-end falls back to that prediction or
+// to the A-LOAM step (configurable) and says so in FrontEndResult::fallback, which the pipeline counts.
+#include <memory>
+#include <string>
+
+#include "matcher/matcher_config.hpp"
+#include "matcher/stickypillars.hpp"
+#include "odometry/constant_velocity.hpp"
+#include "odometry/front_end.hpp"
+#include "odometry/laser_odometry.hpp"
+
+namespace sp {
+
+struct StickyPillarsFrontEndConfig {
+  std::string weights;             // safetensors file; "" = the shipped models/stickypillars.safetensors
+  std::string fallback = "cv";     // cv (constant velocity) | loam (A-LOAM frame-to-frame step)
+  // The matcher's motion is distrusted when it differs from the constant-velocity prediction by more than
+  // this (after the first tracked frame; a KITTI car changes its per-frame motion by centimetres).
+  double max_prediction_gap_m = 2.0;
+  double max_prediction_gap_deg = 10.0;
+  double mapping_plane_leaf = 1.0;  // m; the paper's scan-to-map plane leaf with StickyPillars (A-LOAM: 0.8)
+  MatcherConfig matcher;
+
+  template <class V>
+  void visit(V& v) {
+    v("weights", weights);
+    v("fallback", fallback);
+    v("max_prediction_gap_m", max_prediction_gap_m, {0, 1e6});
+    v("max_prediction_gap_deg", max_prediction_gap_deg, {0, 360});
+    v("mapping_plane_leaf", mapping_plane_leaf, {0, 10});
+    v.section("matcher", matcher);
+  }
+};
+
+class StickyPillarsFrontEnd : public FrontEnd {
+ public:
+  // Throws sp::Error when the weights are missing or do not fit, or the fallback is unknown.
+  StickyPillarsFrontEnd(const StickyPillarsFrontEndConfig& cfg, const LaserOdometryConfig& loam);
+  ~StickyPillarsFrontEnd() override;
+
+  std::string name() const override { return "stickypillars"; }
+  FrontEndResult estimate(const Features& curr) override;  // throws: the matcher needs the raw scan
+  FrontEndResult estimate(const PointCloud& cloud, const Features& curr) override;
+  void observe_refined(const Pose& T_last_curr) override;
+  void reset() override;
+
+  const StickyPillarsMatcher& matcher() const { return matcher_; }
+  const MatchResult& last_match() const { return last_match_; }
+
+ private:
+  FrontEndResult fall_back(const Features& curr, const FrontEndResult& predicted, const std::string& why);
+
+  StickyPillarsFrontEndConfig cfg_;
+  StickyPillarsMatcher matcher_;
+  ConstantVelocityFrontEnd prediction_;
+  std::unique_ptr<LaserOdometry> loam_;  // only with fallback: loam (fed every scan to keep its reference)
+  ScanFeatures last_;                    // the previous scan's key-points and pillars (reused as the source)
+  bool has_last_ = false, has_motion_ = false;
+  MatchResult last_match_;
+};
+
+}  // namespace sp
