@@ -11,7 +11,7 @@ keypoints:                   # selection by the smoothness term c (paper Eq. 1)
   max_range: 40.0            # m (farther rings are too sparse to find a key-point again within 0.1 m)
   max_neighbour_gap: 0.5     # relative range jump to a ring neighbour that marks an occlusion border (unusable)
   sharp_fraction: 0.9        # share taken from the sharp end (c > c_max), the rest from the planar end (c < c_min)
-  suppression_radius: 0.3    # m, non-maximum suppression spreading the picks over the scene
+  suppression_radius: 0.1    # m, non-maximum suppression (0.3 spreads more but halves the matchable key-points)
   radius_shrink: 0.5         # factor applied to the radius when too few picks survive it
   shrink_steps: 3            # shrinks before the rest is filled without suppression (count stays exact)
   candidate_factor: 6        # candidates kept a side before sorting: candidate_factor * count

@@ -16,4 +16,12 @@ target_include_directories(_spcore PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(_spcore PRIVATE sp_matcher sp_warnings)
 # Next to the Python package, so `import stickypillars_train` finds it with PYTHONPATH=<build>/training.
 set_target_properties(_spcore PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/training)
-set(SP_PYTHON_MODULE_DIR ${CMAKE_BINARY_DIR}/training PARENT_SCOPE)
+
+
+# The Python tests (pytest under /usr/bin/python3) are part of the suite when the module is built.
+if(SP_BUILD_TESTS)
+  add_test(NAME python_training
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  set_tests_properties(python_training PROPERTIES ENVIRONMENT "SP_BUILD_DIR=${CMAKE_BINARY_DIR};OMP_NUM_THREADS=1"
+                                                  TIMEOUT 900)
+endif()

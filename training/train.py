@@ -35,7 +35,7 @@ def parse():
     p.add_argument("--out", default="build/training")
     p.add_argument("--hours", type=float, default=1.7, help="wall-clock budget (this run)")
     p.add_argument("--steps", type=int, default=0, help="stop after this many steps in total (0: time only)")
-    p.add_argument("--batch", type=int, default=4, help="pairs a step")
+    p.add_argument("--batch", type=int, default=2, help="pairs a step")
     p.add_argument("--lr", type=float, default=1e-4)
     p.add_argument("--sinkhorn-iterations", type=int, default=20, help="while training (inference: 100)")
     p.add_argument("--min-delta", type=int, default=1)
@@ -119,7 +119,7 @@ def main():
     start = time.time()
     elapsed0 = state["elapsed"]
     last_val = time.time()
-    window = []
+    window, window_start = [], time.time()
     budget = a.hours * 3600
     while True:
         run_time = time.time() - start
@@ -136,14 +136,14 @@ def main():
         state["elapsed"] = elapsed0 + time.time() - start
         window.append(loss.item())
         if state["step"] % 20 == 0:
-            rate = (time.time() - start) / max(1, len(window))
+            rate = (time.time() - window_start) / max(1, len(window))
             log.write(json.dumps({"step": state["step"], "hours": state["elapsed"] / 3600,
                                   "loss": float(np.mean(window))}) + "\n")
             log.flush()
             eta = max(0, budget - (time.time() - start))
             print(f"\rstep {state['step']:6d}  loss {np.mean(window):.4f}  {rate:.2f} s/step  "
                   f"left {eta / 60:5.1f} min", end="", file=sys.stderr, flush=True)
-            window = []
+            window, window_start = [], time.time()
         if time.time() - last_val >= a.val_every:
             s = validate(net, c, val_pairs, device)
             log.write(json.dumps({"step": state["step"], "hours": state["elapsed"] / 3600, "validation": s}) + "\n")
