@@ -10,6 +10,8 @@
 #include <CLI/CLI.hpp>
 #include <sys/resource.h>
 
+#include <csignal>
+
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
@@ -44,6 +46,11 @@ void print_stage(const char* name, const sp::StageStats& s) {
 }
 
 nlohmann::json stage_json(const sp::StageStats& s) { return {{"mean_ms", s.mean()}, {"p95_ms", s.percentile(95)}}; }
+
+// Set by SIGINT / SIGTERM and checked once a frame: the handler only stores the signal number (no I/O,
+// async-signal-safe), the loop stops after the pose of the current frame is written and flushed.
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void request_stop(int signal) { g_stop_signal = signal; }
 
 long peak_rss_mib() {
   rusage usage{};
@@ -102,9 +109,24 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     sp::ProgressBar bar("sp_odom " + seq, view.size(), !quiet);
     sp::Stopwatch wall;
+    std::size_t dropped_points = 0, degenerate_frames = 0;
+    std::signal(SIGINT, request_stop);
+    std::signal(SIGTERM, request_stop);
     for (std::size_t k = 0; k < view.size(); ++k) {
+      if (g_stop_signal != 0) {
+        // Every written line is already flushed; the files hold exactly the k processed frames.
+        frames_out.flush();
+        std::fprintf(stderr, "\nsp_odom: interrupted by %s after %zu of %zu frames; %s and %s hold the %zu frames "
+                     "written\n", g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM", k, view.size(), poses_path.c_str(),
+                     frames_path.c_str(), k);
+        return 128 + g_stop_signal;  // the shell's convention: 130 for SIGINT, 143 for SIGTERM
+      }
       const std::size_t frame = view.frame(k);
-      const sp::FrameResult r = pipeline.process(sequence.cloud(frame));
+      sp::BinReadStats read_stats;
+      const sp::FrameResult r = pipeline.process(sequence.cloud(frame, &read_stats));
+      // Reported in the summary: hostile input must not pass silently (issue [reliability]).
+      dropped_points += read_stats.dropped_non_finite;
+      degenerate_frames += r.degenerate ? 1 : 0;
       poses.write(sequence.has_calib() ? sp::camera_pose_from_lidar(r.T_w_curr, Tr) : r.T_w_curr);
       frames_out << frame << '\n' << std::flush;
       bar.update(k + 1);
@@ -113,8 +135,9 @@ int main(int argc, char** argv) {
     const double seconds = wall.elapsed_ms() / 1000.0;
 
     const sp::PipelineTimings& t = pipeline.timings();
-    std::printf("frames: %zu processed, %zu warnings, %zu front-end fallbacks\n", pipeline.frames(),
-                pipeline.warnings(), pipeline.fallbacks());
+    std::printf("frames: %zu processed, %zu warnings, %zu front-end fallbacks, %zu degenerate scans, %zu non-finite "
+                "points dropped\n", pipeline.frames(), pipeline.warnings(), pipeline.fallbacks(), degenerate_frames,
+                dropped_points);
     std::printf("time per frame:\n");
     print_stage("features", t.features);
     print_stage("front-end", t.front_end);
@@ -127,6 +150,7 @@ int main(int argc, char** argv) {
     const nlohmann::json summary = {
         {"sequence", seq}, {"frontend", cfg.pipeline.frontend}, {"skip", skip},
         {"frames", pipeline.frames()}, {"warnings", pipeline.warnings()}, {"fallbacks", pipeline.fallbacks()},
+        {"degenerate_frames", degenerate_frames}, {"dropped_non_finite_points", dropped_points},
         {"stages", {{"features", stage_json(t.features)}, {"front_end", stage_json(t.front_end)},
                     {"mapping", stage_json(t.mapping)}, {"total", stage_json(t.total)}}},
         {"pipeline_hz", t.total.mean() > 0 ? 1000.0 / t.total.mean() : 0.0},
