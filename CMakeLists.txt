@@ -24,9 +24,22 @@ find_package(nlohmann_json REQUIRED)
 
 # Warnings for our own code only (applied per target through sp_warnings).
 add_library(sp_warnings INTERFACE)
-target_compile_options(sp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter -Wno-restrict)
+target_compile_options(sp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter
+                                             $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(SP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+# libFuzzer targets for every parser of outside data (tests/fuzz/, scripts/fuzz.sh). Needs clang
+# (CC=clang CXX=clang++, Debian's clang and libclang-rt-14-dev); every library is instrumented for coverage
+# and built with ASan + UBSan, undefined behaviour aborting so that the fuzzer records it.
+option(SP_BUILD_FUZZERS "Build the libFuzzer targets (clang only)" OFF)
+if(SP_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SP_BUILD_FUZZERS needs clang: cmake -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -58,4 +71,7 @@ if(SP_BUILD_TESTS)
 endif()
 if(SP_BUILD_BENCHMARKS)
   add_subdirectory(tests/bench)
+endif()
+if(SP_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
