@@ -18,7 +18,6 @@ keypoints:                   # selection by the smoothness term c (paper Eq. 1)
 
 pillars:                     # paper Eq. 2-3
   radius: 0.5                # d, m, in the x-y plane (up to z nearest points; z comes from the weights)
-  leaf_size: 512             # nanoflann leaf size (the tree build dominates the stage: large leaves)
 
 sinkhorn:                    # optimal transport (paper Sec. 3.3)
   iterations: 100            # T

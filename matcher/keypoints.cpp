@@ -23,7 +23,7 @@ std::vector<float> smoothness(const PointCloud& cloud, const KeypointConfig& cfg
     // S: the w neighbours on each side within the same ring (rings are contiguous in a KITTI scan).
     if (rings.ring_of_point[k - w] != ring || rings.ring_of_point[k + w] != ring) continue;
     const float r = range[k];
-    if (r < min_r || r > max_r) continue;
+    if (!(r >= min_r && r <= max_r)) continue;  // also rejects NaN
     // Eq. 1: c = |sum_{k' in S} (p_k - p_k')| / (|S| |p_k|) = |2w p_k - sum_{k' in S} p_k'| / (2w |p_k|)
     float sx = 0.f, sy = 0.f, sz = 0.f;
     bool ok = true;

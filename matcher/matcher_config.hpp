@@ -44,13 +44,10 @@ struct KeypointConfig {
 // Pillars (paper Sec. 3.1, Eq. 2-3): up to z nearest points within d in the x-y plane.
 struct PillarConfig {
   double radius = 0.5;    // d, m
-  int leaf_size = 512;    // nanoflann leaf size of the x-y tree: the build dominates this stage and
-                          // large leaves build fast (measured: 16 -> 10 ms, 512 -> 6 ms a scan)
 
   template <class V>
   void visit(V& v) {
     v("radius", radius, {0.01, 100});
-    v("leaf_size", leaf_size, {1, 1000});
   }
 };
 

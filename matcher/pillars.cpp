@@ -2,45 +2,80 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <omp.h>
 
-#include "matcher/kdtree.hpp"
 
 namespace sp {
 
 namespace {
 
-// Only points near some key-point can enter a pillar: a coarse x-y occupancy grid around the key-points
-// keeps the k-d tree small (its build is most of this stage). Cells of d / kCellsPerRadius: a point within d
-// of a key-point lies at most kCellsPerRadius cells away on each axis; finer cells admit fewer extra points.
-constexpr int kCellsPerRadius = 2;
+// Points binned in an x-y grid of cell size d over the key-points' bounding box (plus d): the points within
+// d of a key-point lie in its cell's 3 x 3 neighbourhood. Binning is one pass over the scan (counting sort),
+// which is several times cheaper than building a k-d tree over the same points, and the queries then see the
+// same candidates in scan order, so the result equals the tree's sorted radius search.
+class PillarGrid {
+ public:
+  PillarGrid(const PointCloud& cloud, const Eigen::Matrix3Xf& kp, float d) : cell_(d) {
+    Eigen::Vector2f lo = Eigen::Vector2f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+    for (Eigen::Index i = 0; i < kp.cols(); ++i)
+      if (kp.col(i).allFinite()) lo = lo.cwiseMin(kp.col(i).head<2>()), hi = hi.cwiseMax(kp.col(i).head<2>());
+    if (!(lo.x() <= hi.x())) return;  // no finite key-point: an empty grid
+    lo_ = lo.array() - d;
+    hi = hi.array() + d;
+    // A scan far larger than a LiDAR's reach would make too many cells: coarser cells (>= d) then, so the
+    // 3 x 3 neighbourhood still covers d.
+    cell_ = std::max(d, (hi - lo_).maxCoeff() / float(kMaxCellsPerAxis));
+    nx_ = int(std::floor((hi.x() - lo_.x()) / cell_)) + 1;
+    ny_ = int(std::floor((hi.y() - lo_.y()) / cell_)) + 1;
+    start_.assign(std::size_t(nx_) * std::size_t(ny_) + 1, 0);
+    std::vector<int> cell_of(cloud.size(), -1);
+    for (std::size_t k = 0; k < cloud.size(); ++k) {
+      const int c = cell(cloud[k].x, cloud[k].y);
+      if (c < 0) continue;
+      cell_of[k] = c;
+      ++start_[std::size_t(c) + 1];
+    }
+    for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    points_.resize(std::size_t(start_.back()));
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t k = 0; k < cloud.size(); ++k)
+      if (cell_of[k] >= 0) points_[std::size_t(fill[std::size_t(cell_of[k])]++)] = int(k);
+  }
 
-std::vector<int> points_near_keypoints(const PointCloud& cloud, const Eigen::Matrix3Xf& kp, float d) {
-  std::vector<int> near;
-  if (kp.cols() == 0) return near;
-  const float cell = d / float(kCellsPerRadius);
-  const int reach = kCellsPerRadius;
-  const Eigen::Vector2f lo = kp.topRows<2>().rowwise().minCoeff().array() - 2 * d;
-  const Eigen::Vector2f hi = kp.topRows<2>().rowwise().maxCoeff().array() + 2 * d;
-  const int nx = int(std::ceil((hi.x() - lo.x()) / cell)) + 1, ny = int(std::ceil((hi.y() - lo.y()) / cell)) + 1;
-  std::vector<char> occupied(std::size_t(nx) * std::size_t(ny), 0);
-  for (Eigen::Index i = 0; i < kp.cols(); ++i) {
-    const int cx = int((kp(0, i) - lo.x()) / cell), cy = int((kp(1, i) - lo.y()) / cell);
-    for (int dx = -reach; dx <= reach; ++dx)
-      for (int dy = -reach; dy <= reach; ++dy)
-        occupied[std::size_t(cx + dx) * std::size_t(ny) + std::size_t(cy + dy)] = 1;
+  // Points strictly within d of (x, y) in the x-y plane, as (index, squared distance), unsorted.
+  void near(const PointCloud& cloud, float x, float y, float d2, std::vector<std::pair<int, float>>& hits) const {
+    hits.clear();
+    if (nx_ == 0 || !(std::isfinite(x) && std::isfinite(y))) return;
+    const int cx = int(std::floor((x - lo_.x()) / cell_)), cy = int(std::floor((y - lo_.y()) / cell_));
+    for (int ix = std::max(cx - 1, 0); ix <= std::min(cx + 1, nx_ - 1); ++ix)
+      for (int iy = std::max(cy - 1, 0); iy <= std::min(cy + 1, ny_ - 1); ++iy) {
+        const std::size_t c = std::size_t(ix) * std::size_t(ny_) + std::size_t(iy);
+        for (int o = start_[c]; o < start_[c + 1]; ++o) {
+          const int k = points_[std::size_t(o)];
+          const float dx = x - cloud[std::size_t(k)].x, dy = y - cloud[std::size_t(k)].y;
+          const float dist = dx * dx + dy * dy;
+          if (dist < d2) hits.emplace_back(k, dist);
+        }
+      }
   }
-  near.reserve(cloud.size() / 2);
-  for (int k = 0; k < int(cloud.size()); ++k) {
-    const float x = cloud[k].x, y = cloud[k].y;
-    if (!(x >= lo.x() && x < hi.x() && y >= lo.y() && y < hi.y())) continue;
-    if (occupied[std::size_t((x - lo.x()) / cell) * std::size_t(ny) + std::size_t((y - lo.y()) / cell)])
-      near.push_back(k);
+
+ private:
+  int cell(float x, float y) const {
+    const float fx = (x - lo_.x()) / cell_, fy = (y - lo_.y()) / cell_;
+    if (!(fx >= 0.f && fy >= 0.f && fx < float(nx_) && fy < float(ny_))) return -1;  // also rejects NaN
+    return int(fx) * ny_ + int(fy);
   }
-  return near;
-}
+
+  static constexpr int kMaxCellsPerAxis = 4096;
+  float cell_;
+  Eigen::Vector2f lo_ = Eigen::Vector2f::Zero();
+  int nx_ = 0, ny_ = 0;
+  std::vector<int> start_;   // CSR offsets a cell
+  std::vector<int> points_;  // point indices, cell by cell, scan order within a cell
+};
 
 }  // namespace
 
@@ -49,31 +84,29 @@ Eigen::MatrixXf pillar_features(const PointCloud& cloud, const Eigen::Matrix3Xf&
   constexpr int F = kPillarPointFeatures;
   const float d = float(cfg.radius);
   Eigen::MatrixXf out = Eigen::MatrixXf::Zero(Eigen::Index(max_points) * F, keypoints.cols());
-  const std::vector<int> near = points_near_keypoints(cloud, keypoints, d);
-  if (near.empty()) return out;
-  Eigen::Matrix<float, 2, Eigen::Dynamic> xy(2, Eigen::Index(near.size()));
-  for (std::size_t i = 0; i < near.size(); ++i) xy.col(Eigen::Index(i)) << cloud[near[i]].x, cloud[near[i]].y;
-  ColumnPointsAdaptor<2> adaptor{&xy};
-  ColumnKdTree<2> tree(2, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(std::size_t(cfg.leaf_size)));
-  tree.buildIndex();
+  if (keypoints.cols() == 0 || cloud.empty()) return out;
+  const PillarGrid grid(cloud, keypoints, d);
 
-  const nanoflann::SearchParams params(32, 0.f, true);  // sorted: the z nearest come first (Eq. 2)
 #pragma omp parallel num_threads(threads > 0 ? threads : omp_get_max_threads())
   {
-    std::vector<std::pair<std::size_t, float>> hits;
+    std::vector<std::pair<int, float>> hits;
 #pragma omp for schedule(dynamic, 16)
     for (Eigen::Index i = 0; i < keypoints.cols(); ++i) {
       const Eigen::Vector3f kp = keypoints.col(i);
-      hits.clear();
-      tree.radiusSearch(kp.data(), d * d, hits, params);
+      grid.near(cloud, kp.x(), kp.y(), d * d, hits);
       const int count = std::min(int(hits.size()), max_points);
       if (count == 0) continue;
+      // The z nearest, nearest first (Eq. 2); ties by scan order, so the result does not depend on threads.
+      const auto closer = [](const std::pair<int, float>& a, const std::pair<int, float>& b) {
+        return a.second < b.second || (a.second == b.second && a.first < b.first);
+      };
+      std::partial_sort(hits.begin(), hits.begin() + count, hits.end(), closer);
       Eigen::Vector3f centre = Eigen::Vector3f::Zero();
-      for (int o = 0; o < count; ++o) centre += cloud[near[hits[std::size_t(o)].first]].xyz();
+      for (int o = 0; o < count; ++o) centre += cloud[std::size_t(hits[std::size_t(o)].first)].xyz();
       centre /= float(count);
       auto col = out.col(i);
       for (int o = 0; o < count; ++o) {
-        const PointXYZI& p = cloud[near[hits[std::size_t(o)].first]];
+        const PointXYZI& p = cloud[std::size_t(hits[std::size_t(o)].first)];
         const Eigen::Vector3f x = p.xyz();
         auto f = col.segment<F>(Eigen::Index(o) * F);
         f.head<3>() = x;

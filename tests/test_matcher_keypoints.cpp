@@ -2,8 +2,10 @@
 // points, the pillar feature layout, and the repeatability the ground truth depends on (printed).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <set>
 
 #include "data/frames.hpp"
@@ -108,6 +110,38 @@ TEST(MatcherPillars, FeatureLayout) {
   EXPECT_EQ(f.bottomRows(2 * kPillarPointFeatures).cwiseAbs().maxCoeff(), 0.f);  // zero padding
 }
 
+// The grid search equals a brute-force search: every point within d in x-y, nearest first (ties by scan
+// order), on a simulated scan whose key-points include the densest ground near the car.
+TEST(MatcherPillars, GridSearchEqualsBruteForce) {
+  SimulatorConfig cfg = load_simulator_config("", "urban");
+  cfg.frames = 2;
+  const PointCloud scan = ScanSimulator::procedural(cfg)->render(1);
+  const Keypoints kp = select_keypoints(scan, KeypointConfig{});
+  const int z = 128;
+  const Eigen::MatrixXf f = pillar_features(scan, kp.xyz, z, PillarConfig{}, 1);
+  int full = 0;
+  for (int i = 0; i < kp.size(); i += 7) {
+    std::vector<std::pair<float, int>> all;
+    for (std::size_t k = 0; k < scan.size(); ++k) {
+      const float dx = kp.xyz(0, i) - scan[k].x, dy = kp.xyz(1, i) - scan[k].y;
+      const float d2 = dx * dx + dy * dy;
+      if (d2 < 0.25f) all.emplace_back(d2, int(k));
+    }
+    std::sort(all.begin(), all.end());
+    const int count = std::min(int(all.size()), z);
+    full += count == z;
+    for (int o = 0; o < count; ++o)
+      ASSERT_EQ(f(o * kPillarPointFeatures + 1, i), scan[std::size_t(all[std::size_t(o)].second)].y) << i << " " << o;
+    if (count < z) EXPECT_EQ(f(count * kPillarPointFeatures + 7, i), 0.f);  // padding after the last point
+  }
+  EXPECT_GT(full, 0);  // some pillars are full (the nearest 128 of more)
+  // Non-finite key-points get empty pillars instead of undefined behaviour.
+  Eigen::Matrix3Xf bad(3, 2);
+  bad << NAN, 1.f, 0.f, 0.f, 0.f, 0.f;
+  const Eigen::MatrixXf g = pillar_features(scan, bad, 4, PillarConfig{});
+  EXPECT_EQ(g.col(0).cwiseAbs().maxCoeff(), 0.f);
+}
+
 // Repeatability: the fraction of A's key-points with one of B's within 0.1 m under the true motion.
 TEST(MatcherKeypoints, RepeatabilitySimulatedAndReal) {
   const KeypointConfig kc;
@@ -115,12 +149,14 @@ TEST(MatcherKeypoints, RepeatabilitySimulatedAndReal) {
   cfg.frames = 12;
   auto sim = ScanSimulator::procedural(cfg);
   const Keypoints k0 = select_keypoints(sim->render(1), kc);
+  // Measured 0.47 / 0.22 / 0.14 (0.21 / 0.10 / 0.07 with the 0.3 m suppression radius of before).
+  const std::map<int, double> floor = {{1, 0.35}, {5, 0.15}, {10, 0.09}};
   for (int delta : {1, 5, 10}) {
     const Keypoints kd = select_keypoints(sim->render(std::size_t(1 + delta)), kc);
     const Pose T = relative_pose(sim->route().T_w_lidar[1], sim->route().T_w_lidar[std::size_t(1 + delta)]);
     const double rep = keypoint_repeatability(k0.xyz, kd.xyz, T.matrix(), kRepeatRadius);
     std::printf("repeatability simulated delta %2d: %.3f\n", delta, rep);
-    EXPECT_GT(rep, 0.0);
+    EXPECT_GT(rep, floor.at(delta));
   }
   const std::string root = test::shared_kitti_root();
   if (root.empty()) return;
@@ -133,6 +169,7 @@ TEST(MatcherKeypoints, RepeatabilitySimulatedAndReal) {
     const Pose T = relative_pose(lidar_pose_from_camera(P[0], seq.Tr()), lidar_pose_from_camera(P[j], seq.Tr()));
     const double rep = keypoint_repeatability(r0.xyz, select_keypoints(seq.cloud(j), kc).xyz, T.matrix(), kRepeatRadius);
     std::printf("repeatability real (00, 0-%zu) delta %zu: %.3f\n", j, j, rep);
+    EXPECT_GT(rep, 0.18);  // measured 0.27 / 0.24
   }
 }
 
