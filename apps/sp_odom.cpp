@@ -48,9 +48,17 @@ void print_stage(const char* name, const sp::StageStats& s) {
 nlohmann::json stage_json(const sp::StageStats& s) { return {{"mean_ms", s.mean()}, {"p95_ms", s.percentile(95)}}; }
 
 // Set by SIGINT / SIGTERM and checked once a frame: the handler only stores the signal number (no I/O,
-// async-signal-safe), the loop stops after the pose of the current frame is written and flushed.
+// async-signal-safe), the loop stops after the pose of the current frame is written and flushed. A second
+// signal while that frame finishes takes the default action at once (the files are still a valid prefix).
 volatile std::sig_atomic_t g_stop_signal = 0;
-extern "C" void request_stop(int signal) { g_stop_signal = signal; }
+extern "C" void request_stop(int signal) {
+  if (g_stop_signal != 0) {
+    std::signal(signal, SIG_DFL);
+    std::raise(signal);
+    return;
+  }
+  g_stop_signal = signal;
+}
 
 long peak_rss_mib() {
   rusage usage{};

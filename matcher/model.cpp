@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
 
 #include "common/error.hpp"
 #include "matcher/kernels.hpp"
@@ -71,6 +72,16 @@ ModelDims ModelDims::from_metadata(const SafeTensors& st) {
   d.heads = st.meta_int("heads");
   d.bn_eps = st.meta_double("bn_eps");
   d.position_scale = st.meta_double("position_scale");
+  // Sanity bounds, not tunables: a hostile or corrupt header must not overflow input_dim() (an int) or
+  // make the loader size absurd buffers; the paper's model is 128 points, 32 channels, 6 layers.
+  constexpr int kMaxDim = 1 << 16;
+  for (const auto& [key, value] : {std::pair<const char*, int>{"points_per_pillar", d.points_per_pillar},
+                                   {"feature_dim", d.feature_dim}, {"layers", d.layers}, {"heads", d.heads}})
+    if (value > kMaxDim) throw Error(std::string("weights: metadata '") + key + "' = " + std::to_string(value) +
+                                     " is beyond " + std::to_string(kMaxDim));
+  for (int w : d.positional_widths)
+    if (w > kMaxDim) throw Error("weights: metadata 'positional_widths' holds " + std::to_string(w) + ", beyond " +
+                                 std::to_string(kMaxDim));
   if (d.points_per_pillar < 1 || d.feature_dim < 1 || d.layers < 0 || d.heads < 1 || d.feature_dim % d.heads != 0)
     throw Error("weights: inconsistent dimensions (points_per_pillar >= 1, feature_dim >= 1 divisible by heads)");
   if (d.point_features != 11) throw Error("weights: point_features must be 11 (the paper's pillar features)");

@@ -104,6 +104,7 @@ SafeTensors read_safetensors(const std::string& path) {
   SafeTensors st;
   for (auto& [name, info] : j.items()) {
     if (name == "__metadata__") {
+      if (!info.is_object()) throw Error(where + "__metadata__ is not a JSON object");
       for (auto& [k, v] : info.items()) {
         if (!v.is_string()) throw Error(where + "metadata '" + k + "' is not a string");
         st.metadata[k] = v.get<std::string>();
@@ -113,20 +114,32 @@ SafeTensors read_safetensors(const std::string& path) {
     const std::string tw = where + "tensor '" + name + "': ";
     if (!info.is_object() || !info.contains("dtype") || !info.contains("shape") || !info.contains("data_offsets"))
       throw Error(tw + "needs dtype, shape and data_offsets");
+    if (!info["dtype"].is_string()) throw Error(tw + "dtype is not a string");
     const std::string dtype = info["dtype"].get<std::string>();
     if (dtype != "F32") throw Error(tw + "dtype " + dtype + " is not supported (F32 only)");
     Tensor t;
+    if (!info["shape"].is_array()) throw Error(tw + "shape is not a list");
     for (auto& d : info["shape"]) {
       if (!d.is_number_integer() || d.get<std::int64_t>() < 0) throw Error(tw + "bad shape");
       t.shape.push_back(d.get<std::int64_t>());
     }
     const auto& off = info["data_offsets"];
-    if (!off.is_array() || off.size() != 2) throw Error(tw + "data_offsets must be [begin, end]");
+    if (!off.is_array() || off.size() != 2 || !off[0].is_number_unsigned() || !off[1].is_number_unsigned())
+      throw Error(tw + "data_offsets must be [begin, end], non-negative integers");
     const std::uint64_t begin = off[0].get<std::uint64_t>(), end = off[1].get<std::uint64_t>();
     if (end < begin) throw Error(tw + "data_offsets end before begin");
     if (end > data_size)
       throw Error(tw + "truncated file: data ends at byte " + std::to_string(end) + " of the data section, which has " +
                   std::to_string(data_size));
+    // A hostile header can claim a shape whose element count overflows (numel() would be undefined, and a
+    // wrapped byte count could match the offsets): no tensor can hold more floats than the data section.
+    std::uint64_t elements = 1;
+    for (const std::int64_t d : t.shape) {
+      if (d != 0 && elements > data_size / sizeof(float) / std::uint64_t(d))
+        throw Error(tw + "shape " + shape_string(t.shape) + " is larger than the file's data section (" +
+                    std::to_string(data_size) + " bytes)");
+      elements *= std::uint64_t(d);
+    }
     if (end - begin != std::uint64_t(t.numel()) * sizeof(float))
       throw Error(tw + "shape " + shape_string(t.shape) + " needs " + std::to_string(t.numel() * 4) + " bytes, has " +
                   std::to_string(end - begin));

@@ -14,8 +14,11 @@ constexpr std::int64_t kKeyOffset = std::int64_t(1) << (kKeyBits - 1);
 constexpr std::uint64_t kKeyMask = (std::uint64_t(1) << kKeyBits) - 1;
 
 std::uint64_t voxel_key(const PointXYZI& p, double inv_leaf) {
+  // Corrupt scans can hold finite but absurd coordinates (1e30 m): the cell index saturates at the key
+  // range instead of overflowing the integer conversion (undefined behaviour) or wrapping into a near voxel.
   auto cell = [&](float v) {
-    return std::uint64_t(std::int64_t(std::floor(double(v) * inv_leaf)) + kKeyOffset) & kKeyMask;
+    const double c = std::clamp(std::floor(double(v) * inv_leaf), double(-kKeyOffset), double(kKeyOffset - 1));
+    return std::uint64_t(std::int64_t(c) + kKeyOffset) & kKeyMask;
   };
   return (cell(p.x) << (2 * kKeyBits)) | (cell(p.y) << kKeyBits) | cell(p.z);
 }

@@ -49,3 +49,5 @@ add_dependencies(test_matcher_end_to_end sp_match)
 sp_test(test_reliability sp_matcher sp_simulator nlohmann_json::nlohmann_json)
 target_compile_definitions(test_reliability PRIVATE SP_ODOM_BIN="$<TARGET_FILE:sp_odom>")
 add_dependencies(test_reliability sp_odom)
+# What the fuzzers (tests/fuzz/) found, as regression tests.
+sp_test(test_fuzz_regressions sp_matcher sp_odometry nanoflann::nanoflann)

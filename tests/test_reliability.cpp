@@ -321,6 +321,27 @@ TEST_F(Reliability, NonFinitePointsAreDroppedAndCounted) {
   }
 }
 
+TEST_F(Reliability, AbsurdFiniteCoordinatesDoNotPoisonThePoses) {
+  // Finite but absurd points (corrupt files): every 50th point of frames 3 and 4 moved to +-1e30 m or to
+  // the largest float. They pass the reader (finite) and must not overflow voxel keys, curvatures or solves.
+  std::vector<sp::PointCloud> sim;
+  for (std::size_t i = 0; i < 7; ++i) sim.push_back(sim_scan(i));
+  const float big[] = {1e30f, -1e30f, std::numeric_limits<float>::max(), -std::numeric_limits<float>::max()};
+  for (std::size_t f : {3u, 4u})
+    for (std::size_t i = 0, k = 0; i < sim[f].size(); i += 50, ++k) {
+      sim[f][i].x = big[k % 4];
+      sim[f][i].z = big[(k + 1) % 4];
+    }
+  write_sequence("e7", sim);
+  const auto outcomes = run_every_frontend(root_, "e7", 7, "every 50th point at 1e30 m / FLT_MAX", weights_.string());
+  for (const CaseOutcome& o : outcomes) {
+    ASSERT_EQ(o.poses.poses.size(), 7u);
+    // The car drove about 2 m in these 7 frames (the other cases): the far points must not throw it off.
+    EXPECT_LT(o.poses.poses.back().translation().norm(), 5.0);
+    EXPECT_GT(o.poses.poses.back().translation().norm(), 1.0);
+  }
+}
+
 TEST_F(Reliability, StandstillStaysPut) {
   // 100 frames of the first simulated scan, each with fresh 2 cm sensor noise (the simulator's range noise).
   const sp::PointCloud base = sim_scan(0);
@@ -366,6 +387,34 @@ TEST_F(Reliability, SuddenLargeYawGivesRigidPoses) {
     const Eigen::Matrix3d dR = o.poses.poses[2].linear().transpose() * o.poses.poses[3].linear();
     std::printf("RELIABILITY-YAW | %s | estimated turn at frame 3: %.1f deg\n", o.summary.value("frontend", "?").c_str(),
                 sp::rotation_angle(dR) * 180 / M_PI);
+  }
+}
+
+TEST_F(Reliability, FeaturelessTunnelGivesRigidPoses) {
+  // A straight 10 m wide, 6 m high concrete tunnel, 700 m long, driven at 10 m/s for 20 frames: every scan
+  // looks the same along the axis, so no LiDAR odometry can observe the forward motion. Required: no crash,
+  // rigid finite poses; what each front-end makes of it is printed (README, Reliability).
+  sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
+  sp::MeshSet m;
+  const float L0 = -100, L1 = 600, W = 5, H = 6;
+  m.add_quad(sp::Material::asphalt, {L0, -W, 0}, {L1, -W, 0}, {L1, W, 0}, {L0, W, 0}, 0.3f);
+  m.add_quad(sp::Material::concrete, {L0, -W, 0}, {L1, -W, 0}, {L1, -W, H}, {L0, -W, H}, 0.5f);
+  m.add_quad(sp::Material::concrete, {L0, W, 0}, {L1, W, 0}, {L1, W, H}, {L0, W, H}, 0.5f);
+  m.add_quad(sp::Material::concrete, {L0, -W, H}, {L1, -W, H}, {L1, W, H}, {L0, W, H}, 0.5f);
+  std::vector<sp::Pose> T(20, sp::Pose::Identity());
+  for (std::size_t i = 0; i < T.size(); ++i) T[i].translation() = Eigen::Vector3d(double(i), 0, cfg.sensor.mount_height);
+  sp::World world;
+  world.static_meshes = std::move(m);
+  sp::ScanSimulator sim(cfg, sp::route_from_lidar_poses(T, cfg.sensor), std::move(world));
+  std::vector<sp::PointCloud> scans;
+  for (std::size_t i = 0; i < T.size(); ++i) scans.push_back(sim.render(i));
+  write_sequence("e6", scans);
+  const auto outcomes = run_every_frontend(root_, "e6", 20, "featureless tunnel, 19 m driven", weights_.string());
+  for (const CaseOutcome& o : outcomes) {
+    ASSERT_EQ(o.poses.poses.size(), 20u);
+    // Sideways (camera x) and vertical (camera y) motion stay observable: walls, floor and ceiling.
+    EXPECT_LT(std::abs(o.poses.poses.back().translation().x()), 0.5);
+    EXPECT_LT(std::abs(o.poses.poses.back().translation().y()), 0.5);
   }
 }
 

@@ -88,6 +88,18 @@ put("weights", "tiny_model", safetensors(model, meta))
 put("weights", "one_tensor", safetensors({"bin_score": ([], [1.0])}, {"format": "stickypillars"}))
 put("weights", "truncated", safetensors(model, meta)[:200])
 
+
+def raw_header(header):
+    h = json.dumps(header).encode()
+    return struct.pack("<Q", len(h)) + h
+
+
+# Found by hand beside the fuzzer (tests/test_fuzz_regressions.cpp): element counts that overflow int64,
+# a byte count that wraps to the offsets' 0, metadata whose input_dim() overflows int.
+put("weights", "numel_overflow", raw_header({"t": {"dtype": "F32", "shape": [2**32, 2**32, 4], "data_offsets": [0, 0]}}))
+put("weights", "wrapped_byte_count", raw_header({"t": {"dtype": "F32", "shape": [2**62], "data_offsets": [0, 0]}}))
+put("weights", "huge_points_per_pillar", safetensors(model, dict(meta, points_per_pillar="1000000000")))
+
 put("config", "keys", "frontend: cv\nmin_feature_points: 50\nmapping:\n  line_leaf: 0.3\n  solver:\n"
                       "    max_iterations: 3\nstickypillars:\n  matcher:\n    keypoints:\n      count: 300\n")
 put("config", "unknown_key", "mapping:\n  plane_lef: 0.8\n")
