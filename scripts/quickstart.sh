@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job on the embedded default: install what is missing, build, simulate a KITTI-format test
-# sequence (07, urban) when it is not there yet, run the odometry (A-LOAM baseline) at frame deltas 1 and
-# 5, evaluate with the KITTI devkit metric, and write the table and the trajectory plot.
+# sequence (07, urban) when it is not there yet, run StickyPillars odometry (shipped weights) and the
+# A-LOAM baseline at frame deltas 1 and 5, evaluate with the KITTI devkit metric, and write the table and
+# the trajectory plot.
 # Usage: scripts/quickstart.sh        (env: SP_BUILD_DIR=build, SP_OUTPUT=results/quickstart)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -27,20 +28,24 @@ real=()
 "$BUILD_DIR/apps/sp_scan_stats" "${real[@]}" "$ROOT/sequences/$SEQ/velodyne/000000.bin" --name "sim $SEQ" | head -6
 
 mkdir -p "$OUT"
-table="| front-end | delta | frames | t_rel [%] | r_rel [deg/100 m] | segments |\n|---|---|---|---|---|---|\n"
+table="| front-end | delta | frames | t_rel [%] | r_rel [deg/100 m] | segments | fallbacks | pipeline rate |\n|---|---|---|---|---|---|---|---|\n"
 plot_args=()
-for delta in 1 5; do
-  dir="$OUT/loam_d$delta"
-  echo "== sp_odom --seq $SEQ --skip $delta --frontend loam"
-  "$BUILD_DIR/apps/sp_odom" --kitti-root "$ROOT" --seq $SEQ --skip $delta --frontend loam --output "$dir" --quiet
-  "$BUILD_DIR/apps/sp_eval" --gt "$ROOT/poses/$SEQ.txt" --result "$dir/$SEQ.txt" --frames "$dir/${SEQ}_frames.txt" \
-    --json "$dir/${SEQ}_eval.json" --plots "$dir/plots" > "$dir/${SEQ}_eval.txt"
-  read -r t r n f < <(python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print(j['t_rel'], j['r_rel'], j['segments'], j['frames'])" "$dir/${SEQ}_eval.json")
-  table+=$(printf '| A-LOAM | %d | %d | %.2f | %.2f | %d |' "$delta" "$f" "$t" "$r" "$n")"\n"
-  plot_args+=(--result "$dir/$SEQ.txt" --label "A-LOAM delta $delta")
+for frontend in stickypillars loam; do
+  label=$([[ $frontend == loam ]] && echo "A-LOAM" || echo "A-LOAM + StickyPillars")
+  for delta in 1 5; do
+    dir="$OUT/${frontend}_d$delta"
+    echo "== sp_odom --seq $SEQ --skip $delta --frontend $frontend"
+    "$BUILD_DIR/apps/sp_odom" --kitti-root "$ROOT" --seq $SEQ --skip $delta --frontend $frontend --output "$dir" --quiet \
+      > "$dir.log" 2>&1 || { cat "$dir.log"; exit 1; }
+    "$BUILD_DIR/apps/sp_eval" --gt "$ROOT/poses/$SEQ.txt" --result "$dir/$SEQ.txt" --frames "$dir/${SEQ}_frames.txt" \
+      --json "$dir/${SEQ}_eval.json" --plots "$dir/plots" > "$dir/${SEQ}_eval.txt"
+    read -r t r n f fb hz < <(python3 -c "import json,sys; j=json.load(open(sys.argv[1])); s=json.load(open(sys.argv[2])); print(j['t_rel'], j['r_rel'], j['segments'], j['frames'], s['fallbacks'], s['pipeline_hz'])" "$dir/${SEQ}_eval.json" "$dir/${SEQ}_summary.json")
+    table+=$(printf '| %s | %d | %d | %.2f | %.2f | %d | %d | %.1f Hz |' "$label" "$delta" "$f" "$t" "$r" "$n" "$fb" "$hz")"\n"
+    plot_args+=(--result "$dir/$SEQ.txt" --label "$label delta $delta")
+  done
 done
 "$BUILD_DIR/apps/sp_plot_trajectories" --gt "$ROOT/poses/$SEQ.txt" "${plot_args[@]}" --output "$OUT/trajectory_$SEQ.svg" \
-  --title "Sequence $SEQ (simulated): A-LOAM at delta 1 and 5" >/dev/null
+  --title "Sequence $SEQ (simulated): A-LOAM + StickyPillars and A-LOAM at delta 1 and 5" >/dev/null
 printf "%b" "$table" | tee "$OUT/table.md"
-echo "== written: $OUT/table.md, $OUT/trajectory_$SEQ.svg, $OUT/loam_d{1,5}/ (poses, frames, config, eval JSON, plots)"
+echo "== written: $OUT/table.md, $OUT/trajectory_$SEQ.svg, $OUT/{stickypillars,loam}_d{1,5}/ (poses, frames, config, summary, eval JSON, plots)"
 echo "== total: $(( $(date +%s) - start )) s"

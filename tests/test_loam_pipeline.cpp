@@ -1,7 +1,11 @@
-// The whole pipeline (features, A-LOAM front-end, mapping): drift on a short simulated sequence, the
-// constant-velocity front-end, and bad input (empty and tiny scans must not crash: pose kept, warning
-// counted).
+// The whole pipeline (features, a front-end, mapping): drift on a short simulated sequence with the A-LOAM,
+// constant-velocity and StickyPillars front-ends (the latter at frame deltas 1 and 3 with the shipped
+// weights), the StickyPillars fallback on a featureless scan, and bad input (empty and tiny scans must not
+// crash: pose kept, warning counted).
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
 
 #include "common/log.hpp"
 #include "mapping/odometry_pipeline.hpp"
@@ -14,6 +18,7 @@ double rotation_deg(const sp::Pose& T) { return sp::rotation_angle(T.rotation())
 
 struct Drift {
   double distance = 0, final_error = 0, final_rotation_deg = 0;
+  std::size_t fallbacks = 0;
 };
 
 // Runs `frames` simulated frames through a pipeline; errors against the route relative to frame 0.
@@ -23,7 +28,7 @@ sp::PipelineConfig loam_config() {
   return cfg;
 }
 
-Drift run_sequence(const std::string& profile, int frames, const std::string& frontend) {
+Drift run_sequence(const std::string& profile, int frames, const std::string& frontend, int skip = 1) {
   sp::SimulatorConfig sim_cfg = sp::load_simulator_config("", profile);
   sim_cfg.frames = frames;
   sim_cfg.seed = 11;
@@ -34,11 +39,15 @@ Drift run_sequence(const std::string& profile, int frames, const std::string& fr
   const auto& T = sim->route().T_w_lidar;
   Drift d;
   sp::Pose estimate = sp::Pose::Identity();
-  for (int i = 0; i < frames; ++i) {
+  int last = 0;
+  for (int i = 0; i < frames; i += skip) {
     estimate = pipeline.process(sim->render(std::size_t(i))).T_w_curr;
-    if (i > 0) d.distance += (T[std::size_t(i)].translation() - T[std::size_t(i) - 1].translation()).norm();
+    if (i > 0) d.distance += (T[std::size_t(i)].translation() - T[std::size_t(last)].translation()).norm();
+    last = i;
   }
-  const sp::Pose truth = T[0].inverse() * T.back();
+  frames = (frames + skip - 1) / skip;
+  d.fallbacks = pipeline.fallbacks();
+  const sp::Pose truth = T[0].inverse() * T[std::size_t(last)];
   const sp::Pose E = estimate.inverse() * truth;
   d.final_error = E.translation().norm();
   d.final_rotation_deg = rotation_deg(E);
@@ -69,6 +78,49 @@ TEST(LoamPipeline, DriftOnASimulatedUrbanSequence) {
 TEST(LoamPipeline, ConstantVelocityFrontEndRuns) {
   const Drift d = run_sequence("residential", 40, "cv");
   EXPECT_LT(d.final_error, 0.02 * d.distance) << d.final_error << " m over " << d.distance << " m";
+}
+
+// StickyPillars odometry with the shipped weights (models/stickypillars.safetensors, issue [train]).
+TEST(StickyPillarsPipeline, DriftAtFrameDeltaOneAndThree) {
+  ASSERT_FALSE(sp::default_weights_path().empty()) << "the shipped weights are missing";
+  for (int skip : {1, 3}) {
+    const Drift d = run_sequence("urban", 90, "stickypillars", skip);
+    RecordProperty("final_error_m_delta_" + std::to_string(skip), std::to_string(d.final_error));
+    ASSERT_GT(d.distance, 30.0);
+    EXPECT_LT(d.final_error, 0.01 * d.distance) << "delta " << skip << ": " << d.final_error << " m over " << d.distance << " m";
+    EXPECT_LT(d.final_rotation_deg, 0.5) << "delta " << skip;
+    EXPECT_LE(d.fallbacks, 2u) << "delta " << skip;  // the matcher itself tracks (measured: 0)
+  }
+}
+
+// A featureless scan (a flat ground disc) between real ones: the matcher refuses, the front-end falls back,
+// counts it, and the run continues on the matcher afterwards.
+TEST(StickyPillarsPipeline, FallbackOnAFeaturelessScan) {
+  sp::set_log_level(sp::LogLevel::error);
+  sp::SimulatorConfig sim_cfg = sp::load_simulator_config("", "urban");
+  sim_cfg.frames = 30;
+  sim_cfg.seed = 11;
+  auto sim = sp::ScanSimulator::procedural(sim_cfg);
+  sp::PointCloud flat;
+  for (int ring = 0; ring < 40; ++ring)
+    for (int k = 0; k < 1500; ++k) {
+      const double az = 2 * M_PI * k / 1500, r = 6.0 + 0.5 * ring;
+      flat.push_back({float(r * std::cos(az)), float(r * std::sin(az)), -1.73f, 0.3f});
+    }
+  sp::PipelineConfig cfg;
+  cfg.frontend = "stickypillars";
+  sp::OdometryPipeline pipeline(cfg);
+  std::vector<bool> fell_back;
+  for (int i = 0; i < 24; ++i) {
+    const sp::FrameResult r = pipeline.process(i == 12 ? flat : sim->render(std::size_t(i)));
+    fell_back.push_back(r.fallback);
+    EXPECT_TRUE(sp::is_rigid(r.T_w_curr.linear()));
+  }
+  EXPECT_TRUE(fell_back[12] || fell_back[13]);  // matching into or out of the flat scan is refused
+  EXPECT_GE(pipeline.fallbacks(), 1u);
+  EXPECT_LE(pipeline.fallbacks(), 4u);
+  EXPECT_FALSE(fell_back[20]);  // back on the matcher
+  sp::set_log_level(sp::LogLevel::info);
 }
 
 TEST(LoamPipeline, EmptyAndTinyScansKeepThePredictedPose) {

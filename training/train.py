@@ -33,10 +33,12 @@ def parse():
     p.add_argument("--train", default="00,01,02,03,04,05,06")
     p.add_argument("--val", default="07,08,09,10")
     p.add_argument("--out", default="build/training")
-    p.add_argument("--hours", type=float, default=1.7, help="wall-clock budget (this run)")
+    p.add_argument("--hours", type=float, default=1.7,
+                   help="training time in all (a resumed run continues until this total)")
     p.add_argument("--steps", type=int, default=0, help="stop after this many steps in total (0: time only)")
     p.add_argument("--batch", type=int, default=2, help="pairs a step")
-    p.add_argument("--lr", type=float, default=1e-4)
+    p.add_argument("--lr", type=float, default=1e-3, help="peak learning rate (cosine decay to --min-lr)")
+    p.add_argument("--min-lr", type=float, default=1e-4, help="the paper's rate, reached at the end")
     p.add_argument("--sinkhorn-iterations", type=int, default=20, help="while training (inference: 100)")
     p.add_argument("--min-delta", type=int, default=1)
     p.add_argument("--max-delta", type=int, default=10)
@@ -120,11 +122,14 @@ def main():
     elapsed0 = state["elapsed"]
     last_val = time.time()
     window, window_start = [], time.time()
-    budget = a.hours * 3600
+    budget = a.hours * 3600 - elapsed0  # this run's share of the total
     while True:
         run_time = time.time() - start
         if run_time >= budget or (a.steps and state["step"] >= a.steps):
             break
+        frac = min(1.0, (elapsed0 + run_time) / (a.hours * 3600))
+        for g in opt.param_groups:
+            g["lr"] = a.min_lr + 0.5 * (a.lr - a.min_lr) * (1 + math.cos(math.pi * frac))
         pairs = [train.random_pair(rng, aug) for _ in range(a.batch)]
         kp_a, pa, kp_b, pb = (t.to(device) for t in stack(pairs))
         log_p = net(kp_a, pa, kp_b, pb, a.sinkhorn_iterations)

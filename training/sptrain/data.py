@@ -12,8 +12,13 @@ from . import core
 
 @dataclass
 class AugmentConfig:
-    max_yaw_deg: float = 180.0      # random yaw of each scan about the sensor
-    max_tilt_deg: float = 2.0       # small roll and pitch
+    # A random yaw of the whole pair (the world's orientation), plus a small extra yaw of each scan: the
+    # relative rotation of odometry pairs stays as small as a car's (independent random yaws would ask
+    # the network for rotation-invariant descriptors, which KITTI-like pairs never need; measured: with
+    # them nothing was learned in 0.5 h).
+    max_yaw_deg: float = 180.0
+    max_relative_yaw_deg: float = 3.0
+    max_tilt_deg: float = 2.0       # small roll and pitch of each scan
     dropout: float = 0.1            # point dropout probability (up to)
     jitter: float = 0.01            # m, coordinate noise (up to)
 
@@ -51,12 +56,14 @@ class PairSource:
         s = self.seqs[seq]
         j = i + delta
         if aug is not None:
-            Ra = rotation(math.radians(rng.uniform(-aug.max_yaw_deg, aug.max_yaw_deg)),
-                          math.radians(rng.uniform(-aug.max_tilt_deg, aug.max_tilt_deg)),
-                          math.radians(rng.uniform(-aug.max_tilt_deg, aug.max_tilt_deg)))
-            Rb = rotation(math.radians(rng.uniform(-aug.max_yaw_deg, aug.max_yaw_deg)),
-                          math.radians(rng.uniform(-aug.max_tilt_deg, aug.max_tilt_deg)),
-                          math.radians(rng.uniform(-aug.max_tilt_deg, aug.max_tilt_deg)))
+            yaw = rng.uniform(-aug.max_yaw_deg, aug.max_yaw_deg)
+
+            def one():
+                return rotation(math.radians(yaw + rng.uniform(-aug.max_relative_yaw_deg, aug.max_relative_yaw_deg)),
+                                math.radians(rng.uniform(-aug.max_tilt_deg, aug.max_tilt_deg)),
+                                math.radians(rng.uniform(-aug.max_tilt_deg, aug.max_tilt_deg)))
+
+            Ra, Rb = one(), one()
             drop, jit = rng.uniform(0, aug.dropout), rng.uniform(0, aug.jitter)
             seeds = rng.randrange(1 << 30), rng.randrange(1 << 30)
         else:

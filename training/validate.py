@@ -1,0 +1,145 @@
+#!/usr/bin/env python3
+"""Validation of trained weights with the C++ matcher (the product's path: key-points, pillars, network,
+Sinkhorn, mutual matches >= 0.6, RANSAC + weighted Kabsch; no ICP), per frame delta on held-out simulated
+sequences, and on the real KITTI scans of ../shared/kitti when present (issue [train]).
+
+    /usr/bin/python3 training/validate.py --weights models/stickypillars.safetensors \
+        --root build/sim_kitti --seqs 07,08,09,10 --pairs 10 --json results/validation.json
+
+A kept match is correct when its key-points lie within 0.5 m of each other under the true motion;
+registration succeeds below 2 m and 5 deg. Prints a Markdown table.
+"""
+import argparse
+import json
+import math
+import os
+import random
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import numpy as np  # noqa: E402
+
+from sptrain import core  # noqa: E402
+from sptrain.metrics import rotation_error_deg  # noqa: E402
+
+
+def read_poses(path):
+    rows = [list(map(float, l.split())) for l in open(path) if l.strip()]
+    out = []
+    for r in rows:
+        if len(r) != 12:
+            raise SystemExit(f"{path}: a pose line needs 12 numbers")
+        T = np.eye(4)
+        T[:3, :] = np.array(r).reshape(3, 4)
+        out.append(T)
+    return out
+
+
+def read_tr(calib):
+    for line in open(calib):
+        if line.startswith("Tr:") or line.startswith("Tr_velo_to_cam:"):
+            T = np.eye(4)
+            T[:3, :] = np.array(list(map(float, line.split(":", 1)[1].split()))).reshape(3, 4)
+            return T
+    raise SystemExit(f"{calib}: no Tr line")
+
+
+def pair_row(matcher, a, b, T):
+    t0 = time.perf_counter()
+    r = matcher.match(a, b)
+    ms = (time.perf_counter() - t0) * 1000
+    m = np.asarray(r["matches"]).reshape(-1, 2)
+    ka, kb = r["keypoints_a"], r["keypoints_b"]
+    if len(m):
+        d = np.linalg.norm(ka[m[:, 0]] - (kb[m[:, 1]] @ T[:3, :3].T + T[:3, 3]), axis=1)
+        correct = int((d < 0.5).sum())
+    else:
+        correct = 0
+    row = {"kept": len(m), "correct": correct, "status": r["status"], "inliers": r["inliers"], "ms": ms}
+    if r["status"] == "ok":
+        Te = r["T_a_b"]
+        row["rot_err_deg"] = rotation_error_deg(Te, T)
+        row["trans_err_m"] = float(np.linalg.norm(Te[:3, 3] - T[:3, 3]))
+    row["success"] = bool(r["status"] == "ok" and row["trans_err_m"] < 2 and row["rot_err_deg"] < 5)
+    return row
+
+
+def summary(rows):
+    kept = sum(r["kept"] for r in rows)
+    ok = [r for r in rows if r["status"] == "ok"]
+    mean = lambda k: float(np.mean([r[k] for r in ok])) if ok else float("nan")
+    return {"pairs": len(rows), "precision": sum(r["correct"] for r in rows) / kept if kept else 0.0,
+            "kept_per_pair": kept / max(1, len(rows)), "success": sum(r["success"] for r in rows) / max(1, len(rows)),
+            "refused": sum(r["status"] != "ok" for r in rows), "rot_err_deg": mean("rot_err_deg"),
+            "trans_err_m": mean("trans_err_m"), "ms_per_pair": float(np.mean([r["ms"] for r in rows]))}
+
+
+def fmt(name, s):
+    return (f"| {name} | {s['pairs']} | {100 * s['precision']:.1f} % | {s['kept_per_pair']:.0f} | "
+            f"{s['rot_err_deg']:.3f} | {s['trans_err_m']:.3f} | {100 * s['success']:.1f} % | {s['refused']} |")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--weights", required=True)
+    ap.add_argument("--root", default="build/sim_kitti")
+    ap.add_argument("--seqs", default="07,08,09,10")
+    ap.add_argument("--deltas", default="1,2,3,4,5,6,7,8,9,10")
+    ap.add_argument("--pairs", type=int, default=10, help="pairs a sequence and delta")
+    ap.add_argument("--sinkhorn-iterations", type=int, default=0, help="0: the config's (100)")
+    ap.add_argument("--kitti", default=os.path.join(os.path.dirname(__file__), "..", "..", "shared", "kitti"))
+    ap.add_argument("--json", default="")
+    ap.add_argument("--seed", type=int, default=7)
+    a = ap.parse_args()
+    c = core()
+    config = ""
+    if a.sinkhorn_iterations:
+        fd, config = tempfile.mkstemp(suffix=".yaml")
+        os.write(fd, f"threads: 1\nsinkhorn:\n  iterations: {a.sinkhorn_iterations}\n".encode())
+        os.close(fd)
+    else:
+        fd, config = tempfile.mkstemp(suffix=".yaml")
+        os.write(fd, b"threads: 1\n")
+        os.close(fd)
+    matcher = c.Matcher(a.weights, config)
+    rng = random.Random(a.seed)
+    seqs = [(s, c.Sequence(a.root, s)) for s in a.seqs.split(",")]
+    print("| pairs | n | precision | kept a pair | rot. err. [deg] | transl. err. [m] | success | refused |")
+    print("|---|---|---|---|---|---|---|---|")
+    result = {"weights": a.weights, "deltas": {}}
+    all_rows = []
+    for delta in (int(d) for d in a.deltas.split(",")):
+        rows = []
+        for name, s in seqs:
+            for _ in range(a.pairs):
+                i = rng.randrange(len(s) - delta)
+                T = np.linalg.inv(s.gt_lidar(i)) @ s.gt_lidar(i + delta)
+                rows.append(pair_row(matcher, s.cloud(i), s.cloud(i + delta), T))
+        all_rows += rows
+        result["deltas"][delta] = summary(rows)
+        print(fmt(f"simulated delta {delta}", result["deltas"][delta]), flush=True)
+    result["all"] = summary(all_rows)
+    print(fmt("simulated delta 1-10", result["all"]))
+    velo = os.path.join(a.kitti, "sequences", "00", "velodyne")
+    sem = os.path.join(a.kitti, "semantic_kitti_poses", "00.txt")
+    if os.path.exists(os.path.join(velo, "000000.bin")) and os.path.exists(sem):
+        P = read_poses(sem)
+        Tr = read_tr(os.path.join(a.kitti, "sequences", "00", "calib.txt"))
+        lidar = [np.linalg.inv(Tr) @ p @ Tr for p in P]
+        result["real"] = {}
+        for i, j in ((0, 1), (0, 2), (1, 2)):
+            T = np.linalg.inv(lidar[i]) @ lidar[j]
+            row = pair_row(matcher, c.read_bin(f"{velo}/{i:06d}.bin"), c.read_bin(f"{velo}/{j:06d}.bin"), T)
+            result["real"][f"{i}-{j}"] = row
+            print(fmt(f"real KITTI 00 {i}-{j}", summary([row])))
+    if a.json:
+        os.makedirs(os.path.dirname(os.path.abspath(a.json)), exist_ok=True)
+        with open(a.json, "w") as f:
+            json.dump(result, f, indent=1)
+    os.unlink(config)
+
+
+if __name__ == "__main__":
+    main()
