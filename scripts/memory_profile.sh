@@ -32,7 +32,8 @@ while kill -0 "$pid" 2>/dev/null; do
   rss=$(awk '/^VmRSS:/ {print $2}' "/proc/$pid/status" 2>/dev/null || true)
   hwm=$(awk '/^VmHWM:/ {print $2}' "/proc/$pid/status" 2>/dev/null || true)
   [[ -n "$rss" ]] || break
-  frames=$(wc -l <"$out/00_frames.txt" 2>/dev/null || echo 0)
+  frames=0
+  [[ -f "$out/00_frames.txt" ]] && frames=$(wc -l <"$out/00_frames.txt")
   printf '%s\t%s\t%s\t%s\n' $(($(date +%s) - start)) "$frames" "$rss" "$hwm" >>"$tsv"
   while [[ $frames -ge $next ]]; do
     printf 'frames %5d: VmRSS %4d MiB, peak (VmHWM) %4d MiB\n' "$next" $((rss / 1024)) $((hwm / 1024))
@@ -41,5 +42,6 @@ while kill -0 "$pid" 2>/dev/null; do
   sleep 1
 done
 wait "$pid" || { echo "memory_profile: sp_odom failed (see $ROOT/odom_$FRONTEND.log)" >&2; exit 1; }
+# The last frames end between two samples: the run's own peak (getrusage) closes the table.
 grep -E "^frames:|peak RSS" "$ROOT/odom_$FRONTEND.log"
 echo "samples: $tsv"
