@@ -15,28 +15,46 @@ std::vector<float> smoothness(const PointCloud& cloud, const KeypointConfig& cfg
   std::vector<float> c(cloud.size(), -1.f);
   if (N < 2 * w + 1) return c;
   const RingSplit rings = split_rings_by_azimuth(cloud);
-  std::vector<float> range(cloud.size());
-  for (int k = 0; k < N; ++k) range[k] = cloud[k].xyz().norm();
+  // Structure of arrays, so that the window sums below vectorise across points (this stage was the largest
+  // part of key-point selection). Each point's sums keep the order k - w .. k + w of the scalar form, so
+  // the values are bit for bit the same.
+  std::vector<float> x(cloud.size()), y(cloud.size()), z(cloud.size()), range(cloud.size());
+  for (int k = 0; k < N; ++k) {
+    x[std::size_t(k)] = cloud[std::size_t(k)].x, y[std::size_t(k)] = cloud[std::size_t(k)].y;
+    z[std::size_t(k)] = cloud[std::size_t(k)].z;
+    range[std::size_t(k)] = cloud[std::size_t(k)].xyz().norm();
+  }
   const float min_r = float(cfg.min_range), max_r = float(cfg.max_range), gap = float(cfg.max_neighbour_gap);
-  for (int k = w; k < N - w; ++k) {
-    const int ring = rings.ring_of_point[k];
-    // S: the w neighbours on each side within the same ring (rings are contiguous in a KITTI scan).
-    if (rings.ring_of_point[k - w] != ring || rings.ring_of_point[k + w] != ring) continue;
-    const float r = range[k];
-    if (!(r >= min_r && r <= max_r)) continue;  // also rejects NaN
-    // Eq. 1: c = |sum_{k' in S} (p_k - p_k')| / (|S| |p_k|) = |2w p_k - sum_{k' in S} p_k'| / (2w |p_k|)
-    float sx = 0.f, sy = 0.f, sz = 0.f;
-    bool ok = true;
-    for (int o = -w; o <= w; ++o) {
-      const PointXYZI& q = cloud[std::size_t(k + o)];
-      ok = ok && std::abs(range[std::size_t(k + o)] - r) <= gap * r;
-      sx += q.x, sy += q.y, sz += q.z;  // includes p_k itself, removed below
+  const float n = float(2 * w);
+  std::vector<float> sx(cloud.size(), 0.f), sy(cloud.size(), 0.f), sz(cloud.size(), 0.f);
+  std::vector<char> smooth_run(cloud.size(), 1);  // no neighbour across an occlusion border
+  for (int o = -w; o <= w; ++o) {
+    const float* __restrict xo = x.data() + o;
+    const float* __restrict yo = y.data() + o;
+    const float* __restrict zo = z.data() + o;
+    const float* __restrict ro = range.data() + o;
+    const float* __restrict r = range.data();
+    float* __restrict ax = sx.data();
+    float* __restrict ay = sy.data();
+    float* __restrict az = sz.data();
+    char* __restrict ok = smooth_run.data();
+    for (int k = w; k < N - w; ++k) {
+      ax[k] += xo[k], ay[k] += yo[k], az[k] += zo[k];  // includes p_k itself, removed below
+      ok[k] &= char(std::abs(ro[k] - r[k]) <= gap * r[k]);
     }
-    if (!ok) continue;
-    const PointXYZI& p = cloud[std::size_t(k)];
-    const float n = float(2 * w);
-    sx = (n + 1) * p.x - sx, sy = (n + 1) * p.y - sy, sz = (n + 1) * p.z - sz;
-    c[std::size_t(k)] = std::sqrt(sx * sx + sy * sy + sz * sz) / (n * r);
+  }
+  for (int k = w; k < N - w; ++k) {
+    const int ring = rings.ring_of_point[std::size_t(k)];
+    // S: the w neighbours on each side within the same ring (rings are contiguous in a KITTI scan).
+    if (rings.ring_of_point[std::size_t(k - w)] != ring || rings.ring_of_point[std::size_t(k + w)] != ring) continue;
+    const float r = range[std::size_t(k)];
+    if (!(r >= min_r && r <= max_r)) continue;  // also rejects NaN
+    if (!smooth_run[std::size_t(k)]) continue;
+    // Eq. 1: c = |sum_{k' in S} (p_k - p_k')| / (|S| |p_k|) = |2w p_k - sum_{k' in S} p_k'| / (2w |p_k|)
+    const float ex = (n + 1) * x[std::size_t(k)] - sx[std::size_t(k)];
+    const float ey = (n + 1) * y[std::size_t(k)] - sy[std::size_t(k)];
+    const float ez = (n + 1) * z[std::size_t(k)] - sz[std::size_t(k)];
+    c[std::size_t(k)] = std::sqrt(ex * ex + ey * ey + ez * ez) / (n * r);
   }
   return c;
 }

@@ -83,8 +83,9 @@ Eigen::MatrixXf pillar_features(const PointCloud& cloud, const Eigen::Matrix3Xf&
                                 const PillarConfig& cfg, int threads) {
   constexpr int F = kPillarPointFeatures;
   const float d = float(cfg.radius);
-  Eigen::MatrixXf out = Eigen::MatrixXf::Zero(Eigen::Index(max_points) * F, keypoints.cols());
-  if (keypoints.cols() == 0 || cloud.empty()) return out;
+  const Eigen::Index D = Eigen::Index(max_points) * F;
+  if (keypoints.cols() == 0 || cloud.empty()) return Eigen::MatrixXf::Zero(D, keypoints.cols());
+  Eigen::MatrixXf out(D, keypoints.cols());  // each column is written or zeroed below (no 2.8 MB memset)
   const PillarGrid grid(cloud, keypoints, d);
 
 #pragma omp parallel num_threads(threads > 0 ? threads : omp_get_max_threads())
@@ -95,6 +96,7 @@ Eigen::MatrixXf pillar_features(const PointCloud& cloud, const Eigen::Matrix3Xf&
       const Eigen::Vector3f kp = keypoints.col(i);
       grid.near(cloud, kp.x(), kp.y(), d * d, hits);
       const int count = std::min(int(hits.size()), max_points);
+      out.col(i).tail(D - Eigen::Index(count) * F).setZero();  // zero padding (Eq. 3)
       if (count == 0) continue;
       // The z nearest, nearest first (Eq. 2); ties by scan order, so the result does not depend on threads.
       const auto closer = [](const std::pair<int, float>& a, const std::pair<int, float>& b) {

@@ -1,0 +1,46 @@
+"""The shipped weights (models/stickypillars.safetensors): they load in C++, and the C++ matcher matches
+simulated pairs of the held-out urban sequence 07 with the precision the issue asks for."""
+import os
+
+import numpy as np
+import pytest
+
+from conftest import REPO
+
+WEIGHTS = os.path.join(REPO, "models", "stickypillars.safetensors")
+
+
+def correct_fraction(r, T):
+    m = np.asarray(r["matches"]).reshape(-1, 2)
+    d = np.linalg.norm(r["keypoints_a"][m[:, 0]] - (r["keypoints_b"][m[:, 1]] @ T[:3, :3].T + T[:3, 3]), axis=1)
+    return len(m), float((d < 0.5).mean()) if len(m) else 0.0
+
+
+@pytest.fixture(scope="module")
+def matcher(c):
+    assert os.path.exists(WEIGHTS), "the trained weights are not shipped"
+    return c.Matcher(WEIGHTS, "")
+
+
+def test_metadata_names_the_training(c):
+    from sptrain.export import read_safetensors
+    tensors, meta = read_safetensors(WEIGHTS)
+    assert meta["format"] == "stickypillars" and int(meta["trained_steps"]) > 1000
+    assert os.path.getsize(WEIGHTS) < 1_000_000  # about 0.5 MB
+
+
+@pytest.mark.parametrize("delta,min_precision", [(1, 0.9), (5, 0.8)])
+def test_simulated_pairs(c, sim_root, matcher, delta, min_precision):
+    s = c.Sequence(sim_root, "07")
+    kept, correct = 0, 0.0
+    for i in (0, 4):
+        T = np.linalg.inv(s.gt_lidar(i)) @ s.gt_lidar(i + delta)
+        r = matcher.match(s.cloud(i), s.cloud(i + delta))
+        n, frac = correct_fraction(r, T)
+        kept += n
+        correct += frac * n
+        assert r["status"] == "ok"
+        err_t = np.linalg.norm(r["T_a_b"][:3, 3] - T[:3, 3])
+        assert err_t < 0.3, f"delta {delta}, frame {i}: translation error {err_t:.3f} m"
+    assert kept / 2 >= 30
+    assert correct / kept >= min_precision
