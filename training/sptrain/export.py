@@ -8,11 +8,16 @@ import numpy as np
 import torch
 
 
+FOLDED = "pillar_encoder.linear.weight"  # W / pillar_scale (model.PILLAR_FEATURE_SCALE) in the file
+
+
 def state_tensors(model):
     out = {}
     for name, t in model.state_dict().items():
         if name.endswith("num_batches_tracked"):
             continue
+        if name == FOLDED:
+            t = t / model.pillar_scale[None, :]
         out[name] = t.detach().to(torch.float32).cpu().numpy()
     return out
 
@@ -63,4 +68,5 @@ def load_into(model, path):
     tensors, _ = read_safetensors(path)
     state = model.state_dict()
     for name, a in tensors.items():
-        state[name].copy_(torch.from_numpy(a.copy()).reshape(state[name].shape))
+        t = torch.from_numpy(a.copy()).reshape(state[name].shape)
+        state[name].copy_(t * model.pillar_scale[None, :] if name == FOLDED else t)

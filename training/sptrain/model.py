@@ -97,11 +97,21 @@ def log_sinkhorn(scores, bin_score, iterations):
     return Z + u.unsqueeze(2) + v.unsqueeze(1) - norm
 
 
+# Typical magnitudes of the 11 pillar features (matcher/pillars.hpp): x, y, z [m], intensity, offset to the
+# pillar's centre (x, y, z), range [m], offset to the key-point (x, y, z). Training divides the input by
+# them, so that the local shape (offsets of ~0.3 m) is not drowned by the absolute coordinates (~10 m) at
+# the first layer; the exporter folds the division into that layer's weights, so the C++ model and the
+# weight format are unchanged.
+PILLAR_FEATURE_SCALE = [10.0, 10.0, 10.0, 0.3, 0.3, 0.3, 1.0, 10.0, 0.3, 0.3, 1.0]
+
+
 class StickyPillarsNet(nn.Module):
     def __init__(self, dims: ModelDims = ModelDims()):
         super().__init__()
         self.dims = dims
         F, eps = dims.feature_dim, dims.bn_eps
+        scale = torch.tensor(PILLAR_FEATURE_SCALE[: dims.point_features]).repeat(dims.points_per_pillar)
+        self.register_buffer("pillar_scale", scale, persistent=False)
         self.pillar_encoder = LinearBN(dims.points_per_pillar * dims.point_features, F, eps)
         widths = [3] + list(dims.positional_widths)
         self.positional_encoder = nn.ModuleList(
@@ -114,7 +124,7 @@ class StickyPillarsNet(nn.Module):
         p = kp / self.dims.position_scale
         for layer in self.positional_encoder:
             p = layer(p)
-        return self.pillar_encoder(pillars) + p
+        return self.pillar_encoder(pillars / self.pillar_scale) + p
 
     def scores(self, kp_a, pillars_a, kp_b, pillars_b):
         a, b = self.encode(kp_a, pillars_a), self.encode(kp_b, pillars_b)

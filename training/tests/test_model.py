@@ -70,7 +70,8 @@ def test_export_round_trip(c, tmp_path):
     state = {k: v for k, v in net.state_dict().items() if not k.endswith("num_batches_tracked")}
     assert set(tensors) == set(state)
     for k, v in state.items():
-        assert np.array_equal(tensors[k], v.numpy().reshape(tensors[k].shape))
+        expect = (v / net.pillar_scale[None, :]) if k == "pillar_encoder.linear.weight" else v
+        assert np.allclose(tensors[k], expect.numpy().reshape(tensors[k].shape), rtol=1e-6, atol=0)
     # The C++ loader accepts it (every name, shape and dtype is checked there).
     kp = np.zeros((5, 3), np.float32)
     out = c.log_assignment(path, kp, np.zeros((5, 88), np.float32), kp, np.zeros((5, 88), np.float32), 10, False)
