@@ -29,6 +29,12 @@ target_compile_options(sp_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -
 if(SP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen stops trusting malloc's 16-byte alignment under ASan (__SANITIZE_ADDRESS__) and switches to its
+  # handmade allocator, which keeps the original pointer just before each block. Debian's PCL and Ceres are
+  # not instrumented and allocate with plain malloc, so a PCL cloud freed in our code read 8 bytes before
+  # its block (ASan: heap-buffer-overflow in test_registration). ASan's malloc is 16-byte aligned on x86-64;
+  # keep the libraries' ABI.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 # libFuzzer targets for every parser of outside data (tests/fuzz/, scripts/fuzz.sh). Needs clang
 # (CC=clang CXX=clang++, Debian's clang and libclang-rt-14-dev); every library is instrumented for coverage
