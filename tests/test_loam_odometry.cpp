@@ -15,6 +15,7 @@
 #include "odometry/constant_velocity.hpp"
 #include "odometry/laser_odometry.hpp"
 #include "odometry/ring_index.hpp"
+#include "odometry/stickypillars_front_end.hpp"
 #include "simulator/simulator.hpp"
 
 namespace {
@@ -121,12 +122,18 @@ TEST(LoamOdometry, FrontEndFactory) {
   const sp::LaserOdometryConfig cfg;
   EXPECT_EQ(sp::make_front_end("loam", cfg)->name(), "loam");
   EXPECT_EQ(sp::make_front_end("cv", cfg)->name(), "cv");
+  // StickyPillars with weights that do not exist: an error naming the file.
+  sp::StickyPillarsFrontEndConfig sp_cfg;
+  sp_cfg.weights = "/no/such/weights.safetensors";
   try {
-    sp::make_front_end("stickypillars", cfg);
-    FAIL() << "stickypillars must not be available yet";
+    sp::make_front_end("stickypillars", cfg, sp_cfg);
+    FAIL() << "missing weights must be an error";
   } catch (const sp::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("not available yet"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("/no/such/weights.safetensors"), std::string::npos) << e.what();
   }
+  sp_cfg.weights = "";
+  sp_cfg.fallback = "icp";
+  EXPECT_THROW(sp::make_front_end("stickypillars", cfg, sp_cfg), sp::Error);
   EXPECT_THROW(sp::make_front_end("icp", cfg), sp::Error);
 }
 

@@ -89,20 +89,20 @@ def main():
     ap.add_argument("--deltas", default="1,2,3,4,5,6,7,8,9,10")
     ap.add_argument("--pairs", type=int, default=10, help="pairs a sequence and delta")
     ap.add_argument("--sinkhorn-iterations", type=int, default=0, help="0: the config's (100)")
+    ap.add_argument("--min-confidence", type=float, default=-1, help="matching.min_confidence (-1: the config's)")
     ap.add_argument("--kitti", default=os.path.join(os.path.dirname(__file__), "..", "..", "shared", "kitti"))
     ap.add_argument("--json", default="")
     ap.add_argument("--seed", type=int, default=7)
     a = ap.parse_args()
     c = core()
-    config = ""
+    text = "threads: 1\n"
     if a.sinkhorn_iterations:
-        fd, config = tempfile.mkstemp(suffix=".yaml")
-        os.write(fd, f"threads: 1\nsinkhorn:\n  iterations: {a.sinkhorn_iterations}\n".encode())
-        os.close(fd)
-    else:
-        fd, config = tempfile.mkstemp(suffix=".yaml")
-        os.write(fd, b"threads: 1\n")
-        os.close(fd)
+        text += f"sinkhorn:\n  iterations: {a.sinkhorn_iterations}\n"
+    if a.min_confidence >= 0:
+        text += f"matching:\n  min_confidence: {a.min_confidence}\n"
+    fd, config = tempfile.mkstemp(suffix=".yaml")
+    os.write(fd, text.encode())
+    os.close(fd)
     matcher = c.Matcher(a.weights, config)
     rng = random.Random(a.seed)
     seqs = [(s, c.Sequence(a.root, s)) for s in a.seqs.split(",")]
