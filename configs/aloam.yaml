@@ -9,7 +9,7 @@ dataset:
   sim_frames: 500      # frames of a generated sequence (profile by id: 00/07 urban, 01 highway, ...)
   sim_seed: 1          # as sp_simulate --dataset --seed
 
-frontend: loam         # loam (A-LOAM frame-to-frame) | cv (constant velocity, F-LOAM style) | stickypillars (later)
+frontend: loam         # loam (A-LOAM frame-to-frame) | cv (constant velocity, F-LOAM style) | stickypillars (configs/stickypillars.yaml)
 min_feature_points: 100  # fewer less-sharp + less-flat points: degenerate scan, pose predicted, warning counted
 
 features:              # scan registration (section 1)

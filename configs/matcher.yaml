@@ -25,7 +25,7 @@ sinkhorn:                    # optimal transport (paper Sec. 3.3)
   force_log_domain: false
 
 matching:
-  min_confidence: 0.6        # mutual argmax matches kept at P >= this (paper)
+  min_confidence: 0.1        # mutual argmax matches kept at P >= this (paper: 0.6; 0.1 suits the shipped weights)
 
 pose:                        # weighted Kabsch inside RANSAC (beyond the paper)
   min_matches: 8             # fewer kept matches: status too_few_matches

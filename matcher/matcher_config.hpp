@@ -65,9 +65,12 @@ struct SinkhornConfig {
   }
 };
 
-// Matches: mutual argmax over the inner block of P, kept at P >= min_confidence (paper: 0.6).
+// Matches: mutual argmax over the inner block of P, kept at P >= min_confidence.
 struct MatchingConfig {
-  double min_confidence = 0.6;
+  // The paper keeps P >= 0.6. The shipped weights (CPU-trained, models/README.md) spread their probability
+  // wider: at 0.6 they keep ~1 match a pair; 0.1 gave the best registration success on the validation pairs
+  // (0.05 / 0.1 / 0.2: 59 / 66 / 47 % over delta 1-10), RANSAC removing the wrong ones.
+  double min_confidence = 0.1;
 
   template <class V>
   void visit(V& v) { v("min_confidence", min_confidence, {0, 1}); }

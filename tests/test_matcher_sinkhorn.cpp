@@ -78,7 +78,9 @@ TEST(MatcherMatches, MutualArgmaxAndThreshold) {
   for (int i = 0; i < 30; ++i) s(i, i) = 12.f;
   Eigen::MatrixXf log_p;
   Sinkhorn(SinkhornConfig{}).solve(s, 1.f, log_p);
-  const std::vector<Match> m = extract_matches(log_p, MatchingConfig{});
+  MatchingConfig paper;
+  paper.min_confidence = 0.6;  // the paper's threshold (the shipped default is lower, matcher_config.hpp)
+  const std::vector<Match> m = extract_matches(log_p, paper);
   ASSERT_EQ(m.size(), 30u);
   for (const Match& x : m) {
     EXPECT_EQ(x.a, x.b);

@@ -1,0 +1,22 @@
+# A-LOAM + StickyPillars for sp_odom (the default front-end): the keys that differ from configs/aloam.yaml,
+# which lists every A-LOAM parameter (features, odometry, mapping) with its default; anything not given here
+# keeps that default. Use: sp_odom --config configs/stickypillars.yaml (the same as no config at all).
+# Unknown keys and out-of-range values are errors; each run writes its effective config as DIR/NN_config.yaml.
+
+frontend: stickypillars  # stickypillars | loam (A-LOAM frame-to-frame) | cv (constant velocity)
+
+stickypillars:
+  weights: ""              # safetensors file; "" = the shipped models/stickypillars.safetensors
+  fallback: cv             # when the matcher refuses or disagrees: cv (constant velocity) | loam (A-LOAM step)
+  max_prediction_gap_m: 2  # matcher motion farther than this from the constant-velocity prediction: fallback
+  max_prediction_gap_deg: 10
+  mapping_plane_leaf: 1.0  # m; replaces mapping.plane_leaf with this front-end (the paper's setting)
+  matcher:                 # the matcher's own parameters: configs/matcher.yaml lists and explains them all
+    threads: 0             # OpenMP threads (0: both cores: the two scans, the two graphs)
+    keypoints:
+      count: 500
+      suppression_radius: 0.1
+    matching:
+      min_confidence: 0.1   # paper: 0.6 (see configs/matcher.yaml)
+    sinkhorn:
+      iterations: 100
