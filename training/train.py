@@ -44,6 +44,8 @@ def parse():
     p.add_argument("--max-delta", type=int, default=10)
     p.add_argument("--val-every", type=float, default=600, help="seconds between validations")
     p.add_argument("--val-pairs", type=int, default=40)
+    p.add_argument("--val-min-confidence", type=float, default=0.1,
+                   help="matches kept at P >= this in validation (the matcher's default, matcher_config.hpp)")
     p.add_argument("--threads", type=int, default=1, help="torch threads")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--config", default="", help="matcher YAML (key-points, pillars); default: built-in")
@@ -64,13 +66,13 @@ def validation_set(src, count, seed=0):
 
 
 @torch.no_grad()
-def validate(net, c, pairs, device, iterations=100):
+def validate(net, c, pairs, device, min_confidence, iterations=100):
     net.eval()
     rows = []
     for p in pairs:
         kp_a, pa, kp_b, pb = (t.to(device) for t in stack([p]))
         log_p = net(kp_a, pa, kp_b, pb, iterations)[0].cpu()
-        rows.append(pair_metrics(c, log_p, p))
+        rows.append(pair_metrics(c, log_p, p, min_confidence))
     net.train()
     return summarise(rows)
 
@@ -106,8 +108,8 @@ def main():
     log = open(os.path.join(a.out, "log.jsonl"), "a")
 
     def save(summary):
-        better = state["best"] is None or (summary["success"], -summary["trans_err_m"]) > (
-            state["best"]["success"], -state["best"]["trans_err_m"])
+        key = lambda v: (v["success"], -v["trans_err_m"] if math.isfinite(v["trans_err_m"]) else -1e9)
+        better = state["best"] is None or key(summary) > key(state["best"])
         meta = {"trained_steps": state["step"], "trained_hours": f"{state['elapsed'] / 3600:.3f}"}
         export_model(net.cpu(), os.path.join(a.out, "latest.safetensors"), meta)
         if better:
@@ -150,13 +152,13 @@ def main():
                   f"left {eta / 60:5.1f} min", end="", file=sys.stderr, flush=True)
             window, window_start = [], time.time()
         if time.time() - last_val >= a.val_every:
-            s = validate(net, c, val_pairs, device)
+            s = validate(net, c, val_pairs, device, a.val_min_confidence)
             log.write(json.dumps({"step": state["step"], "hours": state["elapsed"] / 3600, "validation": s}) + "\n")
             log.flush()
             print(f"\nvalidation at step {state['step']}: " + json.dumps(s), file=sys.stderr, flush=True)
             save(s)
             last_val = time.time()
-    s = validate(net, c, val_pairs, device)
+    s = validate(net, c, val_pairs, device, a.val_min_confidence)
     log.write(json.dumps({"step": state["step"], "hours": state["elapsed"] / 3600, "validation": s, "final": True}) + "\n")
     log.flush()
     print(f"\nfinal validation at step {state['step']}: " + json.dumps(s), file=sys.stderr)
