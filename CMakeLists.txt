@@ -13,6 +13,9 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(SP_BUILD_TESTS "Build the unit tests" ON)
 option(SP_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(SP_BUILD_TESTS)
+  enable_testing()  # before any add_subdirectory: modules such as training/ register tests of their own
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
