@@ -74,7 +74,6 @@ if(SP_BUILD_PYTHON)
 endif()
 
 if(SP_BUILD_TESTS)
-  enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
