@@ -11,7 +11,7 @@
 #include <sstream>
 #include <vector>
 
-#include "simulator/simulator.hpp"
+#include "sim_helpers.hpp"
 
 namespace {
 
@@ -38,13 +38,7 @@ class LoamCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     root_ = fs::temp_directory_path() / ("sp_loam_cli_" + std::to_string(::getpid()));
-    sp::SequenceRequest req;
-    req.output_root = root_.string();
-    req.sequence = "07";
-    req.config = sp::load_simulator_config("", "urban");
-    req.config.frames = 12;
-    req.progress = false;
-    sp::simulate_sequence(req);
+    sp::test::simulate_short_sequence(root_, "07", "urban", 12);
   }
   static void TearDownTestSuite() { fs::remove_all(root_); }
   static fs::path root_;

@@ -9,7 +9,7 @@
 #include "matcher/model.hpp"
 #include "matcher/safetensors.hpp"
 #include "matcher/stickypillars.hpp"
-#include "simulator/simulator.hpp"
+#include "sim_helpers.hpp"
 #include "test_helpers.hpp"
 
 namespace sp {
@@ -49,13 +49,7 @@ TEST(RegistrationMethods, RecoverTheMotionOfAConsecutivePair) {
 
 TEST(RegistrationBench, WritesPairsAsProducedAndResumes) {
   const auto root = test::temp_dir("root");
-  SequenceRequest req;
-  req.output_root = root.string();
-  req.sequence = "09";
-  req.config = load_simulator_config("", "country");
-  req.config.frames = 35;
-  req.progress = false;
-  simulate_sequence(req);
+  test::simulate_short_sequence(root, "09", "country", 35);
   RegistrationBenchConfig cfg;
   cfg.sequences = {9};
   cfg.max_pairs = 3;

@@ -24,7 +24,7 @@
 #include "data/kitti_io.hpp"
 #include "matcher/model.hpp"
 #include "matcher/safetensors.hpp"
-#include "simulator/simulator.hpp"
+#include "sim_helpers.hpp"
 
 namespace {
 
@@ -94,13 +94,7 @@ class Reliability : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     root_ = fs::temp_directory_path() / ("sp_reliability_" + std::to_string(::getpid()));
-    sp::SequenceRequest req;
-    req.output_root = root_.string();
-    req.sequence = "07";
-    req.config = sp::load_simulator_config("", "urban");
-    req.config.frames = kSimFrames;
-    req.progress = false;
-    sp::simulate_sequence(req);
+    sp::test::simulate_short_sequence(root_, "07", "urban", kSimFrames);
     // A random-weight model of the default architecture: the StickyPillars front-end runs (its matches are
     // meaningless, so it exercises the refusal and fallback paths) without trained weights.
     weights_ = root_ / "random.safetensors";
