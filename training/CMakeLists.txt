@@ -14,9 +14,8 @@ set_target_properties(sp_common sp_data sp_matcher PROPERTIES POSITION_INDEPENDE
 pybind11_add_module(_spcore bindings.cpp augment.cpp)
 target_include_directories(_spcore PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(_spcore PRIVATE sp_matcher sp_warnings)
-# Next to the Python package, so `import stickypillars_train` finds it with PYTHONPATH=<build>/training.
+# In <build>/training, where sptrain.core() looks for it (SP_BUILD_DIR, else ./build).
 set_target_properties(_spcore PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/training)
-
 
 # The Python tests (pytest under /usr/bin/python3) are part of the suite when the module is built.
 if(SP_BUILD_TESTS)

@@ -147,6 +147,14 @@ PYBIND11_MODULE(_spcore, m) {
       .def("gt_lidar", [](const KittiSequence& s, std::size_t i) { return Eigen::Matrix4d(s.gt_lidar(i).matrix()); });
 
   m.def("read_bin", [](const std::string& path) { return cloud_to_numpy(read_velodyne_bin(path)); }, py::arg("path"));
+  // The devkit files through the C++ parsers (rigidity and line checks included), not a second parser.
+  m.def("read_poses", [](const std::string& path) {
+    std::vector<Eigen::Matrix4d> out;
+    for (const Pose& P : read_poses(path)) out.push_back(P.matrix());
+    return out;
+  }, py::arg("path"), "KITTI pose file -> list of 4x4 (camera frame, as stored)");
+  m.def("read_calib_tr", [](const std::string& path) { return Eigen::Matrix4d(read_calib(path).Tr.matrix()); },
+        py::arg("path"), "Tr (LiDAR -> camera 0) of a KITTI calib.txt, 4x4");
   m.def("describe", &describe, py::arg("points"), py::arg("rotation") = Eigen::Matrix3d::Identity(),
         py::arg("dropout") = 0.0, py::arg("jitter") = 0.0, py::arg("seed") = 0u, py::arg("points_per_pillar") = 128,
         py::arg("config") = "",

@@ -11,7 +11,6 @@ registration succeeds below 2 m and 5 deg. Prints a Markdown table.
 """
 import argparse
 import json
-import math
 import os
 import random
 import sys
@@ -22,28 +21,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import numpy as np  # noqa: E402
 
 from sptrain import core  # noqa: E402
-from sptrain.metrics import rotation_error_deg  # noqa: E402
-
-
-def read_poses(path):
-    rows = [list(map(float, l.split())) for l in open(path) if l.strip()]
-    out = []
-    for r in rows:
-        if len(r) != 12:
-            raise SystemExit(f"{path}: a pose line needs 12 numbers")
-        T = np.eye(4)
-        T[:3, :] = np.array(r).reshape(3, 4)
-        out.append(T)
-    return out
-
-
-def read_tr(calib):
-    for line in open(calib):
-        if line.startswith("Tr:") or line.startswith("Tr_velo_to_cam:"):
-            T = np.eye(4)
-            T[:3, :] = np.array(list(map(float, line.split(":", 1)[1].split()))).reshape(3, 4)
-            return T
-    raise SystemExit(f"{calib}: no Tr line")
+from sptrain.metrics import correct_matches, pose_fields, summarise  # noqa: E402
 
 
 def pair_row(matcher, a, b, T):
@@ -51,29 +29,10 @@ def pair_row(matcher, a, b, T):
     r = matcher.match(a, b)
     ms = (time.perf_counter() - t0) * 1000
     m = np.asarray(r["matches"]).reshape(-1, 2)
-    ka, kb = r["keypoints_a"], r["keypoints_b"]
-    if len(m):
-        d = np.linalg.norm(ka[m[:, 0]] - (kb[m[:, 1]] @ T[:3, :3].T + T[:3, 3]), axis=1)
-        correct = int((d < 0.5).sum())
-    else:
-        correct = 0
-    row = {"kept": len(m), "correct": correct, "status": r["status"], "inliers": r["inliers"], "ms": ms}
-    if r["status"] == "ok":
-        Te = r["T_a_b"]
-        row["rot_err_deg"] = rotation_error_deg(Te, T)
-        row["trans_err_m"] = float(np.linalg.norm(Te[:3, 3] - T[:3, 3]))
-    row["success"] = bool(r["status"] == "ok" and row["trans_err_m"] < 2 and row["rot_err_deg"] < 5)
+    correct = int(correct_matches(r["keypoints_a"], r["keypoints_b"], m, T).sum())
+    row = {"kept": len(m), "correct": correct, "inliers": r["inliers"], "ms": ms}
+    row.update(pose_fields(r["status"], r["T_a_b"], T))
     return row
-
-
-def summary(rows):
-    kept = sum(r["kept"] for r in rows)
-    ok = [r for r in rows if r["status"] == "ok"]
-    mean = lambda k: float(np.mean([r[k] for r in ok])) if ok else float("nan")
-    return {"pairs": len(rows), "precision": sum(r["correct"] for r in rows) / kept if kept else 0.0,
-            "kept_per_pair": kept / max(1, len(rows)), "success": sum(r["success"] for r in rows) / max(1, len(rows)),
-            "refused": sum(r["status"] != "ok" for r in rows), "rot_err_deg": mean("rot_err_deg"),
-            "trans_err_m": mean("trans_err_m"), "ms_per_pair": float(np.mean([r["ms"] for r in rows]))}
 
 
 def fmt(name, s):
@@ -118,22 +77,22 @@ def main():
                 T = np.linalg.inv(s.gt_lidar(i)) @ s.gt_lidar(i + delta)
                 rows.append(pair_row(matcher, s.cloud(i), s.cloud(i + delta), T))
         all_rows += rows
-        result["deltas"][delta] = summary(rows)
+        result["deltas"][delta] = summarise(rows)
         print(fmt(f"simulated delta {delta}", result["deltas"][delta]), flush=True)
-    result["all"] = summary(all_rows)
+    result["all"] = summarise(all_rows)
     print(fmt("simulated delta 1-10", result["all"]))
     velo = os.path.join(a.kitti, "sequences", "00", "velodyne")
     sem = os.path.join(a.kitti, "semantic_kitti_poses", "00.txt")
     if os.path.exists(os.path.join(velo, "000000.bin")) and os.path.exists(sem):
-        P = read_poses(sem)
-        Tr = read_tr(os.path.join(a.kitti, "sequences", "00", "calib.txt"))
+        P = c.read_poses(sem)
+        Tr = c.read_calib_tr(os.path.join(a.kitti, "sequences", "00", "calib.txt"))
         lidar = [np.linalg.inv(Tr) @ p @ Tr for p in P]
         result["real"] = {}
         for i, j in ((0, 1), (0, 2), (1, 2)):
             T = np.linalg.inv(lidar[i]) @ lidar[j]
             row = pair_row(matcher, c.read_bin(f"{velo}/{i:06d}.bin"), c.read_bin(f"{velo}/{j:06d}.bin"), T)
             result["real"][f"{i}-{j}"] = row
-            print(fmt(f"real KITTI 00 {i}-{j}", summary([row])))
+            print(fmt(f"real KITTI 00 {i}-{j}", summarise([row])))
     if a.json:
         os.makedirs(os.path.dirname(os.path.abspath(a.json)), exist_ok=True)
         with open(a.json, "w") as f:

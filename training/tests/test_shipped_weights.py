@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 
 from conftest import REPO
+from sptrain.metrics import correct_matches
 
 WEIGHTS = os.path.join(REPO, "models", "stickypillars.safetensors")
 
 
 def correct_fraction(r, T):
     m = np.asarray(r["matches"]).reshape(-1, 2)
-    d = np.linalg.norm(r["keypoints_a"][m[:, 0]] - (r["keypoints_b"][m[:, 1]] @ T[:3, :3].T + T[:3, 3]), axis=1)
-    return len(m), float((d < 0.5).mean()) if len(m) else 0.0
+    return len(m), float(correct_matches(r["keypoints_a"], r["keypoints_b"], m, T).mean()) if len(m) else 0.0
 
 
 @pytest.fixture(scope="module")
