@@ -4,8 +4,9 @@
 //           [--first F] [--last L] [--config FILE] [--weights FILE]
 // Writes DIR/NN.txt (devkit format: camera frame via Tr when calib.txt exists, first pose identity, one line
 // per processed frame, flushed per line), DIR/NN_frames.txt (the original frame index of each line),
-// DIR/NN_config.yaml (the effective config) and DIR/NN_summary.json (frames, warnings, fallbacks, stage
-// timings). The dataset root is --kitti-root, else the config's
+// DIR/NN_config.yaml (the effective config), DIR/NN_summary.json (frames, warnings, fallbacks, degeneracy
+// counts, map size, stage timings) and DIR/NN_diagnostics.tsv (one line a frame, flushed: front-end status,
+// scan-to-map observability and fit, map size, stage times). The dataset root is --kitti-root, else the config's
 // dataset.kitti_root, else $SP_KITTI_ROOT, else a simulated KITTI-like sequence (generated when missing).
 #include <CLI/CLI.hpp>
 #include <sys/resource.h>
@@ -14,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -106,10 +108,15 @@ int main(int argc, char** argv) {
     const std::string poses_path = (out_dir / (seq + ".txt")).string();
     const std::string frames_path = (out_dir / (seq + "_frames.txt")).string();
     const std::string config_path = (out_dir / (seq + "_config.yaml")).string();
+    const std::string diagnostics_path = (out_dir / (seq + "_diagnostics.tsv")).string();
     sp::write_text_file(config_path, sp::config_to_yaml(cfg));
     sp::PoseFileWriter poses(poses_path);
     std::ofstream frames_out(frames_path);
     if (!frames_out) throw sp::Error(frames_path + ": cannot write");
+    std::ofstream diagnostics(diagnostics_path);
+    if (!diagnostics) throw sp::Error(diagnostics_path + ": cannot write");
+    diagnostics << "frame\tdegenerate_scan\tfront_end\tfallback\tmapped\tdegenerate_directions\tobservability"
+                   "\tfit_fraction\tmap_points\tms_features\tms_front_end\tms_mapping\n";
 
     std::printf("sp_odom: sequence %s from %s, %zu of %zu frames (skip %zu), front-end %s, %s\n", seq.c_str(),
                 cfg.dataset.kitti_root.c_str(), view.size(), sequence.size(), skip, cfg.pipeline.frontend.c_str(),
@@ -117,7 +124,7 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     sp::ProgressBar bar("sp_odom " + seq, view.size(), !quiet);
     sp::Stopwatch wall;
-    std::size_t dropped_points = 0, degenerate_frames = 0;
+    std::size_t dropped_points = 0, degenerate_frames = 0, map_points_max = 0;
     std::signal(SIGINT, request_stop);
     std::signal(SIGTERM, request_stop);
     for (std::size_t k = 0; k < view.size(); ++k) {
@@ -137,6 +144,13 @@ int main(int argc, char** argv) {
       degenerate_frames += r.degenerate ? 1 : 0;
       poses.write(sequence.has_calib() ? sp::camera_pose_from_lidar(r.T_w_curr, Tr) : r.T_w_curr);
       frames_out << frame << '\n' << std::flush;
+      map_points_max = std::max(map_points_max, r.map_points);
+      char line[256];
+      std::snprintf(line, sizeof line, "%zu\t%d\t%s\t%d\t%d\t%d\t%.4f\t%.3f\t%zu\t%.2f\t%.2f\t%.2f\n", frame,
+                    int(r.degenerate), sp::to_string(r.front_end), int(r.fallback), int(r.mapped),
+                    r.degenerate_directions, r.observability, r.fit_fraction, r.map_points, r.ms_features,
+                    r.ms_front_end, r.ms_mapping);
+      diagnostics << line << std::flush;
       bar.update(k + 1);
     }
     bar.finish();
@@ -146,6 +160,9 @@ int main(int argc, char** argv) {
     std::printf("frames: %zu processed, %zu warnings, %zu front-end fallbacks, %zu degenerate scans, %zu non-finite "
                 "points dropped\n", pipeline.frames(), pipeline.warnings(), pipeline.fallbacks(), degenerate_frames,
                 dropped_points);
+    std::printf("scan-to-map: %zu frames geometry-degenerate, %zu poor fits; map %zu points (at most %zu, %zu cubes "
+                "evicted)\n", pipeline.geometry_degenerate(), pipeline.poor_fits(), pipeline.mapping().map().points(),
+                map_points_max, pipeline.mapping().map().evicted_cubes());
     std::printf("time per frame:\n");
     print_stage("features", t.features);
     print_stage("front-end", t.front_end);
@@ -159,13 +176,16 @@ int main(int argc, char** argv) {
         {"sequence", seq}, {"frontend", cfg.pipeline.frontend}, {"skip", skip},
         {"frames", pipeline.frames()}, {"warnings", pipeline.warnings()}, {"fallbacks", pipeline.fallbacks()},
         {"degenerate_frames", degenerate_frames}, {"dropped_non_finite_points", dropped_points},
+        {"geometry_degenerate_frames", pipeline.geometry_degenerate()}, {"poor_fit_frames", pipeline.poor_fits()},
+        {"map_points", pipeline.mapping().map().points()}, {"map_points_max", map_points_max},
+        {"map_evicted_cubes", pipeline.mapping().map().evicted_cubes()},
         {"stages", {{"features", stage_json(t.features)}, {"front_end", stage_json(t.front_end)},
                     {"mapping", stage_json(t.mapping)}, {"total", stage_json(t.total)}}},
         {"pipeline_hz", t.total.mean() > 0 ? 1000.0 / t.total.mean() : 0.0},
         {"wall_s", seconds}, {"peak_rss_mib", peak_rss_mib()}};
     sp::write_text_file(summary_path, summary.dump(1) + "\n");
-    std::printf("files: %s %s %s %s\n", poses_path.c_str(), frames_path.c_str(), config_path.c_str(),
-                summary_path.c_str());
+    std::printf("files: %s %s %s %s %s\n", poses_path.c_str(), frames_path.c_str(), config_path.c_str(),
+                summary_path.c_str(), diagnostics_path.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sp_odom: error: %s\n", e.what());

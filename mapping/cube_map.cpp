@@ -1,6 +1,9 @@
 #include "mapping/cube_map.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <utility>
 
 #include "common/error.hpp"
 #include "odometry/voxel_filter.hpp"
@@ -46,6 +49,7 @@ void CubeMap::shift(int axis, int direction) {
         if (inside(src)) moved[flat(g)] = std::move(cubes_[flat(src)]);
       }
   cubes_ = std::move(moved);
+  points_ = edge_points() + plane_points();  // the slice pushed out is gone
   centre_[axis] += direction;
   ++shifts_;
 }
@@ -72,7 +76,8 @@ void CubeMap::gather(const Eigen::Vector3d& sensor_position, PointCloud& edges, 
       }
 }
 
-void CubeMap::insert(const PointCloud& edges, const PointCloud& planes, double edge_leaf, double plane_leaf) {
+void CubeMap::insert(const PointCloud& edges, const PointCloud& planes, double edge_leaf, double plane_leaf,
+                     const Eigen::Vector3d& sensor_position) {
   std::vector<bool> touched(cubes_.size(), false);
   auto add = [&](const PointCloud& cloud, PointCloud Cube::*member) {
     for (const PointXYZI& p : cloud) {
@@ -91,6 +96,37 @@ void CubeMap::insert(const PointCloud& edges, const PointCloud& planes, double e
     if (!touched[i]) continue;
     cubes_[i].edges = voxel_downsample(cubes_[i].edges, edge_leaf);
     cubes_[i].planes = voxel_downsample(cubes_[i].planes, plane_leaf);
+  }
+  points_ = edge_points() + plane_points();
+  if (cfg_.max_points > 0 && points_ > std::size_t(cfg_.max_points)) evict_farthest(sensor_position);
+}
+
+// Empties whole cubes, farthest from the sensor's cube first (squared grid distance), until the map holds
+// at most max_points; cubes of the matching neighbourhood stay even if they alone exceed the bound.
+void CubeMap::evict_farthest(const Eigen::Vector3d& sensor_position) {
+  const std::array<int, 3> c = grid_index(sensor_position);
+  std::vector<std::pair<long, std::size_t>> candidates;  // (squared distance, cube)
+  std::array<int, 3> g;
+  for (g[2] = 0; g[2] < cfg_.dims[2]; ++g[2])
+    for (g[1] = 0; g[1] < cfg_.dims[1]; ++g[1])
+      for (g[0] = 0; g[0] < cfg_.dims[0]; ++g[0]) {
+        const Cube& cube = cubes_[flat(g)];
+        if (cube.edges.empty() && cube.planes.empty()) continue;
+        long d2 = 0;
+        bool in_neighbourhood = true;
+        for (int a = 0; a < 3; ++a) {
+          const long d = g[a] - c[a];
+          d2 += d * d;
+          in_neighbourhood = in_neighbourhood && std::labs(d) <= cfg_.search_half[a];
+        }
+        if (!in_neighbourhood) candidates.push_back({d2, flat(g)});
+      }
+  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (const auto& [d2, i] : candidates) {
+    if (points_ <= std::size_t(cfg_.max_points)) break;
+    points_ -= cubes_[i].edges.size() + cubes_[i].planes.size();
+    cubes_[i] = Cube{};  // releases the memory (clear() would keep the capacity)
+    ++evicted_;
   }
 }
 

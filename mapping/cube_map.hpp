@@ -18,6 +18,10 @@ struct CubeGridConfig {
   std::array<int, 3> initial_centre{10, 10, 5};  // grid cube of the world origin
   int shift_margin = 3;                     // shift when the sensor is within 3 cubes of a border
   std::array<int, 3> search_half{2, 2, 1};  // matching neighbourhood: 5 x 5 x 3 cubes
+  // Bound of the map's points (edges + planes; 16 bytes each). A-LOAM keeps every cube of the grid, so its
+  // memory grows with the area driven (1050 x 1050 m here). Beyond this many points the cubes farthest from
+  // the sensor are emptied first; the matching neighbourhood is never emptied. 0: no bound (A-LOAM).
+  int max_points = 1500000;
 
   template <class V>
   void visit(V& v) {
@@ -32,6 +36,7 @@ struct CubeGridConfig {
     v("search_half_width", search_half[0], {0, 500});
     v("search_half_height", search_half[1], {0, 500});
     v("search_half_depth", search_half[2], {0, 500});
+    v("max_points", max_points, {0, 2e9});
   }
 };
 
@@ -47,13 +52,16 @@ class CubeMap {
   // The edge and plane points of the search neighbourhood around the sensor's cube.
   void gather(const Eigen::Vector3d& sensor_position, PointCloud& edges, PointCloud& planes) const;
 
-  // Adds world-frame points to their cubes (points outside the grid are dropped) and re-filters each
-  // cube that received points with the given voxel leaves.
-  void insert(const PointCloud& edges, const PointCloud& planes, double edge_leaf, double plane_leaf);
+  // Adds world-frame points to their cubes (points outside the grid are dropped), re-filters each cube
+  // that received points with the given voxel leaves, then enforces max_points around the sensor.
+  void insert(const PointCloud& edges, const PointCloud& planes, double edge_leaf, double plane_leaf,
+              const Eigen::Vector3d& sensor_position);
 
   std::size_t edge_points() const;
   std::size_t plane_points() const;
+  std::size_t points() const { return points_; }
   std::size_t shifts() const { return shifts_; }
+  std::size_t evicted_cubes() const { return evicted_; }  // emptied to keep max_points
 
  private:
   struct Cube {
@@ -63,11 +71,13 @@ class CubeMap {
   bool inside(const std::array<int, 3>& g) const;
   std::size_t flat(const std::array<int, 3>& g) const;
   void shift(int axis, int direction);
+  void evict_farthest(const Eigen::Vector3d& sensor_position);
 
   CubeGridConfig cfg_;
   std::array<int, 3> centre_;  // grid index of the world cube holding the origin (A-LOAM's laserCloudCen*)
   std::vector<Cube> cubes_;
-  std::size_t shifts_ = 0;
+  std::size_t shifts_ = 0, evicted_ = 0;
+  std::size_t points_ = 0;  // edges + planes held, kept up to date by insert, shift and eviction
 };
 
 }  // namespace sp

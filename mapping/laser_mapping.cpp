@@ -38,6 +38,24 @@ bool close_neighbours(const KdTree& tree, const PointCloud& map, const Eigen::Ve
 
 }  // namespace
 
+// J'J of the round's point-to-plane residuals in the 6-vector (dt, dtheta / lever) of a world-frame
+// perturbation x = exp(dtheta) R p + t + dt: a plane with normal n at R p contributes J = [n', (Rp x n)' / lever].
+// Edges are left out: where the world has no edges (a tunnel) A-LOAM's edge points are the rings' arcs on
+// the walls, which move with the sensor; measured in the simulated tunnel they give its axis an eigenvalue
+// of 0.2, as much as a street, while the planes alone give 0.01 (README, Reliability).
+struct LaserMapping::NormalEquations {
+  Eigen::Matrix<double, 6, 6> JtJ = Eigen::Matrix<double, 6, 6>::Zero();
+  int rows = 0;
+  double lever = 1;
+
+  void add(const Eigen::Vector3d& Rp, const Eigen::Vector3d& u) {
+    Eigen::Matrix<double, 6, 1> J;
+    J << u, Rp.cross(u) / lever;
+    JtJ.noalias() += J * J.transpose();
+    ++rows;
+  }
+};
+
 LaserMapping::LaserMapping(const MappingConfig& cfg) : cfg_(cfg), map_(cfg.grid) {}
 
 // Edges (section 3): a line when the neighbours' covariance has one dominant eigenvalue; the residual
@@ -56,6 +74,7 @@ int LaserMapping::add_edges(const PointCloud& corners, const Pose& T_w_curr, Pos
     if (eig.eigenvalues()[2] <= cfg_.edge_eigen_ratio * eig.eigenvalues()[1]) continue;
     const Eigen::Vector3d direction = eig.eigenvectors().col(2);
     problem.add_point_to_line(p, centre + cfg_.edge_half_length * direction, centre - cfg_.edge_half_length * direction);
+
     ++added;
   }
   return added;
@@ -63,7 +82,8 @@ int LaserMapping::add_edges(const PointCloud& corners, const Pose& T_w_curr, Pos
 
 // Planes (section 3): least squares n' x = -1 over the neighbours (QR), d = 1/|n'|, n = n'/|n'|;
 // rejected when a neighbour lies farther than plane_max_deviation from it.
-int LaserMapping::add_planes(const PointCloud& surfs, const Pose& T_w_curr, PoseProblem& problem) const {
+int LaserMapping::add_planes(const PointCloud& surfs, const Pose& T_w_curr, PoseProblem& problem,
+                             NormalEquations& h) const {
   int added = 0;
   Eigen::MatrixXd nb;
   for (const PointXYZI& point : surfs) {
@@ -78,9 +98,21 @@ int LaserMapping::add_planes(const PointCloud& surfs, const Pose& T_w_curr, Pose
     n /= norm;
     if (((nb * n).array() + d).abs().maxCoeff() > cfg_.plane_max_deviation) continue;
     problem.add_point_to_plane(p, n, d);
+    h.add(T_w_curr.linear() * p, n);  // Rp: x - t, the lever of a rotation about the sensor
     ++added;
   }
   return added;
+}
+
+// The smallest eigenvalue of J'J / rows and the number of eigenvalues below min_observability.
+void LaserMapping::measure_observability(const NormalEquations& h, MappingResult& r) const {
+  r.observability = 0;
+  r.degenerate_directions = h.rows == 0 ? 6 : 0;
+  if (h.rows == 0) return;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(h.JtJ / double(h.rows));  // ascending
+  r.observability = eig.eigenvalues()[0];
+  while (r.degenerate_directions < 6 && eig.eigenvalues()[r.degenerate_directions] < cfg_.min_observability)
+    ++r.degenerate_directions;
 }
 
 MappingResult LaserMapping::process(const Features& features, const Pose& T_wodom_curr) {
@@ -100,18 +132,33 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
     plane_tree_.build(map_planes_);
     Eigen::Quaterniond q_w_curr(r.T_w_curr.rotation());
     Eigen::Vector3d t_w_curr = r.T_w_curr.translation();
+    NormalEquations h;
     for (int round = 0; round < cfg_.rounds; ++round) {
       const Pose T_w_curr = pose_from(q_w_curr, t_w_curr);
       PoseProblem problem(q_w_curr, t_w_curr, cfg_.solver);
+      h = NormalEquations{};
+      h.lever = cfg_.observability_lever;
       r.edge_matches = add_edges(corners, T_w_curr, problem);
-      r.plane_matches = add_planes(surfs, T_w_curr, problem);
+      r.plane_matches = add_planes(surfs, T_w_curr, problem, h);
       problem.solve();
     }
+    // The last round's association judges the scan: relative to the recent fit (the matched fraction
+    // depends on the leaves and the scene), few matches mean a wrong guess, and unobserved directions then
+    // say nothing about the scene; otherwise they are a degenerate scene.
+    const std::size_t points = corners.size() + surfs.size();
+    r.fit_fraction = points > 0 ? double(r.edge_matches + r.plane_matches) / double(points) : 0.0;
+    r.poor_fit = fit_average_ > 0 && r.fit_fraction < cfg_.min_fit_ratio * fit_average_;
     r.T_w_curr = pose_from(q_w_curr, t_w_curr);
     r.matched = true;
+    if (!r.poor_fit) {
+      measure_observability(h, r);
+      fit_average_ = fit_average_ > 0 ? (1 - cfg_.fit_smoothing) * fit_average_ + cfg_.fit_smoothing * r.fit_fraction
+                                      : r.fit_fraction;
+    }
   }
   T_wmap_wodom_ = r.T_w_curr * T_wodom_curr.inverse();
-  map_.insert(transformed(corners, r.T_w_curr), transformed(surfs, r.T_w_curr), cfg_.line_leaf, cfg_.plane_leaf);
+  map_.insert(transformed(corners, r.T_w_curr), transformed(surfs, r.T_w_curr), cfg_.line_leaf, cfg_.plane_leaf,
+              r.T_w_curr.translation());
   return r;
 }
 

@@ -25,6 +25,22 @@ struct MappingConfig {
   double plane_max_deviation = 0.2;    // m; any neighbour farther from the fitted plane rejects it
   int min_map_edges = 10;              // matching only with more map edge points than this
   int min_map_planes = 50;             // ... and more map plane points than this
+  // Degeneracy (LOAM's mapping, after Zhang, Kaess & Singh 2016; A-LOAM dropped it): the eigenvalues of
+  // the normal equations J'J / rows of a round's point-to-plane residuals, the rotation columns divided by
+  // observability_lever (a typical range, so that both halves are unitless). A direction whose eigenvalue
+  // is below min_observability is not observed (a tunnel's axis, a lone wall's length): the frame is
+  // counted as geometry-degenerate and warned. Measured (README, Reliability): >= 0.085 on every frame of
+  // simulated sequence 07, <= 0.015 in a featureless tunnel. LOAM's solution remapping (keeping the guess
+  // along such directions) was tried and left out: with a wrong guess the few matches of the first round
+  // look degenerate too, and remapping then keeps the wrong guess (a 100-frame standstill drifted 1.5 m).
+  double observability_lever = 10.0;   // m
+  double min_observability = 0.04;
+  // A scan whose final round matched fewer than min_fit_ratio x the recent matched fraction of its
+  // (downsampled) feature points fits the map poorly: a wrong initial guess (a sudden large yaw: 0.32-0.34)
+  // or a changed scene; counted and warned. Normal driving, sequence 07: >= 0.75. The recent fraction is an
+  // exponential average with weight fit_smoothing over the frames that fit.
+  double min_fit_ratio = 0.5;
+  double fit_smoothing = 0.1;
   SolverConfig solver;
   CubeGridConfig grid;
 
@@ -40,6 +56,10 @@ struct MappingConfig {
     v("plane_max_deviation", plane_max_deviation, {0, 100});
     v("min_map_edges", min_map_edges, {0, 1000000});
     v("min_map_planes", min_map_planes, {0, 1000000});
+    v("observability_lever", observability_lever, {1e-3, 1e4});
+    v("min_observability", min_observability, {0, 1});
+    v("min_fit_ratio", min_fit_ratio, {0, 1});
+    v("fit_smoothing", fit_smoothing, {1e-3, 1});
     v.section("solver", solver);
     v.section("grid", grid);
   }
@@ -50,6 +70,12 @@ struct MappingResult {
   bool matched = false;  // false: the map was too small, the corrected odometry pose is kept
   int edge_matches = 0, plane_matches = 0;
   std::size_t map_edges = 0, map_planes = 0;  // in the matching neighbourhood
+  // The smallest eigenvalue of the last round's normalised normal equations (see MappingConfig) and the
+  // number of directions below min_observability (0 when the scan was not matched).
+  double observability = 0;
+  int degenerate_directions = 0;
+  double fit_fraction = 0;  // matched / downsampled feature points in the last round
+  bool poor_fit = false;    // matched with fit_fraction < min_fit_ratio x the recent average
 };
 
 class LaserMapping {
@@ -64,12 +90,15 @@ class LaserMapping {
   const CubeMap& map() const { return map_; }
 
  private:
+  struct NormalEquations;
   int add_edges(const PointCloud& corners, const Pose& T_w_curr, PoseProblem& problem) const;
-  int add_planes(const PointCloud& surfs, const Pose& T_w_curr, PoseProblem& problem) const;
+  int add_planes(const PointCloud& surfs, const Pose& T_w_curr, PoseProblem& problem, NormalEquations& h) const;
+  void measure_observability(const NormalEquations& h, MappingResult& r) const;
 
   MappingConfig cfg_;
   CubeMap map_;
   Pose T_wmap_wodom_ = Pose::Identity();
+  double fit_average_ = 0;  // recent fit_fraction (0: none yet)
   PointCloud map_edges_, map_planes_;  // the gathered neighbourhood (buffers kept between frames)
   KdTree edge_tree_, plane_tree_;
 };

@@ -67,12 +67,26 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud) {
     r.mapped = m.matched;
     if (!m.matched && mapped_frames_ > 0) warn("map too small to match (" + std::to_string(m.map_edges) + " edge, " +
                                         std::to_string(m.map_planes) + " plane points)");
+    r.degenerate_directions = m.degenerate_directions;
+    r.observability = m.observability;
+    r.fit_fraction = m.fit_fraction;
+    r.poor_fit = m.poor_fit;
+    if (m.degenerate_directions > 0) {
+      ++geometry_degenerate_;
+      warn("geometry degenerate: " + std::to_string(m.degenerate_directions) +
+           " unobserved direction(s), motion along them kept from the front-end");
+    }
+    if (m.poor_fit) {
+      ++poor_fits_;
+      warn("poor fit to the map: " + std::to_string(int(100 * m.fit_fraction)) + " % of the feature points matched");
+    }
     ++mapped_frames_;
   }
   if (frames_ > 0) {
     T_last_curr_ = T_w_last_.inverse() * r.T_w_curr;
     front_end_->observe_refined(T_last_curr_);
   }
+  r.map_points = mapping_.map().points();
   T_wodom_last_ = r.T_wodom_curr;
   T_w_last_ = r.T_w_curr;
   ++frames_;

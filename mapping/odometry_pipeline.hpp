@@ -48,6 +48,11 @@ struct FrameResult {
   bool mapped = false;                  // matched against the map
   FrontEndStatus front_end = FrontEndStatus::initialising;
   bool fallback = false;                // the front-end used its fallback (counted in fallbacks())
+  // Scan-to-map quality (MappingResult): unobserved directions, matched fraction of the feature points.
+  int degenerate_directions = 0;
+  double observability = 0, fit_fraction = 0;
+  bool poor_fit = false;
+  std::size_t map_points = 0;           // held by the map after this scan
   std::size_t sharp = 0, flat = 0, less_sharp = 0, less_flat = 0;
   double ms_features = 0, ms_front_end = 0, ms_mapping = 0;
 };
@@ -70,6 +75,9 @@ class OdometryPipeline {
   std::size_t warnings() const { return warnings_; }
   // Frames where the front-end's own estimate was refused and its fallback's used (StickyPillars).
   std::size_t fallbacks() const { return fallbacks_; }
+  // Mapped scans with an unobserved direction (a tunnel), and scans that fit the map poorly (a sudden yaw).
+  std::size_t geometry_degenerate() const { return geometry_degenerate_; }
+  std::size_t poor_fits() const { return poor_fits_; }
   const PipelineTimings& timings() const { return timings_; }
   const FrontEnd& front_end() const { return *front_end_; }
   const LaserMapping& mapping() const { return mapping_; }
@@ -82,7 +90,7 @@ class OdometryPipeline {
   LaserMapping mapping_;
   Pose T_wodom_last_ = Pose::Identity(), T_w_last_ = Pose::Identity();
   Pose T_last_curr_ = Pose::Identity();  // the last refined motion: the degenerate-scan prediction
-  std::size_t frames_ = 0, warnings_ = 0, fallbacks_ = 0;
+  std::size_t frames_ = 0, warnings_ = 0, fallbacks_ = 0, geometry_degenerate_ = 0, poor_fits_ = 0;
   std::size_t mapped_frames_ = 0;  // scans added to the map
   PipelineTimings timings_;
 };

@@ -65,7 +65,7 @@ TEST(LoamCubeMap, ShiftsAndClearsTheFarSlice) {
   sp::CubeGridConfig cfg;  // 21 x 21 x 11 cubes of 50 m, origin in cube (10, 10, 5)
   sp::CubeMap map(cfg);
   // One point in grid column 0 (world x in [-525, -475)), one at the origin.
-  map.insert({{-500, 0, 0, 0}, {0, 0, 0, 0}}, {}, 0.4, 0.8);
+  map.insert({{-500, 0, 0, 0}, {0, 0, 0, 0}}, {}, 0.4, 0.8, Eigen::Vector3d::Zero());
   EXPECT_EQ(map.edge_points(), 2u);
   map.recentre(Eigen::Vector3d(300, 0, 0));  // grid column 16: inside the margin, no shift
   EXPECT_EQ(map.shifts(), 0u);
@@ -84,8 +84,46 @@ TEST(LoamCubeMap, RefiltersCubesOnInsertion) {
   sp::CubeMap map(sp::CubeGridConfig{});
   sp::PointCloud planes;
   for (int i = 0; i < 100; ++i) planes.push_back({0.01f * float(i % 10), 0.01f * float(i / 10), 0, 0});
-  map.insert({}, planes, 0.4, 0.8);
+  map.insert({}, planes, 0.4, 0.8, Eigen::Vector3d::Zero());
   EXPECT_EQ(map.plane_points(), 1u);  // all in one 0.8 m voxel
-  map.insert({}, planes, 0.4, 0.8);
+  map.insert({}, planes, 0.4, 0.8, Eigen::Vector3d::Zero());
   EXPECT_EQ(map.plane_points(), 1u);  // the map does not grow with repeated points
+}
+
+TEST(LoamCubeMap, EvictsTheFarthestCubesBeyondThePointBudget) {
+  sp::CubeGridConfig cfg;
+  cfg.max_points = 350;
+  sp::CubeMap map(cfg);
+  // 100 plane points (1 m apart, one 0.8 m voxel each) in each of cubes x = 0, 1, 3, 5 (world x 0, 50, 150,
+  // 250 m), inserted while the sensor is at the origin: 400 points, 50 over the budget.
+  auto block = [](float x0) {
+    sp::PointCloud c;
+    for (int i = 0; i < 100; ++i) c.push_back({x0 + float(i % 10) - 4.5f, float(i / 10) - 4.5f, 0.f, 0.f});
+    return c;
+  };
+  for (float x : {0.f, 50.f, 150.f}) map.insert({}, block(x), 0.4, 0.8, Eigen::Vector3d::Zero());
+  EXPECT_EQ(map.points(), 300u);
+  EXPECT_EQ(map.evicted_cubes(), 0u);
+  map.insert({}, block(250.f), 0.4, 0.8, Eigen::Vector3d::Zero());
+  // Over budget: the farthest cube goes (x = 250 m), just enough to fit.
+  EXPECT_EQ(map.evicted_cubes(), 1u);
+  EXPECT_EQ(map.points(), 300u);
+  EXPECT_EQ(map.plane_points(), 300u);
+  sp::PointCloud edges, planes;
+  map.gather(Eigen::Vector3d(150, 0, 0), edges, planes);
+  EXPECT_EQ(planes.size(), 200u);  // x = 50 and 150 are left of the neighbourhood of x = 150 (50 ... 250 m)
+  // A further block near the sensor: the next farthest outside the neighbourhood (x = 150 m) goes.
+  map.insert({}, block(-50.f), 0.4, 0.8, Eigen::Vector3d::Zero());
+  EXPECT_EQ(map.evicted_cubes(), 2u);
+  EXPECT_EQ(map.points(), 300u);
+  map.gather(Eigen::Vector3d(150, 0, 0), edges, planes);
+  EXPECT_EQ(planes.size(), 100u);
+
+  // The matching neighbourhood is kept even when it alone exceeds the budget.
+  cfg.max_points = 50;
+  sp::CubeMap small(cfg);
+  small.insert({}, block(0.f), 0.4, 0.8, Eigen::Vector3d::Zero());
+  small.insert({}, block(50.f), 0.4, 0.8, Eigen::Vector3d::Zero());
+  EXPECT_EQ(small.points(), 200u);
+  EXPECT_EQ(small.evicted_cubes(), 0u);
 }

@@ -100,7 +100,11 @@ class Reliability : public ::testing::Test {
     weights_ = root_ / "random.safetensors";
     sp::write_safetensors(weights_.string(), sp::random_model(sp::ModelDims{}, 7));
   }
-  static void TearDownTestSuite() { fs::remove_all(root_); }
+  // SP_KEEP_TEST_DATA=1 keeps the sequences and every run's output for inspection.
+  static void TearDownTestSuite() {
+    if (std::getenv("SP_KEEP_TEST_DATA") == nullptr) fs::remove_all(root_);
+    else std::printf("kept %s\n", root_.c_str());
+  }
 
   static fs::path seq_dir(const std::string& id) { return root_ / "sequences" / id; }
   static sp::PointCloud sim_scan(std::size_t i) {
@@ -255,9 +259,11 @@ std::vector<CaseOutcome> run_every_frontend(const fs::path& root, const std::str
     EXPECT_EQ(c.poses.non_rigid, 0u) << label << " / " << frontend;
     if (fs::exists(out / (id + "_summary.json"))) c.summary = nlohmann::json::parse(read_text(out / (id + "_summary.json")));
     const double travel = c.poses.poses.empty() ? 0 : c.poses.poses.back().translation().norm();
-    std::printf("RELIABILITY | %s | %s | %zu | %d | %d | %d | %d | %.3f |\n", label.c_str(), frontend.c_str(),
-                c.poses.poses.size(), c.summary.value("degenerate_frames", -1), c.summary.value("warnings", -1),
-                c.summary.value("fallbacks", -1), c.summary.value("dropped_non_finite_points", -1), travel);
+    std::printf("RELIABILITY | %s | %s | %zu | %d | %d | %d | %d | %d | %d | %.3f |\n", label.c_str(),
+                frontend.c_str(), c.poses.poses.size(), c.summary.value("degenerate_frames", -1),
+                c.summary.value("warnings", -1), c.summary.value("fallbacks", -1),
+                c.summary.value("geometry_degenerate_frames", -1), c.summary.value("poor_fit_frames", -1),
+                c.summary.value("dropped_non_finite_points", -1), travel);
     outcomes.push_back(c);
   }
   return outcomes;
@@ -356,12 +362,16 @@ TEST_F(Reliability, StandstillStaysPut) {
     EXPECT_LT(o.poses.poses.back().translation().norm(), 0.10);
     EXPECT_LT(sp::rotation_angle(o.poses.poses.back().linear()) * 180 / M_PI, 0.5);
     EXPECT_EQ(o.summary.value("degenerate_frames", -1), 0);
+    // The scan-to-map checks stay quiet on a well-observed scene.
+    EXPECT_EQ(o.summary.value("geometry_degenerate_frames", -1), 0);
+    EXPECT_EQ(o.summary.value("poor_fit_frames", -1), 0);
   }
 }
 
 TEST_F(Reliability, SuddenLargeYawGivesRigidPoses) {
   // From frame 3 on the sensor is turned by 90 deg about its vertical axis: an impossible jump for a car
-  // at 10 Hz; every front-end must still return rigid finite poses (tracking it is not required).
+  // at 10 Hz; every front-end must still return rigid finite poses (tracking it is not required) and the
+  // jump must not pass silently: the scan fits the map poorly (a third of the usual matched fraction).
   std::vector<sp::PointCloud> scans;
   const Eigen::Matrix3f R = Eigen::AngleAxisf(float(-M_PI / 2), Eigen::Vector3f::UnitZ()).toRotationMatrix();
   for (std::size_t i = 0; i < 8; ++i) {
@@ -381,13 +391,16 @@ TEST_F(Reliability, SuddenLargeYawGivesRigidPoses) {
     const Eigen::Matrix3d dR = o.poses.poses[2].linear().transpose() * o.poses.poses[3].linear();
     std::printf("RELIABILITY-YAW | %s | estimated turn at frame 3: %.1f deg\n", o.summary.value("frontend", "?").c_str(),
                 sp::rotation_angle(dR) * 180 / M_PI);
+    EXPECT_GE(o.summary.value("poor_fit_frames", -1), 1);
+    EXPECT_GE(o.summary.value("warnings", -1), 1);
   }
 }
 
 TEST_F(Reliability, FeaturelessTunnelGivesRigidPoses) {
   // A straight 10 m wide, 6 m high concrete tunnel, 700 m long, driven at 10 m/s for 20 frames: every scan
   // looks the same along the axis, so no LiDAR odometry can observe the forward motion. Required: no crash,
-  // rigid finite poses; what each front-end makes of it is printed (README, Reliability).
+  // rigid finite poses, and the unobservable axis flagged (the scan-to-map observability test); what each
+  // front-end makes of it is printed (README, Reliability).
   sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
   sp::MeshSet m;
   const float L0 = -100, L1 = 600, W = 5, H = 6;
@@ -409,6 +422,10 @@ TEST_F(Reliability, FeaturelessTunnelGivesRigidPoses) {
     // Sideways (camera x) and vertical (camera y) motion stay observable: walls, floor and ceiling.
     EXPECT_LT(std::abs(o.poses.poses.back().translation().x()), 0.5);
     EXPECT_LT(std::abs(o.poses.poses.back().translation().y()), 0.5);
+    // Measured: all 19 mapped scans of every front-end (observability 0.010-0.015 against >= 0.085 on
+    // simulated sequence 07).
+    EXPECT_GE(o.summary.value("geometry_degenerate_frames", -1), 15);
+    EXPECT_GE(o.summary.value("warnings", -1), 15);
   }
 }
 
