@@ -116,7 +116,7 @@ int main(int argc, char** argv) {
     std::ofstream diagnostics(diagnostics_path);
     if (!diagnostics) throw sp::Error(diagnostics_path + ": cannot write");
     diagnostics << "frame\tdegenerate_scan\tfront_end\tfallback\tmapped\tdegenerate_directions\tobservability"
-                   "\tfit_fraction\tmap_points\tms_features\tms_front_end\tms_mapping\n";
+                   "\tfit_fraction\tsecond_guess\tmap_points\tms_features\tms_front_end\tms_mapping\n";
 
     std::printf("sp_odom: sequence %s from %s, %zu of %zu frames (skip %zu), front-end %s, %s\n", seq.c_str(),
                 cfg.dataset.kitti_root.c_str(), view.size(), sequence.size(), skip, cfg.pipeline.frontend.c_str(),
@@ -146,9 +146,10 @@ int main(int argc, char** argv) {
       frames_out << frame << '\n' << std::flush;
       map_points_max = std::max(map_points_max, r.map_points);
       char line[256];
-      std::snprintf(line, sizeof line, "%zu\t%d\t%s\t%d\t%d\t%d\t%.4f\t%.3f\t%zu\t%.2f\t%.2f\t%.2f\n", frame,
-                    int(r.degenerate), sp::to_string(r.front_end), int(r.fallback), int(r.mapped),
-                    r.degenerate_directions, r.observability, r.fit_fraction, r.map_points, r.ms_features,
+      std::snprintf(line, sizeof line, "%zu\t%d\t%s\t%d\t%d\t%d\t%.4f\t%.3f\t%s\t%zu\t%.2f\t%.2f\t%.2f\n",
+                    frame, int(r.degenerate), sp::to_string(r.front_end), int(r.fallback), int(r.mapped),
+                    r.degenerate_directions, r.observability, r.fit_fraction,
+                    r.second_guess_kept ? "kept" : r.second_guess_tried ? "tried" : "-", r.map_points, r.ms_features,
                     r.ms_front_end, r.ms_mapping);
       diagnostics << line << std::flush;
       bar.update(k + 1);
@@ -160,8 +161,9 @@ int main(int argc, char** argv) {
     std::printf("frames: %zu processed, %zu warnings, %zu front-end fallbacks, %zu degenerate scans, %zu non-finite "
                 "points dropped\n", pipeline.frames(), pipeline.warnings(), pipeline.fallbacks(), degenerate_frames,
                 dropped_points);
-    std::printf("scan-to-map: %zu frames geometry-degenerate, %zu poor fits; map %zu points (at most %zu, %zu cubes "
-                "evicted)\n", pipeline.geometry_degenerate(), pipeline.poor_fits(), pipeline.mapping().map().points(),
+    std::printf("scan-to-map: %zu frames geometry-degenerate, %zu poor fits, second guess kept %zu of %zu; map %zu "
+                "points (at most %zu, %zu cubes evicted)\n", pipeline.geometry_degenerate(), pipeline.poor_fits(),
+                pipeline.second_guesses_kept(), pipeline.second_guesses(), pipeline.mapping().map().points(),
                 map_points_max, pipeline.mapping().map().evicted_cubes());
     std::printf("time per frame:\n");
     print_stage("features", t.features);
@@ -179,6 +181,7 @@ int main(int argc, char** argv) {
         {"geometry_degenerate_frames", pipeline.geometry_degenerate()}, {"poor_fit_frames", pipeline.poor_fits()},
         {"map_points", pipeline.mapping().map().points()}, {"map_points_max", map_points_max},
         {"map_evicted_cubes", pipeline.mapping().map().evicted_cubes()},
+        {"second_guesses", pipeline.second_guesses()}, {"second_guesses_kept", pipeline.second_guesses_kept()},
         {"stages", {{"features", stage_json(t.features)}, {"front_end", stage_json(t.front_end)},
                     {"mapping", stage_json(t.mapping)}, {"total", stage_json(t.total)}}},
         {"pipeline_hz", t.total.mean() > 0 ? 1000.0 / t.total.mean() : 0.0},

@@ -53,6 +53,10 @@ mapping:               # laserMapping (section 3); every frame is mapped
   plane_max_deviation: 0.2   # m
   min_map_edges: 10
   min_map_planes: 50
+  observability_lever: 10    # m; rotation columns of J'J divided by it (a typical range)
+  min_observability: 0.02    # eigenvalue of the planes' J'J / rows below it: geometry-degenerate scan (warned)
+  min_fit_ratio: 0.5         # matched fraction below 0.5 x the recent one: poor fit to the map (warned)
+  fit_smoothing: 0.1         # weight of a new frame in the recent matched fraction
   solver:
     max_iterations: 4
     huber_delta: 0.1
@@ -68,3 +72,4 @@ mapping:               # laserMapping (section 3); every frame is mapped
     search_half_width: 2     # matching neighbourhood 5 x 5 x 3
     search_half_height: 2
     search_half_depth: 1
+    max_points: 500000       # map bound (16 B a point): the farthest cubes are emptied first; 0: none (A-LOAM)

@@ -19,9 +19,12 @@ struct CubeGridConfig {
   int shift_margin = 3;                     // shift when the sensor is within 3 cubes of a border
   std::array<int, 3> search_half{2, 2, 1};  // matching neighbourhood: 5 x 5 x 3 cubes
   // Bound of the map's points (edges + planes; 16 bytes each). A-LOAM keeps every cube of the grid, so its
-  // memory grows with the area driven (1050 x 1050 m here). Beyond this many points the cubes farthest from
-  // the sensor are emptied first; the matching neighbourhood is never emptied. 0: no bound (A-LOAM).
-  int max_points = 1500000;
+  // memory grows with the area driven (1050 x 1050 m here; 1.45 M points after 4000 simulated urban frames).
+  // Beyond this many points the cubes farthest from the sensor are emptied first; the matching
+  // neighbourhood is never emptied. 500 k points (8 MB) hold about 1200 frames, 850 m of urban road, with
+  // A-LOAM's leaves (423 k at 1000 frames): a revisit after more road than that finds no map. 0: no bound
+  // (A-LOAM).
+  int max_points = 500000;
 
   template <class V>
   void visit(V& v) {

@@ -1,6 +1,8 @@
 #include "mapping/laser_mapping.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "odometry/voxel_filter.hpp"
@@ -38,29 +40,19 @@ bool close_neighbours(const KdTree& tree, const PointCloud& map, const Eigen::Ve
 
 }  // namespace
 
-// J'J of the round's point-to-plane residuals in the 6-vector (dt, dtheta / lever) of a world-frame
-// perturbation x = exp(dtheta) R p + t + dt: a plane with normal n at R p contributes J = [n', (Rp x n)' / lever].
-// Edges are left out: where the world has no edges (a tunnel) A-LOAM's edge points are the rings' arcs on
-// the walls, which move with the sensor; measured in the simulated tunnel they give its axis an eigenvalue
-// of 0.2, as much as a street, while the planes alone give 0.01 (README, Reliability).
-struct LaserMapping::NormalEquations {
-  Eigen::Matrix<double, 6, 6> JtJ = Eigen::Matrix<double, 6, 6>::Zero();
-  int rows = 0;
-  double lever = 1;
-
-  void add(const Eigen::Vector3d& Rp, const Eigen::Vector3d& u) {
-    Eigen::Matrix<double, 6, 1> J;
-    J << u, Rp.cross(u) / lever;
-    JtJ.noalias() += J * J.transpose();
-    ++rows;
-  }
-};
+void NormalEquations::add(const Eigen::Vector3d& Rp, const Eigen::Vector3d& u) {
+  Eigen::Matrix<double, 6, 1> J;
+  J << u, Rp.cross(u) / lever;
+  JtJ.noalias() += J * J.transpose();
+  ++rows;
+}
 
 LaserMapping::LaserMapping(const MappingConfig& cfg) : cfg_(cfg), map_(cfg.grid) {}
 
 // Edges (section 3): a line when the neighbours' covariance has one dominant eigenvalue; the residual
 // uses two points on the line around the centroid.
-int LaserMapping::add_edges(const PointCloud& corners, const Pose& T_w_curr, PoseProblem& problem) const {
+int LaserMapping::add_edges(const PointCloud& corners, const Pose& T_w_curr, PoseProblem& problem,
+                            Associations& found) const {
   int added = 0;
   Eigen::MatrixXd nb;
   for (const PointXYZI& point : corners) {
@@ -73,8 +65,9 @@ int LaserMapping::add_edges(const PointCloud& corners, const Pose& T_w_curr, Pos
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(covariance);  // eigenvalues ascending
     if (eig.eigenvalues()[2] <= cfg_.edge_eigen_ratio * eig.eigenvalues()[1]) continue;
     const Eigen::Vector3d direction = eig.eigenvectors().col(2);
-    problem.add_point_to_line(p, centre + cfg_.edge_half_length * direction, centre - cfg_.edge_half_length * direction);
-
+    const Eigen::Vector3d a = centre + cfg_.edge_half_length * direction, b = centre - cfg_.edge_half_length * direction;
+    problem.add_point_to_line(p, a, b);
+    found.lines.push_back({p, a, b});
     ++added;
   }
   return added;
@@ -83,7 +76,7 @@ int LaserMapping::add_edges(const PointCloud& corners, const Pose& T_w_curr, Pos
 // Planes (section 3): least squares n' x = -1 over the neighbours (QR), d = 1/|n'|, n = n'/|n'|;
 // rejected when a neighbour lies farther than plane_max_deviation from it.
 int LaserMapping::add_planes(const PointCloud& surfs, const Pose& T_w_curr, PoseProblem& problem,
-                             NormalEquations& h) const {
+                             Associations& found) const {
   int added = 0;
   Eigen::MatrixXd nb;
   for (const PointXYZI& point : surfs) {
@@ -98,7 +91,7 @@ int LaserMapping::add_planes(const PointCloud& surfs, const Pose& T_w_curr, Pose
     n /= norm;
     if (((nb * n).array() + d).abs().maxCoeff() > cfg_.plane_max_deviation) continue;
     problem.add_point_to_plane(p, n, d);
-    h.add(T_w_curr.linear() * p, n);  // Rp: x - t, the lever of a rotation about the sensor
+    found.planes.push_back({p, n, d});
     ++added;
   }
   return added;
@@ -115,50 +108,83 @@ void LaserMapping::measure_observability(const NormalEquations& h, MappingResult
     ++r.degenerate_directions;
 }
 
-MappingResult LaserMapping::process(const Features& features, const Pose& T_wodom_curr) {
-  MappingResult r;
+MappingResult LaserMapping::process(const Features& features, const Pose& T_wodom_curr, const Pose* T_w_second) {
   // Initial guess: the odometry pose corrected by the latest map-vs-odometry offset.
-  r.T_w_curr = T_wmap_wodom_ * T_wodom_curr;
-  map_.recentre(r.T_w_curr.translation());
-  map_.gather(r.T_w_curr.translation(), map_edges_, map_planes_);
-  r.map_edges = map_edges_.size();
-  r.map_planes = map_planes_.size();
-
+  const Pose T_w_guess = T_wmap_wodom_ * T_wodom_curr;
+  map_.recentre(T_w_guess.translation());
+  map_.gather(T_w_guess.translation(), map_edges_, map_planes_);
   const PointCloud corners = voxel_downsample(features.less_sharp, cfg_.line_leaf);
   const PointCloud surfs = voxel_downsample(features.less_flat, cfg_.plane_leaf);
-
-  if (r.map_edges > std::size_t(cfg_.min_map_edges) && r.map_planes > std::size_t(cfg_.min_map_planes)) {
+  const bool matchable = map_edges_.size() > std::size_t(cfg_.min_map_edges) &&
+                         map_planes_.size() > std::size_t(cfg_.min_map_planes);
+  if (matchable) {
     edge_tree_.build(map_edges_);
     plane_tree_.build(map_planes_);
-    Eigen::Quaterniond q_w_curr(r.T_w_curr.rotation());
-    Eigen::Vector3d t_w_curr = r.T_w_curr.translation();
-    NormalEquations h;
-    for (int round = 0; round < cfg_.rounds; ++round) {
-      const Pose T_w_curr = pose_from(q_w_curr, t_w_curr);
-      PoseProblem problem(q_w_curr, t_w_curr, cfg_.solver);
-      h = NormalEquations{};
-      h.lever = cfg_.observability_lever;
-      r.edge_matches = add_edges(corners, T_w_curr, problem);
-      r.plane_matches = add_planes(surfs, T_w_curr, problem, h);
-      problem.solve();
+  }
+  MappingResult r = refine(corners, surfs, T_w_guess, matchable);
+  if (matchable && T_w_second != nullptr) {
+    // The map decides between two guesses (the same neighbourhood: they are close): the refinement with
+    // the lower truncated cost is kept.
+    const MappingResult second = refine(corners, surfs, *T_w_second, matchable);
+    if (second.score < r.score) {
+      r = second;
+      r.second_guess_kept = true;
     }
-    // The last round's association judges the scan: relative to the recent fit (the matched fraction
-    // depends on the leaves and the scene), few matches mean a wrong guess, and unobserved directions then
-    // say nothing about the scene; otherwise they are a degenerate scene.
-    const std::size_t points = corners.size() + surfs.size();
-    r.fit_fraction = points > 0 ? double(r.edge_matches + r.plane_matches) / double(points) : 0.0;
-    r.poor_fit = fit_average_ > 0 && r.fit_fraction < cfg_.min_fit_ratio * fit_average_;
-    r.T_w_curr = pose_from(q_w_curr, t_w_curr);
-    r.matched = true;
-    if (!r.poor_fit) {
-      measure_observability(h, r);
-      fit_average_ = fit_average_ > 0 ? (1 - cfg_.fit_smoothing) * fit_average_ + cfg_.fit_smoothing * r.fit_fraction
-                                      : r.fit_fraction;
-    }
+  }
+  if (r.matched && !r.poor_fit) {
+    measure_observability(r.normal_equations, r);
+    fit_average_ = fit_average_ > 0 ? (1 - cfg_.fit_smoothing) * fit_average_ + cfg_.fit_smoothing * r.fit_fraction
+                                    : r.fit_fraction;
   }
   T_wmap_wodom_ = r.T_w_curr * T_wodom_curr.inverse();
   map_.insert(transformed(corners, r.T_w_curr), transformed(surfs, r.T_w_curr), cfg_.line_leaf, cfg_.plane_leaf,
               r.T_w_curr.translation());
+  return r;
+}
+
+// A-LOAM's rounds of association + Ceres solve from T_w_guess against the gathered neighbourhood; changes
+// nothing but the result.
+MappingResult LaserMapping::refine(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_guess,
+                                   bool matchable) const {
+  MappingResult r;
+  r.T_w_curr = T_w_guess;
+  r.map_edges = map_edges_.size();
+  r.map_planes = map_planes_.size();
+  if (!matchable) return r;
+  Eigen::Quaterniond q_w_curr(T_w_guess.rotation());
+  Eigen::Vector3d t_w_curr = T_w_guess.translation();
+  Associations found;
+  for (int round = 0; round < cfg_.rounds; ++round) {
+    const Pose T_w_curr = pose_from(q_w_curr, t_w_curr);
+    PoseProblem problem(q_w_curr, t_w_curr, cfg_.solver);
+    found = Associations{};
+    r.edge_matches = add_edges(corners, T_w_curr, problem, found);
+    r.plane_matches = add_planes(surfs, T_w_curr, problem, found);
+    problem.solve();
+  }
+  r.T_w_curr = pose_from(q_w_curr, t_w_curr);
+  r.matched = true;
+  // The last round's planes at the final pose: the normal equations of the degeneracy test (Rp = x - t,
+  // the lever of a rotation about the sensor), and with the lines the truncated cost that ranks two guesses
+  // (MSAC-like: each residual counts min(r^2, c^2), each unmatched point c^2).
+  r.normal_equations.lever = cfg_.observability_lever;
+  const double c2 = cfg_.score_truncation * cfg_.score_truncation;
+  const std::size_t points = corners.size() + surfs.size();
+  r.score = double(points - found.planes.size() - found.lines.size()) * c2;
+  for (const auto& pl : found.planes) {
+    const Eigen::Vector3d Rp = r.T_w_curr.linear() * pl.p;
+    r.normal_equations.add(Rp, pl.n);
+    r.score += std::min(c2, std::pow(pl.n.dot(Rp + r.T_w_curr.translation()) + pl.d, 2));
+  }
+  for (const auto& ln : found.lines) {
+    const Eigen::Vector3d x = r.T_w_curr * ln.p;
+    r.score += std::min(c2, ((x - ln.a).cross(x - ln.b)).squaredNorm() / (ln.a - ln.b).squaredNorm());
+  }
+  // The last round's association judges the scan: relative to the recent fit (the matched fraction
+  // depends on the leaves and the scene), few matches mean a wrong guess, and unobserved directions then
+  // say nothing about the scene; otherwise they are a degenerate scene.
+  r.fit_fraction = points > 0 ? double(r.edge_matches + r.plane_matches) / double(points) : 0.0;
+  r.poor_fit = fit_average_ > 0 && r.fit_fraction < cfg_.min_fit_ratio * fit_average_;
   return r;
 }
 

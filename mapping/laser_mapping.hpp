@@ -2,7 +2,9 @@
 // A-LOAM scan-to-map refinement (laserMapping, ../shared/reference/aloam.md section 3): the odometry pose
 // corrected by T_wmap_wodom, refined against the cube map's edge and plane points, then the scan is added
 // to the map. Every frame is mapped, in order (no frame dropping as in ROS).
+#include <Eigen/Core>
 #include <cstddef>
+#include <vector>
 
 #include "common/config.hpp"
 #include "common/pose.hpp"
@@ -29,18 +31,21 @@ struct MappingConfig {
   // the normal equations J'J / rows of a round's point-to-plane residuals, the rotation columns divided by
   // observability_lever (a typical range, so that both halves are unitless). A direction whose eigenvalue
   // is below min_observability is not observed (a tunnel's axis, a lone wall's length): the frame is
-  // counted as geometry-degenerate and warned. Measured (README, Reliability): >= 0.085 on every frame of
-  // simulated sequence 07, <= 0.015 in a featureless tunnel. LOAM's solution remapping (keeping the guess
+  // counted as geometry-degenerate and warned. Measured (README, Reliability): in a featureless tunnel
+  // <= 0.015; on 4000 simulated urban frames >= 0.058 (A-LOAM's 0.8 m plane leaf) and >= 0.021
+  // (StickyPillars' 1.0 m leaf: fewer planes across the road). LOAM's solution remapping (keeping the guess
   // along such directions) was tried and left out: with a wrong guess the few matches of the first round
   // look degenerate too, and remapping then keeps the wrong guess (a 100-frame standstill drifted 1.5 m).
   double observability_lever = 10.0;   // m
-  double min_observability = 0.04;
+  double min_observability = 0.02;
   // A scan whose final round matched fewer than min_fit_ratio x the recent matched fraction of its
   // (downsampled) feature points fits the map poorly: a wrong initial guess (a sudden large yaw: 0.32-0.34)
   // or a changed scene; counted and warned. Normal driving, sequence 07: >= 0.75. The recent fraction is an
   // exponential average with weight fit_smoothing over the frames that fit.
   double min_fit_ratio = 0.5;
   double fit_smoothing = 0.1;
+  // Truncation of the cost that ranks two initial guesses (MappingResult::score); A-LOAM's Huber scale.
+  double score_truncation = 0.1;  // m
   SolverConfig solver;
   CubeGridConfig grid;
 
@@ -60,9 +65,22 @@ struct MappingConfig {
     v("min_observability", min_observability, {0, 1});
     v("min_fit_ratio", min_fit_ratio, {0, 1});
     v("fit_smoothing", fit_smoothing, {1e-3, 1});
+    v("score_truncation", score_truncation, {1e-4, 100});
     v.section("solver", solver);
     v.section("grid", grid);
   }
+};
+
+// J'J of a round's point-to-plane residuals in the 6-vector (dt, dtheta / lever) of a world-frame
+// perturbation x = exp(dtheta) R p + t + dt: a plane with normal n at R p contributes J = [n', (Rp x n)' / lever].
+// Edges are left out: where the world has no edges (a tunnel) A-LOAM's edge points are the rings' arcs on
+// the walls, which move with the sensor; measured in the simulated tunnel they give its axis an eigenvalue
+// of 0.2, as much as a street, while the planes alone give 0.01 (README, Reliability).
+struct NormalEquations {
+  Eigen::Matrix<double, 6, 6> JtJ = Eigen::Matrix<double, 6, 6>::Zero();
+  int rows = 0;
+  double lever = 1;
+  void add(const Eigen::Vector3d& Rp, const Eigen::Vector3d& n);
 };
 
 struct MappingResult {
@@ -76,6 +94,9 @@ struct MappingResult {
   int degenerate_directions = 0;
   double fit_fraction = 0;  // matched / downsampled feature points in the last round
   bool poor_fit = false;    // matched with fit_fraction < min_fit_ratio x the recent average
+  double score = 0;  // truncated cost of the last round's associations at T_w_curr (lower: better fit)
+  bool second_guess_kept = false;  // process() with a second guess: its score was lower
+  NormalEquations normal_equations;  // of the last round
 };
 
 class LaserMapping {
@@ -83,16 +104,25 @@ class LaserMapping {
   explicit LaserMapping(const MappingConfig& cfg);
 
   // Refines the scan with odometry pose T_wodom_curr against the map, updates T_wmap_wodom and adds the
-  // scan's features to the map.
-  MappingResult process(const Features& features, const Pose& T_wodom_curr);
+  // scan's features to the map. With T_w_second (a world pose close to the corrected odometry pose, such as
+  // the constant-velocity prediction) the refinement is also run from there and the one that matches more
+  // feature points is kept.
+  MappingResult process(const Features& features, const Pose& T_wodom_curr, const Pose* T_w_second = nullptr);
 
   const Pose& T_wmap_wodom() const { return T_wmap_wodom_; }
   const CubeMap& map() const { return map_; }
 
  private:
-  struct NormalEquations;
-  int add_edges(const PointCloud& corners, const Pose& T_w_curr, PoseProblem& problem) const;
-  int add_planes(const PointCloud& surfs, const Pose& T_w_curr, PoseProblem& problem, NormalEquations& h) const;
+  // A round's associations, kept to evaluate them at the solved pose.
+  struct Associations {
+    struct Line { Eigen::Vector3d p, a, b; };
+    struct Plane { Eigen::Vector3d p, n; double d; };
+    std::vector<Line> lines;
+    std::vector<Plane> planes;
+  };
+  int add_edges(const PointCloud& corners, const Pose& T_w_curr, PoseProblem& problem, Associations& found) const;
+  int add_planes(const PointCloud& surfs, const Pose& T_w_curr, PoseProblem& problem, Associations& found) const;
+  MappingResult refine(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_guess, bool matchable) const;
   void measure_observability(const NormalEquations& h, MappingResult& r) const;
 
   MappingConfig cfg_;

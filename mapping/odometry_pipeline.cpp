@@ -1,5 +1,7 @@
 #include "mapping/odometry_pipeline.hpp"
 
+#include <cmath>
+
 #include "common/log.hpp"
 
 namespace sp {
@@ -61,7 +63,19 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud) {
     r.T_wodom_curr = T_wodom_last_ * fe.T_last_curr();  // the first result is the identity
 
     stage.reset();
-    const MappingResult m = mapping_.process(features, r.T_wodom_curr);
+    // StickyPillars: a front-end pose far from the constant-velocity prediction is checked by the map.
+    const Pose T_w_predicted = T_w_last_ * T_last_curr_;
+    const Pose T_w_guess = mapping_.T_wmap_wodom() * r.T_wodom_curr;
+    const StickyPillarsFrontEndConfig& spc = cfg_.stickypillars;
+    const bool check = cfg_.frontend == "stickypillars" && spc.second_guess && mapped_frames_ > 1 &&
+                       ((T_w_guess.translation() - T_w_predicted.translation()).norm() > spc.second_guess_gap_m ||
+                        rotation_angle(T_w_guess.linear().transpose() * T_w_predicted.linear()) * 180.0 / M_PI >
+                            spc.second_guess_gap_deg);
+    const MappingResult m = mapping_.process(features, r.T_wodom_curr, check ? &T_w_predicted : nullptr);
+    r.second_guess_tried = check;
+    r.second_guess_kept = m.second_guess_kept;
+    second_guesses_ += check ? 1 : 0;
+    second_guesses_kept_ += m.second_guess_kept ? 1 : 0;
     r.ms_mapping = stage.elapsed_ms();
     r.T_w_curr = m.T_w_curr;
     r.mapped = m.matched;
@@ -74,7 +88,7 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud) {
     if (m.degenerate_directions > 0) {
       ++geometry_degenerate_;
       warn("geometry degenerate: " + std::to_string(m.degenerate_directions) +
-           " unobserved direction(s), motion along them kept from the front-end");
+           " unobserved direction(s) in the scan-to-map fit");
     }
     if (m.poor_fit) {
       ++poor_fits_;

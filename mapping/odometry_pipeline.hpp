@@ -52,6 +52,8 @@ struct FrameResult {
   int degenerate_directions = 0;
   double observability = 0, fit_fraction = 0;
   bool poor_fit = false;
+  // StickyPillars' second guess (StickyPillarsFrontEndConfig::second_guess): tried, and kept by the map.
+  bool second_guess_tried = false, second_guess_kept = false;
   std::size_t map_points = 0;           // held by the map after this scan
   std::size_t sharp = 0, flat = 0, less_sharp = 0, less_flat = 0;
   double ms_features = 0, ms_front_end = 0, ms_mapping = 0;
@@ -78,6 +80,8 @@ class OdometryPipeline {
   // Mapped scans with an unobserved direction (a tunnel), and scans that fit the map poorly (a sudden yaw).
   std::size_t geometry_degenerate() const { return geometry_degenerate_; }
   std::size_t poor_fits() const { return poor_fits_; }
+  std::size_t second_guesses() const { return second_guesses_; }
+  std::size_t second_guesses_kept() const { return second_guesses_kept_; }
   const PipelineTimings& timings() const { return timings_; }
   const FrontEnd& front_end() const { return *front_end_; }
   const LaserMapping& mapping() const { return mapping_; }
@@ -91,6 +95,7 @@ class OdometryPipeline {
   Pose T_wodom_last_ = Pose::Identity(), T_w_last_ = Pose::Identity();
   Pose T_last_curr_ = Pose::Identity();  // the last refined motion: the degenerate-scan prediction
   std::size_t frames_ = 0, warnings_ = 0, fallbacks_ = 0, geometry_degenerate_ = 0, poor_fits_ = 0;
+  std::size_t second_guesses_ = 0, second_guesses_kept_ = 0;
   std::size_t mapped_frames_ = 0;  // scans added to the map
   PipelineTimings timings_;
 };

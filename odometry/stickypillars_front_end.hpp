@@ -26,6 +26,13 @@ struct StickyPillarsFrontEndConfig {
   double max_prediction_gap_m = 2.0;
   double max_prediction_gap_deg = 10.0;
   double mapping_plane_leaf = 1.0;  // m; the paper's scan-to-map plane leaf with StickyPillars (A-LOAM: 0.8)
+  // Beyond the paper: when the front-end's pose and the constant-velocity prediction differ by more than
+  // these, the scan-to-map refinement runs from both and keeps the one that matches more feature points
+  // (the map decides). Measured on simulated 07 at delta 1: a few frames of matcher error the mapping did
+  // not undo made 3.78 % t_rel; see README, Tables 2 and 3.
+  bool second_guess = true;
+  double second_guess_gap_m = 0.1;
+  double second_guess_gap_deg = 0.3;
   MatcherConfig matcher;
 
   template <class V>
@@ -35,6 +42,9 @@ struct StickyPillarsFrontEndConfig {
     v("max_prediction_gap_m", max_prediction_gap_m, {0, 1e6});
     v("max_prediction_gap_deg", max_prediction_gap_deg, {0, 360});
     v("mapping_plane_leaf", mapping_plane_leaf, {0, 10});
+    v("second_guess", second_guess);
+    v("second_guess_gap_m", second_guess_gap_m, {0, 1e6});
+    v("second_guess_gap_deg", second_guess_gap_deg, {0, 360});
     v.section("matcher", matcher);
   }
 };
