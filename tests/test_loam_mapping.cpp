@@ -61,6 +61,40 @@ TEST(LoamMapping, ConvergesFromAPerturbedStart) {
   expect_refined(converging, features_b, truth * perturbation(0.4, 2.0), truth, 0.02, 0.05);
 }
 
+TEST(LoamMapping, TheMapDecidesBetweenTwoGuesses) {
+  sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
+  cfg.frames = 24;
+  cfg.seed = 5;
+  auto sim = sp::ScanSimulator::procedural(cfg);
+  const sp::FeatureConfig fc;
+  const std::size_t a = 18, b = 22;
+  const sp::Pose truth = sim->route().T_w_lidar[a].inverse() * sim->route().T_w_lidar[b];
+  const sp::Features features_a = sp::extract_features(sim->render(a), fc);
+  const sp::Features features_b = sp::extract_features(sim->render(b), fc);
+  // 2 m / 8 deg off: beyond what two rounds recover (a wrong matcher pose); 0.1 m / 0.5 deg: a good one.
+  const sp::Pose wrong = truth * perturbation(2.0, 8.0), good = truth * perturbation(0.1, 0.5);
+  for (const bool good_first : {false, true}) {
+    sp::LaserMapping mapping(sp::MappingConfig{});
+    mapping.process(features_a, sp::Pose::Identity());
+    const sp::Pose& primary = good_first ? good : wrong;
+    const sp::Pose& second = good_first ? wrong : good;
+    const sp::MappingResult r = mapping.process(features_b, primary, &second);
+    ASSERT_TRUE(r.matched);
+    EXPECT_EQ(r.second_guess_kept, !good_first);
+    const sp::Pose E = r.T_w_curr.inverse() * truth;
+    EXPECT_LT(E.translation().norm(), 0.05);
+    EXPECT_LT(rotation_deg(E), 0.1);
+    EXPECT_FALSE(r.poor_fit);
+    EXPECT_EQ(r.degenerate_directions, 0);
+    EXPECT_GT(r.observability, 0.02);  // a street: every direction observed
+  }
+  // Alone, the wrong guess is not recovered, and its final cost is the higher one.
+  sp::LaserMapping alone(sp::MappingConfig{});
+  alone.process(features_a, sp::Pose::Identity());
+  const sp::MappingResult w = alone.process(features_b, wrong);
+  EXPECT_GT((w.T_w_curr.inverse() * truth).translation().norm(), 0.2);
+}
+
 TEST(LoamCubeMap, ShiftsAndClearsTheFarSlice) {
   sp::CubeGridConfig cfg;  // 21 x 21 x 11 cubes of 50 m, origin in cube (10, 10, 5)
   sp::CubeMap map(cfg);
