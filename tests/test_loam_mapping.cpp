@@ -31,19 +31,27 @@ void expect_refined(sp::LaserMapping& mapping, const sp::Features& features, con
   EXPECT_LT(((mapping.T_wmap_wodom() * start).translation() - r.T_w_curr.translation()).norm(), 1e-9);
 }
 
-}  // namespace
+// Two simulated urban scans 3.6 m apart (frames 18 and 22) and their true relative pose.
+struct StreetPair {
+  sp::Features features_a, features_b;
+  sp::Pose truth;
+};
 
-TEST(LoamMapping, ConvergesFromAPerturbedStart) {
+StreetPair street_pair() {
   sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
   cfg.frames = 24;
   cfg.seed = 5;
   auto sim = sp::ScanSimulator::procedural(cfg);
   const sp::FeatureConfig fc;
-  const std::size_t a = 18, b = 22;  // 3.6 m apart
-  const sp::Pose truth = sim->route().T_w_lidar[a].inverse() * sim->route().T_w_lidar[b];
+  const std::size_t a = 18, b = 22;
+  return {sp::extract_features(sim->render(a), fc), sp::extract_features(sim->render(b), fc),
+          sim->route().T_w_lidar[a].inverse() * sim->route().T_w_lidar[b]};
+}
 
-  const sp::Features features_a = sp::extract_features(sim->render(a), fc);
-  const sp::Features features_b = sp::extract_features(sim->render(b), fc);
+}  // namespace
+
+TEST(LoamMapping, ConvergesFromAPerturbedStart) {
+  const auto [features_a, features_b, truth] = street_pair();
   sp::LaserMapping mapping(sp::MappingConfig{});
   const sp::MappingResult first = mapping.process(features_a, sp::Pose::Identity());
   EXPECT_FALSE(first.matched);  // the map is empty
@@ -62,15 +70,7 @@ TEST(LoamMapping, ConvergesFromAPerturbedStart) {
 }
 
 TEST(LoamMapping, TheMapDecidesBetweenTwoGuesses) {
-  sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
-  cfg.frames = 24;
-  cfg.seed = 5;
-  auto sim = sp::ScanSimulator::procedural(cfg);
-  const sp::FeatureConfig fc;
-  const std::size_t a = 18, b = 22;
-  const sp::Pose truth = sim->route().T_w_lidar[a].inverse() * sim->route().T_w_lidar[b];
-  const sp::Features features_a = sp::extract_features(sim->render(a), fc);
-  const sp::Features features_b = sp::extract_features(sim->render(b), fc);
+  const auto [features_a, features_b, truth] = street_pair();
   // 2 m / 8 deg off: beyond what two rounds recover (a wrong matcher pose); 0.1 m / 0.5 deg: a good one.
   const sp::Pose wrong = truth * perturbation(2.0, 8.0), good = truth * perturbation(0.1, 0.5);
   for (const bool good_first : {false, true}) {
