@@ -57,6 +57,8 @@ mapping:               # laserMapping (section 3); every frame is mapped
   min_observability: 0.02    # eigenvalue of the planes' J'J / rows below it: geometry-degenerate scan (warned)
   min_fit_ratio: 0.5         # matched fraction below 0.5 x the recent one: poor fit to the map (warned)
   fit_smoothing: 0.1         # weight of a new frame in the recent matched fraction
+  score_truncation: 0.1      # m; truncated cost that ranks two initial guesses (StickyPillars' second guess)
+  threads: 2                 # the two guesses refined in parallel (1: in turn; the same result)
   solver:
     max_iterations: 4
     huber_delta: 0.1

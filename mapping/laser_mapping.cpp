@@ -121,15 +121,17 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
     edge_tree_.build(map_edges_);
     plane_tree_.build(map_planes_);
   }
-  MappingResult r = refine(corners, surfs, T_w_guess, matchable);
-  if (matchable && T_w_second != nullptr) {
-    // The map decides between two guesses (the same neighbourhood: they are close): the refinement with
-    // the lower truncated cost is kept.
-    const MappingResult second = refine(corners, surfs, *T_w_second, matchable);
-    if (second.score < r.score) {
-      r = second;
-      r.second_guess_kept = true;
-    }
+  // With a second guess the map decides (the same neighbourhood: the guesses are close): both are refined,
+  // in parallel, and the refinement with the lower truncated cost is kept.
+  const bool two = matchable && T_w_second != nullptr;
+  MappingResult refined[2];
+#pragma omp parallel for num_threads(cfg_.threads) schedule(static, 1) if (two && cfg_.threads > 1)
+  for (int k = 0; k < (two ? 2 : 1); ++k)
+    refined[k] = refine(corners, surfs, k == 0 ? T_w_guess : *T_w_second, matchable);
+  MappingResult r = refined[0];
+  if (two && refined[1].score < r.score) {
+    r = refined[1];
+    r.second_guess_kept = true;
   }
   if (r.matched && !r.poor_fit) {
     measure_observability(r.normal_equations, r);

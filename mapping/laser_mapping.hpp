@@ -46,6 +46,7 @@ struct MappingConfig {
   double fit_smoothing = 0.1;
   // Truncation of the cost that ranks two initial guesses (MappingResult::score); A-LOAM's Huber scale.
   double score_truncation = 0.1;  // m
+  int threads = 2;                 // the two guesses in parallel (1: one after the other; same result)
   SolverConfig solver;
   CubeGridConfig grid;
 
@@ -66,6 +67,7 @@ struct MappingConfig {
     v("min_fit_ratio", min_fit_ratio, {0, 1});
     v("fit_smoothing", fit_smoothing, {1e-3, 1});
     v("score_truncation", score_truncation, {1e-4, 100});
+    v("threads", threads, {1, 2});
     v.section("solver", solver);
     v.section("grid", grid);
   }

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs exactly the Debian 12 packages the project needs that are missing.
-# Idempotent and quiet when everything is present. Usage: scripts/setup.sh [--with-python]
+# Idempotent and quiet when everything is present. Usage: scripts/setup.sh [--with-python] [--with-fuzz]
 set -euo pipefail
 
 PACKAGES=(
@@ -12,10 +12,18 @@ PACKAGES=(
 # The training stack ([train]) runs under Debian's /usr/bin/python3.
 PYTHON_PACKAGES=(python3-torch python3-numpy python3-pytest pybind11-dev python3-dev)
 
+# The libFuzzer targets ([reliability], scripts/fuzz.sh) need clang and its runtime libraries.
+FUZZ_PACKAGES=(clang libclang-rt-14-dev)
+
 want=("${PACKAGES[@]}")
-if [[ "${1:-}" == "--with-python" || "${SP_WITH_PYTHON:-0}" == "1" ]]; then
-  want+=("${PYTHON_PACKAGES[@]}")
-fi
+[[ "${SP_WITH_PYTHON:-0}" == "1" ]] && want+=("${PYTHON_PACKAGES[@]}")
+for arg in "$@"; do
+  case "$arg" in
+    --with-python) want+=("${PYTHON_PACKAGES[@]}") ;;
+    --with-fuzz) want+=("${FUZZ_PACKAGES[@]}") ;;
+    *) echo "setup: unknown option '$arg' (--with-python, --with-fuzz)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${want[@]}"; do
