@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
     OdomConfig cfg = sp::load_config<OdomConfig>(config_file);
     if (!frontend.empty()) cfg.pipeline.frontend = frontend;
     if (!weights.empty()) cfg.pipeline.stickypillars.weights = weights;
-    sp::OdometryPipeline pipeline(cfg.pipeline);  // rejects an unavailable front-end before any output
+    sp::OdometryPipeline pipeline(cfg.pipeline, skip);  // rejects an unavailable front-end before any output
 
     cfg.dataset.kitti_root = sp::resolve_dataset_root(kitti_root, cfg.dataset, {seq}, "sp_odom");
     const sp::KittiSequence sequence(cfg.dataset.kitti_root, seq);

@@ -11,6 +11,7 @@ stickypillars:
   max_prediction_gap_m: 2  # matcher motion farther than this from the constant-velocity prediction: fallback
   max_prediction_gap_deg: 10
   mapping_plane_leaf: 1.0  # m; replaces mapping.plane_leaf with this front-end (the paper's setting)
+  mapping_rounds_per_skip: 1  # mapping.rounds + this per skipped frame (delta 5: 2 + 4 rounds)
   second_guess: true       # pose far from the constant-velocity prediction: the map refines both, keeps the better
   second_guess_gap_m: 0.1  # "far": more than this translation ...
   second_guess_gap_deg: 0.3  # ... or this rotation apart

@@ -8,18 +8,21 @@ namespace sp {
 
 namespace {
 
-MappingConfig mapping_for(const PipelineConfig& cfg) {
+MappingConfig mapping_for(const PipelineConfig& cfg, std::size_t frame_skip) {
   MappingConfig m = cfg.mapping;
-  if (cfg.frontend == "stickypillars") m.plane_leaf = cfg.stickypillars.mapping_plane_leaf;
+  if (cfg.frontend == "stickypillars") {
+    m.plane_leaf = cfg.stickypillars.mapping_plane_leaf;
+    m.rounds += cfg.stickypillars.mapping_rounds_per_skip * int(frame_skip - 1);
+  }
   return m;
 }
 
 }  // namespace
 
-OdometryPipeline::OdometryPipeline(const PipelineConfig& cfg)
+OdometryPipeline::OdometryPipeline(const PipelineConfig& cfg, std::size_t frame_skip)
     : cfg_(cfg),
       front_end_(make_front_end(cfg.frontend, cfg.odometry, cfg.stickypillars)),
-      mapping_(mapping_for(cfg)) {
+      mapping_(mapping_for(cfg, frame_skip < 1 ? 1 : frame_skip)) {
   validate(cfg.features);
 }
 

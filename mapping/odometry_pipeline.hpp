@@ -27,7 +27,8 @@ struct PipelineConfig {
   FeatureConfig features;
   LaserOdometryConfig odometry;
   MappingConfig mapping;
-  // With frontend stickypillars; its mapping_plane_leaf replaces mapping.plane_leaf (the paper's setting).
+  // With frontend stickypillars; its mapping_plane_leaf replaces mapping.plane_leaf (the paper's setting)
+  // and its mapping_rounds_per_skip adds rounds at frame deltas > 1.
   StickyPillarsFrontEndConfig stickypillars;
 
   template <class V>
@@ -65,8 +66,9 @@ struct PipelineTimings {
 
 class OdometryPipeline {
  public:
-  // Throws sp::Error for an unknown or unavailable front-end or an unusable feature config.
-  explicit OdometryPipeline(const PipelineConfig& cfg);
+  // Throws sp::Error for an unknown or unavailable front-end or an unusable feature config. frame_skip: the
+  // frame delta between processed scans (sp_odom --skip; StickyPillars maps with more rounds when > 1).
+  explicit OdometryPipeline(const PipelineConfig& cfg, std::size_t frame_skip = 1);
   ~OdometryPipeline();
 
   FrameResult process(const PointCloud& cloud);

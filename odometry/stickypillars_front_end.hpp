@@ -26,6 +26,10 @@ struct StickyPillarsFrontEndConfig {
   double max_prediction_gap_m = 2.0;
   double max_prediction_gap_deg = 10.0;
   double mapping_plane_leaf = 1.0;  // m; the paper's scan-to-map plane leaf with StickyPillars (A-LOAM: 0.8)
+  // Beyond the paper: mapping.rounds plus this many association rounds per skipped frame (delta 5: 2 + 4).
+  // A skipped frame leaves the mapping that much more time and a guess farther from the truth; measured on
+  // simulated 08 / 10 at delta 5: 1.42 / 1.45 % t_rel with 2 rounds, 0.19 / 1.08 % with 6.
+  int mapping_rounds_per_skip = 1;
   // Beyond the paper: when the front-end's pose and the constant-velocity prediction differ by more than
   // these, the scan-to-map refinement runs from both and keeps the one that matches more feature points
   // (the map decides). Measured on simulated 07 at delta 1: a few frames of matcher error the mapping did
@@ -42,6 +46,7 @@ struct StickyPillarsFrontEndConfig {
     v("max_prediction_gap_m", max_prediction_gap_m, {0, 1e6});
     v("max_prediction_gap_deg", max_prediction_gap_deg, {0, 360});
     v("mapping_plane_leaf", mapping_plane_leaf, {0, 10});
+    v("mapping_rounds_per_skip", mapping_rounds_per_skip, {0, 100});
     v("second_guess", second_guess);
     v("second_guess_gap_m", second_guess_gap_m, {0, 1e6});
     v("second_guess_gap_deg", second_guess_gap_deg, {0, 360});
