@@ -14,6 +14,7 @@ min_feature_points: 100  # fewer less-sharp + less-flat points: degenerate scan,
 
 features:              # scan registration (section 1)
   minimum_range: 5     # m, KITTI launch value (the code default is 0.1)
+  maximum_range: 1000  # m; not A-LOAM: farther points are corrupt (HDL-64E reaches 120 m)
   ring_method: azimuth # azimuth: KITTI's ring-by-ring storage | vertical_angle: A-LOAM's formula below
   max_ring: 50         # rings 0..50 of 64 are used
   curvature_half_window: 5   # c over 5 neighbours each side

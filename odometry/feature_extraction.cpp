@@ -138,6 +138,9 @@ class RingSelector {
 void validate(const FeatureConfig& cfg) {
   if (cfg.ring_method != "azimuth" && cfg.ring_method != "vertical_angle")
     throw Error("features: unknown ring_method '" + cfg.ring_method + "' (expected azimuth or vertical_angle)");
+  if (!(cfg.maximum_range > cfg.minimum_range))
+    throw Error("features: maximum_range " + std::to_string(cfg.maximum_range) + " m must exceed minimum_range " +
+                std::to_string(cfg.minimum_range) + " m");
 }
 
 std::vector<int> assign_rings(const PointCloud& cloud, const FeatureConfig& cfg) {
@@ -156,11 +159,13 @@ Features extract_features(const PointCloud& cloud, const FeatureConfig& cfg) {
   // Range and ring filters, then the points grouped by ring in firing order; intensity := ring (A-LOAM).
   std::vector<PointCloud> rings(std::size_t(cfg.max_ring) + 1);
   const double min_range_sq = cfg.minimum_range * cfg.minimum_range;
+  const double max_range_sq = cfg.maximum_range * cfg.maximum_range;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const PointXYZI& p = cloud[i];
     const int ring = ring_of_point[i];
     if (ring < 0 || ring > cfg.max_ring) continue;
-    if (double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z < min_range_sq) continue;
+    const double range_sq = double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z;
+    if (range_sq < min_range_sq || range_sq > max_range_sq) continue;
     rings[std::size_t(ring)].push_back({p.x, p.y, p.z, float(ring)});
     ++out.used_points;
   }

@@ -35,6 +35,10 @@ struct VerticalAngleRings {
 // Every number of scan registration, with A-LOAM's KITTI (HDL-64E launch file) values.
 struct FeatureConfig {
   double minimum_range = 5.0;        // m; KITTI launch value (the code default is 0.1)
+  // m; not in A-LOAM: beyond any automotive LiDAR's reach (HDL-64E: 120 m), so finite but corrupt
+  // coordinates (1e30 m) never reach the solvers, where they swamped the normal equations of the
+  // degeneracy test (README, Reliability).
+  double maximum_range = 1000.0;
   std::string ring_method = "azimuth";  // "azimuth": KITTI's ring-by-ring storage (data/rings.hpp);
                                         // "vertical_angle": A-LOAM's formula (VerticalAngleRings)
   int max_ring = 50;                 // A-LOAM uses rings 0..50 of the 64 (the lowest see mostly the car)
@@ -52,6 +56,7 @@ struct FeatureConfig {
   template <class V>
   void visit(V& v) {
     v("minimum_range", minimum_range, {0, 100});
+    v("maximum_range", maximum_range, {0, 1e9});
     v("ring_method", ring_method);
     v("max_ring", max_ring, {0, 1000});
     v("curvature_half_window", curvature_half_window, {1, 50});
