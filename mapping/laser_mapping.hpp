@@ -17,6 +17,7 @@ namespace sp {
 
 struct MappingConfig {
   static constexpr int kMaxNeighbours = 64;  // bound of `neighbours` (stack buffers of the searches)
+  static constexpr int kMaxRounds = 100;     // bound of `rounds`
   double line_leaf = 0.4;   // m; voxel leaf of the current less-sharp cloud and the map's edge points
   double plane_leaf = 0.8;  // m; A-LOAM's KITTI value; the StickyPillars paper uses 1.0
   int rounds = 2;           // association rounds, each followed by a Ceres solve
@@ -54,7 +55,7 @@ struct MappingConfig {
   void visit(V& v) {
     v("line_leaf", line_leaf, {0, 10});
     v("plane_leaf", plane_leaf, {0, 10});
-    v("rounds", rounds, {1, 100});
+    v("rounds", rounds, {1, kMaxRounds});
     v("neighbours", neighbours, {3, kMaxNeighbours});
     v("max_neighbour_dist_sq", max_neighbour_dist_sq, {0, 1e6});
     v("edge_eigen_ratio", edge_eigen_ratio, {1, 1e6});

@@ -1,5 +1,6 @@
 #include "mapping/odometry_pipeline.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/log.hpp"
@@ -12,7 +13,8 @@ MappingConfig mapping_for(const PipelineConfig& cfg, std::size_t frame_skip) {
   MappingConfig m = cfg.mapping;
   if (cfg.frontend == "stickypillars") {
     m.plane_leaf = cfg.stickypillars.mapping_plane_leaf;
-    m.rounds += cfg.stickypillars.mapping_rounds_per_skip * int(frame_skip - 1);
+    const std::size_t extra = std::size_t(cfg.stickypillars.mapping_rounds_per_skip) * (frame_skip - 1);
+    m.rounds = int(std::min<std::size_t>(MappingConfig::kMaxRounds, std::size_t(m.rounds) + extra));
   }
   return m;
 }
