@@ -92,7 +92,7 @@ struct MappingResult {
   int edge_matches = 0, plane_matches = 0;
   std::size_t map_edges = 0, map_planes = 0;  // in the matching neighbourhood
   // The smallest eigenvalue of the last round's normalised normal equations (see MappingConfig) and the
-  // number of directions below min_observability (0 when the scan was not matched).
+  // number of directions below min_observability (0 when the scan was not matched or fit poorly).
   double observability = 0;
   int degenerate_directions = 0;
   double fit_fraction = 0;  // matched / downsampled feature points in the last round
@@ -108,8 +108,8 @@ class LaserMapping {
 
   // Refines the scan with odometry pose T_wodom_curr against the map, updates T_wmap_wodom and adds the
   // scan's features to the map. With T_w_second (a world pose close to the corrected odometry pose, such as
-  // the constant-velocity prediction) the refinement is also run from there and the one that matches more
-  // feature points is kept.
+  // the constant-velocity prediction) the refinement is also run from there and the one with the lower
+  // truncated cost (MappingResult::score) is kept.
   MappingResult process(const Features& features, const Pose& T_wodom_curr, const Pose* T_w_second = nullptr);
 
   const Pose& T_wmap_wodom() const { return T_wmap_wodom_; }
