@@ -38,6 +38,11 @@ double rotation_angle(const Eigen::Matrix3d& R) {
   return std::acos(c);
 }
 
+PoseGap pose_gap(const Pose& A, const Pose& B) {
+  return {(A.translation() - B.translation()).norm(),
+          rotation_angle(A.rotation().transpose() * B.rotation()) * 180.0 / M_PI};
+}
+
 std::string format_kitti_pose(const Pose& T) {
   const auto v = pose_to_row_major(T);
   std::string out;

@@ -21,6 +21,13 @@ Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& M);
 // Geodesic rotation angle in radians of R (acos((trace - 1) / 2), clamped).
 double rotation_angle(const Eigen::Matrix3d& R);
 
+// How far apart two poses are: translation distance and the rotation angle between them.
+struct PoseGap {
+  double metres = 0, degrees = 0;
+  bool exceeds(double max_metres, double max_degrees) const { return metres > max_metres || degrees > max_degrees; }
+};
+PoseGap pose_gap(const Pose& A, const Pose& B);
+
 // "r00 r01 r02 tx r10 ... tz" with %e precision as in the KITTI devkit files.
 std::string format_kitti_pose(const Pose& T);
 

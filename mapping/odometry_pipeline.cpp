@@ -1,7 +1,6 @@
 #include "mapping/odometry_pipeline.hpp"
 
 #include <algorithm>
-#include <cmath>
 
 #include "common/log.hpp"
 
@@ -73,9 +72,7 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud) {
     const Pose T_w_guess = mapping_.T_wmap_wodom() * r.T_wodom_curr;
     const StickyPillarsFrontEndConfig& spc = cfg_.stickypillars;
     const bool check = cfg_.frontend == "stickypillars" && spc.second_guess && mapped_frames_ > 1 &&
-                       ((T_w_guess.translation() - T_w_predicted.translation()).norm() > spc.second_guess_gap_m ||
-                        rotation_angle(T_w_guess.linear().transpose() * T_w_predicted.linear()) * 180.0 / M_PI >
-                            spc.second_guess_gap_deg);
+                       pose_gap(T_w_guess, T_w_predicted).exceeds(spc.second_guess_gap_m, spc.second_guess_gap_deg);
     const MappingResult m = mapping_.process(features, r.T_wodom_curr, check ? &T_w_predicted : nullptr);
     r.second_guess_tried = check;
     r.second_guess_kept = m.second_guess_kept;

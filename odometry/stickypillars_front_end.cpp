@@ -70,13 +70,11 @@ FrontEndResult StickyPillarsFrontEnd::estimate(const PointCloud& cloud, const Fe
 
   const Pose T(last_match_.T_a_b);  // maps the current scan (B) into the last one (A): T_last_curr
   if (has_motion_) {
-    const Pose P = predicted.T_last_curr();
-    const double gap_m = (T.translation() - P.translation()).norm();
-    const double gap_deg = rotation_angle(P.rotation().transpose() * T.rotation()) * 180.0 / M_PI;
-    if (gap_m > cfg_.max_prediction_gap_m || gap_deg > cfg_.max_prediction_gap_deg)
+    const PoseGap gap = pose_gap(predicted.T_last_curr(), T);
+    if (gap.exceeds(cfg_.max_prediction_gap_m, cfg_.max_prediction_gap_deg))
       return fall_back(curr, predicted,
-                       "matcher disagrees with the motion prediction by " + std::to_string(gap_m) + " m, " +
-                           std::to_string(gap_deg) + " deg");
+                       "matcher disagrees with the motion prediction by " + std::to_string(gap.metres) + " m, " +
+                           std::to_string(gap.degrees) + " deg");
   }
   if (loam_) loam_->estimate(curr);  // keeps the fallback's reference scan current
   FrontEndResult r;
