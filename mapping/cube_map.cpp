@@ -85,6 +85,7 @@ void CubeMap::insert(const PointCloud& edges, const PointCloud& planes, double e
       if (!inside(g)) continue;
       const std::size_t i = flat(g);
       (cubes_[i].*member).push_back(p);
+      ++points_;
       touched[i] = true;
     }
   };
@@ -94,10 +95,11 @@ void CubeMap::insert(const PointCloud& edges, const PointCloud& planes, double e
   // are the ones that can have changed.
   for (std::size_t i = 0; i < cubes_.size(); ++i) {
     if (!touched[i]) continue;
+    points_ -= cubes_[i].edges.size() + cubes_[i].planes.size();
     cubes_[i].edges = voxel_downsample(cubes_[i].edges, edge_leaf);
     cubes_[i].planes = voxel_downsample(cubes_[i].planes, plane_leaf);
+    points_ += cubes_[i].edges.size() + cubes_[i].planes.size();
   }
-  points_ = edge_points() + plane_points();
   if (cfg_.max_points > 0 && points_ > std::size_t(cfg_.max_points)) evict_farthest(sensor_position);
 }
 

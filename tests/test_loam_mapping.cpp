@@ -106,6 +106,7 @@ TEST(LoamCubeMap, ShiftsAndClearsTheFarSlice) {
   map.recentre(Eigen::Vector3d(400, 0, 0));  // column 18 = 21 - 3: shift once, column 0 falls off
   EXPECT_EQ(map.shifts(), 1u);
   EXPECT_EQ(map.edge_points(), 1u);
+  EXPECT_EQ(map.points(), 1u);  // the running count follows the shift
 
   sp::PointCloud edges, planes;
   map.gather(Eigen::Vector3d(400, 0, 0), edges, planes);
@@ -122,6 +123,7 @@ TEST(LoamCubeMap, RefiltersCubesOnInsertion) {
   EXPECT_EQ(map.plane_points(), 1u);  // all in one 0.8 m voxel
   map.insert({}, planes, 0.4, 0.8, Eigen::Vector3d::Zero());
   EXPECT_EQ(map.plane_points(), 1u);  // the map does not grow with repeated points
+  EXPECT_EQ(map.points(), 1u);        // ... nor its running count
 }
 
 TEST(LoamCubeMap, EvictsTheFarthestCubesBeyondThePointBudget) {
