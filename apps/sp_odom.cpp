@@ -27,21 +27,11 @@
 #include "common/progress.hpp"
 #include "data/frames.hpp"
 #include "data/sequence.hpp"
+#include "apps/odom_config.hpp"
 #include "mapping/odometry_pipeline.hpp"
 #include "simulator/dataset.hpp"
 
 namespace {
-
-struct OdomConfig {
-  sp::DatasetSourceConfig dataset;  // where the data comes from (simulator/dataset.hpp)
-  sp::PipelineConfig pipeline;
-
-  template <class V>
-  void visit(V& v) {
-    v.section("dataset", dataset);
-    pipeline.visit(v);  // the pipeline's keys at the top level of configs/aloam.yaml
-  }
-};
 
 void print_stage(const char* name, const sp::StageStats& s) {
   std::printf("  %-10s mean %7.2f ms   p95 %7.2f ms\n", name, s.mean(), s.percentile(95));
@@ -91,7 +81,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    OdomConfig cfg = sp::load_config<OdomConfig>(config_file);
+    sp::OdomConfig cfg = sp::load_config<sp::OdomConfig>(config_file);
     if (!frontend.empty()) cfg.pipeline.frontend = frontend;
     if (!weights.empty()) cfg.pipeline.stickypillars.weights = weights;
     sp::OdometryPipeline pipeline(cfg.pipeline, skip);  // rejects an unavailable front-end before any output

@@ -7,10 +7,10 @@
 #include <cmath>
 #include <vector>
 
+#include "apps/odom_config.hpp"
 #include "common/config.hpp"
 #include "common/log.hpp"
 #include "mapping/odometry_pipeline.hpp"
-#include "simulator/dataset.hpp"
 #include "simulator/simulator.hpp"
 #include "test_helpers.hpp"
 
@@ -193,22 +193,12 @@ TEST(LoamPipeline, UnusableConfigIsRejected) {
 
 // The shipped configs document every default: configs/aloam.yaml (all of A-LOAM's keys, front-end loam)
 // and configs/stickypillars.yaml (the StickyPillars keys) load into exactly the built-in defaults, so a
-// value changed in code but not in the YAML (or the reverse) fails here. The layout is sp_odom's.
-struct OdomFileConfig {
-  sp::DatasetSourceConfig dataset;
-  sp::PipelineConfig pipeline;
-  template <class V>
-  void visit(V& v) {
-    v.section("dataset", dataset);
-    pipeline.visit(v);
-  }
-};
-
+// value changed in code but not in the YAML (or the reverse) fails here. Loaded as sp_odom loads them.
 TEST(PipelineConfigFiles, ShippedConfigsAreTheDefaults) {
-  OdomFileConfig loam_defaults;
+  sp::OdomConfig loam_defaults;
   loam_defaults.pipeline.frontend = "loam";
-  const auto aloam = sp::load_config<OdomFileConfig>(std::string(SP_SOURCE_DIR) + "/configs/aloam.yaml");
+  const auto aloam = sp::load_config<sp::OdomConfig>(std::string(SP_SOURCE_DIR) + "/configs/aloam.yaml");
   EXPECT_EQ(sp::config_to_yaml(aloam), sp::config_to_yaml(loam_defaults));
-  const auto sticky = sp::load_config<OdomFileConfig>(std::string(SP_SOURCE_DIR) + "/configs/stickypillars.yaml");
-  EXPECT_EQ(sp::config_to_yaml(sticky), sp::config_to_yaml(OdomFileConfig{}));
+  const auto sticky = sp::load_config<sp::OdomConfig>(std::string(SP_SOURCE_DIR) + "/configs/stickypillars.yaml");
+  EXPECT_EQ(sp::config_to_yaml(sticky), sp::config_to_yaml(sp::OdomConfig{}));
 }
