@@ -109,8 +109,7 @@ void LaserMapping::measure_observability(const NormalEquations& h, MappingResult
 }
 
 MappingResult LaserMapping::process(const Features& features, const Pose& T_wodom_curr, const Pose* T_w_second) {
-  // Initial guess: the odometry pose corrected by the latest map-vs-odometry offset.
-  const Pose T_w_guess = T_wmap_wodom_ * T_wodom_curr;
+  const Pose T_w_guess = guess(T_wodom_curr);
   map_.recentre(T_w_guess.translation());
   map_.gather(T_w_guess.translation(), map_edges_, map_planes_);
   const PointCloud corners = voxel_downsample(features.less_sharp, cfg_.line_leaf);

@@ -113,6 +113,8 @@ class LaserMapping {
   MappingResult process(const Features& features, const Pose& T_wodom_curr, const Pose* T_w_second = nullptr);
 
   const Pose& T_wmap_wodom() const { return T_wmap_wodom_; }
+  // The initial guess of process(): the odometry pose corrected by the latest map-vs-odometry offset.
+  Pose guess(const Pose& T_wodom_curr) const { return T_wmap_wodom_ * T_wodom_curr; }
   const CubeMap& map() const { return map_; }
 
  private:

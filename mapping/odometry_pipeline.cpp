@@ -69,7 +69,7 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud) {
     stage.reset();
     // StickyPillars: a front-end pose far from the constant-velocity prediction is checked by the map.
     const Pose T_w_predicted = T_w_last_ * T_last_curr_;
-    const Pose T_w_guess = mapping_.T_wmap_wodom() * r.T_wodom_curr;
+    const Pose T_w_guess = mapping_.guess(r.T_wodom_curr);
     const StickyPillarsFrontEndConfig& spc = cfg_.stickypillars;
     const bool check = cfg_.frontend == "stickypillars" && spc.second_guess && mapped_frames_ > 1 &&
                        pose_gap(T_w_guess, T_w_predicted).exceeds(spc.second_guess_gap_m, spc.second_guess_gap_deg);
