@@ -57,7 +57,9 @@ std::map<std::string, std::string> ModelDims::to_metadata() const {
           {"layers", std::to_string(layers)},
           {"heads", std::to_string(heads)},
           {"bn_eps", std::to_string(bn_eps)},
-          {"position_scale", std::to_string(position_scale)}};
+          {"position_scale", std::to_string(position_scale)},
+          {"message_mlp", message_mlp ? "1" : "0"},
+          {"pointnet_pillars", pointnet_pillars ? "1" : "0"}};
 }
 
 ModelDims ModelDims::from_metadata(const SafeTensors& st) {
@@ -72,6 +74,15 @@ ModelDims ModelDims::from_metadata(const SafeTensors& st) {
   d.heads = st.meta_int("heads");
   d.bn_eps = st.meta_double("bn_eps");
   d.position_scale = st.meta_double("position_scale");
+  // Options added after the first files: absent means the paper's form.
+  auto flag = [&](const char* key) {
+    if (!st.metadata.count(key)) return false;
+    const int v = st.meta_int(key);
+    if (v != 0 && v != 1) throw Error(std::string("weights: metadata '") + key + "' must be 0 or 1, not " + std::to_string(v));
+    return v == 1;
+  };
+  d.message_mlp = flag("message_mlp");
+  d.pointnet_pillars = flag("pointnet_pillars");
   // Sanity bounds, not tunables: a hostile or corrupt header must not overflow input_dim() (an int) or
   // make the loader size absurd buffers; the paper's model is 128 points, 32 channels, 6 layers.
   constexpr int kMaxDim = 1 << 16;
@@ -101,7 +112,7 @@ std::vector<TensorSpec> model_tensor_specs(const ModelDims& d) {
   auto bn = [&](const std::string& name, std::int64_t ch) {
     for (const char* p : {".weight", ".bias", ".running_mean", ".running_var"}) s.push_back({name + p, {ch}});
   };
-  linear("pillar_encoder.linear", F, d.input_dim());
+  linear("pillar_encoder.linear", F, d.pillar_encoder_inputs());
   bn("pillar_encoder.bn", F);
   std::int64_t in = 3;
   for (std::size_t i = 0; i <= d.positional_widths.size(); ++i) {
@@ -110,8 +121,15 @@ std::vector<TensorSpec> model_tensor_specs(const ModelDims& d) {
     if (i < d.positional_widths.size()) bn(layer_name("positional_encoder", i) + ".bn", out);
     in = out;
   }
-  for (int l = 0; l < d.layers; ++l)
-    for (const char* p : {".query", ".key", ".value", ".merge"}) linear(layer_name("graph", std::size_t(l)) + p, F, F);
+  for (int l = 0; l < d.layers; ++l) {
+    const std::string name = layer_name("graph", std::size_t(l));
+    for (const char* p : {".query", ".key", ".value", ".merge"}) linear(name + p, F, F);
+    if (d.message_mlp) {
+      linear(name + ".mlp.0.linear", 2 * F, 2 * F);
+      bn(name + ".mlp.0.bn", 2 * F);
+      linear(name + ".mlp.1.linear", F, 2 * F);
+    }
+  }
   linear("final_projection", F, F);
   s.push_back({"bin_score", {}});
   return s;
@@ -147,7 +165,7 @@ StickyPillarsNet::StickyPillarsNet(const SafeTensors& weights) : dims_(ModelDims
   WeightReader r(weights);
   const int F = dims_.feature_dim;
   const float eps = float(dims_.bn_eps);
-  pillar_encoder_ = r.linear_bn("pillar_encoder", F, dims_.input_dim(), eps);
+  pillar_encoder_ = r.linear_bn("pillar_encoder", F, dims_.pillar_encoder_inputs(), eps);
   int in = 3;
   for (std::size_t i = 0; i <= dims_.positional_widths.size(); ++i) {
     const bool last = i == dims_.positional_widths.size();
@@ -164,6 +182,10 @@ StickyPillarsNet::StickyPillarsNet(const SafeTensors& weights) : dims_(ModelDims
     layer.key = permute_rows(r.linear(name + ".key", F, F), perm);
     layer.value = permute_rows(r.linear(name + ".value", F, F), perm);
     layer.merge = permute_columns(r.linear(name + ".merge", F, F), perm);
+    if (dims_.message_mlp) {  // its input is [n || message] in the file's channel order: not permuted
+      layer.mlp_hidden = r.linear_bn(name + ".mlp.0", 2 * F, 2 * F, eps);
+      layer.mlp_out = r.linear(name + ".mlp.1.linear", F, 2 * F);
+    }
     layer.cross = l % 2 == 1;  // Eq. 9: even layers self, odd layers cross
     layers_.push_back(std::move(layer));
   }
@@ -180,8 +202,21 @@ void StickyPillarsNet::encode(const Eigen::Matrix3Xf& kp, const Eigen::MatrixXf&
   if (pillars.rows() != dims_.input_dim() || pillars.cols() != kp.cols())
     throw Error("StickyPillarsNet: pillars are " + std::to_string(pillars.rows()) + " x " + std::to_string(pillars.cols()) +
                 ", the model needs " + std::to_string(dims_.input_dim()) + " x " + std::to_string(kp.cols()));
-  pillar_encoder_.apply(pillars, ws.state);  // Eq. 4 (BN folded)
-  relu(ws.state);
+  if (dims_.pointnet_pillars) {
+    // Each pillar column holds z points of 11 features, one after the other: as 11 x (z n) one column a point.
+    const int z = dims_.points_per_pillar;
+    const Eigen::Map<const Eigen::MatrixXf> points(pillars.data(), dims_.point_features, Eigen::Index(z) * kp.cols());
+    ws.point_features.noalias() = pillar_encoder_.W * points;
+    ws.point_features.colwise() += pillar_encoder_.b;
+    // ReLU and max over the pillar's points in one: the max starts at 0; zero padding is no point.
+    ws.state.setZero(dims_.feature_dim, kp.cols());
+    for (Eigen::Index i = 0; i < kp.cols(); ++i)
+      for (Eigen::Index k = i * z; k < (i + 1) * z; ++k)
+        if ((points.col(k).array() != 0.f).any()) ws.state.col(i) = ws.state.col(i).cwiseMax(ws.point_features.col(k));
+  } else {
+    pillar_encoder_.apply(pillars, ws.state);  // Eq. 4 (BN folded)
+    relu(ws.state);
+  }
   ws.hidden_a = kp / float(dims_.position_scale);  // Eq. 5
   for (std::size_t i = 0; i < positional_.size(); ++i) {
     positional_[i].apply(ws.hidden_a, ws.hidden_b);
@@ -209,6 +244,13 @@ void StickyPillarsNet::attention_delta(const AttentionLayer& layer, const Eigen:
                             ws.vt.data() + std::ptrdiff_t(h) * d * m, d, n, m, scale, ws.heads.data() + h * d, F,
                             ws.scratch.data());
   layer.merge.apply(ws.heads, ws.delta);  // W_0 [head_1 || ... || head_h] (Eq. 10)
+  if (!dims_.message_mlp) return;
+  ws.update_in.resize(2 * F, n);  // SuperGlue's update: MLP([n || message])
+  ws.update_in.topRows(F) = x;
+  ws.update_in.bottomRows(F) = ws.delta;
+  layer.mlp_hidden.apply(ws.update_in, ws.update_hidden);
+  relu(ws.update_hidden);
+  layer.mlp_out.apply(ws.update_hidden, ws.delta);
 }
 
 void StickyPillarsNet::scores(const Eigen::Matrix3Xf& kp_a, const Eigen::MatrixXf& pillars_a,

@@ -1,7 +1,9 @@
 #pragma once
 // The StickyPillars network (paper Sec. 3.1-3.3), inference only, in one place:
 //
-//   f'  = ReLU(BN(W_f f))                         pillar encoder, D = z * 11 -> D' (Eq. 4)
+//   f'  = ReLU(BN(W_f f))                         pillar encoder, D = z * 11 -> D' (Eq. 4); with metadata
+//                                                  pointnet_pillars = 1, PointNet's form instead: W_f (11 -> D')
+//                                                  shared over the pillar's points, ReLU, max over its points
 //   pi' = MLP_pi(pi / position_scale)              positional encoder 3 -> 32, 64, 128, 256 -> D' (Eq. 5),
 //                                                  Linear + BN + ReLU except the last (bare linear)
 //   n0  = pi' + f'                                 node state (Eq. 6)
@@ -10,9 +12,10 @@
 //   m   = W_m n                                    final projection (Eq. 12)
 //   S   = m_K^T m_L / sqrt(D')                     scores (Eq. 13, SuperGlue's scaling)
 //
-// Residual update: the paper's direct form n + W_0[heads] (Eq. 8, 10), NOT SuperGlue's message MLP
-// ([2D', 2D', D'] on [n, message]). The paper's layer count is the reason: 1 + 5 + 6 * 4 + 1 = 31 linear
-// layers is closest to its "33" (with the message MLP it would be 43), and it is the cheaper of the two.
+// Residual update: by default the paper's direct form n + W_0[heads] (Eq. 8, 10): its layer count
+// 1 + 5 + 6 * 4 + 1 = 31 linear layers is closest to the paper's "33". With metadata message_mlp = 1 it is
+// SuperGlue's n + MLP([n || W_0[heads]]), 2D' -> 2D' (BN folded, ReLU) -> D' (43 linear layers), which adds
+// a non-linearity between the softmaxes. models/README.md compares both options with the paper's forms.
 //
 // Heads (SuperGlue's split): head width d = D' / h; head j owns the interleaved channels j, j + h, j + 2h...
 // of q, k, v and of W_0's input; logits are scaled by 1 / sqrt(d). At load time the rows of W_q, W_k, W_v
@@ -23,6 +26,7 @@
 //   pillar_encoder.linear.{weight,bias}, pillar_encoder.bn.{weight,bias,running_mean,running_var}
 //   positional_encoder.<i>.linear.*, positional_encoder.<i>.bn.* (i < last), positional_encoder.<last>.linear.*
 //   graph.<l>.{query,key,value,merge}.{weight,bias}
+//   graph.<l>.mlp.0.linear.*, graph.<l>.mlp.0.bn.*, graph.<l>.mlp.1.linear.* (only with message_mlp)
 //   final_projection.{weight,bias}
 //   bin_score (shape [] or [1]; the dustbin scalar, SuperGlue initialises it to 1.0)
 // Metadata (strings): see ModelDims::to_metadata.
@@ -45,8 +49,11 @@ struct ModelDims {
   int heads = 8;                // h
   double bn_eps = 1e-5;         // PyTorch's BatchNorm default
   double position_scale = 1.0;  // key-point coordinates are divided by this before the positional MLP
+  bool message_mlp = false;     // SuperGlue's message MLP in each graph layer (absent from older files: 0)
+  bool pointnet_pillars = false;  // pillar encoder over each point + max-pool (absent from older files: 0)
 
   int input_dim() const { return points_per_pillar * point_features; }
+  int pillar_encoder_inputs() const { return pointnet_pillars ? point_features : input_dim(); }
   int head_dim() const { return feature_dim / heads; }
   std::map<std::string, std::string> to_metadata() const;
   // Throws sp::Error naming the key when one is missing, malformed or inconsistent.
@@ -71,10 +78,11 @@ class StickyPillarsNet {
  private:
   struct AttentionLayer {
     Linear query, key, value, merge;  // head-contiguous channel order (see above)
+    Linear mlp_hidden, mlp_out;       // message MLP (message_mlp only): 2D' -> 2D' (BN folded) -> D'
     bool cross = false;
   };
   struct Workspace {
-    Eigen::MatrixXf state, delta, q, kt, vt, heads, hidden_a, hidden_b, desc;
+    Eigen::MatrixXf state, delta, q, kt, vt, heads, hidden_a, hidden_b, desc, update_in, update_hidden, point_features;
     std::vector<float> scratch;
   };
 

@@ -55,7 +55,18 @@ struct Reference {
     return x;
   }
   Eigen::MatrixXf encode(const Eigen::Matrix3Xf& kp, const Eigen::MatrixXf& pillars) const {
-    Eigen::MatrixXf f = bn("pillar_encoder.bn", lin("pillar_encoder.linear", pillars)).cwiseMax(0.f);
+    Eigen::MatrixXf f;
+    if (d.pointnet_pillars) {  // every point through the layer, ReLU, max over the pillar's non-zero points
+      f = Eigen::MatrixXf::Zero(d.feature_dim, pillars.cols());
+      for (Eigen::Index i = 0; i < pillars.cols(); ++i)
+        for (int k = 0; k < d.points_per_pillar; ++k) {
+          const Eigen::MatrixXf p = pillars.block(k * d.point_features, i, d.point_features, 1);
+          if (p.cwiseAbs().maxCoeff() == 0.f) continue;
+          f.col(i) = f.col(i).cwiseMax(bn("pillar_encoder.bn", lin("pillar_encoder.linear", p)).cwiseMax(0.f));
+        }
+    } else {
+      f = bn("pillar_encoder.bn", lin("pillar_encoder.linear", pillars)).cwiseMax(0.f);
+    }
     Eigen::MatrixXf h = kp / float(d.position_scale);
     const std::size_t L = d.positional_widths.size();
     for (std::size_t i = 0; i <= L; ++i) {
@@ -82,7 +93,11 @@ struct Reference {
         const Eigen::VectorXf prob = p / p.sum();
         for (int c = 0; c < hd; ++c) out(c * H + j, i) = v.row(c * H + j).dot(prob);
       }
-    return lin(n + ".merge", out);
+    const Eigen::MatrixXf message = lin(n + ".merge", out);
+    if (!d.message_mlp) return message;
+    Eigen::MatrixXf cat(2 * d.feature_dim, x.cols());
+    cat << x, message;  // SuperGlue's update: MLP([n || message]), BN unfolded here
+    return lin(n + ".mlp.1.linear", bn(n + ".mlp.0.bn", lin(n + ".mlp.0.linear", cat)).cwiseMax(0.f));
   }
   Eigen::MatrixXf scores(const Eigen::Matrix3Xf& ka, const Eigen::MatrixXf& pa, const Eigen::Matrix3Xf& kb,
                          const Eigen::MatrixXf& pb) const {
@@ -122,19 +137,30 @@ TEST(MatcherModel, FoldedBatchNormEqualsUnfolded) {
 }
 
 TEST(MatcherModel, HeadsSplitAsSpecified) {
-  // Head widths 4 (the fused kernel path), 8 and 2 (the generic paths).
-  for (int heads : {4, 2, 8}) {
+  // Head widths 4 (the fused kernel path), 8 and 2 (the generic paths); then 4 with the message MLP, with
+  // the PointNet pillar encoder, and with both.
+  struct Variant {
+    int heads;
+    bool message_mlp, pointnet_pillars;
+  };
+  for (const Variant v : {Variant{4, false, false}, {2, false, false}, {8, false, false}, {4, true, false},
+                          {4, false, true}, {4, true, true}}) {
     ModelDims d = small_dims();
-    d.heads = heads;
+    d.heads = v.heads;
+    d.message_mlp = v.message_mlp;
+    d.pointnet_pillars = v.pointnet_pillars;
     const SafeTensors st = random_model(d, 5);
     const StickyPillarsNet net(st);
-    const Inputs in = random_inputs(d, 7, 9);
+    Inputs in = random_inputs(d, 7, 9);
+    in.pa.col(1).tail(2 * d.point_features).setZero();  // zero padding: a pillar of fewer points ...
+    in.pb.col(2).setZero();                            // ... and an empty one
     Eigen::MatrixXf s;
     net.scores(in.ka, in.pa, in.kb, in.pb, s);
     const Eigen::MatrixXf ref = Reference{st, d}.scores(in.ka, in.pa, in.kb, in.pb);
     ASSERT_EQ(s.rows(), 7);
     ASSERT_EQ(s.cols(), 9);
-    EXPECT_LT((s - ref).cwiseAbs().maxCoeff(), 1e-4f * std::max(1.f, ref.cwiseAbs().maxCoeff())) << heads << " heads";
+    EXPECT_LT((s - ref).cwiseAbs().maxCoeff(), 1e-4f * std::max(1.f, ref.cwiseAbs().maxCoeff())) << v.heads << " heads, message MLP " << v.message_mlp
+                                                                         << ", PointNet pillars " << v.pointnet_pillars;
     EXPECT_FLOAT_EQ(net.bin_score(), 1.f);
   }
 }
@@ -182,6 +208,21 @@ TEST(MatcherWeights, RoundTripAndRejections) {
     EXPECT_EQ(back.tensors.at(name).data, t.data) << name;
   }
   EXPECT_EQ(StickyPillarsNet::from_file(good).dims().feature_dim, 16);
+  EXPECT_FALSE(StickyPillarsNet::from_file(good).dims().message_mlp);
+
+  // files written before the message_mlp key load as the paper's update; a bad value is named
+  SafeTensors old = st;
+  old.metadata.erase("message_mlp");
+  const std::string old_path = (dir / "old.safetensors").string();
+  write_safetensors(old_path, old);
+  EXPECT_FALSE(StickyPillarsNet::from_file(old_path).dims().message_mlp);
+  old.metadata["message_mlp"] = "2";
+  write_safetensors(old_path, old);
+  expect_error_naming(old_path, "message_mlp");
+  // the option on, without the MLP's tensors: the missing one is named
+  old.metadata["message_mlp"] = "1";
+  write_safetensors(old_path, old);
+  expect_error_naming(old_path, "missing tensor 'graph.0.mlp.0.");
 
   // truncated: the last bytes of the data section are missing
   const std::string truncated = (dir / "truncated.safetensors").string();

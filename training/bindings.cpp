@@ -7,6 +7,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <filesystem>
 #include <random>
 
 #include "common/config.hpp"
@@ -53,14 +54,26 @@ Eigen::Matrix3Xf keypoints_from_numpy(const RowMatrixXf& kp) {
   return kp.transpose();
 }
 
-MatcherConfig matcher_config(const std::string& path) {
-  return path.empty() ? MatcherConfig{} : load_config<MatcherConfig>(path);
+// Training asks for the config twice a pair: a file is parsed again only when its path or time changes.
+const MatcherConfig& matcher_config(const std::string& path) {
+  static std::string cached_path;
+  static std::filesystem::file_time_type cached_time;
+  static MatcherConfig cached;
+  static bool valid = false;
+  std::error_code ec;
+  const auto time = path.empty() ? std::filesystem::file_time_type{} : std::filesystem::last_write_time(path, ec);
+  if (!valid || path != cached_path || ec || time != cached_time) {
+    valid = false;  // stays invalid when loading throws
+    cached = path.empty() ? MatcherConfig{} : load_config<MatcherConfig>(path);
+    cached_path = path, cached_time = time, valid = !ec;
+  }
+  return cached;
 }
 
 // Features of one frame (Sec. 3.1) under a training augmentation (training/augment.hpp).
 py::dict describe(const Points& points, const Eigen::Matrix3d& rotation, double dropout, double jitter,
                   unsigned seed, int points_per_pillar, const std::string& config) {
-  const MatcherConfig cfg = matcher_config(config);
+  const MatcherConfig& cfg = matcher_config(config);
   AugmentedFeatures f =
       augmented_features(cloud_from_numpy(points), {rotation, dropout, jitter, seed}, points_per_pillar, cfg);
   py::dict d;

@@ -50,6 +50,16 @@ def parse():
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--config", default="", help="matcher YAML (key-points, pillars); default: built-in")
     p.add_argument("--resume", action="store_true")
+    p.add_argument("--pointnet-pillars", action="store_true",
+                   help="pillar encoder shared over a pillar's points + max-pool (metadata pointnet_pillars = 1)")
+    p.add_argument("--message-mlp", action="store_true",
+                   help="SuperGlue's message MLP in every graph layer (metadata message_mlp = 1)")
+    p.add_argument("--init", default="",
+                   help="start from the model of this checkpoint.pt (fine-tuning: fresh optimiser and schedule)")
+    p.add_argument("--max-yaw-deg", type=float, default=AugmentConfig.max_yaw_deg,
+                   help="random yaw of the whole pair (the sensor frame's orientation), up to +-this")
+    p.add_argument("--max-relative-yaw-deg", type=float, default=AugmentConfig.max_relative_yaw_deg,
+                   help="extra random yaw of each scan, up to +-this")
     p.add_argument("--no-augment", action="store_true")
     return p.parse_args()
 
@@ -83,7 +93,7 @@ def main():
     device = torch.device("cuda" if torch.cuda.is_available() else "cpu")
     os.makedirs(a.out, exist_ok=True)
     c = core()
-    dims = ModelDims()
+    dims = ModelDims(message_mlp=a.message_mlp, pointnet_pillars=a.pointnet_pillars)
     train = PairSource(a.root, a.train.split(","), a.min_delta, a.max_delta, dims.points_per_pillar, a.config)
     val = PairSource(a.root, a.val.split(","), a.min_delta, a.max_delta, dims.points_per_pillar, a.config)
     net = StickyPillarsNet(dims).to(device)
@@ -98,11 +108,17 @@ def main():
         print(f"resumed at step {state['step']} ({state['elapsed'] / 3600:.2f} h trained)", file=sys.stderr)
     elif a.resume:
         print(f"no checkpoint at {ckpt}: starting fresh", file=sys.stderr)
+    if a.init and not (a.resume and os.path.exists(ckpt)):
+        if not os.path.exists(a.init):
+            raise SystemExit(f"--init {a.init}: no such checkpoint")
+        net.load_state_dict(torch.load(a.init, map_location=device)["model"])
+        print(f"initialised from {a.init}", file=sys.stderr)
+    augment = AugmentConfig(max_yaw_deg=a.max_yaw_deg, max_relative_yaw_deg=a.max_relative_yaw_deg)
     with open(os.path.join(a.out, "config.json"), "w") as f:
-        json.dump({**vars(a), "dims": dims.metadata(), "augment": vars(AugmentConfig())}, f, indent=1)
+        json.dump({**vars(a), "dims": dims.metadata(), "augment": vars(augment)}, f, indent=1)
     rng = random.Random()
     rng.setstate(state["rng"])
-    aug = None if a.no_augment else AugmentConfig()
+    aug = None if a.no_augment else augment
     print(f"validation set: {a.val_pairs} pairs of {a.val}", file=sys.stderr)
     val_pairs = validation_set(val, a.val_pairs)
     log = open(os.path.join(a.out, "log.jsonl"), "a")

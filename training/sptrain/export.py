@@ -17,7 +17,7 @@ def state_tensors(model):
         if name.endswith("num_batches_tracked"):
             continue
         if name == FOLDED:
-            t = t / model.pillar_scale[None, :]
+            t = t / model.pillar_scale[None, : t.shape[1]]
         out[name] = t.detach().to(torch.float32).cpu().numpy()
     return out
 
@@ -69,4 +69,4 @@ def load_into(model, path):
     state = model.state_dict()
     for name, a in tensors.items():
         t = torch.from_numpy(a.copy()).reshape(state[name].shape)
-        state[name].copy_(t * model.pillar_scale[None, :] if name == FOLDED else t)
+        state[name].copy_(t * model.pillar_scale[None, : t.shape[1]] if name == FOLDED else t)

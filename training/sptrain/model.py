@@ -7,6 +7,10 @@
     m   = W_m n;  S = m_A^T m_B / sqrt(D')                                            (Eq. 12-13)
     log P = Sinkhorn(S, dustbin a), log domain                                        (Eq. 14)
 
+Two options, each a metadata flag of the weight file that the C++ model reads too: message_mlp (SuperGlue's
+update MLP in every graph layer) and pointnet_pillars (the pillar encoder on every point, then the maximum
+over the pillar, instead of one layer over the flattened stack of Eq. 4).
+
 Heads are SuperGlue's interleaved split (head j owns channels j, j + h, ...), logits / sqrt(D'/h). The
 parameter names are the safetensors names the C++ loader expects (export.py writes them).
 """
@@ -28,13 +32,16 @@ class ModelDims:
     heads: int = 8                     # h
     bn_eps: float = 1e-5
     position_scale: float = 20.0       # key-point coordinates (m) / this before the positional MLP
+    message_mlp: bool = False          # SuperGlue's update MLP([2D', 2D', D']) on [n, message] (see Attention)
+    pointnet_pillars: bool = False     # pillar encoder shared over the points + max-pool instead of Eq. 4
 
     def metadata(self):
         return {"format": "stickypillars", "points_per_pillar": str(self.points_per_pillar),
                 "point_features": str(self.point_features), "feature_dim": str(self.feature_dim),
                 "positional_widths": ",".join(str(w) for w in self.positional_widths),
                 "layers": str(self.layers), "heads": str(self.heads), "bn_eps": repr(self.bn_eps),
-                "position_scale": repr(self.position_scale)}
+                "position_scale": repr(self.position_scale), "message_mlp": str(int(self.message_mlp)),
+                "pointnet_pillars": str(int(self.pointnet_pillars))}
 
 
 class LinearBN(nn.Module):
@@ -62,10 +69,17 @@ class Bare(nn.Module):
 
 
 class Attention(nn.Module):
-    def __init__(self, dim, heads):
+    """One graph layer. The paper's update is the attention output itself, n <- n + W_0[heads] (Eq. 8, 10);
+    with message_mlp (SuperGlue's) it is n <- n + MLP([n || W_0[heads]]), 2D' -> 2D' (BN, ReLU) -> D'."""
+
+    def __init__(self, dim, heads, message_mlp=False, eps=1e-5):
         super().__init__()
         self.heads = heads
         self.query, self.key, self.value, self.merge = (nn.Linear(dim, dim) for _ in range(4))
+        self.mlp = None
+        if message_mlp:
+            self.mlp = nn.ModuleList([LinearBN(2 * dim, 2 * dim, eps), Bare(2 * dim, dim)])
+            nn.init.constant_(self.mlp[1].linear.bias, 0.0)  # SuperGlue: the update starts near zero
 
     def forward(self, x, source):  # (B, n, F), (B, m, F) -> the residual delta (B, n, F)
         B, n, F = x.shape
@@ -77,7 +91,10 @@ class Attention(nn.Module):
         q, k, v = split(self.query(x)), split(self.key(source)), split(self.value(source))
         a = torch.softmax(q @ k.transpose(-1, -2) / math.sqrt(d), dim=-1)
         heads = (a @ v).permute(0, 2, 3, 1).reshape(B, n, F)  # back to channel c * h + j
-        return self.merge(heads)
+        message = self.merge(heads)
+        if self.mlp is None:
+            return message
+        return self.mlp[1](self.mlp[0](torch.cat([x, message], -1)))
 
 
 def log_sinkhorn(scores, bin_score, iterations):
@@ -112,11 +129,12 @@ class StickyPillarsNet(nn.Module):
         F, eps = dims.feature_dim, dims.bn_eps
         scale = torch.tensor(PILLAR_FEATURE_SCALE[: dims.point_features]).repeat(dims.points_per_pillar)
         self.register_buffer("pillar_scale", scale, persistent=False)
-        self.pillar_encoder = LinearBN(dims.points_per_pillar * dims.point_features, F, eps)
+        pillar_in = dims.point_features if dims.pointnet_pillars else dims.points_per_pillar * dims.point_features
+        self.pillar_encoder = LinearBN(pillar_in, F, eps)
         widths = [3] + list(dims.positional_widths)
         self.positional_encoder = nn.ModuleList(
             [LinearBN(widths[i], widths[i + 1], eps) for i in range(len(widths) - 1)] + [Bare(widths[-1], F)])
-        self.graph = nn.ModuleList([Attention(F, dims.heads) for _ in range(dims.layers)])
+        self.graph = nn.ModuleList([Attention(F, dims.heads, dims.message_mlp, eps) for _ in range(dims.layers)])
         self.final_projection = nn.Linear(F, F)
         self.bin_score = nn.Parameter(torch.tensor(1.0))
 
@@ -124,7 +142,14 @@ class StickyPillarsNet(nn.Module):
         p = kp / self.dims.position_scale
         for layer in self.positional_encoder:
             p = layer(p)
-        return self.pillar_encoder(pillars / self.pillar_scale) + p
+        f = pillars / self.pillar_scale
+        if not self.dims.pointnet_pillars:
+            return self.pillar_encoder(f) + p
+        B, n = f.shape[:2]
+        pts = f.view(B, n * self.dims.points_per_pillar, self.dims.point_features)
+        real = (pillars.view_as(pts) != 0).any(-1, keepdim=True)  # zero padding is no point
+        h = self.pillar_encoder(pts) * real  # ReLU output >= 0: padding contributes 0 to the max
+        return h.view(B, n, self.dims.points_per_pillar, -1).amax(2) + p
 
     def scores(self, kp_a, pillars_a, kp_b, pillars_b):
         a, b = self.encode(kp_a, pillars_a), self.encode(kp_b, pillars_b)

@@ -29,8 +29,9 @@ def torch_log_p(net, kp_a, pa, kp_b, pb, iterations):
         return net(t(kp_a), t(pa), t(kp_b), t(pb), iterations)[0].numpy()
 
 
-def test_parity_on_random_inputs(c, tmp_path):
-    dims = ModelDims(points_per_pillar=16)
+@pytest.mark.parametrize("message_mlp,pointnet_pillars", [(False, False), (True, False), (False, True), (True, True)])
+def test_parity_on_random_inputs(c, tmp_path, message_mlp, pointnet_pillars):
+    dims = ModelDims(points_per_pillar=16, message_mlp=message_mlp, pointnet_pillars=pointnet_pillars)
     net = random_net(dims, 1)
     path = str(tmp_path / "w.safetensors")
     export_model(net, path)
@@ -39,6 +40,8 @@ def test_parity_on_random_inputs(c, tmp_path):
     kp_b = rng.uniform(-30, 30, (90, 3)).astype(np.float32)
     pa = rng.normal(0, 2, (120, 16 * 11)).astype(np.float32)
     pb = rng.normal(0, 2, (90, 16 * 11)).astype(np.float32)
+    pa[1, -2 * 11:] = 0  # zero padding: a pillar of 14 points ...
+    pb[2] = 0            # ... and an empty one
     ref = torch_log_p(net, kp_a, pa, kp_b, pb, 100)
     assert ref.shape == (121, 91)
     for log_domain in (True, False):
