@@ -29,9 +29,10 @@ def test_metadata_names_the_training(c):
     assert os.path.getsize(WEIGHTS) < 1_000_000  # about 0.5 MB
 
 
-# Floors at the shipped weights' level (measured on these pairs: 73 % at delta 1), below
-# the issue's targets of 90 / 80 % (models/README.md): they guard against regressions, not the target.
-@pytest.mark.parametrize("delta,min_precision", [(1, 0.6), (5, 0.2)])
+# Floors below the shipped weights' level (measured on these pairs: 81 % at delta 1, 52 % at delta 5; the
+# weights before them 73 % at delta 1) and below the issue's targets of 90 / 80 % (models/README.md): they
+# guard against regressions, not the target.
+@pytest.mark.parametrize("delta,min_precision", [(1, 0.7), (5, 0.4)])
 def test_simulated_pairs(c, sim_root, matcher, delta, min_precision):
     s = c.Sequence(sim_root, "07")
     kept, correct = 0, 0.0
