@@ -87,6 +87,15 @@ def validate(net, c, pairs, device, min_confidence, iterations=100):
     return summarise(rows)
 
 
+def load_model(net, state, path):
+    """A checkpoint of another network (other --message-mlp / --pointnet-pillars) is named, not a traceback."""
+    try:
+        net.load_state_dict(state)
+    except RuntimeError as e:
+        raise SystemExit(f"{path}: not a checkpoint of this network ({net.dims.metadata()}): "
+                         f"{str(e).splitlines()[0]}")
+
+
 def main():
     a = parse()
     torch.set_num_threads(a.threads)
@@ -102,7 +111,7 @@ def main():
     ckpt = os.path.join(a.out, "checkpoint.pt")
     if a.resume and os.path.exists(ckpt):
         saved = torch.load(ckpt, map_location=device)
-        net.load_state_dict(saved["model"])
+        load_model(net, saved["model"], ckpt)
         opt.load_state_dict(saved["optimizer"])
         state = saved["state"]
         print(f"resumed at step {state['step']} ({state['elapsed'] / 3600:.2f} h trained)", file=sys.stderr)
@@ -111,7 +120,7 @@ def main():
     if a.init and not (a.resume and os.path.exists(ckpt)):
         if not os.path.exists(a.init):
             raise SystemExit(f"--init {a.init}: no such checkpoint")
-        net.load_state_dict(torch.load(a.init, map_location=device)["model"])
+        load_model(net, torch.load(a.init, map_location=device)["model"], a.init)
         print(f"initialised from {a.init}", file=sys.stderr)
     augment = AugmentConfig(max_yaw_deg=a.max_yaw_deg, max_relative_yaw_deg=a.max_relative_yaw_deg)
     with open(os.path.join(a.out, "config.json"), "w") as f:
