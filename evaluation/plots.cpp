@@ -90,9 +90,10 @@ std::string svg_line_chart(const std::string& title, const std::string& x_label,
        "\" fill=\"none\" stroke=\"black\"/>\n";
   o += "<text x=\"" + num(ml + pw / 2) + "\" y=\"" + num(height - 12.0) + "\" text-anchor=\"middle\">" + escape(x_label) + "</text>\n";
   o += "<text transform=\"translate(16," + num(mt + ph / 2) + ") rotate(-90)\" text-anchor=\"middle\">" + escape(y_label) + "</text>\n";
-  // Series and legend.
-  for (std::size_t k = 0; k < series.size(); ++k) {
-    const auto& s = series[k];
+  // Series, then the legend on a white box above them (a legend over a line must stay readable).
+  std::size_t longest = 0;
+  for (const auto& s : series) {
+    longest = std::max(longest, s.name.size());
     std::string pts;
     for (const auto& [x, y] : s.points) pts += num(X(x)) + "," + num(Y(y)) + " ";
     o += "<polyline fill=\"none\" stroke=\"" + s.color + "\" stroke-width=\"1.8\"" +
@@ -100,10 +101,17 @@ std::string svg_line_chart(const std::string& title, const std::string& x_label,
     if (s.points.size() <= 30)
       for (const auto& [x, y] : s.points)
         o += "<circle cx=\"" + num(X(x)) + "\" cy=\"" + num(Y(y)) + "\" r=\"3\" fill=\"" + s.color + "\"/>\n";
+  }
+  if (!series.empty())
+    o += "<rect x=\"" + num(ml + 4) + "\" y=\"" + num(mt + 4) + "\" width=\"" + num(44 + 7.0 * double(longest)) +
+         "\" height=\"" + num(8 + 16.0 * double(series.size())) +
+         "\" fill=\"white\" fill-opacity=\"0.85\" stroke=\"#bbbbbb\"/>\n";
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    const auto& s = series[k];
     const double ly = mt + 16 + 16.0 * double(k);
     o += "<line x1=\"" + num(ml + 10) + "\" y1=\"" + num(ly - 4) + "\" x2=\"" + num(ml + 34) + "\" y2=\"" + num(ly - 4) +
-         "\" stroke=\"" + s.color + "\" stroke-width=\"2\"/><text x=\"" + num(ml + 40) + "\" y=\"" + num(ly) + "\">" +
-         escape(s.name) + "</text>\n";
+         "\" stroke=\"" + s.color + "\" stroke-width=\"2\"" + (s.dashed ? " stroke-dasharray=\"6,3\"" : "") +
+         "/><text x=\"" + num(ml + 40) + "\" y=\"" + num(ly) + "\">" + escape(s.name) + "</text>\n";
   }
   return o + "</svg>\n";
 }

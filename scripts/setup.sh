@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs exactly the Debian 12 packages the project needs that are missing.
-# Idempotent and quiet when everything is present. Usage: scripts/setup.sh [--with-python] [--with-fuzz]
+# Idempotent and quiet when everything is present. Usage: scripts/setup.sh [--with-python] [--with-fuzz] [--with-docs]
 set -euo pipefail
 
 PACKAGES=(
@@ -15,13 +15,17 @@ PYTHON_PACKAGES=(python3-torch python3-numpy python3-pytest pybind11-dev python3
 # The libFuzzer targets ([reliability], scripts/fuzz.sh) need clang and its runtime libraries.
 FUZZ_PACKAGES=(clang libclang-rt-14-dev)
 
+# PNG copies of the SVG figures in docs/ (scripts/run_experiments.py) need rsvg-convert.
+DOCS_PACKAGES=(librsvg2-bin)
+
 want=("${PACKAGES[@]}")
 [[ "${SP_WITH_PYTHON:-0}" == "1" ]] && want+=("${PYTHON_PACKAGES[@]}")
 for arg in "$@"; do
   case "$arg" in
     --with-python) want+=("${PYTHON_PACKAGES[@]}") ;;
     --with-fuzz) want+=("${FUZZ_PACKAGES[@]}") ;;
-    *) echo "setup: unknown option '$arg' (--with-python, --with-fuzz)" >&2; exit 2 ;;
+    --with-docs) want+=("${DOCS_PACKAGES[@]}") ;;
+    *) echo "setup: unknown option '$arg' (--with-python, --with-fuzz, --with-docs)" >&2; exit 2 ;;
   esac
 done
 
