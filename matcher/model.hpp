@@ -48,7 +48,9 @@ struct ModelDims {
   int layers = 6;               // l_max
   int heads = 8;                // h
   double bn_eps = 1e-5;         // PyTorch's BatchNorm default
-  double position_scale = 1.0;  // key-point coordinates are divided by this before the positional MLP
+  // Key-point coordinates (m) are divided by this before the positional MLP: 20 m brings a scan's
+  // key-points to O(1) inputs. The trainer's default (training/sptrain/model.py; a test checks they agree).
+  double position_scale = 20.0;
   bool message_mlp = false;     // SuperGlue's message MLP in each graph layer (absent from older files: 0)
   bool pointnet_pillars = false;  // pillar encoder over each point + max-pool (absent from older files: 0)
 
@@ -107,7 +109,8 @@ struct TensorSpec {
 };
 std::vector<TensorSpec> model_tensor_specs(const ModelDims& dims);
 
-// A model with random weights and BatchNorm statistics (tests, benchmarks; until [train] ships weights).
+// A model with random weights and BatchNorm statistics: tests and benchmarks that must not depend on
+// what the shipped weights learned.
 SafeTensors random_model(const ModelDims& dims, unsigned seed);
 
 }  // namespace sp

@@ -144,6 +144,33 @@ py::dict match_result_to_dict(const MatchResult& r) {
   return d;
 }
 
+// The C++ defaults of every parameter the Python side also names, so that a test can check that both agree
+// (training/tests/test_defaults.py).
+py::dict defaults() {
+  const ModelDims md;
+  const MatcherConfig mc;
+  const GroundTruthConfig gt;
+  py::dict model;
+  model["points_per_pillar"] = md.points_per_pillar;
+  model["point_features"] = md.point_features;
+  model["feature_dim"] = md.feature_dim;
+  model["positional_widths"] = md.positional_widths;
+  model["layers"] = md.layers;
+  model["heads"] = md.heads;
+  model["bn_eps"] = md.bn_eps;
+  model["position_scale"] = md.position_scale;
+  model["message_mlp"] = md.message_mlp;
+  model["pointnet_pillars"] = md.pointnet_pillars;
+  py::dict d;
+  d["model"] = model;
+  d["match_distance"] = gt.match_distance;
+  d["unmatched_distance"] = gt.unmatched_distance;
+  d["min_confidence"] = mc.matching.min_confidence;
+  d["keypoints"] = mc.keypoints.count;
+  d["sinkhorn_iterations"] = mc.sinkhorn.iterations;
+  return d;
+}
+
 }  // namespace
 }  // namespace sp
 
@@ -169,11 +196,13 @@ PYBIND11_MODULE(_spcore, m) {
   m.def("read_calib_tr", [](const std::string& path) { return Eigen::Matrix4d(read_calib(path).Tr.matrix()); },
         py::arg("path"), "Tr (LiDAR -> camera 0) of a KITTI calib.txt, 4x4");
   m.def("describe", &describe, py::arg("points"), py::arg("rotation") = Eigen::Matrix3d::Identity(),
-        py::arg("dropout") = 0.0, py::arg("jitter") = 0.0, py::arg("seed") = 0u, py::arg("points_per_pillar") = 128,
+        py::arg("dropout") = 0.0, py::arg("jitter") = 0.0, py::arg("seed") = 0u, py::arg("points_per_pillar") = ModelDims{}.points_per_pillar,
         py::arg("config") = "",
         "Key-points (n, 3) and pillars (n, z*11) of a scan; dropout/jitter before selection, rotation after.");
-  m.def("label", &label, py::arg("kp_a"), py::arg("kp_b"), py::arg("T_a_b"), py::arg("match_distance") = 0.1,
-        py::arg("unmatched_distance") = 0.5);
+  m.def("label", &label, py::arg("kp_a"), py::arg("kp_b"), py::arg("T_a_b"),
+        py::arg("match_distance") = GroundTruthConfig{}.match_distance,
+        py::arg("unmatched_distance") = GroundTruthConfig{}.unmatched_distance);
+  m.def("defaults", &defaults, "C++ defaults of the parameters that training also names");
   m.def("log_assignment", &log_assignment, py::arg("weights"), py::arg("kp_a"), py::arg("pillars_a"),
         py::arg("kp_b"), py::arg("pillars_b"), py::arg("iterations") = 100, py::arg("log_domain") = false);
   m.def("robust_pose", &robust_pose_py, py::arg("a"), py::arg("b"), py::arg("w"), py::arg("config") = "",

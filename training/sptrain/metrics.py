@@ -31,7 +31,7 @@ def pose_fields(status, T_est, T_gt):
     return out
 
 
-def pair_metrics(c, log_p, pair, min_confidence=0.6, correct_distance=0.5, config=""):
+def pair_metrics(c, log_p, pair, min_confidence=0.1, correct_distance=0.5, config=""):
     """log_p: (n+1, m+1) torch tensor of one pair; pair: from data.PairSource.pair."""
     idx, conf = mutual_matches(log_p, min_confidence)
     idx, conf = idx.numpy(), conf.numpy().astype(np.float64)
