@@ -55,10 +55,7 @@ int main(int argc, char** argv) {
   try {
     sp::MatcherConfig cfg = sp::load_config<sp::MatcherConfig>(config_path);
     if (threads >= 0) cfg.threads = threads;
-    if (weights.empty()) weights = sp::default_weights_path();
-    if (weights.empty())
-      throw sp::Error("no weights: pass --weights FILE (trained weights are not shipped yet; once they are, "
-                      "models/stickypillars.safetensors is used without the flag)");
+    weights = sp::weights_or_default(weights, "--weights FILE");
     sp::StickyPillarsMatcher matcher(cfg, weights);
     const sp::PointCloud a = sp::read_velodyne_bin(path_a), b = sp::read_velodyne_bin(path_b);
     const sp::MatchResult r = matcher.match(a, b);

@@ -55,13 +55,11 @@ std::unique_ptr<RegistrationMethod> make_registration_method(const std::string& 
   if (name == "loam") return std::make_unique<LoamStep>(cfg);
   if (name == "icp_p2p" || name == "icp_p2plane" || name == "gicp" || name == "ndt") return make_pcl_method(name, cfg.pcl);
   if (name == "stickypillars") {
-    const std::string weights = cfg.stickypillars_weights.empty() ? default_weights_path() : cfg.stickypillars_weights;
-    if (weights.empty())
-      throw Error("registration method 'stickypillars' needs a weight file: none shipped yet (issue [train]); set "
-                  "bench.methods.stickypillars_weights");
-    return std::make_unique<StickyPillarsRegistration>(cfg.matcher, weights);
+    return std::make_unique<StickyPillarsRegistration>(
+        cfg.matcher, weights_or_default(cfg.stickypillars_weights, "bench.methods.stickypillars_weights"));
   }
-  throw Error("unknown registration method '" + name + "' (expected icp_p2p, icp_p2plane, gicp, ndt or loam)");
+  throw Error("unknown registration method '" + name +
+              "' (expected icp_p2p, icp_p2plane, gicp, ndt, loam or stickypillars)");
 }
 
 }  // namespace sp

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "common/error.hpp"
 #include "common/timing.hpp"
 #include "matcher/pillars.hpp"
 
@@ -85,6 +86,15 @@ std::string default_weights_path() {
   if (std::filesystem::exists(SP_DEFAULT_WEIGHTS)) return SP_DEFAULT_WEIGHTS;
 #endif
   return {};
+}
+
+std::string weights_or_default(const std::string& path, const std::string& config_key) {
+  if (!path.empty()) return path;
+  const std::string shipped = default_weights_path();
+  if (shipped.empty())
+    throw Error("no StickyPillars weights given (" + config_key +
+                ") and the shipped models/stickypillars.safetensors is missing");
+  return shipped;
 }
 
 }  // namespace sp

@@ -61,5 +61,8 @@ class StickyPillarsMatcher {
 
 // models/stickypillars.safetensors of the source tree when it exists (the shipped weights), else "".
 std::string default_weights_path();
+// `path` when given, else the shipped weights; sp::Error naming `config_key` (where a user sets a file) when
+// neither exists, so that no caller falls back to a random model.
+std::string weights_or_default(const std::string& path, const std::string& config_key);
 
 }  // namespace sp

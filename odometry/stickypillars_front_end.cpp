@@ -6,21 +6,8 @@
 
 namespace sp {
 
-namespace {
-
-std::string weights_or_default(const std::string& path) {
-  if (!path.empty()) return path;
-  const std::string shipped = default_weights_path();
-  if (shipped.empty())
-    throw Error("front-end stickypillars: no weights given (stickypillars.weights) and the shipped "
-                "models/stickypillars.safetensors is missing");
-  return shipped;
-}
-
-}  // namespace
-
 StickyPillarsFrontEnd::StickyPillarsFrontEnd(const StickyPillarsFrontEndConfig& cfg, const LaserOdometryConfig& loam)
-    : cfg_(cfg), matcher_(cfg.matcher, weights_or_default(cfg.weights)) {
+    : cfg_(cfg), matcher_(cfg.matcher, weights_or_default(cfg.weights, "stickypillars.weights")) {
   if (cfg.fallback == "loam") loam_ = std::make_unique<LaserOdometry>(loam);
   else if (cfg.fallback != "cv")
     throw Error("stickypillars.fallback: '" + cfg.fallback + "' is not a fallback (expected cv or loam)");

@@ -42,7 +42,7 @@ TEST(RegistrationMethods, RecoverTheMotionOfAConsecutivePair) {
   EXPECT_LT(loam_err, 0.9 * T_gt.translation().norm());
   EXPECT_GT(loam_err, 0.15);
   EXPECT_THROW(make_registration_method("magic", mc), Error);
-  if (default_weights_path().empty()) {  // no shipped weights yet: a clear error, not a random pose
+  if (default_weights_path().empty()) {  // a tree without models/: a clear error, not a random pose
     EXPECT_THROW(make_registration_method("stickypillars", mc), Error);
   }
 }
