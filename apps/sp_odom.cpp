@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
       const std::size_t frame = view.frame(k);
       sp::BinReadStats read_stats;
       const sp::FrameResult r = pipeline.process(sequence.cloud(frame, &read_stats));
-      // Reported in the summary: hostile input must not pass silently (issue [reliability]).
+      // Reported in the summary: hostile input must not pass silently.
       dropped_points += read_stats.dropped_non_finite;
       degenerate_frames += r.degenerate ? 1 : 0;
       poses.write(sequence.has_calib() ? sp::camera_pose_from_lidar(r.T_w_curr, Tr) : r.T_w_curr);

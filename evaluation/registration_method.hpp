@@ -1,7 +1,8 @@
 #pragma once
 // Pairwise registration methods behind one interface, for the registration benchmark (the paper's
 // Table 1): PCL's ICP point-to-point, ICP point-to-plane, GICP and NDT as the classical baselines, the
-// A-LOAM frame-to-frame step, and StickyPillars once the matcher lands. Every method starts from identity.
+// A-LOAM frame-to-frame step, and StickyPillars (the learned matcher alone: matches + robust SVD, no ICP).
+// Every method starts from identity.
 #include <memory>
 #include <string>
 #include <vector>

@@ -3,7 +3,7 @@ sp_module(sp_matcher
           rigid_fit.cpp stickypillars.cpp match_svg.cpp ground_truth.cpp
   DEPS sp_data Eigen3::Eigen)
 target_link_libraries(sp_matcher PRIVATE nanoflann::nanoflann nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
-# The shipped weights ([train]): used without flags once the file exists.
+# The shipped weights: used without flags when the file exists.
 target_compile_definitions(sp_matcher PRIVATE SP_DEFAULT_WEIGHTS="${PROJECT_SOURCE_DIR}/models/stickypillars.safetensors")
 # The matcher's parallelism is explicit (the two scans, the two graphs: MatcherConfig::threads); Eigen's own
 # OpenMP GEMM threading would ignore that setting.

@@ -18,7 +18,7 @@ struct KeypointConfig {
   double sharp_fraction = 0.9;   // share of the n key-points taken from the sharp end (c > c_max); sharp
                                  // points repeat about twice as often as planar ones (measured)
   double suppression_radius = 0.1;  // m; non-maximum suppression against exact duplicates along one edge.
-                                    // Measured with the ground truth of [train] (mutual NN < 0.1 m, 28-pair
+                                    // Measured with the training ground truth (mutual NN < 0.1 m, 28-pair
                                     // means, simulated 00-06, delta 1 / 5 / 10): 0.3 m gives 56 / 33 / 24
                                     // matchable key-points a pair, 0.1 m 99 / 60 / 39; 0.05 m no more.
   double radius_shrink = 0.5;    // when too few survive suppression, the radius shrinks by this factor

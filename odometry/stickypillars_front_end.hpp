@@ -1,5 +1,5 @@
 #pragma once
-// The StickyPillars front-end (issue [odometry]): the learned matcher replaces A-LOAM's frame-to-frame
+// The StickyPillars front-end: the learned matcher replaces A-LOAM's frame-to-frame
 // step. Each scan is described once (key-points + pillars, matcher/stickypillars.hpp) and kept as the
 // source of the next pair; the match gives T_last_curr through the confidence filter, weighted SVD and
 // RANSAC, and scan-to-map mapping refines it (paper Sec. 4.2).

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Peak memory of sp_odom along a long simulated sequence (issue [reliability]: memory must stay flat).
+# Peak memory of sp_odom along a long simulated sequence: memory must stay flat on a long run.
 #   scripts/memory_profile.sh [FRAMES] [FRONTEND] [EVERY]
 # Simulates sequence 00 (urban) with FRAMES frames (default 4000) under $SP_MEMPROF_ROOT (default
 # build/memprof) when it is missing, runs sp_odom --frontend FRONTEND (default loam) on it and samples

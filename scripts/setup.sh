@@ -9,10 +9,10 @@ PACKAGES=(
   libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
 )
-# The training stack ([train]) runs under Debian's /usr/bin/python3.
+# The training stack runs under Debian's /usr/bin/python3.
 PYTHON_PACKAGES=(python3-torch python3-numpy python3-pytest pybind11-dev python3-dev)
 
-# The libFuzzer targets ([reliability], scripts/fuzz.sh) need clang and its runtime libraries.
+# The libFuzzer targets (scripts/fuzz.sh) need clang and its runtime libraries.
 FUZZ_PACKAGES=(clang libclang-rt-14-dev)
 
 # PNG copies of the SVG figures in docs/ (scripts/run_experiments.py) need rsvg-convert.

@@ -46,7 +46,7 @@ target_compile_definitions(test_matcher_end_to_end PRIVATE SP_MATCH_BIN="$<TARGE
                                                            SP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_matcher_end_to_end sp_match)
 
-# Issue [reliability]: interruption, determinism, degenerate scans and mismatches through sp_odom.
+# Reliability: interruption, determinism, degenerate scans and mismatches through sp_odom.
 sp_test(test_reliability sp_matcher sp_simulator nlohmann_json::nlohmann_json)
 target_compile_definitions(test_reliability PRIVATE SP_ODOM_BIN="$<TARGET_FILE:sp_odom>")
 add_dependencies(test_reliability sp_odom)

@@ -1,4 +1,4 @@
-// Inputs found while fuzzing the parsers of outside data (tests/fuzz/, issue [reliability]) that once
+// Inputs found while fuzzing the parsers of outside data (tests/fuzz/) that once
 // caused undefined behaviour or a silently wrong result, kept as regression tests: each must now be a clear
 // sp::Error naming what is wrong, or a correct result.
 #include <gtest/gtest.h>

@@ -82,7 +82,7 @@ TEST(LoamPipeline, ConstantVelocityFrontEndRuns) {
   EXPECT_LT(d.final_error, 0.02 * d.distance) << d.final_error << " m over " << d.distance << " m";
 }
 
-// StickyPillars odometry with the shipped weights (models/stickypillars.safetensors, issue [train]).
+// StickyPillars odometry with the shipped weights (models/stickypillars.safetensors).
 TEST(StickyPillarsPipeline, DriftAtFrameDeltaOneAndThree) {
   ASSERT_FALSE(sp::default_weights_path().empty()) << "the shipped weights are missing";
   for (int skip : {1, 3}) {

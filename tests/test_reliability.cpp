@@ -1,4 +1,4 @@
-// Issue [reliability], end to end through sp_odom: interruption (SIGINT / SIGTERM flush and exit 130 / 143,
+// Reliability, end to end through sp_odom: interruption (SIGINT / SIGTERM flush and exit 130 / 143,
 // SIGKILL leaves a valid prefix), byte-identical reruns, degenerate scans with every front-end, and clear
 // errors for mismatched weights and configs. Every case runs the real binary on a small simulated sequence.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-# The Python module over the C++ core (issue [train]); built when pybind11 and Debian's python3-dev exist.
+# The Python module over the C++ core; built when pybind11 and Debian's python3-dev exist.
 # Training runs under /usr/bin/python3 (Debian's python3-torch), so the module is built for that interpreter.
 if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python_EXECUTABLE /usr/bin/python3)

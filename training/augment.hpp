@@ -1,5 +1,5 @@
 #pragma once
-// Training augmentation applied inside the C++ feature pipeline (issue [train]): point dropout and range
+// Training augmentation applied inside the C++ feature pipeline : point dropout and range
 // jitter BEFORE key-point selection (they imitate a different laser sampling, so selection must see them),
 // a rotation about the sensor AFTER it (the ring structure that selection walks depends on the azimuth
 // origin, which a rotated cloud would move), then pillars on the rotated cloud.

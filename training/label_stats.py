@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Ground-truth statistics per frame delta (issue [train]): matches, unmatched and ignored key-points a pair.
+"""Ground-truth statistics per frame delta matches, unmatched and ignored key-points a pair.
 
     /usr/bin/python3 training/label_stats.py --root build/sim_kitti --seqs 00,01,...,06 --pairs 40
 """

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Trains StickyPillars on the simulated KITTI-like set (issue [train]); resumable; exports safetensors.
+"""Trains StickyPillars on the simulated KITTI-like set; resumable; exports safetensors.
 
     /usr/bin/python3 training/train.py --root build/sim_kitti --out build/training --hours 1.7
     /usr/bin/python3 training/train.py --out build/training --resume      # continues from checkpoint.pt

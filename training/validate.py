@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Validation of trained weights with the C++ matcher (the product's path: key-points, pillars, network,
 Sinkhorn, mutual matches >= 0.6, RANSAC + weighted Kabsch; no ICP), per frame delta on held-out simulated
-sequences, and on the real KITTI scans of ../shared/kitti when present (issue [train]).
+sequences, and on the real KITTI scans of ../shared/kitti when present.
 
     /usr/bin/python3 training/validate.py --weights models/stickypillars.safetensors \
         --root build/sim_kitti --seqs 07,08,09,10 --pairs 10 --json results/validation.json

@@ -1,4 +1,4 @@
-// StickyPillars speed (Google Benchmark). Targets (issue 5): inference n = m = 500 <= 20 ms a pair with
+// StickyPillars speed (Google Benchmark). Targets: inference n = m = 500 <= 20 ms a pair with
 // Sinkhorn, key-points + pillars <= 10 ms a scan, both on ONE core; the second argument is the thread count.
 //   build/tests/bench/bench_matcher [--benchmark_filter=Inference]
 #include <benchmark/benchmark.h>

@@ -1,4 +1,4 @@
-"""Training StickyPillars (issue [train]): the PyTorch twin of the C++ network, data, loss, export.
+"""Training StickyPillars: the PyTorch twin of the C++ network, data, loss, export.
 
 The C++ core (key-points, pillars, ground truth, the inference forward pass) comes from the `_spcore`
 extension built by CMake into <build>/training; `core()` imports it with a clear message when it is missing.
