@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "common/error.hpp"
 #include "data/kitti_io.hpp"
 #include "data/scan_stats.hpp"
 
@@ -14,10 +15,16 @@ int main(int argc, char** argv) {
   std::vector<std::string> files, names;
   bool xyz = false;
   app.add_option("files", files, "KITTI .bin scans")->required()->check(CLI::ExistingFile);
-  app.add_option("--name", names, "column names (default: file names)");
+  // One value an occurrence, so that a scan given after --name NAME stays a scan.
+  app.add_option("--name", names, "column name of the next scan in order (repeat; default: file names)")
+      ->expected(1)
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_flag("--xyz", xyz, "12-byte xyz-only points");
   CLI11_PARSE(app, argc, argv);
   try {
+    if (names.size() > files.size())
+      throw sp::Error(std::to_string(names.size()) + " --name values for " + std::to_string(files.size()) + " scans");
     std::vector<sp::ScanStats> stats;
     for (std::size_t i = 0; i < files.size(); ++i) {
       stats.push_back(sp::compute_scan_stats(sp::read_velodyne_bin(files[i], xyz ? sp::BinFormat::xyz : sp::BinFormat::xyzi)));

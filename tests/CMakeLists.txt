@@ -17,6 +17,16 @@ add_test(NAME cli_simulate_bad_profile COMMAND sp_simulate --output ${CMAKE_BINA
 set_tests_properties(cli_simulate_bad_profile PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_scan_stats_bad_file COMMAND sp_scan_stats ${CMAKE_BINARY_DIR}/no_such_scan.bin)
 set_tests_properties(cli_scan_stats_bad_file PROPERTIES WILL_FAIL TRUE)
+# Each --name names the next scan: two scans, two named columns (a scan after --name is not a name).
+add_test(NAME cli_scan_stats_names COMMAND sp_scan_stats
+         ${CMAKE_BINARY_DIR}/test_cli_sim/sequences/00/velodyne/000000.bin --name first
+         ${CMAKE_BINARY_DIR}/test_cli_sim/sequences/00/velodyne/000001.bin --name second)
+set_tests_properties(cli_scan_stats_names PROPERTIES DEPENDS cli_simulate_short
+                     PASS_REGULAR_EXPRESSION "[|] statistic [|] first [|] second [|]")
+add_test(NAME cli_scan_stats_more_names_than_scans COMMAND sp_scan_stats
+         ${CMAKE_BINARY_DIR}/test_cli_sim/sequences/00/velodyne/000000.bin --name first --name second)
+set_tests_properties(cli_scan_stats_more_names_than_scans PROPERTIES DEPENDS cli_simulate_short
+                     PASS_REGULAR_EXPRESSION "error: 2 --name values for 1 scans")
 # A-LOAM (odometry/, mapping/): the factor test evaluates Ceres cost functions directly.
 find_package(Ceres REQUIRED)
 sp_test(test_loam_features sp_odometry)
