@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The main job on the embedded default: install what is missing, build, simulate a KITTI-format test
 # sequence (07, urban) when it is not there yet, run StickyPillars odometry (shipped weights) and the
-# A-LOAM baseline at frame deltas 1 and 5, evaluate with the KITTI devkit metric, and write the table and
-# the trajectory plot.
+# A-LOAM baseline at frame deltas 1 and 5 (and the peer KISS-ICP when ../shared/peers is there), evaluate
+# with the KITTI devkit metric, and write the table and the trajectory plot.
 # Usage: scripts/quickstart.sh        (env: SP_BUILD_DIR=build, SP_OUTPUT=results/quickstart)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -44,8 +44,29 @@ for frontend in stickypillars loam; do
     plot_args+=(--result "$dir/$SEQ.txt" --label "$label delta $delta")
   done
 done
+# The peer users pick today, measured beside ours on the same scans when ../shared/peers is there.
+PEERS=../shared/peers
+if [[ -f $PEERS/build.sh ]]; then
+  bash $PEERS/build.sh "$BUILD_DIR/peers" >/dev/null || { echo "== KISS-ICP build failed: left out"; PEERS=; }
+else
+  echo "== $PEERS absent: KISS-ICP left out of the table"; PEERS=
+fi
+if [[ -n $PEERS ]]; then
+  for delta in 1 5; do
+    dir="$OUT/kiss_icp_d$delta"; mkdir -p "$dir"
+    echo "== KISS-ICP --seq $SEQ --skip $delta"
+    "$BUILD_DIR/peers/kiss_kitti" --root "$ROOT" --seq $SEQ --skip $delta --out "$dir/$SEQ.txt" \
+      --frames "$dir/${SEQ}_frames.txt" > "$dir.log" 2>&1 || { echo "== KISS-ICP failed (see $dir.log): left out"; continue; }
+    "$BUILD_DIR/apps/sp_eval" --gt "$ROOT/poses/$SEQ.txt" --result "$dir/$SEQ.txt" --frames "$dir/${SEQ}_frames.txt" \
+      --json "$dir/${SEQ}_eval.json" > "$dir/${SEQ}_eval.txt"
+    ms=$(awk '/^mean_ms_per_frame/ {print $2}' "$dir.log")
+    read -r t r n f < <(python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print(j['t_rel'], j['r_rel'], j['segments'], j['frames'])" "$dir/${SEQ}_eval.json")
+    table+=$(printf '| %s | %d | %d | %.2f | %.2f | %d | - | %.1f Hz |' "KISS-ICP (peer)" "$delta" "$f" "$t" "$r" "$n" "$(python3 -c "print(1000 / $ms)")")"\n"
+    plot_args+=(--result "$dir/$SEQ.txt" --label "KISS-ICP delta $delta")
+  done
+fi
 "$BUILD_DIR/apps/sp_plot_trajectories" --gt "$ROOT/poses/$SEQ.txt" "${plot_args[@]}" --output "$OUT/trajectory_$SEQ.svg" \
-  --title "Sequence $SEQ (simulated): A-LOAM + StickyPillars and A-LOAM at delta 1 and 5" >/dev/null
+  --title "Sequence $SEQ (simulated) at delta 1 and 5" >/dev/null
 printf "%b" "$table" | tee "$OUT/table.md"
-echo "== written: $OUT/table.md, $OUT/trajectory_$SEQ.svg, $OUT/{stickypillars,loam}_d{1,5}/ (poses, frames, config, summary, eval JSON, plots)"
+echo "== written: $OUT/table.md, $OUT/trajectory_$SEQ.svg, $OUT/<system>_d{1,5}/ (poses, frames, config, summary, eval JSON, plots)"
 echo "== total: $(( $(date +%s) - start )) s"
