@@ -1,5 +1,7 @@
-"""Training pairs from the simulated KITTI-like set: frame pairs with delta 1-10, the C++ features under a
-random augmentation (training/augment.hpp), ground truth from the C++ labeller (matcher/ground_truth.hpp)."""
+"""Training pairs from sequences with ground truth: frame pairs drawn by frame delta (the paper's 1-10) or
+by the distance between the two scans (uniform in metres, so that far pairs are as common as near ones
+whatever the speed), the C++ features under a random augmentation (training/augment.hpp), ground truth
+from the C++ labeller (matcher/ground_truth.hpp)."""
 import math
 import random
 from dataclasses import dataclass
@@ -31,11 +33,52 @@ def rotation(yaw, roll, pitch):
     return Rz @ Ry @ Rx
 
 
+@dataclass
+class PairingConfig:
+    """How a random pair is drawn. "delta": frames i and i + delta, delta uniform in [min_delta, max_delta]
+    (the paper's recipe: on slow routes almost no pair is more than ~6 m apart). "displacement": a distance
+    d uniform in [min_displacement_m, max_displacement_m], the partner the first frame (forwards or
+    backwards) at least d away from frame i, kept when the two headings differ by at most max_turn_deg."""
+    mode: str = "delta"
+    min_delta: int = 1
+    max_delta: int = 10
+    min_displacement_m: float = 0.0
+    max_displacement_m: float = 15.0   # KITTI 01 at delta 5 is ~12 m between scans
+    max_turn_deg: float = 30.0         # a crossing's turn between the two scans
+
+    def __post_init__(self):
+        if self.mode not in ("delta", "displacement"):
+            raise ValueError(f"pairing mode '{self.mode}': expected delta or displacement")
+        if not (1 <= self.min_delta <= self.max_delta):
+            raise ValueError(f"pairing deltas {self.min_delta}-{self.max_delta}: need 1 <= min <= max")
+        if not (0 <= self.min_displacement_m <= self.max_displacement_m):
+            raise ValueError(f"pairing displacements {self.min_displacement_m}-{self.max_displacement_m} m: "
+                             "need 0 <= min <= max")
+
+
+def heading_change_deg(T_i, T_j):
+    """Yaw between two LiDAR poses (rotation about the vertical), degrees in [0, 180]."""
+    R = T_i[:3, :3].T @ T_j[:3, :3]
+    return abs(math.degrees(math.atan2(R[1, 0], R[0, 0])))
+
+
+def displacement_partner(positions, i, distance, direction):
+    """The first frame j beyond i in `direction` (+1 / -1) whose position is at least `distance` from
+    frame i's, or None when the sequence ends first."""
+    d = np.linalg.norm(positions - positions[i], axis=1)
+    order = range(i + direction, len(positions) if direction > 0 else -1, direction)
+    for j in order:
+        if d[j] >= distance:
+            return j
+    return None
+
+
 class PairSource:
-    """Random (sequence, i, i + delta) pairs; `sample` returns a dict with tensors and ground truth."""
+    """Random pairs of frames of the given sequences (PairingConfig); `pair` returns a dict with the
+    features of both frames and their ground truth."""
 
     def __init__(self, root, sequences, min_delta=1, max_delta=10, points_per_pillar=128, config="",
-                 match_distance=0.1, unmatched_distance=0.5, keypoints=500):
+                 match_distance=0.1, unmatched_distance=0.5, keypoints=500, pairing=None):
         c = core()
         self.c = c
         self.seqs = [c.Sequence(root, s) for s in sequences]
@@ -43,7 +86,9 @@ class PairSource:
         for s, name in zip(self.seqs, self.names):
             if not s.has_ground_truth():
                 raise SystemExit(f"sequence {name} under {root} has no ground truth (poses/{name}.txt)")
-        self.min_delta, self.max_delta = min_delta, max_delta
+        self.pairing = pairing or PairingConfig(min_delta=min_delta, max_delta=max_delta)
+        self.min_delta, self.max_delta = self.pairing.min_delta, self.pairing.max_delta
+        self._poses = {}  # sequence index -> LiDAR poses (n, 4, 4), read once for displacement pairing
         self.points_per_pillar, self.config = points_per_pillar, config
         self.match_distance, self.unmatched_distance = match_distance, unmatched_distance
         self.keypoints = keypoints
@@ -52,7 +97,8 @@ class PairSource:
         return self.c.describe(self.seqs[seq].cloud(i), R, dropout, jitter, seed, self.points_per_pillar, self.config)
 
     def pair(self, seq, i, delta, rng=None, aug=None):
-        """Features and ground truth of frames i and i + delta of sequence `seq` (index into sequences)."""
+        """Features and ground truth of frames i and i + delta (delta may be negative) of sequence `seq`
+        (index into sequences)."""
         s = self.seqs[seq]
         j = i + delta
         if aug is not None:
@@ -78,20 +124,47 @@ class PairSource:
         T_ab = A @ T @ Bm.T  # in the rotated frames
         gt = self.c.label(fa["keypoints"], fb["keypoints"], T_ab, self.match_distance, self.unmatched_distance)
         return {"kp_a": fa["keypoints"], "pillars_a": fa["pillars"], "kp_b": fb["keypoints"],
-                "pillars_b": fb["pillars"], "T_a_b": T_ab, "gt": gt, "name": f"{self.names[seq]}:{i}-{j}"}
+                "pillars_b": fb["pillars"], "T_a_b": T_ab, "gt": gt, "name": f"{self.names[seq]}:{i}-{j}",
+                "displacement_m": float(np.linalg.norm(T[:3, 3]))}
+
+    def poses(self, seq):
+        if seq not in self._poses:
+            s = self.seqs[seq]
+            self._poses[seq] = np.stack([s.gt_lidar(k) for k in range(len(s))])
+        return self._poses[seq]
+
+    def draw(self, rng, seq=None, distance=None):
+        """(sequence, i, j) of a random pair by the pairing mode, or None when this draw found none (a
+        sequence too short for the delta, no frame that far, a turn too sharp). `seq` and `distance` fix
+        the sequence and, in displacement mode, the distance (validation bins)."""
+        seq = rng.randrange(len(self.seqs)) if seq is None else seq
+        n = len(self.seqs[seq])
+        pc = self.pairing
+        if pc.mode == "delta":
+            delta = rng.randint(pc.min_delta, pc.max_delta)
+            if n <= delta:
+                return None
+            i = rng.randrange(n - delta)
+            return seq, i, i + delta
+        T = self.poses(seq)
+        i = rng.randrange(n)
+        d = rng.uniform(pc.min_displacement_m, pc.max_displacement_m) if distance is None else distance
+        j = displacement_partner(T[:, :3, 3], i, d, rng.choice((1, -1)))
+        if j is None or j == i or heading_change_deg(T[i], T[j]) > pc.max_turn_deg:
+            return None
+        return seq, i, j
 
     def random_pair(self, rng, aug):
         """A pair with exactly `keypoints` key-points a side (so pairs stack into a batch)."""
         for _ in range(100):
-            seq = rng.randrange(len(self.seqs))
-            delta = rng.randint(self.min_delta, self.max_delta)
-            if len(self.seqs[seq]) <= delta:
+            drawn = self.draw(rng)
+            if drawn is None:
                 continue
-            i = rng.randrange(len(self.seqs[seq]) - delta)
-            p = self.pair(seq, i, delta, rng, aug)
+            seq, i, j = drawn
+            p = self.pair(seq, i, j - i, rng, aug)
             if len(p["kp_a"]) == self.keypoints and len(p["kp_b"]) == self.keypoints:
                 return p
-        raise RuntimeError("no pair with the full key-point count found in 100 draws")
+        raise RuntimeError(f"no pair with the full key-point count found in 100 draws ({self.pairing})")
 
 
 def stack(pairs):

@@ -44,7 +44,23 @@ def pair_metrics(c, log_p, pair, min_confidence=0.1, correct_distance=0.5, confi
     out = {"kept": len(idx), "correct": int(correct.sum()), "gt_matches": len(gt), "gt_found": found}
     pose = c.robust_pose(a.T.copy(), b.T.copy(), conf, config) if len(idx) else {"status": "too_few_matches"}
     out.update(pose_fields(pose["status"], pose.get("T_a_b"), T))
+    if "displacement_m" in pair:
+        out["displacement_m"] = pair["displacement_m"]
     return out
+
+
+def bin_label(displacement_m, width):
+    lo = int(displacement_m // width) * width
+    return f"{lo:g}-{lo + width:g} m"
+
+
+def by_displacement(rows, width=2.0):
+    """summarise() per displacement bin (0-2, 2-4, ... m), in increasing order: the way the matcher
+    fails is by distance between the scans, so validation reports it the same way as the benchmark."""
+    bins = {}
+    for r in sorted((r for r in rows if "displacement_m" in r), key=lambda r: r["displacement_m"]):
+        bins.setdefault(bin_label(r["displacement_m"], width), []).append(r)
+    return {label: summarise(group) for label, group in bins.items()}
 
 
 def summarise(rows):

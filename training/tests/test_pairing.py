@@ -1,0 +1,94 @@
+"""Pairs drawn by displacement (data.PairingConfig), validation by displacement bin, and data-parallel
+training with two local processes."""
+import json
+import math
+import os
+import random
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from sptrain.data import PairingConfig, PairSource, displacement_partner, heading_change_deg
+from sptrain.metrics import by_displacement
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, ".."))
+import train  # noqa: E402
+
+
+def test_pairing_config_rejects_bad_values():
+    with pytest.raises(ValueError, match="pairing mode"):
+        PairingConfig(mode="frames")
+    with pytest.raises(ValueError, match="deltas"):
+        PairingConfig(min_delta=5, max_delta=2)
+    with pytest.raises(ValueError, match="displacements"):
+        PairingConfig(min_displacement_m=4, max_displacement_m=2)
+
+
+def test_displacement_partner_is_the_first_frame_that_far():
+    positions = np.array([[0.7 * k, 0.0, 0.0] for k in range(10)])
+    assert displacement_partner(positions, 2, 2.0, +1) == 5  # 2.1 m; frame 4 is only 1.4 m away
+    assert displacement_partner(positions, 5, 2.0, -1) == 2
+    assert displacement_partner(positions, 8, 2.0, +1) is None  # the sequence ends first
+    T = np.eye(4)
+    T2 = np.eye(4)
+    T2[:2, :2] = [[math.cos(0.5), -math.sin(0.5)], [math.sin(0.5), math.cos(0.5)]]
+    assert heading_change_deg(T, T2) == pytest.approx(math.degrees(0.5))
+
+
+def span(src):
+    """The distance between the first and the last frame of the fixture (a drive starting slowly)."""
+    positions = src.poses(0)[:, :3, 3]
+    return float(np.linalg.norm(positions[-1] - positions[0]))
+
+
+def test_pairs_by_displacement_on_a_simulated_sequence(sim_root):
+    src = PairSource(sim_root, ["07"], pairing=PairingConfig("displacement"))
+    positions = src.poses(0)[:, :3, 3]
+    d = 0.4 * span(src)
+    assert d > 0.5
+    rng = random.Random(3)
+    drawn = [x for x in (src.draw(rng, 0, d) for _ in range(60)) if x is not None]
+    assert len(drawn) >= 10
+    for _, i, j in drawn:
+        assert np.linalg.norm(positions[j] - positions[i]) >= d
+        before = j - (1 if j > i else -1)  # the frame before j, walking from i, is closer than d
+        assert before == i or np.linalg.norm(positions[before] - positions[i]) < d
+    assert any(j < i for _, i, j in drawn) and any(j > i for _, i, j in drawn)  # both directions
+    p = src.pair(0, drawn[0][1], drawn[0][2] - drawn[0][1])
+    assert p["displacement_m"] >= d and len(p["gt"]["matches"]) > 0
+
+
+def test_validation_spreads_pairs_over_displacement_bins(sim_root):
+    probe = PairSource(sim_root, ["07"], pairing=PairingConfig("displacement"))
+    width = 0.3 * span(probe)  # three bins within the fixture's extent
+    src = PairSource(sim_root, ["07"], pairing=PairingConfig("displacement", max_displacement_m=3 * width))
+    pairs = train.validation_set(src, 6, seed=1, bin_width=width)
+    bins = sorted(int(p["displacement_m"] // width) for p in pairs)
+    assert bins == [0, 0, 1, 1, 2, 2]
+    rows = [{"displacement_m": d, "kept": 10, "correct": 5, "status": "ok", "success": True,
+             "rot_err_deg": 0.1, "trans_err_m": 0.1} for d in (0.5, 1.5, 3.9, 2.0, 4.5, 5.5)]
+    assert list(by_displacement(rows)) == ["0-2 m", "2-4 m", "4-6 m"]
+    assert by_displacement(rows)["2-4 m"]["pairs"] == 2
+
+
+def test_sequence_lists_with_ranges():
+    assert train.sequence_list("00,02,20-23") == ["00", "02", "20", "21", "22", "23"]
+    with pytest.raises(SystemExit, match="range"):
+        train.sequence_list("23-20")
+
+
+def test_two_processes_train_and_checkpoint(sim_root, tmp_path):
+    out = tmp_path / "ddp"
+    cmd = [sys.executable, os.path.join(HERE, "..", "train.py"), "--processes", "2", "--root", sim_root,
+           "--train", "07", "--val", "07", "--out", str(out), "--steps", "2", "--val-pairs", "2",
+           "--val-every", "1e9", "--pairing", "displacement", "--max-displacement", "4", "--port", "29533"]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert (out / "checkpoint.pt").exists() and (out / "latest.safetensors").exists()
+    lines = [json.loads(x) for x in (out / "log.jsonl").read_text().splitlines()]
+    final = [x for x in lines if x.get("final")]
+    assert len(final) == 1 and final[0]["step"] == 2  # one log, by process 0, after two common steps
+    assert "by_displacement" in final[0]["validation"]
