@@ -89,7 +89,9 @@ class Attention(nn.Module):
             return t.view(B, t.shape[1], d, h).permute(0, 3, 1, 2)  # (B, h, n, d)
 
         q, k, v = split(self.query(x)), split(self.key(source)), split(self.value(source))
-        a = torch.softmax(q @ k.transpose(-1, -2) / math.sqrt(d), dim=-1)
+        # 1 / sqrt(d) applied to q (n x d values) rather than to the n x m logits: the same function, and
+        # on a CPU the division over the logits was a sixth of a training step.
+        a = torch.softmax((q / math.sqrt(d)) @ k.transpose(-1, -2), dim=-1)
         heads = (a @ v).permute(0, 2, 3, 1).reshape(B, n, F)  # back to channel c * h + j
         message = self.merge(heads)
         if self.mlp is None:
