@@ -29,7 +29,7 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 from sptrain import core  # noqa: E402
-from sptrain.data import AugmentConfig, PairingConfig, PairSource, gt_tensors, stack  # noqa: E402
+from sptrain.data import AugmentConfig, PairingConfig, PairSource, gt_tensors, pair_loader, stack  # noqa: E402
 from sptrain.export import export_model  # noqa: E402
 from sptrain.metrics import by_displacement, pair_metrics, summarise  # noqa: E402
 from sptrain.model import ModelDims, StickyPillarsNet, nll_loss  # noqa: E402
@@ -75,6 +75,9 @@ def parse():
     p.add_argument("--max-relative-yaw-deg", type=float, default=AugmentConfig.max_relative_yaw_deg,
                    help="extra random yaw of each scan, up to +-this")
     p.add_argument("--no-augment", action="store_true")
+    p.add_argument("--loader-workers", type=int, default=0,
+                   help="background processes drawing training pairs (0: drawn in the training loop); on a GPU "
+                        "the C++ features of the pairs are the bottleneck")
     p.add_argument("--processes", type=int, default=1,
                    help="data-parallel processes on this machine, started by this script (torchrun sets its own)")
     p.add_argument("--port", type=int, default=29511, help="with --processes: the local rendezvous port")
@@ -197,8 +200,9 @@ def main():
     c = core()
     dims = ModelDims(message_mlp=a.message_mlp, pointnet_pillars=a.pointnet_pillars)
     pc = pairing(a)
-    train = PairSource(a.root, sequence_list(a.train), points_per_pillar=dims.points_per_pillar, config=a.config,
-                       pairing=pc)
+    train_args = {"root": a.root, "sequences": sequence_list(a.train), "points_per_pillar": dims.points_per_pillar,
+                  "config": a.config, "pairing": pc}
+    train = PairSource(**train_args)
     val = PairSource(a.root, sequence_list(a.val), points_per_pillar=dims.points_per_pillar, config=a.config,
                      pairing=pc)
     net = StickyPillarsNet(dims).to(device)
@@ -226,11 +230,16 @@ def main():
     if dist.rank:  # every process its own pairs
         rng.seed(f"{a.seed}:{dist.rank}:{state['step']}")
     aug = None if a.no_augment else augment
+    if a.loader_workers > 0:  # pairs from background processes instead of the loop's own draws
+        stream = pair_loader(train_args, f"{a.seed}:{dist.rank}:{state['step']}", aug, a.loader_workers)
+        draw = lambda: next(stream)  # noqa: E731
+    else:
+        draw = lambda: train.random_pair(rng, aug)  # noqa: E731
     model = net
     if dist.world > 1:
         model = torch.nn.parallel.DistributedDataParallel(net, device_ids=[device.index] if device.type == "cuda" else None)
     if a.profile_steps:
-        return profile(a, model, train, rng, aug, device, dist)
+        return profile(a, model, draw, device, dist)
     if dist.main:
         print(f"validation set: {a.val_pairs} pairs of {a.val} ({pc.mode} pairing)", file=sys.stderr)
     val_pairs = validation_set(val, a.val_pairs) if dist.main else []
@@ -266,7 +275,7 @@ def main():
             break
         for g in opt.param_groups:
             g["lr"] = a.min_lr + 0.5 * (a.lr - a.min_lr) * (1 + math.cos(math.pi * frac))
-        loss = train_step(a, model, opt, train, rng, aug, device)
+        loss = train_step(a, model, opt, draw, device)
         state["step"] += 1
         state["elapsed"] = elapsed0 + time.time() - start
         window.append(loss.item())
@@ -301,10 +310,10 @@ def main():
     dist.barrier()
 
 
-def train_step(a, model, opt, train, rng, aug, device):
-    """One optimiser step on --batch random pairs of this process (gradients averaged over processes by
-    DistributedDataParallel); returns the loss."""
-    pairs = [train.random_pair(rng, aug) for _ in range(a.batch)]
+def train_step(a, model, opt, draw, device):
+    """One optimiser step on --batch pairs of this process from draw() (gradients averaged over processes
+    by DistributedDataParallel); returns the loss."""
+    pairs = [draw() for _ in range(a.batch)]
     kp_a, pa, kp_b, pb = (t.to(device) for t in stack(pairs))
     log_p = model(kp_a, pa, kp_b, pb, a.sinkhorn_iterations)
     loss = sum(nll_loss(log_p[k], *(g.to(device) for g in gt_tensors(p))) for k, p in enumerate(pairs)) / len(pairs)
@@ -314,17 +323,17 @@ def train_step(a, model, opt, train, rng, aug, device):
     return loss
 
 
-def profile(a, model, train, rng, aug, device, dist):
+def profile(a, model, draw, device, dist):
     """--profile-steps: where a training step's time goes (pair drawing in C++ included), by operator."""
     from torch.profiler import ProfilerActivity, profile as torch_profile, record_function
     opt = torch.optim.Adam(model.parameters(), lr=a.lr)
-    train_step(a, model, opt, train, rng, aug, device)  # warm-up
+    train_step(a, model, opt, draw, device)  # warm-up
     activities = [ProfilerActivity.CPU] + ([ProfilerActivity.CUDA] if device.type == "cuda" else [])
     t0 = time.time()
     with torch_profile(activities=activities) as prof:
         for _ in range(a.profile_steps):
             with record_function("train_step"):
-                train_step(a, model, opt, train, rng, aug, device)
+                train_step(a, model, opt, draw, device)
     seconds = (time.time() - t0) / a.profile_steps
     if dist.main:
         print(prof.key_averages().table(sort_by="self_cpu_time_total", row_limit=15))

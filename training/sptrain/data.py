@@ -177,3 +177,29 @@ def gt_tensors(p):
     g = p["gt"]
     return (torch.from_numpy(np.asarray(g["matches"], dtype=np.int64).reshape(-1, 2)),
             torch.tensor(g["unmatched_a"], dtype=torch.int64), torch.tensor(g["unmatched_b"], dtype=torch.int64))
+
+
+class PairStream(torch.utils.data.IterableDataset):
+    """An endless stream of random training pairs drawn by `workers` background processes (a GPU step is
+    far faster than the C++ features of 2 x batch scans on one core). Every worker opens its own
+    PairSource (pybind objects do not cross processes) and its own random stream, seeded by (seed, worker):
+    the stream is reproducible for a given worker count, not across counts."""
+
+    def __init__(self, source_args, seed, aug):
+        super().__init__()
+        self.source_args, self.seed, self.aug = source_args, seed, aug
+
+    def __iter__(self):
+        info = torch.utils.data.get_worker_info()
+        worker = info.id if info else 0
+        src = PairSource(**self.source_args)
+        rng = random.Random(f"{self.seed}:{worker}")
+        while True:
+            yield src.random_pair(rng, self.aug)
+
+
+def pair_loader(source_args, seed, aug, workers, prefetch=4):
+    """Batches of one pair (lists, the trainer stacks them) from `workers` processes."""
+    stream = PairStream(source_args, seed, aug)
+    return iter(torch.utils.data.DataLoader(stream, batch_size=None, num_workers=workers,
+                                            prefetch_factor=prefetch, persistent_workers=True))

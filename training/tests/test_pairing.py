@@ -84,7 +84,8 @@ def test_two_processes_train_and_checkpoint(sim_root, tmp_path):
     out = tmp_path / "ddp"
     cmd = [sys.executable, os.path.join(HERE, "..", "train.py"), "--processes", "2", "--root", sim_root,
            "--train", "07", "--val", "07", "--out", str(out), "--steps", "2", "--val-pairs", "2",
-           "--val-every", "1e9", "--pairing", "displacement", "--max-displacement", "4", "--port", "29533"]
+           "--val-every", "1e9", "--pairing", "displacement", "--max-displacement", "4", "--port", "29533",
+           "--loader-workers", "1"]  # each process its pairs from a background worker
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
     assert (out / "checkpoint.pt").exists() and (out / "latest.safetensors").exists()
@@ -92,3 +93,31 @@ def test_two_processes_train_and_checkpoint(sim_root, tmp_path):
     final = [x for x in lines if x.get("final")]
     assert len(final) == 1 and final[0]["step"] == 2  # one log, by process 0, after two common steps
     assert "by_displacement" in final[0]["validation"]
+
+
+def test_make_worlds_holds_out_by_world_and_resumes(tmp_path):
+    from conftest import build_dir
+    root = tmp_path / "worlds"
+    script = os.path.join(HERE, "..", "make_worlds.py")
+    kitti = os.path.join(HERE, "..", "..", "..", "shared", "kitti", "poses")
+    cmd = [sys.executable, script, "--root", str(root), "--worlds", "2", "--val-worlds", "2", "--frames", "3",
+           "--build", build_dir(), "--kitti-poses", kitti]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    worlds = json.loads((root / "worlds.json").read_text())["worlds"]
+    assert [w["id"] for w in worlds] == ["100", "101", "500", "501"]
+    assert len({w["seed"] for w in worlds}) == 4  # no world shares a seed
+    assert "--train 100,101 --val 500,501" in r.stdout
+    for w in worlds:
+        assert len((root / "poses" / f"{w['id']}.txt").read_text().splitlines()) == 3
+    if os.path.isdir(kitti):  # the odd worlds follow real trajectories, training and validation disjoint
+        real = {w["split"]: w["trajectory"] for w in worlds if w["trajectory"]}
+        assert real["train"] in ("00", "01", "02", "03", "04", "05", "06")
+        assert real["val"] in ("07", "08", "09", "10")
+        first = [float(x) for x in (root / "poses" / "101.txt").read_text().split()[:12]]
+        assert np.allclose(first, [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0], atol=1e-6)  # re-based slice
+    again = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0 and "world 100" not in again.stdout  # finished worlds are skipped
+    tight = subprocess.run(cmd[:-6] + ["--worlds", "3", "--max-gb", "0.000001", "--build", build_dir()],
+                           capture_output=True, text=True, timeout=600)
+    assert tight.returncode == 0 and "disk budget reached" in tight.stderr
