@@ -307,6 +307,7 @@ def provenance(args, root):
             "weights": rel(args.weights), "weights_sha256": sha256_12(args.weights) if os.path.exists(args.weights) else "missing",
             "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
             "machine": f"{os.cpu_count()} cores (nproc), {cpu_model()}, {platform.system()} {platform.release()}",
+            "load": "/".join(f"{x:.1f}" for x in os.getloadavg()),
             "dataset": dataset_name(args, root), "jobs": args.jobs}
 
 
@@ -496,7 +497,8 @@ def write_doc(args, ctx):
                                          + (" ..." if len(p["changed"]) > 6 else "") + ")" if p["changed"] else "") + " |",
          f"| weights | `{p['weights']}` (sha256 `{p['weights_sha256']}`) |",
          f"| date | {p['date']} |",
-         f"| machine | {p['machine']}; {p['jobs']} runs at a time |",
+         f"| machine | {p['machine']}; {p['jobs']} runs at a time; load average {p['load']} (1/5/15 min) when "
+         "this file was written |",
          f"| dataset | {p['dataset']} |",
          f"| peer | KISS-ICP: {ctx['kiss_absent'] or '`' + rel(args.kiss) + '` built by ' + args.shared_label + '/peers/build.sh'} |",
          ""]
