@@ -519,7 +519,9 @@ def write_doc(args, ctx):
           "Frames a second without I/O: `pipeline_hz` of sp_odom's `NN_summary.json` (features, front-end, "
           "mapping), KISS-ICP's printed `mean_ms_per_frame` (RegisterFrame); each system's rate as a ratio to "
           f"KISS-ICP's in the same run ({p['jobs']} runs at a time on this machine, so absolute rates are "
-          "lower than on a quiet one; the ratio is the number to compare).", ""]
+          "lower than on a quiet one; the ratio is the number to compare). Runs of one sequence do not run at the same "
+          "time, so a load that changes during the run (other work on the machine: see the load average above) "
+          "scatters the per-sequence ratios; the peer's README gives the quiet, back-to-back figures.", ""]
     o += ctx["rate_lines"]
     o += [""] + real_section(args, ctx)
     o += [""] + figures_section(args, ctx, fig_dir)
