@@ -267,7 +267,8 @@ def real_agreement(args, systems, seq, deltas):
 
 # ---------------------------------------------------------------- provenance
 
-def git_version():
+def git_version(own=()):
+    """Short HEAD, "-dirty" when tracked files differ; the document's own outputs (`own`) do not count."""
     try:
         head = subprocess.run(["git", "-C", REPO, "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
                               check=True).stdout.strip()
@@ -275,7 +276,7 @@ def git_version():
                                  capture_output=True, text=True, check=True).stdout.split("\n")
     except (OSError, subprocess.CalledProcessError):
         return "unknown (not a git checkout)", []
-    changed = [c[3:] for c in changed if c.strip()]
+    changed = [c[3:] for c in changed if c.strip() and not any(c[3:] == o or c[3:].startswith(o + "/") for o in own)]
     return head + ("-dirty" if changed else ""), changed
 
 
@@ -299,7 +300,9 @@ def cpu_model():
 
 
 def provenance(args, root):
-    version, changed = git_version()
+    doc = os.path.abspath(args.doc)
+    own = [rel(doc), rel(os.path.join(os.path.dirname(doc), "figures"))] if args.doc else []
+    version, changed = git_version(own)
     return {"command": " ".join(shlex.quote(a) for a in [os.path.relpath(sys.argv[0], REPO)
                                                              if os.path.abspath(sys.argv[0]).startswith(REPO)
                                                              else sys.argv[0]] + sys.argv[1:]),
