@@ -4,7 +4,9 @@
 
 threads: 0                   # OpenMP threads (0: OpenMP's default); the two scans / two graphs run in parallel
 
-keypoints:                   # selection by the smoothness term c (paper Eq. 1)
+keypoints:                   # selection by the smoothness term c (paper Eq. 1) or of structure centres (issue 14)
+  selector: smoothness       # smoothness (paper Eq. 1; the shipped weights were trained on it) or structure
+                             # (x-y centres of vertical structures: repeat 10-15 m apart, docs/generalization.md)
   count: 500                 # n = m = 500 key-points a scan
   half_window: 5             # ring neighbours on each side (|S| = 10)
   min_range: 3.0             # m
@@ -15,6 +17,19 @@ keypoints:                   # selection by the smoothness term c (paper Eq. 1)
   radius_shrink: 0.5         # factor applied to the radius when too few picks survive it
   shrink_steps: 3            # shrinks before the rest is filled without suppression (count stays exact)
   candidate_factor: 6        # candidates kept a side before sorting: candidate_factor * count
+  structure:                 # selector structure only (matcher/structure_keypoints.hpp)
+    cell: 0.2                # m, x-y grid cell of the column statistics
+    ground_cell: 2.0         # m, cells whose lowest point samples the ground plane
+    ground_clearance: 0.3    # m above the ground plane: lower points are ground
+    ground_inlier: 0.25      # m; ground cells farther from the plane are dropped between fits
+    min_height_span: 0.6     # m of z spanned around a cell (3 x 3 cells): a vertical structure
+    shift_radius: 0.4        # m, x-y mean-shift window (a trunk or pole fits in it)
+    shift_steps: 5           # mean-shift iterations
+    min_support: 8           # column points within shift_radius of a mode; fewer: noise
+    suppression: 0.25        # m, x-y; modes closer than this are one structure
+    height: 1.0              # m above the ground plane: the key-point's z
+    azimuth_sectors: 16      # more modes than count: a quota of count / sectors from each sector first
+    fill_with_smoothness: true  # the rest of count from the paper's selector, away from the structures
 
 pillars:                     # paper Eq. 2-3
   radius: 0.5                # d, m, in the x-y plane (up to z nearest points; z comes from the weights)

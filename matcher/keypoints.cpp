@@ -5,7 +5,9 @@
 #include <cstdint>
 #include <unordered_map>
 
+#include "common/error.hpp"
 #include "data/rings.hpp"
+#include "matcher/structure_keypoints.hpp"
 #include "matcher/kdtree.hpp"
 
 namespace sp {
@@ -152,7 +154,17 @@ Candidates extreme_candidates(const std::vector<int>& usable, const std::vector<
 
 }  // namespace
 
+void validate_keypoint_config(const KeypointConfig& cfg) {
+  if (cfg.selector != "smoothness" && cfg.selector != "structure")
+    throw Error("keypoints.selector: '" + cfg.selector + "' is not a key-point selector (expected smoothness or structure)");
+}
+
 Keypoints select_keypoints(const PointCloud& cloud, const KeypointConfig& cfg) {
+  validate_keypoint_config(cfg);
+  return cfg.selector == "structure" ? select_structure_keypoints(cloud, cfg) : select_smoothness_keypoints(cloud, cfg);
+}
+
+Keypoints select_smoothness_keypoints(const PointCloud& cloud, const KeypointConfig& cfg) {
   const std::vector<float> c = smoothness(cloud, cfg);
   std::vector<int> usable;
   usable.reserve(cloud.size());

@@ -12,7 +12,7 @@
 namespace sp {
 
 struct Keypoints {
-  std::vector<int> index;        // into the scan
+  std::vector<int> index;        // into the scan; -1: a constructed key-point (selector "structure")
   Eigen::Matrix3Xf xyz;          // one column a key-point
   std::vector<float> smoothness; // c of each key-point
   std::vector<bool> sharp;       // true: sharp end, false: planar end
@@ -24,8 +24,15 @@ struct Keypoints {
 // c of every point (paper Eq. 1); negative where unusable (ring end, range limits, occlusion border).
 std::vector<float> smoothness(const PointCloud& cloud, const KeypointConfig& cfg);
 
-// Exactly cfg.count key-points when the scan has that many usable points, all usable ones otherwise.
+// Throws sp::Error naming the value when cfg.selector is not "smoothness" or "structure".
+void validate_keypoint_config(const KeypointConfig& cfg);
+
+// The key-points of cfg.selector. "smoothness" (the paper's): exactly cfg.count key-points when the scan has
+// that many usable points, all usable ones otherwise. "structure": matcher/structure_keypoints.hpp.
 Keypoints select_keypoints(const PointCloud& cloud, const KeypointConfig& cfg);
+
+// The paper's selector (Eq. 1) whatever cfg.selector says.
+Keypoints select_smoothness_keypoints(const PointCloud& cloud, const KeypointConfig& cfg);
 
 // Fraction of a's key-points with one of b's (mapped into a by T_a_b) within `radius`.
 double keypoint_repeatability(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b, const Eigen::Matrix4d& T_a_b,

@@ -2,12 +2,64 @@
 // Every number of the StickyPillars pipeline (configs/matcher.yaml lists them with their defaults).
 // The network's own dimensions are NOT here: they live in the weight file's metadata (matcher/model.hpp),
 // so larger and smaller models load without code or config changes.
+#include <string>
+
 #include "common/config.hpp"
 
 namespace sp {
 
-// Key-point selection by the smoothness term c (paper Eq. 1) on each point's ring neighbourhood.
+// The "structure" key-point selector (issue 14, matcher/structure_keypoints.hpp): x-y centres of vertical
+// structures (poles, trunks, corners, wall ends) found by mean shift over the points of tall columns, at a
+// fixed height above the fitted ground. Such a centre is a property of the object, not of where the rings
+// happen to hit it, so it is found again from a viewpoint 15 m away; a raw ring point picked by smoothness
+// (Eq. 1) is not (ring spacing ~0.1 m at 15 m range).
+struct StructureKeypointConfig {
+  double cell = 0.2;             // m, x-y grid cell of the column statistics (half the mean-shift radius)
+  double ground_cell = 2.0;      // m, cells whose lowest point samples the ground for the plane fit
+  double ground_clearance = 0.3; // m above the fitted ground: lower points are ground, curbs, road paint
+  double ground_inlier = 0.25;   // m; cells farther from the plane are dropped between the fit's rounds
+                                 // (cars and walls fill whole cells and have no ground in them)
+  double min_height_span = 0.6;  // m of z spanned by the off-ground points around a cell (3 x 3 cells, about
+                                 // 0.3 m): a vertical structure. Measured on kitti_raw 81 (x-y counterparts
+                                 // < 0.1 m at 10-15 m, suppression 0.3): 1.0 m 57, 0.6 m 74
+  double shift_radius = 0.4;     // m, x-y radius of the mean-shift window: a trunk or pole fits in it, so
+                                 // the mode is the structure's centre whatever side the rings sampled
+  int shift_steps = 5;           // mean-shift iterations (prototype: converged after ~3 at 0.4 m)
+  double min_support = 8;        // column points within shift_radius of a mode: fewer are noise
+  double suppression = 0.25;     // m, x-y; modes closer than this are one structure. Measured on kitti_raw 81
+                                 // (3-D counterparts at 12 m): 0.5 m 33, 0.3 m 57, 0.25 m 77 (with span 0.6).
+                                 // Modes on walls are kept: dropping anisotropic ones (a straight wall) cost
+                                 // two thirds of them (windows, doors and wall ends repeat)
+  double height = 1.0;           // m above the fitted ground: the key-point's z. A structure taller than
+                                 // min_height_span spans it, and a fixed height does not depend on which
+                                 // rings reached the structure from this viewpoint
+  int azimuth_sectors = 16;      // when more modes than n: first up to n / sectors from each sector, so that
+                                 // a near cluttered side does not take all n (strongest support first)
+  bool fill_with_smoothness = true;  // the rest of the n from the paper's selector (Eq. 1), away from the
+                                     // structure key-points: the network sees n key-points as trained
+
+  template <class V>
+  void visit(V& v) {
+    v("cell", cell, {0.01, 10});
+    v("ground_cell", ground_cell, {0.1, 100});
+    v("ground_clearance", ground_clearance, {0, 10});
+    v("ground_inlier", ground_inlier, {0.01, 10});
+    v("min_height_span", min_height_span, {0, 100});
+    v("shift_radius", shift_radius, {0.01, 10});
+    v("shift_steps", shift_steps, {0, 100});
+    v("min_support", min_support, {1, 1e6});
+    v("suppression", suppression, {0, 100});
+    v("height", height, {-10, 10});
+    v("azimuth_sectors", azimuth_sectors, {1, 3600});
+    v("fill_with_smoothness", fill_with_smoothness);
+  }
+};
+
+// Key-point selection: by the smoothness term c (paper Eq. 1) on each point's ring neighbourhood
+// (selector "smoothness", the paper's), or centres of vertical structures ("structure", issue 14).
 struct KeypointConfig {
+  std::string selector = "smoothness";  // "smoothness" (paper Eq. 1; the shipped weights were trained on it)
+                                        // or "structure" (StructureKeypointConfig)
   int count = 500;               // n = m = 500 key-points a scan (paper, model configuration)
   int half_window = 5;           // |S| = 2 * half_window ring neighbours around each point
   double min_range = 3.0;        // m; closer points are the car or noise
@@ -25,9 +77,11 @@ struct KeypointConfig {
   int shrink_steps = 3;          // ... at most this often, then the rest is filled without suppression
   double candidate_factor = 6;   // candidates kept a side before sorting: candidate_factor * n (measured:
                                  // repeatability is unchanged from 4 up, drops at 2)
+  StructureKeypointConfig structure;  // selector "structure" only
 
   template <class V>
   void visit(V& v) {
+    v("selector", selector);
     v("count", count, {1, 100000});
     v("half_window", half_window, {1, 50});
     v("min_range", min_range, {0, 1000});
@@ -38,6 +92,7 @@ struct KeypointConfig {
     v("radius_shrink", radius_shrink, {0, 0.99});
     v("shrink_steps", shrink_steps, {0, 20});
     v("candidate_factor", candidate_factor, {1, 1000});
+    v.section("structure", structure);
   }
 };
 

@@ -12,6 +12,7 @@ StickyPillarsMatcher::StickyPillarsMatcher(MatcherConfig cfg, const std::string&
 
 StickyPillarsMatcher::StickyPillarsMatcher(MatcherConfig cfg, StickyPillarsNet net)
     : cfg_(cfg), net_(std::move(net)), sinkhorn_(cfg.sinkhorn) {
+  validate_keypoint_config(cfg_.keypoints);  // a misspelt selector fails at start-up, not on the first scan
   net_.set_threads(cfg_.threads);
 }
 

@@ -12,6 +12,7 @@
 #include "data/sequence.hpp"
 #include "matcher/keypoints.hpp"
 #include "matcher/pillars.hpp"
+#include "matcher/structure_keypoints.hpp"
 #include "simulator/simulator.hpp"
 #include "test_helpers.hpp"
 
@@ -140,6 +141,91 @@ TEST(MatcherPillars, GridSearchEqualsBruteForce) {
   bad << NAN, 1.f, 0.f, 0.f, 0.f, 0.f;
   const Eigen::MatrixXf g = pillar_features(scan, bad, 4, PillarConfig{});
   EXPECT_EQ(g.col(0).cwiseAbs().maxCoeff(), 0.f);
+}
+
+// A ray-cast toy street seen from `sensor` (x, y; 1.7 m above the ground z = 0): a thin pole at `pole`
+// (radius 0.05 m, 4 m tall) and a straight wall along y = -8. Points in the sensor frame.
+PointCloud toy_street(const Eigen::Vector2d& sensor, const Eigen::Vector2d& pole, double az_step_deg) {
+  PointCloud c;
+  const double h = 1.7, r = 0.05;
+  for (int ring = 0; ring < 64; ++ring) {
+    const double el = (-24.8 + ring * 26.8 / 63) * M_PI / 180;
+    for (double az = -180; az < 180; az += az_step_deg) {
+      const Eigen::Vector3d d(std::cos(el) * std::cos(az * M_PI / 180), std::cos(el) * std::sin(az * M_PI / 180), std::sin(el));
+      const Eigen::Vector3d o(sensor.x(), sensor.y(), h);
+      double best = 40;
+      if (d.z() < 0) best = std::min(best, -h / d.z());  // ground
+      if (d.y() < 0) {                                   // wall, 0-60 m along x, 6 m tall
+        const double t = (-8 - o.y()) / d.y();
+        const Eigen::Vector3d p = o + t * d;
+        if (t < best && p.x() > 0 && p.x() < 60 && p.z() < 6) best = t;
+      }
+      {  // pole: |(o + t d - pole)_xy| = r
+        const Eigen::Vector2d q = o.head<2>() - pole, dd = d.head<2>();
+        const double a = dd.squaredNorm(), b = 2 * q.dot(dd), cc = q.squaredNorm() - r * r, disc = b * b - 4 * a * cc;
+        if (disc >= 0) {
+          const double t = (-b - std::sqrt(disc)) / (2 * a);
+          if (t > 0 && t < best && (o + t * d).z() < 4) best = t;
+        }
+      }
+      if (best >= 40) continue;
+      const Eigen::Vector3d p = best * d;  // sensor frame
+      c.push_back({float(p.x()), float(p.y()), float(p.z()), 0.5f});
+    }
+  }
+  return c;
+}
+
+// The structure selector finds a pole's centre from two viewpoints 8 m apart with different sampling
+// (azimuth steps 0.1 and 0.17 deg), at the same height above the ground.
+TEST(StructureKeypoints, PoleCentreFromTwoViewpoints) {
+  const Eigen::Vector2d pole(14, 4);
+  KeypointConfig kc;
+  kc.selector = "structure";
+  kc.structure.fill_with_smoothness = false;
+  std::vector<Eigen::Vector2f> found;
+  for (const auto& [sensor, step] : {std::pair{Eigen::Vector2d(0, 0), 0.1}, std::pair{Eigen::Vector2d(8, 0.5), 0.17}}) {
+    const PointCloud scan = toy_street(sensor, pole, step);
+    const Keypoints kp = select_keypoints(scan, kc);
+    ASSERT_GT(kp.size(), 0);
+    const Eigen::Vector2f want = (pole - sensor).cast<float>();
+    int best = 0;
+    for (int i = 0; i < kp.size(); ++i) {
+      EXPECT_EQ(kp.index[std::size_t(i)], -1);
+      if ((kp.xyz.col(i).head<2>() - want).norm() < (kp.xyz.col(best).head<2>() - want).norm()) best = i;
+    }
+    const double d = (kp.xyz.col(best).head<2>() - want).norm();
+    std::printf("toy street from (%.1f, %.1f): %d structure key-points, pole centre found %.3f m off\n", sensor.x(),
+                sensor.y(), kp.size(), d);
+    EXPECT_LT(d, 0.05);  // the visible half of a 0.05 m pole has its centroid 2 r / pi = 0.03 m off
+    EXPECT_NEAR(kp.xyz(2, best), -1.7 + kc.structure.height, 0.02);  // flat ground: exact
+    found.push_back(kp.xyz.col(best).head<2>() + sensor.cast<float>());
+  }
+  EXPECT_LT((found[0] - found[1]).norm(), 0.06);  // the same spot from both
+}
+
+TEST(StructureKeypoints, ExactCountWithTheSmoothnessFillAndBadSelector) {
+  SimulatorConfig cfg = load_simulator_config("", "urban");
+  cfg.frames = 2;
+  const PointCloud scan = ScanSimulator::procedural(cfg)->render(1);
+  KeypointConfig kc;
+  kc.selector = "structure";
+  const Keypoints kp = select_keypoints(scan, kc);
+  ASSERT_EQ(kp.size(), kc.count);
+  const int constructed = int(std::count(kp.index.begin(), kp.index.end(), -1));
+  std::printf("structure key-points on a simulated scan: %d centres + %d by smoothness\n", constructed, kp.size() - constructed);
+  EXPECT_GT(constructed, 50);
+  // The filled ones are the paper's picks, at least `suppression` from every centre in x-y.
+  for (int i = constructed; i < kp.size(); ++i)
+    for (int j = 0; j < constructed; ++j)
+      ASSERT_GE((kp.xyz.col(i).head<2>() - kp.xyz.col(j).head<2>()).norm(), kc.structure.suppression - 1e-4);
+  kc.selector = "corners";
+  try {
+    select_keypoints(scan, kc);
+    ADD_FAILURE() << "no error for an unknown selector";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("'corners'"), std::string::npos) << e.what();
+  }
 }
 
 // Repeatability: the fraction of A's key-points with one of B's within 0.1 m under the true motion.

@@ -1,0 +1,248 @@
+#include "matcher/structure_keypoints.hpp"
+
+#include <Eigen/Dense>  // LDLT of the ground fit
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace sp {
+namespace {
+
+// A dense x-y grid over [-extent, extent]^2.
+struct Grid2 {
+  float cell = 1, extent = 0;
+  int n = 0;
+  Grid2(float cell_size, float half_width) : cell(cell_size), extent(half_width) {
+    n = std::max(1, int(std::ceil(2 * half_width / cell_size)));
+  }
+  int ix(float v) const { return int(std::floor((v + extent) / cell)); }
+  int at(float x, float y) const {
+    const int i = ix(x), j = ix(y);
+    return i < 0 || j < 0 || i >= n || j >= n ? -1 : j * n + i;
+  }
+  std::size_t size() const { return std::size_t(n) * std::size_t(n); }
+};
+
+// z = g0 x + g1 y + g2 through the lowest point of each ground cell, refitted on the cells near the plane.
+Eigen::Vector3f fit_ground(const PointCloud& cloud, const KeypointConfig& cfg) {
+  const StructureKeypointConfig& s = cfg.structure;
+  const Grid2 g(float(s.ground_cell), float(cfg.max_range));
+  std::vector<Eigen::Vector3f> low(g.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()));
+  const float r0 = float(cfg.min_range * cfg.min_range), r1 = float(cfg.max_range * cfg.max_range);
+  for (const auto& p : cloud) {
+    const float r2 = p.x * p.x + p.y * p.y;
+    if (!(r2 >= r0 && r2 <= r1) || !std::isfinite(p.z)) continue;
+    const int c = g.at(p.x, p.y);
+    if (c >= 0 && p.z < low[std::size_t(c)].z()) low[std::size_t(c)] = p.xyz();
+  }
+  std::vector<Eigen::Vector3f> cells;
+  for (const auto& v : low)
+    if (std::isfinite(v.z())) cells.push_back(v);
+  Eigen::Vector3f plane(0, 0, 0);
+  if (cells.size() < 3) return plane;
+  // Start: level, at the 20th percentile of the cell minima (most cells of a street are ground; the lowest
+  // ones can be noise below it).
+  std::vector<float> zs;
+  for (const auto& v : cells) zs.push_back(v.z());
+  std::nth_element(zs.begin(), zs.begin() + long(zs.size() / 5), zs.end());
+  plane.z() = zs[zs.size() / 5];
+  for (const float tol : {2.f * float(s.ground_inlier), float(s.ground_inlier), float(s.ground_inlier)}) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    int used = 0;
+    for (const auto& v : cells) {
+      if (std::abs(v.z() - (plane.x() * v.x() + plane.y() * v.y() + plane.z())) > tol) continue;
+      const Eigen::Vector3d q(v.x(), v.y(), 1.0);
+      A += q * q.transpose(), b += q * double(v.z()), ++used;
+    }
+    if (used < 3) break;
+    plane = A.ldlt().solve(b).cast<float>();
+  }
+  return plane;
+}
+
+}  // namespace
+
+StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig& cfg) {
+  const StructureKeypointConfig& s = cfg.structure;
+  StructureCentres out;
+  out.ground = fit_ground(cloud, cfg);
+  const Eigen::Vector3f gp = out.ground;
+  auto ground_z = [&](float x, float y) { return gp.x() * x + gp.y() * y + gp.z(); };
+
+  // Column statistics of the off-ground points a fine cell.
+  const Grid2 g(float(s.cell), float(cfg.max_range));
+  std::vector<int> count(g.size(), 0);
+  std::vector<float> sx(g.size(), 0.f), sy(g.size(), 0.f);
+  std::vector<float> zlo(g.size(), std::numeric_limits<float>::infinity()), zhi(g.size(), -std::numeric_limits<float>::infinity());
+  const float r0 = float(cfg.min_range * cfg.min_range), r1 = float(cfg.max_range * cfg.max_range);
+  for (const auto& p : cloud) {
+    const float r2 = p.x * p.x + p.y * p.y;
+    if (!(r2 >= r0 && r2 <= r1) || !std::isfinite(p.z)) continue;
+    if (p.z < ground_z(p.x, p.y) + float(s.ground_clearance)) continue;
+    const int c = g.at(p.x, p.y);
+    if (c < 0) continue;
+    const std::size_t k = std::size_t(c);
+    ++count[k], sx[k] += p.x, sy[k] += p.y;
+    zlo[k] = std::min(zlo[k], p.z), zhi[k] = std::max(zhi[k], p.z);
+  }
+  // Tall columns: the 3 x 3 neighbourhood's z span.
+  std::vector<int> column;  // cell ids
+  std::vector<char> is_column(g.size(), 0);
+  for (int j = 1; j + 1 < g.n; ++j)
+    for (int i = 1; i + 1 < g.n; ++i) {
+      const std::size_t k = std::size_t(j * g.n + i);
+      if (!count[k]) continue;
+      float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          const std::size_t q = std::size_t((j + dj) * g.n + i + di);
+          if (count[q]) lo = std::min(lo, zlo[q]), hi = std::max(hi, zhi[q]);
+        }
+      if (hi - lo > float(s.min_height_span)) column.push_back(int(k)), is_column[k] = 1;
+    }
+
+  // Mean shift over the column cells' points (each cell as its centroid with its point count as weight).
+  const float rad = float(s.shift_radius), rad2 = rad * rad;
+  const int reach = int(std::ceil(rad / g.cell));
+  struct Window {
+    Eigen::Vector2f mean = Eigen::Vector2f::Zero();
+    float weight = 0;
+  };
+  auto window = [&](const Eigen::Vector2f& at) {
+    Window w;
+    const int ci = g.ix(at.x()), cj = g.ix(at.y());
+    for (int dj = -reach; dj <= reach; ++dj)
+      for (int di = -reach; di <= reach; ++di) {
+        const int i = ci + di, j = cj + dj;
+        if (i < 0 || j < 0 || i >= g.n || j >= g.n) continue;
+        const std::size_t q = std::size_t(j * g.n + i);
+        if (!is_column[q]) continue;
+        const float wq = float(count[q]);
+        const Eigen::Vector2f c(sx[q] / wq, sy[q] / wq);
+        if ((c - at).squaredNorm() > rad2) continue;
+        w.mean += wq * c, w.weight += wq;
+      }
+    if (w.weight > 0) w.mean /= w.weight;
+    return w;
+  };
+  struct Mode {
+    Eigen::Vector2f xy;
+    float support;
+  };
+  std::vector<Mode> modes;
+  modes.reserve(column.size());
+  for (int k : column) {
+    const float wk = float(count[std::size_t(k)]);
+    Eigen::Vector2f m(sx[std::size_t(k)] / wk, sy[std::size_t(k)] / wk);
+    for (int it = 0; it < s.shift_steps; ++it) {
+      const Window w = window(m);
+      if (w.weight <= 0) break;
+      const bool still = (w.mean - m).squaredNorm() < 1e-6f;
+      m = w.mean;
+      if (still) break;
+    }
+    const Window w = window(m);
+    if (w.weight < float(s.min_support)) continue;
+    modes.push_back({m, w.weight});
+  }
+  // One mode a structure, strongest first (greedy suppression on a grid of the suppression radius).
+  std::stable_sort(modes.begin(), modes.end(), [](const Mode& a, const Mode& b) { return a.support > b.support; });
+  std::vector<Mode> kept;
+  {
+    const float sup = std::max(float(s.suppression), 1e-3f), sup2 = float(s.suppression * s.suppression);
+    const Grid2 h(sup, float(cfg.max_range) + sup);
+    std::vector<std::vector<int>> cells(h.size());
+    for (const Mode& md : modes) {
+      const int ci = h.ix(md.xy.x()), cj = h.ix(md.xy.y());
+      bool free = true;
+      for (int dj = -1; dj <= 1 && free; ++dj)
+        for (int di = -1; di <= 1 && free; ++di) {
+          const int i = ci + di, j = cj + dj;
+          if (i < 0 || j < 0 || i >= h.n || j >= h.n) continue;
+          for (int o : cells[std::size_t(j * h.n + i)])
+            if ((kept[std::size_t(o)].xy - md.xy).squaredNorm() < sup2) free = false;
+        }
+      if (!free) continue;
+      const int c = h.at(md.xy.x(), md.xy.y());
+      if (c < 0) continue;
+      cells[std::size_t(c)].push_back(int(kept.size()));
+      kept.push_back(md);
+    }
+  }
+  // Spread over azimuth when there are more structures than key-points: a quota a sector first.
+  std::vector<Mode> chosen;
+  const std::size_t n = std::size_t(std::max(0, cfg.count));
+  if (kept.size() > n) {
+    const int sectors = std::max(1, s.azimuth_sectors);
+    const std::size_t quota = n / std::size_t(sectors);
+    std::vector<std::size_t> used(std::size_t(sectors), 0);
+    std::vector<char> taken(kept.size(), 0);
+    for (std::size_t i = 0; i < kept.size() && chosen.size() < n; ++i) {
+      const float az = std::atan2(kept[i].xy.y(), kept[i].xy.x());
+      const int sec = std::clamp(int((az + float(M_PI)) / (2 * float(M_PI)) * float(sectors)), 0, sectors - 1);
+      if (used[std::size_t(sec)] < quota) ++used[std::size_t(sec)], taken[i] = 1, chosen.push_back(kept[i]);
+    }
+    for (std::size_t i = 0; i < kept.size() && chosen.size() < n; ++i)
+      if (!taken[i]) chosen.push_back(kept[i]);
+  } else {
+    chosen = std::move(kept);
+  }
+  out.xyz.resize(3, long(chosen.size()));
+  for (std::size_t i = 0; i < chosen.size(); ++i) {
+    const Eigen::Vector2f& p = chosen[i].xy;
+    out.xyz.col(long(i)) << p.x(), p.y(), ground_z(p.x(), p.y()) + float(s.height);
+    out.support.push_back(chosen[i].support);
+  }
+  return out;
+}
+
+Keypoints select_structure_keypoints(const PointCloud& cloud, const KeypointConfig& cfg) {
+  const StructureCentres sc = structure_centres(cloud, cfg);
+  Keypoints kp;
+  const long ns = sc.xyz.cols();
+  std::vector<Eigen::Vector3f> pts;
+  for (long i = 0; i < ns; ++i) pts.push_back(sc.xyz.col(i));
+  kp.index.assign(std::size_t(ns), -1);
+  kp.smoothness.assign(std::size_t(ns), -1.f);
+  kp.sharp.assign(std::size_t(ns), true);
+  if (cfg.structure.fill_with_smoothness && ns < cfg.count) {
+    KeypointConfig more = cfg;  // some of the paper's picks fall near a centre and are skipped
+    more.count = cfg.count + int(ns);
+    const Keypoints paper = select_smoothness_keypoints(cloud, more);
+    kp.usable_points = paper.usable_points;
+    kp.c_min = paper.c_min, kp.c_max = paper.c_max;
+    // Away from the structure centres in x-y: a pillar is an x-y neighbourhood (Eq. 2), two pillars on one
+    // structure would describe the same points.
+    const float clear2 = float(cfg.structure.suppression * cfg.structure.suppression);
+    const Grid2 h(std::max(float(cfg.structure.suppression), 0.05f), float(cfg.max_range) + 1.f);
+    std::vector<std::vector<int>> cells(h.size());
+    for (long i = 0; i < ns; ++i) {
+      const int c = h.at(sc.xyz(0, i), sc.xyz(1, i));
+      if (c >= 0) cells[std::size_t(c)].push_back(int(i));
+    }
+    for (int k = 0; k < paper.size() && long(pts.size()) < cfg.count; ++k) {
+      const Eigen::Vector3f p = paper.xyz.col(k);
+      const int ci = h.ix(p.x()), cj = h.ix(p.y());
+      bool free = true;
+      for (int dj = -1; dj <= 1 && free; ++dj)
+        for (int di = -1; di <= 1 && free; ++di) {
+          const int i = ci + di, j = cj + dj;
+          if (i < 0 || j < 0 || i >= h.n || j >= h.n) continue;
+          for (int o : cells[std::size_t(j * h.n + i)])
+            if ((sc.xyz.col(o).head<2>() - p.head<2>()).squaredNorm() < clear2) free = false;
+        }
+      if (!free) continue;
+      pts.push_back(p);
+      kp.index.push_back(paper.index[std::size_t(k)]);
+      kp.smoothness.push_back(paper.smoothness[std::size_t(k)]);
+      kp.sharp.push_back(paper.sharp[std::size_t(k)]);
+    }
+  }
+  kp.xyz.resize(3, long(pts.size()));
+  for (std::size_t i = 0; i < pts.size(); ++i) kp.xyz.col(long(i)) = pts[i];
+  return kp;
+}
+
+}  // namespace sp
