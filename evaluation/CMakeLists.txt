@@ -1,7 +1,7 @@
 find_package(PCL REQUIRED COMPONENTS common filters features registration kdtree search)
 sp_module(sp_evaluation
   SOURCES kitti_metric.cpp trajectory_metrics.cpp evaluate.cpp plots.cpp registration_protocol.cpp
-          registration_method.cpp pcl_registration.cpp registration_bench.cpp
+          registration_method.cpp pcl_registration.cpp registration_bench.cpp displacement_bench.cpp pseudo_ground_truth.cpp
   DEPS sp_odometry sp_matcher)
 target_link_libraries(sp_evaluation PRIVATE nlohmann_json::nlohmann_json ${PCL_LIBRARIES} OpenMP::OpenMP_CXX)
 # PCL's include paths only for the one file that needs them (/usr/include is implicit already; listing it

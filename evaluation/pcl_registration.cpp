@@ -54,13 +54,13 @@ Pose to_pose(const Eigen::Matrix4f& M) {
 // Template over PCL's registration classes: input source = target scan, input target = source scan, so
 // that the final transformation maps target points into the source frame.
 template <class Reg, class C>
-RegistrationOutput run(Reg& reg, const typename C::Ptr& source, const typename C::Ptr& target) {
+RegistrationOutput run(Reg& reg, const typename C::Ptr& source, const typename C::Ptr& target, const Pose& guess) {
   RegistrationOutput out;
   if (source->size() < 10 || target->size() < 10) return out;
   reg.setInputSource(target);
   reg.setInputTarget(source);
   C aligned;
-  reg.align(aligned);
+  reg.align(aligned, guess.matrix().cast<float>());
   const Eigen::Matrix4f M = reg.getFinalTransformation();
   if (!M.allFinite()) return out;
   // The library's own convergence flag is not trusted (NDT reports convergence when diverged): the
@@ -81,30 +81,33 @@ class PclMethod : public RegistrationMethod {
     return "NDT (PCL)";
   }
   RegistrationOutput align(const PointCloud& source_scan, const PointCloud& target_scan) override {
+    return align_from(source_scan, target_scan, Pose::Identity());
+  }
+  RegistrationOutput align_from(const PointCloud& source_scan, const PointCloud& target_scan, const Pose& guess) {
     const Cloud::Ptr source = downsample(source_scan, cfg_), target = downsample(target_scan, cfg_);
     if (name_ == "icp_p2p") {
       pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
       configure(icp);
-      return run<decltype(icp), Cloud>(icp, source, target);
+      return run<decltype(icp), Cloud>(icp, source, target, guess);
     }
     if (name_ == "icp_p2plane") {
       pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> icp;
       configure(icp);
       return run<decltype(icp), NormalCloud>(icp, with_normals(source, cfg_.normal_neighbours),
-                                             with_normals(target, cfg_.normal_neighbours));
+                                             with_normals(target, cfg_.normal_neighbours), guess);
     }
     if (name_ == "gicp") {
       pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> gicp;
       configure(gicp);
       gicp.setCorrespondenceRandomness(cfg_.normal_neighbours);
-      return run<decltype(gicp), Cloud>(gicp, source, target);
+      return run<decltype(gicp), Cloud>(gicp, source, target, guess);
     }
     pcl::NormalDistributionsTransform<pcl::PointXYZ, pcl::PointXYZ> ndt;
     ndt.setResolution(float(cfg_.ndt_resolution));
     ndt.setStepSize(cfg_.ndt_step);
     ndt.setTransformationEpsilon(cfg_.ndt_epsilon);
     ndt.setMaximumIterations(cfg_.max_iterations);
-    return run<decltype(ndt), Cloud>(ndt, source, target);
+    return run<decltype(ndt), Cloud>(ndt, source, target, guess);
   }
 
  private:
@@ -123,6 +126,13 @@ class PclMethod : public RegistrationMethod {
 
 std::unique_ptr<RegistrationMethod> make_pcl_method(const std::string& name, const BaselineConfig& cfg) {
   return std::make_unique<PclMethod>(name, cfg);
+}
+
+RegistrationOutput pcl_align(const std::string& name, const BaselineConfig& cfg, const PointCloud& source,
+                             const PointCloud& target, const Pose& guess) {
+  if (name != "icp_p2p" && name != "icp_p2plane" && name != "gicp" && name != "ndt")
+    throw Error("unknown PCL registration method '" + name + "' (expected icp_p2p, icp_p2plane, gicp or ndt)");
+  return PclMethod(name, cfg).align_from(source, target, guess);
 }
 
 }  // namespace sp

@@ -83,5 +83,9 @@ const std::vector<std::string>& registration_method_names();
 
 // PCL baselines (pcl_registration.cpp, the only file with PCL headers).
 std::unique_ptr<RegistrationMethod> make_pcl_method(const std::string& name, const BaselineConfig& cfg);
+// One PCL registration from an initial guess of T_source_target (the pseudo ground truth refines chained
+// odometry this way). Throws sp::Error on an unknown name.
+RegistrationOutput pcl_align(const std::string& name, const BaselineConfig& cfg, const PointCloud& source,
+                             const PointCloud& target, const Pose& guess);
 
 }  // namespace sp

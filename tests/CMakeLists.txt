@@ -15,6 +15,11 @@ sp_test(test_real_kitti sp_data nanoflann::nanoflann)
 add_test(NAME cli_simulate_short COMMAND sp_simulate --output ${CMAKE_BINARY_DIR}/test_cli_sim --seq 00 --frames 2 --quiet)
 add_test(NAME cli_simulate_bad_profile COMMAND sp_simulate --output ${CMAKE_BINARY_DIR}/test_cli_sim --profile moon)
 set_tests_properties(cli_simulate_bad_profile PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli_pseudo_gt_missing_root COMMAND sp_pseudo_gt ${CMAKE_BINARY_DIR}/no_such_root --seq 00)
+set_tests_properties(cli_pseudo_gt_missing_root PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli_register_bench_poses_without_displacement COMMAND sp_register_bench --kitti-root ${CMAKE_BINARY_DIR}
+         --seqs 00 --selectors structure)
+set_tests_properties(cli_register_bench_poses_without_displacement PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_scan_stats_bad_file COMMAND sp_scan_stats ${CMAKE_BINARY_DIR}/no_such_scan.bin)
 set_tests_properties(cli_scan_stats_bad_file PROPERTIES WILL_FAIL TRUE)
 # A-LOAM (odometry/, mapping/): the factor test evaluates Ceres cost functions directly.

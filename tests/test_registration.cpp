@@ -5,6 +5,11 @@
 
 #include "common/error.hpp"
 #include "data/frames.hpp"
+#include "data/sequence.hpp"
+#include <nlohmann/json.hpp>
+
+#include "evaluation/displacement_bench.hpp"
+#include "evaluation/pseudo_ground_truth.hpp"
 #include "evaluation/registration_bench.hpp"
 #include "matcher/model.hpp"
 #include "matcher/safetensors.hpp"
@@ -72,6 +77,114 @@ TEST(RegistrationBench, WritesPairsAsProducedAndResumes) {
   EXPECT_NE(md.find("A-LOAM frame-to-frame"), std::string::npos);
   EXPECT_NE(md.find("paper (real KITTI): StickyPillars | 0.109 / 1.439"), std::string::npos);
   EXPECT_THROW(run_registration_bench(root.string(), {"loam"}, RegistrationBenchConfig{}, csv, 1, false), Error);  // no 08
+}
+
+// Pairs by displacement: a straight route of 1 m a frame puts pair (s, t) into bin floor(|t - s| / 2).
+TEST(DisplacementBench, PairsAreBinnedByTrueDisplacementAndSubsampledEvenly) {
+  std::vector<Pose> poses;
+  for (int i = 0; i < 20; ++i) {
+    Pose p = Pose::Identity();
+    p.translation() = Eigen::Vector3d(1.0 * i, 0, 0);
+    poses.push_back(p);
+  }
+  DisplacementBenchConfig cfg;
+  cfg.bin_width = 2, cfg.max_displacement = 8, cfg.pairs_per_bin = 1000;
+  const auto all = select_displacement_pairs(poses, cfg);
+  // bin 0: displacement 1 (19 pairs); bin 1: 2, 3 (18 + 17); bin 2: 4, 5; bin 3: 6, 7; 8 m and more: none
+  std::vector<int> per_bin(4, 0);
+  for (const auto& p : all) {
+    ASSERT_LT(p.source, p.target);
+    ASSERT_EQ(p.bin, int(p.displacement / 2));
+    ASSERT_NEAR(p.displacement, double(p.target - p.source), 1e-9);
+    ++per_bin[std::size_t(p.bin)];
+  }
+  EXPECT_EQ(per_bin, (std::vector<int>{19, 35, 31, 27}));
+  cfg.pairs_per_bin = 3;
+  const auto sub = select_displacement_pairs(poses, cfg);
+  ASSERT_EQ(sub.size(), 12u);
+  EXPECT_LT(sub[0].source, sub[1].source);  // spread over the sequence
+  EXPECT_LT(sub[1].source, sub[2].source);
+  // Counterparts: a set against itself moved by T, under T, is all mutual; under identity none within 0.1 m.
+  Eigen::Matrix3Xf a(3, 4);
+  a << 0, 5, 0, 3, 0, 0, 5, 3, 0, 0, 0, 1;
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T(0, 3) = 0.2;
+  const Eigen::Matrix3Xf b = a.colwise() - Eigen::Vector3f(0.2f, 0, 0);  // b = T^-1 a
+  const Counterparts c = count_counterparts(a, b, T, cfg);
+  EXPECT_EQ(c.mutual, 4);
+  EXPECT_EQ(c.near, 4);
+  const Counterparts none = count_counterparts(a, b, Eigen::Matrix4d::Identity(), cfg);
+  EXPECT_EQ(none.mutual, 0);
+  EXPECT_EQ(none.near, 4);  // 0.2 m apart: within 0.3
+}
+
+// The runner on a simulated sequence: GICP registers the near pairs; the counterparts of both selectors are
+// counted; the markdown and the JSON carry the same numbers.
+TEST(DisplacementBench, RunsMethodsAndSelectorsOnASimulatedSequence) {
+  const auto root = test::temp_dir("root");
+  test::simulate_short_sequence(root, "20", "urban", 30);
+  KittiSequence seq(root.string(), "20");
+  std::vector<Pose> poses;
+  for (std::size_t i = 0; i < seq.size(); ++i) poses.push_back(seq.gt_lidar(i));
+  DisplacementBenchConfig cfg;
+  cfg.bin_width = 1.5, cfg.max_displacement = 4.5, cfg.pairs_per_bin = 2;
+  const std::string csv = (root / "pairs.csv").string();
+  const DisplacementReport rep = run_displacement_bench(root.string(), "20", poses, {"gicp"}, {"smoothness", "structure"},
+                                                        RegistrationMethodsConfig{}, cfg, csv, 1, false);
+  ASSERT_EQ(rep.bins, (std::vector<std::string>{"0-1.5", "1.5-3", "3-4.5"}));
+  ASSERT_EQ(rep.method_bins.size(), 1u);
+  const BinStats& near = rep.method_bins[0][0];
+  EXPECT_EQ(near.pairs, 2);
+  EXPECT_EQ(near.success, 2);
+  EXPECT_LT(near.trans_mean_m, 0.2);
+  ASSERT_EQ(rep.selector_bins.size(), 2u);
+  for (const auto& s : rep.selector_bins) {
+    EXPECT_EQ(s[0].keypoints_mean, 500);
+    EXPECT_GT(s[0].mutual_mean, 20);  // real counterparts, not zero
+    EXPECT_LE(s[0].mutual_mean, s[0].near_mean);
+  }
+  const auto j = nlohmann::json::parse(displacement_report_json(rep));
+  EXPECT_EQ(j["methods"]["gicp"][0]["success"], 2);
+  EXPECT_NEAR(j["keypoints"]["structure"][2]["mutual_mean"].get<double>(), rep.selector_bins[1][2].mutual_mean, 1e-9);
+  // The paper's key-points lose their counterparts with displacement (measured 139 at 0-3 m, 60 at 3-6 m).
+  EXPECT_LT(rep.selector_bins[0][2].mutual_mean, rep.selector_bins[0][0].mutual_mean);
+  const std::string md = displacement_report_markdown(rep);
+  EXPECT_NE(md.find("| gicp | 2/2, 0 ref."), std::string::npos) << md;
+  std::ifstream in(csv);
+  int lines = 0;
+  for (std::string l; std::getline(in, l);) ++lines;
+  EXPECT_EQ(lines, 1 + 6 * 3);  // header; 6 pairs x (2 selectors + 1 method)
+  // A reference with the wrong number of poses, or an unknown selector, is an error naming it.
+  poses.pop_back();
+  EXPECT_THROW(run_displacement_bench(root.string(), "20", poses, {"gicp"}, {}, {}, cfg), Error);
+  poses.push_back(poses.back());
+  EXPECT_THROW(run_displacement_bench(root.string(), "20", poses, {}, {"corners"}, {}, cfg), Error);
+}
+
+// Pseudo ground truth on a simulated sequence: chained GICP refined pair by pair stays within centimetres
+// of the true poses; the refinement is what the poses end with.
+TEST(PseudoGroundTruth, TracksASimulatedSequence) {
+  SimulatorConfig cfg = load_simulator_config("", "urban");
+  cfg.frames = 12;
+  auto sim = ScanSimulator::procedural(cfg);
+  const auto& T = sim->route().T_w_lidar;
+  std::size_t loads = 0;
+  const PseudoGroundTruth pg = pseudo_ground_truth(
+      T.size(), [&](std::size_t i) { return ++loads, sim->render(i); }, PseudoGroundTruthConfig{});
+  ASSERT_EQ(pg.poses.size(), T.size());
+  EXPECT_EQ(loads, 2 * T.size());
+  EXPECT_EQ(pg.refined + pg.kept_chained, int(T.size()) - 1);
+  double worst_step = 0;
+  for (std::size_t i = 1; i < T.size(); ++i) {
+    const Pose e = relative_pose(T[i - 1], T[i]).inverse() * relative_pose(pg.poses[i - 1], pg.poses[i]);
+    worst_step = std::max(worst_step, e.translation().norm());
+  }
+  const Pose end = relative_pose(T.front(), T.back()).inverse() * pg.poses.back();
+  std::printf("pseudo gt, 12 simulated frames: worst step %.4f m, end %.4f m over %.1f m\n", worst_step,
+              end.translation().norm(), (T.back().translation() - T.front().translation()).norm());
+  EXPECT_LT(worst_step, 0.05);
+  EXPECT_LT(end.translation().norm(), 0.15);
+  EXPECT_THROW(pseudo_ground_truth(0, [&](std::size_t i) { return sim->render(i); }, PseudoGroundTruthConfig{}), Error);
 }
 
 // StickyPillars behind the same interface: with a (random-weight) model file it runs on a pair and either

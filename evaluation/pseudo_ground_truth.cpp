@@ -1,0 +1,44 @@
+#include "evaluation/pseudo_ground_truth.hpp"
+
+#include "common/error.hpp"
+
+namespace sp {
+
+PseudoGroundTruth pseudo_ground_truth(std::size_t frames, const std::function<PointCloud(std::size_t)>& scan,
+                                      const PseudoGroundTruthConfig& cfg, const std::function<void(std::size_t)>& progress) {
+  if (frames == 0) throw Error("pseudo ground truth of an empty sequence");
+  PseudoGroundTruth out;
+  out.poses.assign(frames, Pose::Identity());
+  out.chained.assign(frames, Pose::Identity());
+  std::vector<Pose> step(frames, Pose::Identity());  // step[i]: T_{i-1, i}
+  PointCloud prev = scan(0);
+  for (std::size_t i = 1; i < frames; ++i) {
+    PointCloud cur = scan(i);
+    // Constant velocity: the last step is the guess of this one (identity from rest).
+    const Pose guess = i >= 2 ? step[i - 1] : Pose::Identity();
+    const RegistrationOutput r = pcl_align(cfg.method, cfg.chain, prev, cur, guess);
+    if (!r.ok) throw Error("pseudo ground truth: " + cfg.method + " gave no pose for frames " + std::to_string(i - 1) + "-" +
+                           std::to_string(i) + " (too few points?)");
+    step[i] = r.T_source_target;
+    out.chained[i] = out.chained[i - 1] * step[i];
+    prev = std::move(cur);
+    if (progress) progress(i);
+  }
+  prev = scan(0);  // loaded again rather than kept: a real drive of 1000 scans is 2 GB
+  for (std::size_t i = 1; i < frames; ++i) {
+    PointCloud cur = scan(i);
+    const RegistrationOutput r = pcl_align(cfg.method, cfg.refine, prev, cur, step[i]);
+    prev = std::move(cur);
+    if (r.ok && (r.T_source_target.translation() - step[i].translation()).norm() <= cfg.max_refine_change) {
+      step[i] = r.T_source_target;
+      ++out.refined;
+    } else {
+      ++out.kept_chained;
+    }
+    out.poses[i] = out.poses[i - 1] * step[i];
+    if (progress) progress(frames - 1 + i);
+  }
+  return out;
+}
+
+}  // namespace sp

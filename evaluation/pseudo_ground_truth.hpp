@@ -1,0 +1,52 @@
+#pragma once
+// Pseudo ground truth for drives without GPS/IMU (issue 14, item 2): chained odometry, then every
+// consecutive pair refined directly by a precise registration (PCL GICP) from the chained guess, so that
+// users can validate and fine-tune on their own sensor. Poses of LiDAR frame i in LiDAR frame 0.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "common/point_cloud.hpp"
+#include "common/pose.hpp"
+#include "evaluation/registration_method.hpp"
+
+namespace sp {
+
+struct PseudoGroundTruthConfig {
+  // Chaining: GICP from the constant-velocity guess (as KISS-ICP's odometry predicts), on 0.5 m voxels with
+  // correspondences up to 2 m, which converges from a guess a frame of acceleration off (peers.md: GICP
+  // from identity is < 5 cm on real KITTI pairs up to delta 5).
+  BaselineConfig chain;
+  // Refinement from the chained pair pose: finer voxels and correspondences, since the guess is already
+  // within centimetres; 0.25 m voxels keep twice the structure of 0.5 m.
+  BaselineConfig refine = [] {
+    BaselineConfig c;
+    c.voxel_size = 0.25;
+    c.max_correspondence = 0.5;
+    return c;
+  }();
+  std::string method = "gicp";   // PCL method of both passes (registration_method.hpp)
+  double max_refine_change = 0.3;  // m; a refinement moving the pair pose more than this is rejected (the
+                                   // chained pose stays): from a good guess a precise method should not jump
+
+  template <class V>
+  void visit(V& v) {
+    v.section("chain", chain);
+    v.section("refine", refine);
+    v("method", method);
+    v("max_refine_change", max_refine_change, {0, 100});
+  }
+};
+
+struct PseudoGroundTruth {
+  std::vector<Pose> poses;          // LiDAR frame i in frame 0
+  std::vector<Pose> chained;        // after the chaining pass only
+  int refined = 0, kept_chained = 0;  // pairs whose refinement was accepted / rejected
+};
+
+// scan(i) loads scan i of `frames`. progress(i) is called after each pair (may be empty).
+PseudoGroundTruth pseudo_ground_truth(std::size_t frames, const std::function<PointCloud(std::size_t)>& scan,
+                                      const PseudoGroundTruthConfig& cfg,
+                                      const std::function<void(std::size_t)>& progress = {});
+
+}  // namespace sp
