@@ -6,7 +6,7 @@
 //                     [--weights FILE]   (StickyPillars: --methods ...,stickypillars)
 //   sp_register_bench --by-displacement [--kitti-root ROOT] --seqs NN [--poses REF.txt] [--bin-width 2]
 //                     [--max-displacement 16] [--pairs-per-bin 12] [--selectors smoothness,structure]
-//                     [--keypoint-selector NAME] [--methods ...]   (issue 14: pairs binned by true
+//                     [--keypoint-selector NAME] [--refine-reference] [--methods ...]   (issue 14: pairs binned by true
 //                     displacement, with key-point counterparts; evaluation/displacement_bench.hpp)
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -76,6 +76,10 @@ int main(int argc, char** argv) {
                  "--by-displacement: key-point selectors whose true counterparts are counted (smoothness = the paper's "
                  "Eq. 1, structure; default: the matcher config's)")
       ->delimiter(',');
+  bool refine_reference = false;
+  app.add_flag("--refine-reference", refine_reference,
+               "--by-displacement: refine each pair's reference pose by GICP from it (for --poses of a drive without "
+               "ground truth: chained poses drift by the size of the 0.1 m counterpart threshold)");
   app.add_option("--keypoint-selector", keypoint_selector,
                  "key-point selector of the StickyPillars method (overrides bench.methods.matcher.keypoints.selector)");
   CLI11_PARSE(app, argc, argv);
@@ -92,6 +96,7 @@ int main(int argc, char** argv) {
     if (bin_width > 0) cfg.displacement.bin_width = bin_width;
     if (max_displacement > 0) cfg.displacement.max_displacement = max_displacement;
     if (pairs_per_bin > 0) cfg.displacement.pairs_per_bin = pairs_per_bin;
+    if (refine_reference) cfg.displacement.refine_reference = true;
     if (!poses_file.empty() && cfg.bench.sequences.size() != 1)
       throw sp::Error("--poses gives the reference of one sequence: name exactly one in --seqs");
     if (!by_displacement && (!poses_file.empty() || !selectors.empty()))

@@ -125,6 +125,8 @@ DisplacementReport run_displacement_bench(const std::string& root, const std::st
   std::vector<std::vector<std::vector<PairRecord>>> mrec(methods.size(), std::vector<std::vector<PairRecord>>(std::size_t(nbins)));
   std::vector<std::vector<std::vector<SelectorRecord>>> srec(selectors.size(),
                                                               std::vector<std::vector<SelectorRecord>>(std::size_t(nbins)));
+  int refined = 0, rejected = 0;
+  double change_sum = 0;
   ProgressBar bar("by displacement " + seq_id, pairs.size(), progress);
   std::size_t finished = 0;
 #pragma omp parallel num_threads(std::max(1, threads))
@@ -135,7 +137,18 @@ DisplacementReport run_displacement_bench(const std::string& root, const std::st
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       const DisplacementPair& p = pairs[k];
       const PointCloud a = seq.cloud(p.source), b = seq.cloud(p.target);
-      const Pose T_gt = relative_pose(poses[p.source], poses[p.target]);
+      Pose T_gt = relative_pose(poses[p.source], poses[p.target]);
+      if (cfg.refine_reference) {
+        const RegistrationOutput r = pcl_align("gicp", cfg.refine, a, b, T_gt);
+        const double change = (r.T_source_target.translation() - T_gt.translation()).norm();
+        const bool take = r.ok && change <= cfg.max_refine_change;
+        if (take) T_gt = r.T_source_target;
+#pragma omp critical(sp_disp_results)
+        {
+          if (take) ++refined, change_sum += change;
+          else ++rejected;
+        }
+      }
       std::vector<std::string> lines;
       char line[320];
       for (std::size_t si = 0; si < selectors.size(); ++si) {
@@ -177,6 +190,7 @@ DisplacementReport run_displacement_bench(const std::string& root, const std::st
 
   DisplacementReport rep;
   rep.counterpart_distance = cfg.counterpart_distance, rep.near_distance = cfg.near_distance;
+  rep.refined = refined, rep.refine_rejected = rejected, rep.refine_change_mean = refined ? change_sum / refined : 0.0;
   rep.methods = methods;
   rep.selectors = selectors;
   for (int b = 0; b < nbins; ++b) {
@@ -198,6 +212,13 @@ DisplacementReport run_displacement_bench(const std::string& root, const std::st
 
 std::string displacement_report_markdown(const DisplacementReport& r) {
   std::string o;
+  if (r.refined + r.refine_rejected > 0) {
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "Reference refined pair by pair by GICP: %d pairs (mean change %.3f m), %d kept the given poses\n\n",
+                  r.refined, r.refine_change_mean, r.refine_rejected);
+    o += line;
+  }
   auto header = [&](const char* first) {
     o += std::string("| ") + first + " |";
     for (std::size_t b = 0; b < r.bins.size(); ++b) o += " " + r.bins[b] + " m (" + std::to_string(r.bin_pairs[b]) + ") |";
@@ -250,6 +271,9 @@ std::string displacement_report_json(const DisplacementReport& r) {
   j["bins"] = r.bins;
   j["counterpart_distance_m"] = r.counterpart_distance;
   j["near_distance_m"] = r.near_distance;
+  j["reference_refined"] = r.refined;
+  j["reference_refine_rejected"] = r.refine_rejected;
+  j["reference_refine_change_mean_m"] = r.refine_change_mean;
   j["bin_pairs"] = r.bin_pairs;
   for (std::size_t m = 0; m < r.methods.size(); ++m)
     for (const auto& st : r.method_bins[m])

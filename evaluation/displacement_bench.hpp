@@ -21,6 +21,18 @@ struct DisplacementBenchConfig {
   double success_rotation = 5.0;     // deg
   double counterpart_distance = 0.1;  // m; mutual nearest neighbours closer than this: the paper's training label
   double near_distance = 0.3;         // m; "any within": how many a looser label would still call the same spot
+  // Reference of a drive without ground truth: each pair's pose refined directly by GICP from the reference
+  // (sp_pseudo_gt's refinement settings), since chained poses drift by centimetres over 20 steps, which is
+  // the size of the counterpart threshold. A refinement moving the pair by more than max_refine_change is
+  // rejected (the reference stays).
+  bool refine_reference = false;
+  BaselineConfig refine = [] {
+    BaselineConfig c;
+    c.voxel_size = 0.25;
+    c.max_correspondence = 0.5;
+    return c;
+  }();
+  double max_refine_change = 0.3;  // m
 
   template <class V>
   void visit(V& v) {
@@ -31,6 +43,9 @@ struct DisplacementBenchConfig {
     v("success_rotation", success_rotation, {0, 180});
     v("counterpart_distance", counterpart_distance, {0.001, 100});
     v("near_distance", near_distance, {0.001, 100});
+    v("refine_reference", refine_reference);
+    v.section("refine", refine);
+    v("max_refine_change", max_refine_change, {0, 100});
   }
 };
 
@@ -61,6 +76,8 @@ struct BinStats {  // one method (or selector) in one bin
 
 struct DisplacementReport {
   double counterpart_distance = 0.1, near_distance = 0.3;  // m, of the run
+  int refined = 0, refine_rejected = 0;  // refine_reference: pairs whose reference was refined / kept
+  double refine_change_mean = 0;         // m, mean translation change of the refined ones
   std::vector<std::string> bins;                 // "0-2", ...
   std::vector<int> bin_pairs;                    // pairs drawn a bin
   std::vector<std::string> methods, selectors;   // row names

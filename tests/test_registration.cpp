@@ -154,6 +154,24 @@ TEST(DisplacementBench, RunsMethodsAndSelectorsOnASimulatedSequence) {
   int lines = 0;
   for (std::string l; std::getline(in, l);) ++lines;
   EXPECT_EQ(lines, 1 + 6 * 3);  // header; 6 pairs x (2 selectors + 1 method)
+  // A reference off by 0.15 m (in a direction turning from frame to frame) loses counterparts; refined pair
+  // by pair by GICP it gets them back.
+  std::vector<Pose> off = poses;
+  for (std::size_t i = 0; i < off.size(); ++i)
+    off[i].translation() += 0.15 * Eigen::Vector3d(std::cos(1.7 * double(i)), std::sin(1.7 * double(i)), 0);
+  const auto worse = run_displacement_bench(root.string(), "20", off, {}, {"structure"}, {}, cfg, "", 1, false);
+  DisplacementBenchConfig refine = cfg;
+  refine.refine_reference = true;
+  const auto fixed = run_displacement_bench(root.string(), "20", off, {}, {"structure"}, {}, refine, "", 1, false);
+  EXPECT_EQ(fixed.refined, 6);
+  EXPECT_GT(fixed.refine_change_mean, 0.05);
+  double clean = 0, bad = 0, repaired = 0;
+  for (std::size_t b = 0; b < 3; ++b)
+    clean += rep.selector_bins[1][b].mutual_mean, bad += worse.selector_bins[0][b].mutual_mean,
+        repaired += fixed.selector_bins[0][b].mutual_mean;
+  std::printf("structure counterparts: true poses %.1f, reference off by 0.15 m %.1f, refined %.1f\n", clean, bad, repaired);
+  EXPECT_LT(bad, 0.8 * clean);
+  EXPECT_GT(repaired, 0.9 * clean);
   // A reference with the wrong number of poses, or an unknown selector, is an error naming it.
   poses.pop_back();
   EXPECT_THROW(run_displacement_bench(root.string(), "20", poses, {"gicp"}, {}, {}, cfg), Error);

@@ -28,23 +28,32 @@ const sp::PointCloud& scan(int which) {
   return which == 0 && !real.empty() ? real : sim;
 }
 
-sp::MatcherConfig config(int threads) {
+// selector 0: the paper's (smoothness, Eq. 1), 1: structure centres (issue 14)
+sp::KeypointConfig keypoint_config(int selector) {
+  sp::KeypointConfig kc;
+  kc.selector = selector == 1 ? "structure" : "smoothness";
+  return kc;
+}
+
+sp::MatcherConfig config(int threads, int selector = 0) {
   sp::MatcherConfig cfg;
   cfg.threads = threads;
+  cfg.keypoints = keypoint_config(selector);
   return cfg;
 }
 
-sp::StickyPillarsMatcher full_size_matcher(int threads) {
-  return sp::StickyPillarsMatcher(config(threads), sp::StickyPillarsNet(sp::random_model(sp::ModelDims{}, 1)));
+sp::StickyPillarsMatcher full_size_matcher(int threads, int selector = 0) {
+  return sp::StickyPillarsMatcher(config(threads, selector), sp::StickyPillarsNet(sp::random_model(sp::ModelDims{}, 1)));
 }
 
+// Args: scan (0 real, 1 simulated), selector (0 smoothness, 1 structure).
 void BM_Keypoints(benchmark::State& state) {
   const sp::PointCloud& c = scan(int(state.range(0)));
-  const sp::KeypointConfig kc;
+  const sp::KeypointConfig kc = keypoint_config(int(state.range(1)));
   for (auto _ : state) benchmark::DoNotOptimize(sp::select_keypoints(c, kc));
-  state.SetLabel(state.range(0) == 0 ? "real" : "simulated");
+  state.SetLabel(std::string(state.range(0) == 0 ? "real " : "simulated ") + kc.selector);
 }
-BENCHMARK(BM_Keypoints)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Keypoints)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Pillars(benchmark::State& state) {
   const sp::PointCloud& c = scan(0);
@@ -54,14 +63,14 @@ void BM_Pillars(benchmark::State& state) {
 }
 BENCHMARK(BM_Pillars)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Key-points + pillars of one scan (the 10 ms target).
+// Key-points + pillars of one scan (the 10 ms target). Args: scan, threads, selector.
 void BM_DescribeScan(benchmark::State& state) {
-  const sp::StickyPillarsMatcher m = full_size_matcher(int(state.range(1)));
+  const sp::StickyPillarsMatcher m = full_size_matcher(int(state.range(1)), int(state.range(2)));
   const sp::PointCloud& c = scan(int(state.range(0)));
   for (auto _ : state) benchmark::DoNotOptimize(m.describe(c));
-  state.SetLabel(state.range(0) == 0 ? "real" : "simulated");
+  state.SetLabel(std::string(state.range(0) == 0 ? "real " : "simulated ") + m.config().keypoints.selector);
 }
-BENCHMARK(BM_DescribeScan)->ArgsProduct({{0, 1}, {1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DescribeScan)->ArgsProduct({{0, 1}, {1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Network + Sinkhorn (100 iterations) for n = m = 500 (the 20 ms target).
 void BM_Inference(benchmark::State& state) {
