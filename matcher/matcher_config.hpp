@@ -27,7 +27,10 @@ struct StructureKeypointConfig {
   int shift_steps = 5;           // mean-shift iterations (prototype: converged after ~3 at 0.4 m)
   double min_support = 8;        // column points within shift_radius of a mode: fewer are noise
   double suppression = 0.25;     // m, x-y; modes closer than this are one structure. Measured on kitti_raw 81
-                                 // (3-D counterparts at 12 m): 0.5 m 33, 0.3 m 57, 0.25 m 77 (with span 0.6).
+                                 // (3-D counterparts at 12 m): 0.5 m 33, 0.3 m 57, 0.25 m 77 (with span 0.6);
+                                 // 0.2 / 0.15 m count more (73 / 97 at 10-12 m against 57) but are not taken:
+                                 // above 2 x the 0.1 m label radius every point is within 0.1 m of at most one
+                                 // key-point, so the training labels stay unambiguous (models/README.md)
                                  // Modes on walls are kept: dropping anisotropic ones (a straight wall) cost
                                  // two thirds of them (windows, doors and wall ends repeat)
   double height = 1.0;           // m above the fitted ground: the key-point's z. A structure taller than
