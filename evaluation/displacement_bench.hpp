@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/pose.hpp"
+#include "evaluation/pseudo_ground_truth.hpp"
 #include "evaluation/registration_method.hpp"
 #include "matcher/matcher_config.hpp"
 
@@ -26,12 +27,7 @@ struct DisplacementBenchConfig {
   // the size of the counterpart threshold. A refinement moving the pair by more than max_refine_change is
   // rejected (the reference stays).
   bool refine_reference = false;
-  BaselineConfig refine = [] {
-    BaselineConfig c;
-    c.voxel_size = 0.25;
-    c.max_correspondence = 0.5;
-    return c;
-  }();
+  BaselineConfig refine = pair_refinement_config();
   double max_refine_change = 0.3;  // m
 
   template <class V>

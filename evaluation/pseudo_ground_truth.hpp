@@ -12,19 +12,21 @@
 
 namespace sp {
 
+// GICP settings of a refinement from a guess already within centimetres: finer voxels (0.25 m keep twice the
+// structure of 0.5 m) and correspondences up to 0.5 m.
+inline BaselineConfig pair_refinement_config() {
+  BaselineConfig c;
+  c.voxel_size = 0.25;
+  c.max_correspondence = 0.5;
+  return c;
+}
+
 struct PseudoGroundTruthConfig {
   // Chaining: GICP from the constant-velocity guess (as KISS-ICP's odometry predicts), on 0.5 m voxels with
   // correspondences up to 2 m, which converges from a guess a frame of acceleration off (peers.md: GICP
   // from identity is < 5 cm on real KITTI pairs up to delta 5).
   BaselineConfig chain;
-  // Refinement from the chained pair pose: finer voxels and correspondences, since the guess is already
-  // within centimetres; 0.25 m voxels keep twice the structure of 0.5 m.
-  BaselineConfig refine = [] {
-    BaselineConfig c;
-    c.voxel_size = 0.25;
-    c.max_correspondence = 0.5;
-    return c;
-  }();
+  BaselineConfig refine = pair_refinement_config();  // from the chained pair pose
   std::string method = "gicp";   // PCL method of both passes (registration_method.hpp)
   double max_refine_change = 0.3;  // m; a refinement moving the pair pose more than this is rejected (the
                                    // chained pose stays): from a good guess a precise method should not jump

@@ -24,6 +24,35 @@ struct Grid2 {
   std::size_t size() const { return std::size_t(n) * std::size_t(n); }
 };
 
+// x-y positions on a grid of cell = radius: is a new one at least `radius` from all added so far?
+class XySuppression {
+ public:
+  XySuppression(float radius, float extent)
+      : grid_(std::max(radius, 1e-3f), extent + std::max(radius, 1e-3f)), r2_(radius * radius), cells_(grid_.size()) {}
+  bool free(const Eigen::Vector2f& p) const {
+    const int ci = grid_.ix(p.x()), cj = grid_.ix(p.y());
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int di = -1; di <= 1; ++di) {
+        const int i = ci + di, j = cj + dj;
+        if (i < 0 || j < 0 || i >= grid_.n || j >= grid_.n) continue;
+        for (const Eigen::Vector2f& q : cells_[std::size_t(j * grid_.n + i)])
+          if ((q - p).squaredNorm() < r2_) return false;
+      }
+    return true;
+  }
+  bool add(const Eigen::Vector2f& p) {  // false: outside the grid (not added)
+    const int c = grid_.at(p.x(), p.y());
+    if (c < 0) return false;
+    cells_[std::size_t(c)].push_back(p);
+    return true;
+  }
+
+ private:
+  Grid2 grid_;
+  float r2_;
+  std::vector<std::vector<Eigen::Vector2f>> cells_;
+};
+
 // z = g0 x + g1 y + g2 through the lowest point of each ground cell, refitted on the cells near the plane.
 Eigen::Vector3f fit_ground(const PointCloud& cloud, const KeypointConfig& cfg) {
   const StructureKeypointConfig& s = cfg.structure;
@@ -150,27 +179,9 @@ StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig
   // One mode a structure, strongest first (greedy suppression on a grid of the suppression radius).
   std::stable_sort(modes.begin(), modes.end(), [](const Mode& a, const Mode& b) { return a.support > b.support; });
   std::vector<Mode> kept;
-  {
-    const float sup = std::max(float(s.suppression), 1e-3f), sup2 = float(s.suppression * s.suppression);
-    const Grid2 h(sup, float(cfg.max_range) + sup);
-    std::vector<std::vector<int>> cells(h.size());
-    for (const Mode& md : modes) {
-      const int ci = h.ix(md.xy.x()), cj = h.ix(md.xy.y());
-      bool free = true;
-      for (int dj = -1; dj <= 1 && free; ++dj)
-        for (int di = -1; di <= 1 && free; ++di) {
-          const int i = ci + di, j = cj + dj;
-          if (i < 0 || j < 0 || i >= h.n || j >= h.n) continue;
-          for (int o : cells[std::size_t(j * h.n + i)])
-            if ((kept[std::size_t(o)].xy - md.xy).squaredNorm() < sup2) free = false;
-        }
-      if (!free) continue;
-      const int c = h.at(md.xy.x(), md.xy.y());
-      if (c < 0) continue;
-      cells[std::size_t(c)].push_back(int(kept.size()));
-      kept.push_back(md);
-    }
-  }
+  XySuppression nms(float(s.suppression), float(cfg.max_range));
+  for (const Mode& md : modes)
+    if (nms.free(md.xy) && nms.add(md.xy)) kept.push_back(md);
   // Spread over azimuth when there are more structures than key-points: a quota a sector first.
   std::vector<Mode> chosen;
   const std::size_t n = std::size_t(std::max(0, cfg.count));
@@ -215,25 +226,11 @@ Keypoints select_structure_keypoints(const PointCloud& cloud, const KeypointConf
     kp.c_min = paper.c_min, kp.c_max = paper.c_max;
     // Away from the structure centres in x-y: a pillar is an x-y neighbourhood (Eq. 2), two pillars on one
     // structure would describe the same points.
-    const float clear2 = float(cfg.structure.suppression * cfg.structure.suppression);
-    const Grid2 h(std::max(float(cfg.structure.suppression), 0.05f), float(cfg.max_range) + 1.f);
-    std::vector<std::vector<int>> cells(h.size());
-    for (long i = 0; i < ns; ++i) {
-      const int c = h.at(sc.xyz(0, i), sc.xyz(1, i));
-      if (c >= 0) cells[std::size_t(c)].push_back(int(i));
-    }
+    XySuppression clear(float(cfg.structure.suppression), float(cfg.max_range) + 1.f);
+    for (long i = 0; i < ns; ++i) clear.add(sc.xyz.col(i).head<2>());
     for (int k = 0; k < paper.size() && long(pts.size()) < cfg.count; ++k) {
       const Eigen::Vector3f p = paper.xyz.col(k);
-      const int ci = h.ix(p.x()), cj = h.ix(p.y());
-      bool free = true;
-      for (int dj = -1; dj <= 1 && free; ++dj)
-        for (int di = -1; di <= 1 && free; ++di) {
-          const int i = ci + di, j = cj + dj;
-          if (i < 0 || j < 0 || i >= h.n || j >= h.n) continue;
-          for (int o : cells[std::size_t(j * h.n + i)])
-            if ((sc.xyz.col(o).head<2>() - p.head<2>()).squaredNorm() < clear2) free = false;
-        }
-      if (!free) continue;
+      if (!clear.free(p.head<2>())) continue;
       pts.push_back(p);
       kp.index.push_back(paper.index[std::size_t(k)]);
       kp.smoothness.push_back(paper.smoothness[std::size_t(k)]);
