@@ -119,6 +119,9 @@ int main(int argc, char** argv) {
         std::vector<sp::Pose> poses;
         if (!poses_file.empty()) {
           poses = sp::lidar_poses_from_camera(sp::read_poses(poses_file), seq.Tr());
+          if (poses.size() != seq.size())
+            throw sp::Error(poses_file + ": " + std::to_string(poses.size()) + " poses, but sequence " + id + " has " +
+                            std::to_string(seq.size()) + " scans");
         } else {
           if (!seq.has_ground_truth())
             throw sp::Error("sequence " + id + " under " + data_root + " has no poses/" + id + ".txt: give --poses");
