@@ -74,8 +74,24 @@ def odom_cmd(args, root, frontend, seq, delta, out):
 def kiss_cmd(args, root, seq, delta, out):
     cmd = [args.kiss, "--root", root, "--seq", seq, "--skip", str(delta), "--out", os.path.join(out, f"{seq}.txt"),
            "--frames", os.path.join(out, f"{seq}_frames.txt")]
-    # The 0.205 deg vertical correction is a fix for KITTI's HDL-64 scans, wrong on simulated ones.
-    return cmd + ([] if args.real_kitti or root == args.real_root else ["--no-kitti-correction"])
+    # KISS-ICP's 0.205 deg vertical correction undoes KITTI's intrinsic-calibration artefact; the simulator
+    # reproduces that artefact (sensor.elevation_bias_deg, 0.205 by default), so the correction is right on
+    # its scans too, and wrong only on scans simulated without it.
+    return cmd + ([] if args.real_kitti or root == args.real_root or simulated_bias_deg(root, seq) != 0
+                  else ["--no-kitti-correction"])
+
+
+def simulated_bias_deg(root, seq):
+    """sensor.elevation_bias_deg of a simulated sequence (its sequences/NN/simulator.yaml); 0.205, KITTI's,
+    when the file or the key is absent."""
+    path = os.path.join(root, "sequences", seq, "simulator.yaml")
+    if os.path.exists(path):
+        with open(path) as f:
+            for line in f:
+                key, _, value = line.partition(":")
+                if key.strip() == "elevation_bias_deg":
+                    return float(value.split("#")[0])
+    return 0.205
 
 
 def eval_cmd(args, root, out, seq, json_path):
@@ -514,7 +530,8 @@ def write_doc(args, ctx):
           "Per run: `" + show(args, odom_cmd(args, "ROOT", "FRONTEND", "NN", "D", "OUT")) + "` then `"
           + show(args, eval_cmd(args, "ROOT", "OUT", "NN", "OUT/NN_eval.json")) + "`; KISS-ICP: `"
           + show(args, kiss_cmd(args, "ROOT", "NN", "D", "OUT")) + "` (its defaults for KITTI: 100 m range, "
-          "1 m voxels, no deskew; the 0.205 deg vertical scan correction only on real KITTI scans), evaluated "
+          "1 m voxels, no deskew, and its 0.205 deg vertical correction, which the simulator's scans need as "
+          "KITTI's do: they reproduce that artefact), evaluated "
           "the same way. ROOT: " + rel(ctx["root"]) + ", OUT: " + rel(args.output) + "/runs/SYSTEM/dD. Every "
           "system runs with its default threads (at most 2).", ""]
     o += odometry_tables(ctx["res"], systems, seqs, deltas, ctx["kiss_absent"], heading="###")
