@@ -139,7 +139,8 @@ int main(int argc, char** argv) {
       std::snprintf(line, sizeof line, "%zu\t%d\t%s\t%d\t%d\t%d\t%.4f\t%.3f\t%s\t%zu\t%.2f\t%.2f\t%.2f\n",
                     frame, int(r.degenerate), sp::to_string(r.front_end), int(r.fallback), int(r.mapped),
                     r.degenerate_directions, r.observability, r.fit_fraction,
-                    r.second_guess_kept ? "kept" : r.second_guess_tried ? "tried" : "-", r.map_points, r.ms_features,
+                    r.widened ? (r.second_guess_kept ? "wide-kept" : "wide") : r.second_guess_kept ? "kept"
+                    : r.second_guess_tried ? "tried" : "-", r.map_points, r.ms_features,
                     r.ms_front_end, r.ms_mapping);
       diagnostics << line << std::flush;
       bar.update(k + 1);
@@ -151,9 +152,10 @@ int main(int argc, char** argv) {
     std::printf("frames: %zu processed, %zu warnings, %zu front-end fallbacks, %zu degenerate scans, %zu non-finite "
                 "points dropped\n", pipeline.frames(), pipeline.warnings(), pipeline.fallbacks(), degenerate_frames,
                 dropped_points);
-    std::printf("scan-to-map: %zu frames geometry-degenerate, %zu poor fits, second guess kept %zu of %zu; map %zu "
-                "points (at most %zu, %zu cubes evicted)\n", pipeline.geometry_degenerate(), pipeline.poor_fits(),
-                pipeline.second_guesses_kept(), pipeline.second_guesses(), pipeline.mapping().map().points(),
+    std::printf("scan-to-map: %zu frames geometry-degenerate, %zu poor fits, other guess kept %zu of %zu, %zu widened, "
+                "%zu rescued; map %zu points (at most %zu, %zu cubes evicted)\n", pipeline.geometry_degenerate(),
+                pipeline.poor_fits(), pipeline.second_guesses_kept(), pipeline.second_guesses(), pipeline.widened(),
+                pipeline.rescued(), pipeline.mapping().map().points(),
                 map_points_max, pipeline.mapping().map().evicted_cubes());
     std::printf("time per frame:\n");
     print_stage("features", t.features);
@@ -172,6 +174,7 @@ int main(int argc, char** argv) {
         {"map_points", pipeline.mapping().map().points()}, {"map_points_max", map_points_max},
         {"map_evicted_cubes", pipeline.mapping().map().evicted_cubes()},
         {"second_guesses", pipeline.second_guesses()}, {"second_guesses_kept", pipeline.second_guesses_kept()},
+        {"widened_frames", pipeline.widened()}, {"rescued_frames", pipeline.rescued()},
         {"stages", {{"features", stage_json(t.features)}, {"front_end", stage_json(t.front_end)},
                     {"mapping", stage_json(t.mapping)}, {"total", stage_json(t.total)}}},
         {"pipeline_hz", t.total.mean() > 0 ? 1000.0 / t.total.mean() : 0.0},

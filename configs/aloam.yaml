@@ -59,7 +59,9 @@ mapping:               # laserMapping (section 3); every frame is mapped
   min_fit_ratio: 0.5         # matched fraction below 0.5 x the recent one: poor fit to the map (warned)
   fit_smoothing: 0.1         # weight of a new frame in the recent matched fraction
   score_truncation: 0.1      # m; truncated cost that ranks two initial guesses (StickyPillars' second guess)
-  threads: 2                 # the two guesses refined in parallel (1: in turn; the same result)
+  threads: 2                 # the guesses refined in parallel (1: in turn; the same result)
+  basin_rounds: 6            # wider basin for an uncertain guess: coarse rounds before the fine ones (0: none)
+  basin_max_neighbour_dist_sq: 25  # m^2; the first coarse round's radius (5 m), shrinking to max_neighbour_dist_sq
   solver:
     max_iterations: 4
     huber_delta: 0.1
@@ -76,3 +78,12 @@ mapping:               # laserMapping (section 3); every frame is mapped
     search_half_height: 2
     search_half_depth: 1
     max_points: 500000       # map bound (16 B a point): the farthest cubes are emptied first; 0: none (A-LOAM)
+
+hypotheses:            # the guesses the map decides among (beyond A-LOAM; mapping/hypotheses.hpp)
+  enabled: true        # false: the front-end's pose alone (plus StickyPillars' second guess)
+  uncertain_gap_m: 0.3       # front-end pose this far from constant velocity: uncertain, all guesses widened
+  uncertain_gap_deg: 1.5     # (also uncertain: a fallback, a refused matcher motion, the last scan's poor fit)
+  constant_translation: true # guess: the last translation without its rotation (a turn's end)
+  zero_motion: true          # guess: the last pose (a stop)
+  duplicate_gap_m: 0.02      # guesses closer than this to an earlier one are dropped
+  duplicate_gap_deg: 0.1

@@ -51,13 +51,13 @@ LaserMapping::LaserMapping(const MappingConfig& cfg) : cfg_(cfg), map_(cfg.grid)
 
 // Edges (section 3): a line when the neighbours' covariance has one dominant eigenvalue; the residual
 // uses two points on the line around the centroid.
-int LaserMapping::add_edges(const PointCloud& corners, const Pose& T_w_curr, PoseProblem& problem,
-                            Associations& found) const {
+int LaserMapping::add_edges(const PointCloud& corners, const Pose& T_w_curr, double max_dist_sq,
+                            PoseProblem& problem, Associations& found) const {
   int added = 0;
   Eigen::MatrixXd nb;
   for (const PointXYZI& point : corners) {
     const Eigen::Vector3d p = point.xyzd();
-    if (!close_neighbours(edge_tree_, map_edges_, T_w_curr * p, cfg_.neighbours, cfg_.max_neighbour_dist_sq, nb))
+    if (!close_neighbours(edge_tree_, map_edges_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb))
       continue;
     const Eigen::Vector3d centre = nb.colwise().mean().transpose();
     const Eigen::MatrixXd centred = nb.rowwise() - centre.transpose();
@@ -75,13 +75,13 @@ int LaserMapping::add_edges(const PointCloud& corners, const Pose& T_w_curr, Pos
 
 // Planes (section 3): least squares n' x = -1 over the neighbours (QR), d = 1/|n'|, n = n'/|n'|;
 // rejected when a neighbour lies farther than plane_max_deviation from it.
-int LaserMapping::add_planes(const PointCloud& surfs, const Pose& T_w_curr, PoseProblem& problem,
-                             Associations& found) const {
+int LaserMapping::add_planes(const PointCloud& surfs, const Pose& T_w_curr, double max_dist_sq,
+                             PoseProblem& problem, Associations& found) const {
   int added = 0;
   Eigen::MatrixXd nb;
   for (const PointXYZI& point : surfs) {
     const Eigen::Vector3d p = point.xyzd();
-    if (!close_neighbours(plane_tree_, map_planes_, T_w_curr * p, cfg_.neighbours, cfg_.max_neighbour_dist_sq, nb))
+    if (!close_neighbours(plane_tree_, map_planes_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb))
       continue;
     const Eigen::VectorXd minus_ones = -Eigen::VectorXd::Ones(nb.rows());
     Eigen::Vector3d n = nb.colPivHouseholderQr().solve(minus_ones);
@@ -109,6 +109,29 @@ void LaserMapping::measure_observability(const NormalEquations& h, MappingResult
 }
 
 MappingResult LaserMapping::process(const Features& features, const Pose& T_wodom_curr, const Pose* T_w_second) {
+  MappingGuesses g;
+  if (T_w_second != nullptr) g.others.push_back(*T_w_second);
+  return process(features, T_wodom_curr, g);
+}
+
+MappingResult LaserMapping::decide(const PointCloud& corners, const PointCloud& surfs,
+                                   const std::vector<Pose>& guesses, bool matchable, bool wide) const {
+  const int n = int(guesses.size());
+  std::vector<MappingResult> refined(guesses.size());
+#pragma omp parallel for num_threads(cfg_.threads) schedule(static, 1) if (n > 1 && cfg_.threads > 1)
+  for (int k = 0; k < n; ++k)
+    refined[std::size_t(k)] = refine(corners, surfs, guesses[std::size_t(k)], matchable, wide);
+  MappingResult r = refined[0];
+  for (int k = 1; k < n; ++k)
+    if (refined[std::size_t(k)].score < r.score) {
+      r = refined[std::size_t(k)];
+      r.hypothesis = k;
+      r.second_guess_kept = true;
+    }
+  return r;
+}
+
+MappingResult LaserMapping::process(const Features& features, const Pose& T_wodom_curr, const MappingGuesses& g) {
   const Pose T_w_guess = guess(T_wodom_curr);
   map_.recentre(T_w_guess.translation());
   map_.gather(T_w_guess.translation(), map_edges_, map_planes_);
@@ -120,17 +143,16 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
     edge_tree_.build(map_edges_);
     plane_tree_.build(map_planes_);
   }
-  // With a second guess the map decides (the same neighbourhood: the guesses are close): both are refined,
-  // in parallel, and the refinement with the lower truncated cost is kept.
-  const bool two = matchable && T_w_second != nullptr;
-  MappingResult refined[2];
-#pragma omp parallel for num_threads(cfg_.threads) schedule(static, 1) if (two && cfg_.threads > 1)
-  for (int k = 0; k < (two ? 2 : 1); ++k)
-    refined[k] = refine(corners, surfs, k == 0 ? T_w_guess : *T_w_second, matchable);
-  MappingResult r = refined[0];
-  if (two && refined[1].score < r.score) {
-    r = refined[1];
-    r.second_guess_kept = true;
+  // With other guesses the map decides (the same neighbourhood: the guesses lie within its cubes): all are
+  // refined and the refinement with the lower truncated cost is kept.
+  std::vector<Pose> guesses{T_w_guess};
+  if (matchable) guesses.insert(guesses.end(), g.others.begin(), g.others.end());
+  MappingResult r = decide(corners, surfs, guesses, matchable, g.wide);
+  if (matchable && r.poor_fit && !g.wide && !g.rescue.empty()) {
+    guesses.insert(guesses.end(), g.rescue.begin(), g.rescue.end());
+    const MappingResult widened = decide(corners, surfs, guesses, matchable, true);
+    if (widened.score < r.score) r = widened;
+    r.rescued = true;
   }
   if (r.matched && !r.poor_fit) {
     measure_observability(r.normal_equations, r);
@@ -146,7 +168,7 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
 // A-LOAM's rounds of association + Ceres solve from T_w_guess against the gathered neighbourhood; changes
 // nothing but the result.
 MappingResult LaserMapping::refine(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_guess,
-                                   bool matchable) const {
+                                   bool matchable, bool wide) const {
   MappingResult r;
   r.T_w_curr = T_w_guess;
   r.map_edges = map_edges_.size();
@@ -155,12 +177,21 @@ MappingResult LaserMapping::refine(const PointCloud& corners, const PointCloud& 
   Eigen::Quaterniond q_w_curr(T_w_guess.rotation());
   Eigen::Vector3d t_w_curr = T_w_guess.translation();
   Associations found;
-  for (int round = 0; round < cfg_.rounds; ++round) {
+  // The wider basin's coarse rounds first: the squared radius falls geometrically from the basin's to the
+  // fine one (basin_rounds = 6, 25 -> 1 m^2: 25, 14.6, 8.5, 5.0, 2.9, 1.7), then A-LOAM's fine rounds.
+  const int coarse = wide ? cfg_.basin_rounds : 0;
+  r.widened = coarse > 0;
+  const double shrink = coarse > 0 ? std::pow(cfg_.max_neighbour_dist_sq / cfg_.basin_max_neighbour_dist_sq,
+                                              1.0 / double(coarse))
+                                   : 1.0;
+  for (int round = 0; round < coarse + cfg_.rounds; ++round) {
+    const double max_dist_sq = round < coarse ? cfg_.basin_max_neighbour_dist_sq * std::pow(shrink, double(round))
+                                              : cfg_.max_neighbour_dist_sq;
     const Pose T_w_curr = pose_from(q_w_curr, t_w_curr);
     PoseProblem problem(q_w_curr, t_w_curr, cfg_.solver);
     found = Associations{};
-    r.edge_matches = add_edges(corners, T_w_curr, problem, found);
-    r.plane_matches = add_planes(surfs, T_w_curr, problem, found);
+    r.edge_matches = add_edges(corners, T_w_curr, max_dist_sq, problem, found);
+    r.plane_matches = add_planes(surfs, T_w_curr, max_dist_sq, problem, found);
     problem.solve();
   }
   r.T_w_curr = pose_from(q_w_curr, t_w_curr);

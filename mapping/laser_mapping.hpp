@@ -47,7 +47,17 @@ struct MappingConfig {
   double fit_smoothing = 0.1;
   // Truncation of the cost that ranks two initial guesses (MappingResult::score); A-LOAM's Huber scale.
   double score_truncation = 0.1;  // m
-  int threads = 2;                 // the two guesses in parallel (1: one after the other; same result)
+  int threads = 2;                 // the guesses in parallel (1: one after the other; same result)
+  // The wider basin (beyond A-LOAM; issue 15): A-LOAM's association (5 neighbours within 1 m) converges
+  // from about a metre, so a guess farther off (a refused matcher at a turn, frames skipped) is never
+  // pulled back. An uncertain guess (process() with wide = true) is first refined with basin_rounds coarse
+  // rounds whose squared neighbour radius shrinks geometrically from basin_max_neighbour_dist_sq to
+  // max_neighbour_dist_sq (coarse to fine, like ICP with a decreasing threshold), then with the usual
+  // fine rounds; the score is the fine rounds' and so comparable with an unwidened guess's.
+  // Measured on two simulated scans 3.6 m apart (tests/test_loam_mapping.cpp): from 2 m / 8 deg off, 3 rounds
+  // from 4 m end 1.0 m off, 5 from 4 m 0.07 m, 6 from 5 m within 0.05 m / 0.1 deg.
+  int basin_rounds = 6;
+  double basin_max_neighbour_dist_sq = 25.0;  // m^2: a 5 m radius first
   SolverConfig solver;
   CubeGridConfig grid;
 
@@ -69,6 +79,8 @@ struct MappingConfig {
     v("fit_smoothing", fit_smoothing, {1e-3, 1});
     v("score_truncation", score_truncation, {1e-4, 100});
     v("threads", threads, {1, 2});
+    v("basin_rounds", basin_rounds, {0, kMaxRounds});
+    v("basin_max_neighbour_dist_sq", basin_max_neighbour_dist_sq, {0, 1e6});
     v.section("solver", solver);
     v.section("grid", grid);
   }
@@ -86,6 +98,15 @@ struct NormalEquations {
   void add(const Eigen::Vector3d& Rp, const Eigen::Vector3d& n);
 };
 
+// World-pose guesses beside the corrected odometry pose (guess 0), for the map to decide among.
+struct MappingGuesses {
+  std::vector<Pose> others;  // refined beside guess 0
+  bool wide = false;         // every guess refined with the wider basin (MappingConfig::basin_rounds)
+  // When the kept refinement (not wide) fits the map poorly (MappingResult::poor_fit): guess 0, `others`
+  // and these are refined again, widened, and the best of all is kept (a wrong guess the gates let through).
+  std::vector<Pose> rescue;
+};
+
 struct MappingResult {
   Pose T_w_curr = Pose::Identity();
   bool matched = false;  // false: the map was too small, the corrected odometry pose is kept
@@ -98,7 +119,10 @@ struct MappingResult {
   double fit_fraction = 0;  // matched / downsampled feature points in the last round
   bool poor_fit = false;    // matched with fit_fraction < min_fit_ratio x the recent average
   double score = 0;  // truncated cost of the last round's associations at T_w_curr (lower: better fit)
-  bool second_guess_kept = false;  // process() with a second guess: its score was lower
+  bool second_guess_kept = false;  // process() with several guesses: one but the first was kept
+  int hypothesis = 0;              // index of the guess kept (0: the corrected odometry pose)
+  bool widened = false;            // refined with the wider basin (MappingConfig::basin_rounds)
+  bool rescued = false;            // refined again, widened, after a poor fit (MappingGuesses::rescue)
   NormalEquations normal_equations;  // of the last round
 };
 
@@ -111,6 +135,9 @@ class LaserMapping {
   // the constant-velocity prediction) the refinement is also run from there and the one with the lower
   // truncated cost (MappingResult::score) is kept.
   MappingResult process(const Features& features, const Pose& T_wodom_curr, const Pose* T_w_second = nullptr);
+  // The same with any number of guesses (MappingGuesses): the map decides among the corrected odometry pose
+  // and these (the lowest score; ties keep the earlier one).
+  MappingResult process(const Features& features, const Pose& T_wodom_curr, const MappingGuesses& guesses);
 
   const Pose& T_wmap_wodom() const { return T_wmap_wodom_; }
   // The initial guess of process(): the odometry pose corrected by the latest map-vs-odometry offset.
@@ -125,9 +152,15 @@ class LaserMapping {
     std::vector<Line> lines;
     std::vector<Plane> planes;
   };
-  int add_edges(const PointCloud& corners, const Pose& T_w_curr, PoseProblem& problem, Associations& found) const;
-  int add_planes(const PointCloud& surfs, const Pose& T_w_curr, PoseProblem& problem, Associations& found) const;
-  MappingResult refine(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_guess, bool matchable) const;
+  int add_edges(const PointCloud& corners, const Pose& T_w_curr, double max_dist_sq, PoseProblem& problem,
+                Associations& found) const;
+  int add_planes(const PointCloud& surfs, const Pose& T_w_curr, double max_dist_sq, PoseProblem& problem,
+                 Associations& found) const;
+  MappingResult refine(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_guess, bool matchable,
+                       bool wide) const;
+  // Refines every guess (in parallel) and returns the lowest score's, its index in MappingResult::hypothesis.
+  MappingResult decide(const PointCloud& corners, const PointCloud& surfs, const std::vector<Pose>& guesses,
+                       bool matchable, bool wide) const;
   void measure_observability(const NormalEquations& h, MappingResult& r) const;
 
   MappingConfig cfg_;

@@ -73,11 +73,21 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud) {
     const StickyPillarsFrontEndConfig& spc = cfg_.stickypillars;
     const bool check = cfg_.frontend == "stickypillars" && spc.second_guess && mapped_frames_ > 1 &&
                        pose_gap(T_w_guess, T_w_predicted).exceeds(spc.second_guess_gap_m, spc.second_guess_gap_deg);
-    const MappingResult m = mapping_.process(features, r.T_wodom_curr, check ? &T_w_predicted : nullptr);
-    r.second_guess_tried = check;
+    // The map decides among more guesses, widened, when the front-end's pose is uncertain (hypotheses.hpp).
+    MappingGuesses guesses;
+    if (mapped_frames_ > 0)
+      guesses = choose_guesses(cfg_.hypotheses, {T_w_guess, T_w_last_, T_last_curr_, &fe, last_poor_fit_});
+    if (check && !guesses.wide) guesses.others.push_back(T_w_predicted);
+    const MappingResult m = mapping_.process(features, r.T_wodom_curr, guesses);
+    r.second_guess_tried = !guesses.others.empty();
     r.second_guess_kept = m.second_guess_kept;
-    second_guesses_ += check ? 1 : 0;
+    r.widened = guesses.wide && m.matched;
+    r.rescued = m.rescued;
+    second_guesses_ += r.second_guess_tried ? 1 : 0;
     second_guesses_kept_ += m.second_guess_kept ? 1 : 0;
+    widened_ += r.widened ? 1 : 0;
+    rescued_ += r.rescued ? 1 : 0;
+    last_poor_fit_ = m.poor_fit;
     r.ms_mapping = stage.elapsed_ms();
     r.T_w_curr = m.T_w_curr;
     r.mapped = m.matched;

@@ -10,6 +10,7 @@
 #include "common/config.hpp"
 #include "common/pose.hpp"
 #include "common/timing.hpp"
+#include "mapping/hypotheses.hpp"
 #include "mapping/laser_mapping.hpp"
 #include "odometry/feature_extraction.hpp"
 #include "odometry/front_end.hpp"
@@ -27,6 +28,7 @@ struct PipelineConfig {
   FeatureConfig features;
   LaserOdometryConfig odometry;
   MappingConfig mapping;
+  HypothesisConfig hypotheses;  // which guesses the map decides among (mapping/hypotheses.hpp)
   // With frontend stickypillars; its mapping_plane_leaf replaces mapping.plane_leaf (the paper's setting)
   // and its mapping_rounds_per_skip adds rounds at frame deltas > 1.
   StickyPillarsFrontEndConfig stickypillars;
@@ -38,6 +40,7 @@ struct PipelineConfig {
     v.section("features", features);
     v.section("odometry", odometry);
     v.section("mapping", mapping);
+    v.section("hypotheses", hypotheses);
     v.section("stickypillars", stickypillars);
   }
 };
@@ -55,6 +58,8 @@ struct FrameResult {
   bool poor_fit = false;
   // StickyPillars' second guess (StickyPillarsFrontEndConfig::second_guess): tried, and kept by the map.
   bool second_guess_tried = false, second_guess_kept = false;
+  // The map decided among several guesses with the wider basin (uncertain), or after a poor fit (rescued).
+  bool widened = false, rescued = false;
   std::size_t map_points = 0;           // held by the map after this scan
   std::size_t sharp = 0, flat = 0, less_sharp = 0, less_flat = 0;
   double ms_features = 0, ms_front_end = 0, ms_mapping = 0;
@@ -84,6 +89,8 @@ class OdometryPipeline {
   std::size_t poor_fits() const { return poor_fits_; }
   std::size_t second_guesses() const { return second_guesses_; }
   std::size_t second_guesses_kept() const { return second_guesses_kept_; }
+  std::size_t widened() const { return widened_; }  // frames refined with the wider basin (uncertain guess)
+  std::size_t rescued() const { return rescued_; }  // frames refined again after a poor fit
   const PipelineTimings& timings() const { return timings_; }
   const FrontEnd& front_end() const { return *front_end_; }
   const LaserMapping& mapping() const { return mapping_; }
@@ -97,7 +104,8 @@ class OdometryPipeline {
   Pose T_wodom_last_ = Pose::Identity(), T_w_last_ = Pose::Identity();
   Pose T_last_curr_ = Pose::Identity();  // the last refined motion: the degenerate-scan prediction
   std::size_t frames_ = 0, warnings_ = 0, fallbacks_ = 0, geometry_degenerate_ = 0, poor_fits_ = 0;
-  std::size_t second_guesses_ = 0, second_guesses_kept_ = 0;
+  std::size_t second_guesses_ = 0, second_guesses_kept_ = 0, widened_ = 0, rescued_ = 0;
+  bool last_poor_fit_ = false;  // the last mapped scan fit poorly: the next guess is uncertain
   std::size_t mapped_frames_ = 0;  // scans added to the map
   PipelineTimings timings_;
 };

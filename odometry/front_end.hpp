@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common/pose.hpp"
 #include "odometry/feature_extraction.hpp"
@@ -27,6 +28,9 @@ struct FrontEndResult {
   int matches = 0, inliers = 0;      // StickyPillars: kept matches and RANSAC inliers
   bool fallback = false;             // the front-end's own estimate was refused; this is the fallback's
   std::string fallback_reason;
+  // Motions (T_last_curr) the front-end found but refused (the matcher far from the prediction): with
+  // the fallback's pose they are guesses for the map to decide among (mapping/hypotheses.hpp).
+  std::vector<Pose> alternatives;
 
   Pose T_last_curr() const;
 };

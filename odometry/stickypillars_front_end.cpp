@@ -71,10 +71,13 @@ FrontEndResult StickyPillarsFrontEnd::estimate(const PointCloud& cloud, const Fe
   const Pose T(last_match_.T_a_b);  // maps the current scan (B) into the last one (A): T_last_curr
   if (has_motion_) {
     const PoseGap gap = pose_gap(predicted.T_last_curr(), T);
-    if (gap.exceeds(cfg_.max_prediction_gap_m, cfg_.max_prediction_gap_deg))
-      return fall_back(curr, predicted,
-                       "matcher disagrees with the motion prediction by " + std::to_string(gap.metres) + " m, " +
-                           std::to_string(gap.degrees) + " deg");
+    if (gap.exceeds(cfg_.max_prediction_gap_m, cfg_.max_prediction_gap_deg)) {
+      FrontEndResult r = fall_back(curr, predicted,
+                                   "matcher disagrees with the motion prediction by " + std::to_string(gap.metres) +
+                                       " m, " + std::to_string(gap.degrees) + " deg");
+      r.alternatives.push_back(T);  // the map may still find the matcher right (a wrong prediction at a turn)
+      return r;
+    }
   }
   if (loam_) loam_->estimate(curr);  // keeps the fallback's reference scan current
   FrontEndResult r;

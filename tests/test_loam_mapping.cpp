@@ -95,6 +95,52 @@ TEST(LoamMapping, TheMapDecidesBetweenTwoGuesses) {
   EXPECT_GT((w.T_w_curr.inverse() * truth).translation().norm(), 0.2);
 }
 
+// The wider basin (MappingConfig::basin_rounds, issue 15): the guess 2 m / 8 deg off that A-LOAM's two
+// rounds do not recover (above) converges when its first six rounds search from 5 m down to 1.3 m; among
+// guesses (a wrong one first, as a refused matcher's constant-velocity fallback at a turn) the map keeps
+// the right one.
+TEST(LoamMapping, TheWiderBasinRecoversAGuessFarOff) {
+  const auto [features_a, features_b, truth] = street_pair();
+  const sp::Pose wrong = truth * perturbation(2.0, 8.0);
+  sp::MappingGuesses wide;
+  wide.wide = true;
+  sp::LaserMapping mapping(sp::MappingConfig{});
+  mapping.process(features_a, sp::Pose::Identity());
+  const sp::MappingResult r = mapping.process(features_b, wrong, wide);
+  ASSERT_TRUE(r.matched);
+  EXPECT_TRUE(r.widened);
+  const sp::Pose E = r.T_w_curr.inverse() * truth;
+  EXPECT_LT(E.translation().norm(), 0.05);
+  EXPECT_LT(rotation_deg(E), 0.1);
+  EXPECT_FALSE(r.poor_fit);
+
+  // Three guesses, the first and second far off (3 m / 12 deg: beyond even the wide basin): the map decides.
+  const sp::Pose farther = truth * perturbation(3.0, 12.0) , close = truth * perturbation(0.6, 3.0);
+  sp::MappingGuesses three;
+  three.wide = true;
+  three.others = {farther, close};
+  sp::LaserMapping deciding(sp::MappingConfig{});
+  deciding.process(features_a, sp::Pose::Identity());
+  const sp::MappingResult d = deciding.process(features_b, farther, three);
+  EXPECT_EQ(d.hypothesis, 2);
+  const sp::Pose Ed = d.T_w_curr.inverse() * truth;
+  EXPECT_LT(Ed.translation().norm(), 0.05);
+  EXPECT_LT(rotation_deg(Ed), 0.1);
+
+  // Without widening, a poor fit of the only guess (relative to the recent fit: scan A matched at its own
+  // pose) is rescued: it and the rescue guesses are refined again, widened.
+  sp::MappingGuesses rescue;
+  rescue.rescue = {close};
+  sp::LaserMapping rescuing(sp::MappingConfig{});
+  rescuing.process(features_a, sp::Pose::Identity());
+  rescuing.process(features_a, sp::Pose::Identity());
+  const sp::MappingResult s = rescuing.process(features_b, farther, rescue);
+  EXPECT_TRUE(s.rescued);
+  const sp::Pose Es = s.T_w_curr.inverse() * truth;
+  EXPECT_LT(Es.translation().norm(), 0.05);
+  EXPECT_LT(rotation_deg(Es), 0.1);
+}
+
 TEST(LoamCubeMap, ShiftsAndClearsTheFarSlice) {
   sp::CubeGridConfig cfg;  // 21 x 21 x 11 cubes of 50 m, origin in cube (10, 10, 5)
   sp::CubeMap map(cfg);

@@ -1,0 +1,43 @@
+#include "mapping/hypotheses.hpp"
+
+namespace sp {
+
+namespace {
+
+// Appends T unless it is within the duplicate gap of guess 0 or of one already listed.
+void add_distinct(const HypothesisConfig& cfg, const Pose& first, std::vector<Pose>& list, const Pose& T) {
+  if (!pose_gap(first, T).exceeds(cfg.duplicate_gap_m, cfg.duplicate_gap_deg)) return;
+  for (const Pose& other : list)
+    if (!pose_gap(other, T).exceeds(cfg.duplicate_gap_m, cfg.duplicate_gap_deg)) return;
+  list.push_back(T);
+}
+
+}  // namespace
+
+MappingGuesses choose_guesses(const HypothesisConfig& cfg, const GuessInputs& in) {
+  MappingGuesses g;
+  if (!cfg.enabled) return g;
+  const Pose T_w_predicted = in.T_w_last * in.T_last_curr;
+  std::vector<Pose> all;
+  add_distinct(cfg, in.T_w_guess, all, T_w_predicted);
+  if (in.front_end != nullptr)
+    for (const Pose& refused : in.front_end->alternatives) add_distinct(cfg, in.T_w_guess, all, in.T_w_last * refused);
+  if (cfg.constant_translation) {
+    Pose straight = Pose::Identity();
+    straight.translation() = in.T_last_curr.translation();
+    add_distinct(cfg, in.T_w_guess, all, in.T_w_last * straight);
+  }
+  if (cfg.zero_motion) add_distinct(cfg, in.T_w_guess, all, in.T_w_last);
+  const bool uncertain = (in.front_end != nullptr && (in.front_end->fallback || !in.front_end->alternatives.empty())) ||
+                         in.last_poor_fit ||
+                         pose_gap(in.T_w_guess, T_w_predicted).exceeds(cfg.uncertain_gap_m, cfg.uncertain_gap_deg);
+  if (uncertain) {
+    g.others = std::move(all);
+    g.wide = true;
+  } else {
+    g.rescue = std::move(all);
+  }
+  return g;
+}
+
+}  // namespace sp

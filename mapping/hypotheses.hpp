@@ -1,0 +1,59 @@
+#pragma once
+// Which initial guesses the map decides among (issue 15, "a map that decides"): the one gating policy of
+// the pipeline. Beyond A-LOAM, whose mapping starts from the odometry pose alone: when that pose is
+// uncertain (the front-end fell back, it disagrees with the constant-velocity prediction, or the last scan
+// fit the map poorly) scan-to-map refines the front-end's pose, the constant-velocity prediction, zero
+// motion, the constant translation without the last rotation and any motion the front-end refused, each
+// with the wider basin (MappingConfig::basin_rounds), and keeps the lowest truncated cost.
+#include <vector>
+
+#include "common/config.hpp"
+#include "common/pose.hpp"
+#include "mapping/laser_mapping.hpp"
+#include "odometry/front_end.hpp"
+
+namespace sp {
+
+struct HypothesisConfig {
+  bool enabled = true;  // false: A-LOAM's single guess (plus StickyPillars' second guess)
+  // "Uncertain": the front-end's pose and the constant-velocity prediction differ by more than these. A
+  // car's per-frame motion changes by centimetres at delta 1 and by about a metre / a few degrees at
+  // delta 5 at the start or end of a turn, where the constant-velocity guess alone was measured to spin
+  // (issue 15: the turn's yaw rate kept, 101 of 140 frames fell back).
+  double uncertain_gap_m = 0.3;
+  double uncertain_gap_deg = 1.5;
+  // The last motion's translation without its rotation: at the end of a turn constant velocity keeps
+  // turning, this guess stops.
+  bool constant_translation = true;
+  // Zero motion (the last pose): a stop, or a fresh run whose prior is zero anyway (deduplicated then).
+  bool zero_motion = true;
+  // Guesses closer than these to an earlier one are dropped (refining both would give the same pose).
+  double duplicate_gap_m = 0.02;
+  double duplicate_gap_deg = 0.1;
+
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled);
+    v("uncertain_gap_m", uncertain_gap_m, {0, 1e6});
+    v("uncertain_gap_deg", uncertain_gap_deg, {0, 360});
+    v("constant_translation", constant_translation);
+    v("zero_motion", zero_motion);
+    v("duplicate_gap_m", duplicate_gap_m, {0, 1e6});
+    v("duplicate_gap_deg", duplicate_gap_deg, {0, 360});
+  }
+};
+
+// What the pipeline knows when a scan is to be mapped (world poses; T_last_curr: the last refined motion).
+struct GuessInputs {
+  Pose T_w_guess;         // the front-end's pose, corrected by the map (guess 0 of LaserMapping::process)
+  Pose T_w_last;          // the last refined pose
+  Pose T_last_curr;       // the last refined motion (the constant-velocity prediction is T_w_last * it)
+  const FrontEndResult* front_end = nullptr;  // its fallback flag and refused motions (alternatives)
+  bool last_poor_fit = false;                 // the last scan fit the map poorly
+};
+
+// The guesses for LaserMapping::process: when uncertain all hypotheses widened; otherwise none (the
+// caller's own second guess stays), with all of them as the rescue of a poor fit.
+MappingGuesses choose_guesses(const HypothesisConfig& cfg, const GuessInputs& in);
+
+}  // namespace sp
