@@ -161,6 +161,10 @@ int main(int argc, char** argv) {
     print_stage("features", t.features);
     print_stage("front-end", t.front_end);
     print_stage("mapping", t.mapping);
+    print_stage("  gather", t.map_gather);
+    print_stage("  index", t.map_index);
+    print_stage("  refine", t.map_refine);
+    print_stage("  insert", t.map_insert);
     print_stage("total", t.total);
     std::printf("rate: %.1f Hz pipeline, %.1f Hz with reading (%.1f s)\n",
                 t.total.mean() > 0 ? 1000.0 / t.total.mean() : 0.0, double(view.size()) / seconds, seconds);
@@ -176,7 +180,9 @@ int main(int argc, char** argv) {
         {"second_guesses", pipeline.second_guesses()}, {"second_guesses_kept", pipeline.second_guesses_kept()},
         {"widened_frames", pipeline.widened()}, {"rescued_frames", pipeline.rescued()},
         {"stages", {{"features", stage_json(t.features)}, {"front_end", stage_json(t.front_end)},
-                    {"mapping", stage_json(t.mapping)}, {"total", stage_json(t.total)}}},
+                    {"mapping", stage_json(t.mapping)}, {"total", stage_json(t.total)},
+                    {"map_gather", stage_json(t.map_gather)}, {"map_index", stage_json(t.map_index)},
+                    {"map_refine", stage_json(t.map_refine)}, {"map_insert", stage_json(t.map_insert)}}},
         {"pipeline_hz", t.total.mean() > 0 ? 1000.0 / t.total.mean() : 0.0},
         {"wall_s", seconds}, {"peak_rss_mib", peak_rss_mib()}};
     sp::write_text_file(summary_path, summary.dump(1) + "\n");

@@ -132,6 +132,7 @@ MappingResult LaserMapping::decide(const PointCloud& corners, const PointCloud& 
 }
 
 MappingResult LaserMapping::process(const Features& features, const Pose& T_wodom_curr, const MappingGuesses& g) {
+  Stopwatch stage;
   const Pose T_w_guess = guess(T_wodom_curr);
   map_.recentre(T_w_guess.translation());
   map_.gather(T_w_guess.translation(), map_edges_, map_planes_);
@@ -139,10 +140,14 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   const PointCloud surfs = voxel_downsample(features.less_flat, cfg_.plane_leaf);
   const bool matchable = map_edges_.size() > std::size_t(cfg_.min_map_edges) &&
                          map_planes_.size() > std::size_t(cfg_.min_map_planes);
+  const double ms_gather = stage.elapsed_ms();
+  stage.reset();
   if (matchable) {
     edge_tree_.build(map_edges_);
     plane_tree_.build(map_planes_);
   }
+  const double ms_index = stage.elapsed_ms();
+  stage.reset();
   // With other guesses the map decides (the same neighbourhood: the guesses lie within its cubes): all are
   // refined and the refinement with the lower truncated cost is kept.
   std::vector<Pose> guesses{T_w_guess};
@@ -154,6 +159,10 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
     if (widened.score < r.score) r = widened;
     r.rescued = true;
   }
+  r.ms_gather = ms_gather;
+  r.ms_index = ms_index;
+  r.ms_refine = stage.elapsed_ms();
+  stage.reset();
   if (r.matched && !r.poor_fit) {
     measure_observability(r.normal_equations, r);
     fit_average_ = fit_average_ > 0 ? (1 - cfg_.fit_smoothing) * fit_average_ + cfg_.fit_smoothing * r.fit_fraction
@@ -162,6 +171,7 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   T_wmap_wodom_ = r.T_w_curr * T_wodom_curr.inverse();
   map_.insert(transformed(corners, r.T_w_curr), transformed(surfs, r.T_w_curr), cfg_.line_leaf, cfg_.plane_leaf,
               r.T_w_curr.translation());
+  r.ms_insert = stage.elapsed_ms();
   return r;
 }
 

@@ -8,6 +8,7 @@
 
 #include "common/config.hpp"
 #include "common/pose.hpp"
+#include "common/timing.hpp"
 #include "mapping/cube_map.hpp"
 #include "odometry/feature_extraction.hpp"
 #include "odometry/kdtree.hpp"
@@ -124,6 +125,9 @@ struct MappingResult {
   bool widened = false;            // refined with the wider basin (MappingConfig::basin_rounds)
   bool rescued = false;            // refined again, widened, after a poor fit (MappingGuesses::rescue)
   NormalEquations normal_equations;  // of the last round
+  // Where process() spent its time: gathering the neighbourhood, building its search structures,
+  // refining the guesses, adding the scan to the map.
+  double ms_gather = 0, ms_index = 0, ms_refine = 0, ms_insert = 0;
 };
 
 class LaserMapping {

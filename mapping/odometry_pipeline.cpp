@@ -89,6 +89,10 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud) {
     rescued_ += r.rescued ? 1 : 0;
     last_poor_fit_ = m.poor_fit;
     r.ms_mapping = stage.elapsed_ms();
+    timings_.map_gather.add(m.ms_gather);
+    timings_.map_index.add(m.ms_index);
+    timings_.map_refine.add(m.ms_refine);
+    timings_.map_insert.add(m.ms_insert);
     r.T_w_curr = m.T_w_curr;
     r.mapped = m.matched;
     if (!m.matched && mapped_frames_ > 0) warn("map too small to match (" + std::to_string(m.map_edges) + " edge, " +

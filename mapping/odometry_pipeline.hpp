@@ -67,6 +67,7 @@ struct FrameResult {
 
 struct PipelineTimings {
   StageStats features, front_end, mapping, total;
+  StageStats map_gather, map_index, map_refine, map_insert;  // the parts of mapping (MappingResult::ms_*)
 };
 
 class OdometryPipeline {
