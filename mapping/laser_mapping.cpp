@@ -39,28 +39,6 @@ bool close_neighbours(const KdTree& tree, const PointCloud& map, const Eigen::Ve
   return true;
 }
 
-// Each point's association is independent: find(i, neighbours buffer, slot) runs for every point in
-// parallel, one slot a point, then keep(slot) for the points found, in the points' order (the same problem,
-// and pose, as one thread). Returns how many were kept.
-template <class Slot, class Find, class Keep>
-int associate(int n, int threads, const Find& find, const Keep& keep) {
-  std::vector<Slot> slot(std::size_t(n > 0 ? n : 0));
-  std::vector<char> ok(slot.size(), 0);
-#pragma omp parallel num_threads(threads) if (threads > 1 && !omp_in_parallel())
-  {
-    Eigen::MatrixXd nb;
-#pragma omp for schedule(static)
-    for (int i = 0; i < n; ++i) ok[std::size_t(i)] = find(i, nb, slot[std::size_t(i)]) ? 1 : 0;
-  }
-  int kept = 0;
-  for (std::size_t i = 0; i < slot.size(); ++i)
-    if (ok[i]) {
-      keep(slot[i]);
-      ++kept;
-    }
-  return kept;
-}
-
 }  // namespace
 
 void NormalEquations::add(const Eigen::Vector3d& Rp, const Eigen::Vector3d& u) {
@@ -76,49 +54,72 @@ LaserMapping::LaserMapping(const MappingConfig& cfg) : cfg_(cfg), map_(cfg.grid)
 // uses two points on the line around the centroid.
 int LaserMapping::add_edges(const PointCloud& corners, const Pose& T_w_curr, double max_dist_sq,
                             PoseProblem& problem, Associations& found) const {
-  return associate<Associations::Line>(
-      int(corners.size()), cfg_.threads,
-      [&](int i, Eigen::MatrixXd& nb, Associations::Line& line) {
-        const Eigen::Vector3d p = corners[std::size_t(i)].xyzd();
-        if (!close_neighbours(edge_tree_, map_edges_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) return false;
-        const Eigen::Vector3d centre = nb.colwise().mean().transpose();
-        const Eigen::MatrixXd centred = nb.rowwise() - centre.transpose();
-        const Eigen::Matrix3d covariance = centred.transpose() * centred / double(nb.rows());
-        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(covariance);  // eigenvalues ascending
-        if (eig.eigenvalues()[2] <= cfg_.edge_eigen_ratio * eig.eigenvalues()[1]) return false;
-        const Eigen::Vector3d direction = eig.eigenvectors().col(2);
-        line = {p, centre + cfg_.edge_half_length * direction, centre - cfg_.edge_half_length * direction};
-        return true;
-      },
-      [&](const Associations::Line& line) {
-        problem.add_point_to_line(line.p, line.a, line.b);
-        found.lines.push_back(line);
-      });
+  // Each point's association is independent: found in parallel, one slot a point, then handed to the
+  // problem in the points' order (the same problem, and pose, as one thread).
+  const int n = int(corners.size());
+  std::vector<Associations::Line> slot(corners.size());
+  std::vector<char> ok(corners.size(), 0);
+#pragma omp parallel num_threads(cfg_.threads) if (cfg_.threads > 1 && !omp_in_parallel())
+  {
+    Eigen::MatrixXd nb;
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d p = corners[std::size_t(i)].xyzd();
+      if (!close_neighbours(edge_tree_, map_edges_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) continue;
+      const Eigen::Vector3d centre = nb.colwise().mean().transpose();
+      const Eigen::MatrixXd centred = nb.rowwise() - centre.transpose();
+      const Eigen::Matrix3d covariance = centred.transpose() * centred / double(nb.rows());
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(covariance);  // eigenvalues ascending
+      if (eig.eigenvalues()[2] <= cfg_.edge_eigen_ratio * eig.eigenvalues()[1]) continue;
+      const Eigen::Vector3d direction = eig.eigenvectors().col(2);
+      slot[std::size_t(i)] = {p, centre + cfg_.edge_half_length * direction, centre - cfg_.edge_half_length * direction};
+      ok[std::size_t(i)] = 1;
+    }
+  }
+  int added = 0;
+  for (std::size_t i = 0; i < slot.size(); ++i) {
+    if (!ok[i]) continue;
+    problem.add_point_to_line(slot[i].p, slot[i].a, slot[i].b);
+    found.lines.push_back(slot[i]);
+    ++added;
+  }
+  return added;
 }
 
 // Planes (section 3): least squares n' x = -1 over the neighbours (QR), d = 1/|n'|, n = n'/|n'|;
 // rejected when a neighbour lies farther than plane_max_deviation from it.
 int LaserMapping::add_planes(const PointCloud& surfs, const Pose& T_w_curr, double max_dist_sq,
                              PoseProblem& problem, Associations& found) const {
-  return associate<Associations::Plane>(
-      int(surfs.size()), cfg_.threads,
-      [&](int i, Eigen::MatrixXd& nb, Associations::Plane& plane) {
-        const Eigen::Vector3d p = surfs[std::size_t(i)].xyzd();
-        if (!close_neighbours(plane_tree_, map_planes_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) return false;
-        const Eigen::VectorXd minus_ones = -Eigen::VectorXd::Ones(nb.rows());
-        Eigen::Vector3d normal = nb.colPivHouseholderQr().solve(minus_ones);
-        const double norm = normal.norm();
-        if (!(norm > 0.0)) return false;
-        const double d = 1.0 / norm;
-        normal /= norm;
-        if (((nb * normal).array() + d).abs().maxCoeff() > cfg_.plane_max_deviation) return false;
-        plane = {p, normal, d};
-        return true;
-      },
-      [&](const Associations::Plane& plane) {
-        problem.add_point_to_plane(plane.p, plane.n, plane.d);
-        found.planes.push_back(plane);
-      });
+  // In parallel as add_edges, handed to the problem in the points' order.
+  const int n = int(surfs.size());
+  std::vector<Associations::Plane> slot(surfs.size());
+  std::vector<char> ok(surfs.size(), 0);
+#pragma omp parallel num_threads(cfg_.threads) if (cfg_.threads > 1 && !omp_in_parallel())
+  {
+    Eigen::MatrixXd nb;
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d p = surfs[std::size_t(i)].xyzd();
+      if (!close_neighbours(plane_tree_, map_planes_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) continue;
+      const Eigen::VectorXd minus_ones = -Eigen::VectorXd::Ones(nb.rows());
+      Eigen::Vector3d normal = nb.colPivHouseholderQr().solve(minus_ones);
+      const double norm = normal.norm();
+      if (!(norm > 0.0)) continue;
+      const double d = 1.0 / norm;
+      normal /= norm;
+      if (((nb * normal).array() + d).abs().maxCoeff() > cfg_.plane_max_deviation) continue;
+      slot[std::size_t(i)] = {p, normal, d};
+      ok[std::size_t(i)] = 1;
+    }
+  }
+  int added = 0;
+  for (std::size_t i = 0; i < slot.size(); ++i) {
+    if (!ok[i]) continue;
+    problem.add_point_to_plane(slot[i].p, slot[i].n, slot[i].d);
+    found.planes.push_back(slot[i]);
+    ++added;
+  }
+  return added;
 }
 
 // The smallest eigenvalue of J'J / rows and the number of eigenvalues below min_observability.
