@@ -59,7 +59,7 @@ mapping:               # laserMapping (section 3); every frame is mapped
   min_fit_ratio: 0.5         # matched fraction below 0.5 x the recent one: poor fit to the map (warned)
   fit_smoothing: 0.1         # weight of a new frame in the recent matched fraction
   score_truncation: 0.1      # m; truncated cost that ranks two initial guesses (StickyPillars' second guess)
-  threads: 2                 # guesses, else association and tree builds, in parallel (1: in turn; the same result)
+  threads: 2                 # the guesses refined in parallel (1: in turn; the same result)
   basin_rounds: 6            # wider basin for an uncertain guess: coarse rounds before the fine ones (0: none)
   basin_max_neighbour_dist_sq: 25  # m^2; the first coarse round's radius (5 m), shrinking to max_neighbour_dist_sq
   solver:

@@ -1,7 +1,6 @@
 #include "mapping/laser_mapping.hpp"
 
 #include <Eigen/Dense>
-#include <omp.h>
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -54,33 +53,21 @@ LaserMapping::LaserMapping(const MappingConfig& cfg) : cfg_(cfg), map_(cfg.grid)
 // uses two points on the line around the centroid.
 int LaserMapping::add_edges(const PointCloud& corners, const Pose& T_w_curr, double max_dist_sq,
                             PoseProblem& problem, Associations& found) const {
-  // Each point's association is independent: found in parallel, one slot a point, then handed to the
-  // problem in the points' order (the same problem, and pose, as one thread).
-  const int n = int(corners.size());
-  std::vector<Associations::Line> slot(corners.size());
-  std::vector<char> ok(corners.size(), 0);
-#pragma omp parallel num_threads(cfg_.threads) if (cfg_.threads > 1 && !omp_in_parallel())
-  {
-    Eigen::MatrixXd nb;
-#pragma omp for schedule(static)
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d p = corners[std::size_t(i)].xyzd();
-      if (!close_neighbours(edge_tree_, map_edges_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) continue;
-      const Eigen::Vector3d centre = nb.colwise().mean().transpose();
-      const Eigen::MatrixXd centred = nb.rowwise() - centre.transpose();
-      const Eigen::Matrix3d covariance = centred.transpose() * centred / double(nb.rows());
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(covariance);  // eigenvalues ascending
-      if (eig.eigenvalues()[2] <= cfg_.edge_eigen_ratio * eig.eigenvalues()[1]) continue;
-      const Eigen::Vector3d direction = eig.eigenvectors().col(2);
-      slot[std::size_t(i)] = {p, centre + cfg_.edge_half_length * direction, centre - cfg_.edge_half_length * direction};
-      ok[std::size_t(i)] = 1;
-    }
-  }
   int added = 0;
-  for (std::size_t i = 0; i < slot.size(); ++i) {
-    if (!ok[i]) continue;
-    problem.add_point_to_line(slot[i].p, slot[i].a, slot[i].b);
-    found.lines.push_back(slot[i]);
+  Eigen::MatrixXd nb;
+  for (const PointXYZI& point : corners) {
+    const Eigen::Vector3d p = point.xyzd();
+    if (!close_neighbours(edge_tree_, map_edges_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb))
+      continue;
+    const Eigen::Vector3d centre = nb.colwise().mean().transpose();
+    const Eigen::MatrixXd centred = nb.rowwise() - centre.transpose();
+    const Eigen::Matrix3d covariance = centred.transpose() * centred / double(nb.rows());
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(covariance);  // eigenvalues ascending
+    if (eig.eigenvalues()[2] <= cfg_.edge_eigen_ratio * eig.eigenvalues()[1]) continue;
+    const Eigen::Vector3d direction = eig.eigenvectors().col(2);
+    const Eigen::Vector3d a = centre + cfg_.edge_half_length * direction, b = centre - cfg_.edge_half_length * direction;
+    problem.add_point_to_line(p, a, b);
+    found.lines.push_back({p, a, b});
     ++added;
   }
   return added;
@@ -90,33 +77,21 @@ int LaserMapping::add_edges(const PointCloud& corners, const Pose& T_w_curr, dou
 // rejected when a neighbour lies farther than plane_max_deviation from it.
 int LaserMapping::add_planes(const PointCloud& surfs, const Pose& T_w_curr, double max_dist_sq,
                              PoseProblem& problem, Associations& found) const {
-  // In parallel as add_edges, handed to the problem in the points' order.
-  const int n = int(surfs.size());
-  std::vector<Associations::Plane> slot(surfs.size());
-  std::vector<char> ok(surfs.size(), 0);
-#pragma omp parallel num_threads(cfg_.threads) if (cfg_.threads > 1 && !omp_in_parallel())
-  {
-    Eigen::MatrixXd nb;
-#pragma omp for schedule(static)
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d p = surfs[std::size_t(i)].xyzd();
-      if (!close_neighbours(plane_tree_, map_planes_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) continue;
-      const Eigen::VectorXd minus_ones = -Eigen::VectorXd::Ones(nb.rows());
-      Eigen::Vector3d normal = nb.colPivHouseholderQr().solve(minus_ones);
-      const double norm = normal.norm();
-      if (!(norm > 0.0)) continue;
-      const double d = 1.0 / norm;
-      normal /= norm;
-      if (((nb * normal).array() + d).abs().maxCoeff() > cfg_.plane_max_deviation) continue;
-      slot[std::size_t(i)] = {p, normal, d};
-      ok[std::size_t(i)] = 1;
-    }
-  }
   int added = 0;
-  for (std::size_t i = 0; i < slot.size(); ++i) {
-    if (!ok[i]) continue;
-    problem.add_point_to_plane(slot[i].p, slot[i].n, slot[i].d);
-    found.planes.push_back(slot[i]);
+  Eigen::MatrixXd nb;
+  for (const PointXYZI& point : surfs) {
+    const Eigen::Vector3d p = point.xyzd();
+    if (!close_neighbours(plane_tree_, map_planes_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb))
+      continue;
+    const Eigen::VectorXd minus_ones = -Eigen::VectorXd::Ones(nb.rows());
+    Eigen::Vector3d n = nb.colPivHouseholderQr().solve(minus_ones);
+    const double norm = n.norm();
+    if (!(norm > 0.0)) continue;
+    const double d = 1.0 / norm;
+    n /= norm;
+    if (((nb * n).array() + d).abs().maxCoeff() > cfg_.plane_max_deviation) continue;
+    problem.add_point_to_plane(p, n, d);
+    found.planes.push_back({p, n, d});
     ++added;
   }
   return added;
@@ -168,14 +143,8 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   const double ms_gather = stage.elapsed_ms();
   stage.reset();
   if (matchable) {
-    // The two trees are independent: built side by side.
-#pragma omp parallel sections num_threads(cfg_.threads) if (cfg_.threads > 1)
-    {
-#pragma omp section
-      edge_tree_.build(map_edges_);
-#pragma omp section
-      plane_tree_.build(map_planes_);
-    }
+    edge_tree_.build(map_edges_);
+    plane_tree_.build(map_planes_);
   }
   const double ms_index = stage.elapsed_ms();
   stage.reset();

@@ -48,9 +48,7 @@ struct MappingConfig {
   double fit_smoothing = 0.1;
   // Truncation of the cost that ranks two initial guesses (MappingResult::score); A-LOAM's Huber scale.
   double score_truncation = 0.1;  // m
-  // The guesses in parallel, else each round's association and the two k-d tree builds (1: one after the
-  // other; the same result).
-  int threads = 2;
+  int threads = 2;                 // the guesses in parallel (1: one after the other; same result)
   // The wider basin (beyond A-LOAM; issue 15): A-LOAM's association (5 neighbours within 1 m) converges
   // from about a metre, so a guess farther off (a refused matcher at a turn, frames skipped) is never
   // pulled back. An uncertain guess (process() with wide = true) is first refined with basin_rounds coarse
