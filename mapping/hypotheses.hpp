@@ -1,5 +1,5 @@
 #pragma once
-// Which initial guesses the map decides among (issue 15, "a map that decides"): the one gating policy of
+// Which initial guesses the map decides among ("a map that decides"): the one gating policy of
 // the pipeline. Beyond A-LOAM, whose mapping starts from the odometry pose alone: when that pose is
 // uncertain (the front-end fell back, it disagrees with the constant-velocity prediction, or the last scan
 // fit the map poorly) scan-to-map refines the front-end's pose, the constant-velocity prediction, zero
@@ -19,7 +19,7 @@ struct HypothesisConfig {
   // "Uncertain": the front-end's pose and the constant-velocity prediction differ by more than these. A
   // car's per-frame motion changes by centimetres at delta 1 and by about a metre / a few degrees at
   // delta 5 at the start or end of a turn, where the constant-velocity guess alone was measured to spin
-  // (issue 15: the turn's yaw rate kept, 101 of 140 frames fell back).
+  // (an unseen world at delta 5: the turn's yaw rate kept, 101 of 140 frames fell back).
   double uncertain_gap_m = 0.3;
   double uncertain_gap_deg = 1.5;
   // The last motion's translation without its rotation: at the end of a turn constant velocity keeps

@@ -33,7 +33,7 @@ struct MappingConfig {
   // the normal equations J'J / rows of a round's point-to-plane residuals, the rotation columns divided by
   // observability_lever (a typical range, so that both halves are unitless). A direction whose eigenvalue
   // is below min_observability is not observed (a tunnel's axis, a lone wall's length): the frame is
-  // counted as geometry-degenerate and warned. Measured (README, Reliability): in a featureless tunnel
+  // counted as geometry-degenerate and warned. Measured (docs/reliability.md): in a featureless tunnel
   // <= 0.015; on 4000 simulated urban frames >= 0.058 (A-LOAM's 0.8 m plane leaf) and >= 0.021
   // (StickyPillars' 1.0 m leaf: fewer planes across the road). LOAM's solution remapping (keeping the guess
   // along such directions) was tried and left out: with a wrong guess the few matches of the first round
@@ -91,7 +91,7 @@ struct MappingConfig {
 // perturbation x = exp(dtheta) R p + t + dt: a plane with normal n at R p contributes J = [n', (Rp x n)' / lever].
 // Edges are left out: where the world has no edges (a tunnel) A-LOAM's edge points are the rings' arcs on
 // the walls, which move with the sensor; measured in the simulated tunnel they give its axis an eigenvalue
-// of 0.2, as much as a street, while the planes alone give 0.01 (README, Reliability).
+// of 0.2, as much as a street, while the planes alone give 0.01 (docs/reliability.md).
 struct NormalEquations {
   Eigen::Matrix<double, 6, 6> JtJ = Eigen::Matrix<double, 6, 6>::Zero();
   int rows = 0;

@@ -37,7 +37,7 @@ struct FeatureConfig {
   double minimum_range = 5.0;        // m; KITTI launch value (the code default is 0.1)
   // m; not in A-LOAM: beyond any automotive LiDAR's reach (HDL-64E: 120 m), so finite but corrupt
   // coordinates (1e30 m) never reach the solvers, where they swamped the normal equations of the
-  // degeneracy test (README, Reliability).
+  // degeneracy test (docs/reliability.md).
   double maximum_range = 1000.0;
   std::string ring_method = "azimuth";  // "azimuth": KITTI's ring-by-ring storage (data/rings.hpp);
                                         // "vertical_angle": A-LOAM's formula (VerticalAngleRings)

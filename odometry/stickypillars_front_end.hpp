@@ -33,7 +33,7 @@ struct StickyPillarsFrontEndConfig {
   // Beyond the paper: when the front-end's pose and the constant-velocity prediction differ by more than
   // these, the scan-to-map refinement runs from both and keeps the one that matches more feature points
   // (the map decides). Measured on simulated 07 at delta 1: a few frames of matcher error the mapping did
-  // not undo made 3.78 % t_rel; see README, Tables 2 and 3.
+  // not undo made 3.78 % t_rel (docs/odometry.md).
   bool second_guess = true;
   double second_guess_gap_m = 0.1;
   double second_guess_gap_deg = 0.3;

@@ -240,7 +240,7 @@ struct CaseOutcome {
 };
 
 // Runs every front-end on sequence `id`, checks the common contract (exit 0, one rigid finite pose per
-// frame) and prints one table row each (the README's Reliability table is made of them).
+// frame) and prints one table row each (the table of docs/reliability.md is made of them).
 std::vector<CaseOutcome> run_every_frontend(const fs::path& root, const std::string& id, std::size_t frames,
                                             const std::string& label, const std::string& weights) {
   std::vector<CaseOutcome> outcomes;
@@ -400,7 +400,7 @@ TEST_F(Reliability, FeaturelessTunnelGivesRigidPoses) {
   // A straight 10 m wide, 6 m high concrete tunnel, 700 m long, driven at 10 m/s for 20 frames: every scan
   // looks the same along the axis, so no LiDAR odometry can observe the forward motion. Required: no crash,
   // rigid finite poses, and the unobservable axis flagged (the scan-to-map observability test); what each
-  // front-end makes of it is printed (README, Reliability).
+  // front-end makes of it is printed (docs/reliability.md).
   sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
   sp::MeshSet m;
   const float L0 = -100, L1 = 600, W = 5, H = 6;
