@@ -10,7 +10,8 @@ are disjoint (training 00-06, validation 07-10, as the paper splits KITTI).
 Writes ROOT/sequences/NNN and ROOT/poses/NNN.txt through sp_simulate (training ids from 100, validation
 ids from 500), and ROOT/worlds.json (id, split, profile, seed, route) as each world is finished; a rerun
 skips finished worlds, so an interrupted run resumes. The disk budget (--max-gb) is checked before each
-world: a world that would exceed it is not started, and the run says so. Only the standard library.
+world: a world that would exceed it is not started, and the run says so. Real pose files are read by the
+C++ reader (_spcore), which checks every line and rotation.
 """
 import argparse
 import json
@@ -19,6 +20,11 @@ import random
 import shutil
 import subprocess
 import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from sptrain import core  # noqa: E402
 
 PROFILES = ("urban", "residential", "highway", "country")
 TRAIN_TRAJECTORIES = ("00", "01", "02", "03", "04", "05", "06")
@@ -45,43 +51,17 @@ def parse():
     return a
 
 
-def read_poses(path):
-    rows = []
-    with open(path) as f:
-        for n, line in enumerate(f, 1):
-            v = line.split()
-            if len(v) != 12:
-                sys.exit(f"{path}:{n}: expected 12 numbers, got {len(v)}")
-            rows.append([float(x) for x in v])
-    return rows
-
-
-def to_matrix(row):
-    return [row[0:4], row[4:8], row[8:12], [0.0, 0.0, 0.0, 1.0]]
-
-
-def matmul(a, b):
-    return [[sum(a[i][k] * b[k][j] for k in range(4)) for j in range(4)] for i in range(4)]
-
-
-def rigid_inverse(m):
-    R = [[m[j][i] for j in range(3)] for i in range(3)]
-    t = [-sum(R[i][k] * m[k][3] for k in range(3)) for i in range(3)]
-    return [R[0] + [t[0]], R[1] + [t[1]], R[2] + [t[2]], [0.0, 0.0, 0.0, 1.0]]
-
-
 def trajectory_slice(path, frames, rng, out):
     """`frames` consecutive poses of a KITTI pose file from a random start, re-based so that the first is
     the identity (KITTI's convention); returns the start frame."""
-    rows = read_poses(path)
-    if len(rows) < frames:
-        sys.exit(f"{path}: {len(rows)} poses, fewer than --frames {frames}")
-    start = rng.randrange(len(rows) - frames + 1)
-    base = rigid_inverse(to_matrix(rows[start]))
+    poses = core().read_poses(path)
+    if len(poses) < frames:
+        sys.exit(f"{path}: {len(poses)} poses, fewer than --frames {frames}")
+    start = rng.randrange(len(poses) - frames + 1)
+    base = np.linalg.inv(poses[start])
     with open(out, "w") as f:
-        for row in rows[start:start + frames]:
-            m = matmul(base, to_matrix(row))
-            f.write(" ".join(f"{m[i][j]:.9e}" for i in range(3) for j in range(4)) + "\n")
+        for P in poses[start:start + frames]:
+            f.write(" ".join(f"{v:.9e}" for v in (base @ P)[:3].reshape(-1)) + "\n")
     return start
 
 

@@ -87,7 +87,6 @@ class PairSource:
             if not s.has_ground_truth():
                 raise SystemExit(f"sequence {name} under {root} has no ground truth (poses/{name}.txt)")
         self.pairing = pairing or PairingConfig(min_delta=min_delta, max_delta=max_delta)
-        self.min_delta, self.max_delta = self.pairing.min_delta, self.pairing.max_delta
         self._poses = {}  # sequence index -> LiDAR poses (n, 4, 4), read once for displacement pairing
         self.points_per_pillar, self.config = points_per_pillar, config
         self.match_distance, self.unmatched_distance = match_distance, unmatched_distance
