@@ -2,7 +2,7 @@
 // The layout of sp_odom's config file (configs/aloam.yaml, configs/stickypillars.yaml): where the data
 // comes from, then the pipeline's keys at the top level. Shared with the test that checks the shipped files
 // against the built-in defaults.
-#include "mapping/odometry_pipeline.hpp"
+#include "pipeline/odometry_pipeline.hpp"
 #include "simulator/dataset.hpp"
 
 namespace sp {

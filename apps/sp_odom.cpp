@@ -28,7 +28,7 @@
 #include "data/frames.hpp"
 #include "data/sequence.hpp"
 #include "apps/odom_config.hpp"
-#include "mapping/odometry_pipeline.hpp"
+#include "pipeline/odometry_pipeline.hpp"
 #include "simulator/dataset.hpp"
 
 namespace {

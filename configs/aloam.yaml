@@ -79,7 +79,7 @@ mapping:               # laserMapping (section 3); every frame is mapped
     search_half_depth: 1
     max_points: 500000       # map bound (16 B a point): the farthest cubes are emptied first; 0: none (A-LOAM)
 
-hypotheses:            # the guesses the map decides among (beyond A-LOAM; mapping/hypotheses.hpp)
+hypotheses:            # the guesses the map decides among (beyond A-LOAM; pipeline/gating.hpp)
   enabled: true        # false: the front-end's pose alone (plus StickyPillars' second guess)
   uncertain_gap_m: 0.3       # front-end pose this far from constant velocity: uncertain, all guesses widened
   uncertain_gap_deg: 1.5     # (also uncertain: a fallback, a refused matcher motion, the last scan's poor fit)

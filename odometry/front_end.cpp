@@ -1,10 +1,5 @@
 #include "odometry/front_end.hpp"
 
-#include "common/error.hpp"
-#include "odometry/constant_velocity.hpp"
-#include "odometry/laser_odometry.hpp"
-#include "odometry/stickypillars_front_end.hpp"
-
 namespace sp {
 
 const char* to_string(FrontEndStatus status) {
@@ -23,16 +18,11 @@ Pose FrontEndResult::T_last_curr() const {
   return T;
 }
 
-std::unique_ptr<FrontEnd> make_front_end(const std::string& name, const LaserOdometryConfig& cfg) {
-  return make_front_end(name, cfg, StickyPillarsFrontEndConfig{});
-}
-
-std::unique_ptr<FrontEnd> make_front_end(const std::string& name, const LaserOdometryConfig& cfg,
-                                         const StickyPillarsFrontEndConfig& sp_cfg) {
-  if (name == "loam") return std::make_unique<LaserOdometry>(cfg);
-  if (name == "cv") return std::make_unique<ConstantVelocityFrontEnd>();
-  if (name == "stickypillars") return std::make_unique<StickyPillarsFrontEnd>(sp_cfg, cfg);
-  throw Error("unknown front-end '" + name + "' (expected loam, cv or stickypillars)");
+FrontEndResult FrontEndResult::from_motion(const Pose& T_last_curr) {
+  FrontEndResult r;
+  r.q_last_curr = Eigen::Quaterniond(T_last_curr.rotation()).normalized();
+  r.t_last_curr = T_last_curr.translation();
+  return r;
 }
 
 }  // namespace sp

@@ -1,8 +1,9 @@
 #pragma once
-// The odometry front-end interface: from the features of the current scan to the relative pose
-// (q_last_curr, t_last_curr) that maps current points into the last frame. The A-LOAM frame-to-frame
+// The odometry front-end interface: from the current scan and the motion model's prior to the relative
+// pose (q_last_curr, t_last_curr) that maps current points into the last frame. The A-LOAM frame-to-frame
 // estimator ("loam"), a constant-velocity predictor ("cv", F-LOAM style) and the StickyPillars matcher
-// ("stickypillars", odometry/stickypillars_front_end.hpp) implement it.
+// ("stickypillars", odometry/stickypillars_front_end.hpp) implement it; pipeline/front_end_factory.hpp
+// builds them by name.
 #include <Eigen/Geometry>
 #include <memory>
 #include <string>
@@ -20,6 +21,20 @@ enum class FrontEndStatus {
 };
 const char* to_string(FrontEndStatus status);
 
+// One scan as every front-end sees it: the raw points (StickyPillars describes them itself) and their A-LOAM
+// features.
+struct Scan {
+  const PointCloud& points;
+  const Features& features;
+};
+
+// The motion model's prediction of this scan's T_last_curr (pipeline/motion_model.hpp): the last refined
+// motion, the identity until one was refined (known false).
+struct MotionPrior {
+  Pose T_last_curr = Pose::Identity();
+  bool known = false;
+};
+
 struct FrontEndResult {
   Eigen::Quaterniond q_last_curr = Eigen::Quaterniond::Identity();
   Eigen::Vector3d t_last_curr = Eigen::Vector3d::Zero();
@@ -29,33 +44,23 @@ struct FrontEndResult {
   bool fallback = false;             // the front-end's own estimate was refused; this is the fallback's
   std::string fallback_reason;
   // Motions (T_last_curr) the front-end found but refused (the matcher far from the prediction): with
-  // the fallback's pose they are guesses for the map to decide among (mapping/hypotheses.hpp).
+  // the fallback's pose they are guesses for the map to decide among (pipeline/gating.hpp).
   std::vector<Pose> alternatives;
 
   Pose T_last_curr() const;
+  // The result that reports the motion T_last_curr (status initialising; the caller sets it).
+  static FrontEndResult from_motion(const Pose& T_last_curr);
 };
 
 class FrontEnd {
  public:
   virtual ~FrontEnd() = default;
   virtual std::string name() const = 0;
-  // Estimates the motion from the last scan given to estimate() to `curr`; `curr` becomes the last scan.
-  virtual FrontEndResult estimate(const Features& curr) = 0;
-  // The same with the raw scan, for front-ends that describe it themselves (StickyPillars).
-  virtual FrontEndResult estimate(const PointCloud& /*cloud*/, const Features& curr) { return estimate(curr); }
-  // The refined (mapping) motion of the scan just estimated; predictors that use it override this.
-  virtual void observe_refined(const Pose& /*T_last_curr*/) {}
-  // Drops the reference scan (e.g. after a degenerate scan); the motion prediction is kept.
+  // Estimates the motion from the last scan given to estimate() to `scan`, which becomes the last scan. The
+  // prior is the motion model's: front-ends that predict or gate with it use it, the others ignore it.
+  virtual FrontEndResult estimate(const Scan& scan, const MotionPrior& prior) = 0;
+  // Drops the reference scan (e.g. after a degenerate scan).
   virtual void reset() = 0;
 };
-
-struct LaserOdometryConfig;
-struct StickyPillarsFrontEndConfig;
-
-// "loam" (A-LOAM frame-to-frame), "cv" (constant velocity) or "stickypillars"; anything else, or
-// StickyPillars without usable weights, throws sp::Error with a clear message.
-std::unique_ptr<FrontEnd> make_front_end(const std::string& name, const LaserOdometryConfig& cfg,
-                                         const StickyPillarsFrontEndConfig& sp_cfg);
-std::unique_ptr<FrontEnd> make_front_end(const std::string& name, const LaserOdometryConfig& cfg);
 
 }  // namespace sp

@@ -30,7 +30,11 @@ class LaserOdometry : public FrontEnd {
  public:
   explicit LaserOdometry(const LaserOdometryConfig& cfg) : cfg_(cfg) {}
   std::string name() const override { return "loam"; }
-  FrontEndResult estimate(const Features& curr) override;
+  // A-LOAM starts from its own previous frame-to-frame estimate, not from the refined motion: the prior is
+  // not used.
+  FrontEndResult estimate(const Scan& scan, const MotionPrior& /*prior*/) override { return estimate(scan.features); }
+  // The same on the features alone (the registration benchmark, the StickyPillars fallback).
+  FrontEndResult estimate(const Features& curr);
   void reset() override { has_last_ = false; }
 
  private:

@@ -15,15 +15,6 @@ StickyPillarsFrontEnd::StickyPillarsFrontEnd(const StickyPillarsFrontEndConfig& 
 
 StickyPillarsFrontEnd::~StickyPillarsFrontEnd() = default;
 
-FrontEndResult StickyPillarsFrontEnd::estimate(const Features&) {
-  throw Error("front-end stickypillars needs the raw scan: call estimate(cloud, features)");
-}
-
-void StickyPillarsFrontEnd::observe_refined(const Pose& T_last_curr) {
-  prediction_.observe_refined(T_last_curr);
-  has_motion_ = true;
-}
-
 void StickyPillarsFrontEnd::reset() {
   has_last_ = false;
   if (loam_) loam_->reset();
@@ -38,9 +29,10 @@ FrontEndResult StickyPillarsFrontEnd::fall_back(const Features& curr, const Fron
   return r;
 }
 
-FrontEndResult StickyPillarsFrontEnd::estimate(const PointCloud& cloud, const Features& curr) {
-  const FrontEndResult predicted = prediction_.estimate(curr);  // the last refined motion
-  ScanFeatures described = matcher_.describe(cloud);
+FrontEndResult StickyPillarsFrontEnd::estimate(const Scan& scan, const MotionPrior& prior) {
+  const Features& curr = scan.features;
+  const FrontEndResult predicted = FrontEndResult::from_motion(prior.T_last_curr);  // the last refined motion
+  ScanFeatures described = matcher_.describe(scan.points);
   const bool had_last = has_last_;
   last_match_ = had_last ? matcher_.match(last_, described) : MatchResult{};
   last_ = std::move(described);  // this scan is the next pair's source
@@ -56,7 +48,7 @@ FrontEndResult StickyPillarsFrontEnd::estimate(const PointCloud& cloud, const Fe
   if (!last_match_.ok()) return fall_back(curr, predicted, "matcher: " + to_string(last_match_.status));
 
   const Pose T(last_match_.T_a_b);  // maps the current scan (B) into the last one (A): T_last_curr
-  if (has_motion_) {
+  if (prior.known) {
     const PoseGap gap = pose_gap(predicted.T_last_curr(), T);
     if (gap.exceeds(cfg_.max_prediction_gap_m, cfg_.max_prediction_gap_deg)) {
       FrontEndResult r = fall_back(curr, predicted,

@@ -5,14 +5,13 @@
 // RANSAC, and scan-to-map mapping refines it (paper Sec. 4.2).
 //
 // Beyond the paper: when the matcher refuses (too few inliers, a degenerate spread) or its motion
-// disagrees wildly with the constant-velocity prediction, the front-end falls back to that prediction or
-// to the A-LOAM step (configurable) and says so in FrontEndResult::fallback, which the pipeline counts.
+// disagrees wildly with the motion model's prior (constant velocity), the front-end falls back to that prior
+// or to the A-LOAM step (configurable) and says so in FrontEndResult::fallback, which the pipeline counts.
 #include <memory>
 #include <string>
 
 #include "matcher/matcher_config.hpp"
 #include "matcher/stickypillars.hpp"
-#include "odometry/constant_velocity.hpp"
 #include "odometry/front_end.hpp"
 #include "odometry/laser_odometry.hpp"
 
@@ -22,7 +21,7 @@ struct StickyPillarsFrontEndConfig {
   std::string weights;             // safetensors file; "" = the shipped models/stickypillars.safetensors
   std::string fallback = "cv";     // cv (constant velocity) | loam (A-LOAM frame-to-frame step)
   // The matcher's motion is distrusted when it differs from the constant-velocity prediction by more than
-  // this (after the first tracked frame; a KITTI car changes its per-frame motion by centimetres).
+  // this (once the motion model knows a motion; a KITTI car changes its per-frame motion by centimetres).
   double max_prediction_gap_m = 2.0;
   double max_prediction_gap_deg = 10.0;
   double mapping_plane_leaf = 1.0;  // m; the paper's scan-to-map plane leaf with StickyPillars (A-LOAM: 0.8)
@@ -61,9 +60,7 @@ class StickyPillarsFrontEnd : public FrontEnd {
   ~StickyPillarsFrontEnd() override;
 
   std::string name() const override { return "stickypillars"; }
-  FrontEndResult estimate(const Features& curr) override;  // throws: the matcher needs the raw scan
-  FrontEndResult estimate(const PointCloud& cloud, const Features& curr) override;
-  void observe_refined(const Pose& T_last_curr) override;
+  FrontEndResult estimate(const Scan& scan, const MotionPrior& prior) override;
   void reset() override;
 
   const StickyPillarsMatcher& matcher() const { return matcher_; }
@@ -74,10 +71,9 @@ class StickyPillarsFrontEnd : public FrontEnd {
 
   StickyPillarsFrontEndConfig cfg_;
   StickyPillarsMatcher matcher_;
-  ConstantVelocityFrontEnd prediction_;
   std::unique_ptr<LaserOdometry> loam_;  // only with fallback: loam (fed every scan to keep its reference)
   ScanFeatures last_;                    // the previous scan's key-points and pillars (reused as the source)
-  bool has_last_ = false, has_motion_ = false;
+  bool has_last_ = false;
   MatchResult last_match_;
 };
 

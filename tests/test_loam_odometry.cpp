@@ -16,6 +16,8 @@
 #include "odometry/laser_odometry.hpp"
 #include "odometry/ring_index.hpp"
 #include "odometry/stickypillars_front_end.hpp"
+#include "pipeline/front_end_factory.hpp"
+#include "pipeline/motion_model.hpp"
 #include "simulator/simulator.hpp"
 
 namespace {
@@ -34,7 +36,8 @@ std::vector<sp::Pose> estimate_motions(sp::FrontEnd& fe, const std::vector<sp::P
   const sp::FeatureConfig features;
   std::vector<sp::Pose> motions;
   for (std::size_t i = 0; i < scans.size(); ++i) {
-    const sp::FrontEndResult r = fe.estimate(sp::extract_features(scans[i], features));
+    const sp::Features f = sp::extract_features(scans[i], features);
+    const sp::FrontEndResult r = fe.estimate(sp::Scan{scans[i], f}, sp::MotionPrior{});
     EXPECT_EQ(r.status, i == 0 ? sp::FrontEndStatus::initialising : sp::FrontEndStatus::tracked);
     if (i == 0) continue;
     EXPECT_GT(r.edge_correspondences, 50);
@@ -106,13 +109,20 @@ TEST(LoamOdometry, RecoversRealKittiMotion) {
 
 TEST(LoamOdometry, ConstantVelocityPredictsTheRefinedMotion) {
   sp::ConstantVelocityFrontEnd cv;
+  sp::MotionModel model;
+  const sp::PointCloud no_points;
   const sp::Features none;
-  EXPECT_EQ(cv.estimate(none).status, sp::FrontEndStatus::initialising);
+  EXPECT_FALSE(model.prior().known);
+  EXPECT_EQ(cv.estimate(sp::Scan{no_points, none}, model.prior()).status, sp::FrontEndStatus::initialising);
   sp::Pose motion = sp::Pose::Identity();
   motion.translation() = Eigen::Vector3d(1.0, 0.1, 0);
   motion.linear() = Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  cv.observe_refined(motion);
-  const sp::FrontEndResult r = cv.estimate(none);
+  sp::Pose T_w_last = sp::Pose::Identity();
+  T_w_last.translation() = Eigen::Vector3d(5, -2, 0.5);
+  T_w_last.linear() = Eigen::AngleAxisd(1.1, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  model.observe(T_w_last, T_w_last * motion);  // the motion model holds the refined motion
+  EXPECT_TRUE(model.prior().known);
+  const sp::FrontEndResult r = cv.estimate(sp::Scan{no_points, none}, model.prior());
   EXPECT_EQ(r.status, sp::FrontEndStatus::tracked);
   EXPECT_LT(pose_error(r.T_last_curr(), motion).first, 1e-12);
   EXPECT_LT(pose_error(r.T_last_curr(), motion).second, 1e-6);

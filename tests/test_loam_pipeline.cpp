@@ -10,7 +10,7 @@
 #include "apps/odom_config.hpp"
 #include "common/config.hpp"
 #include "common/log.hpp"
-#include "mapping/odometry_pipeline.hpp"
+#include "pipeline/odometry_pipeline.hpp"
 #include "simulator/simulator.hpp"
 #include "test_helpers.hpp"
 

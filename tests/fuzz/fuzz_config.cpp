@@ -4,7 +4,7 @@
 #include <string>
 
 #include "common/config.hpp"
-#include "mapping/odometry_pipeline.hpp"
+#include "pipeline/odometry_pipeline.hpp"
 #include "tests/fuzz/fuzz_input.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

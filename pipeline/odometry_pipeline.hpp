@@ -1,49 +1,21 @@
 #pragma once
 // The whole LiDAR odometry, one scan at a time: feature extraction, a front-end (A-LOAM frame-to-frame,
-// constant velocity, StickyPillars) for the odometry pose, and A-LOAM scan-to-map mapping for the
-// refined pose T_w_curr (../shared/reference/aloam.md). Lives in mapping/ because it uses both odometry
-// and mapping (dependencies point one way: odometry <- mapping <- apps).
+// constant velocity, StickyPillars) for the odometry pose from the motion model's prior, the gating policy's
+// guesses, and A-LOAM scan-to-map mapping for the refined pose T_w_curr (../shared/reference/aloam.md).
 #include <cstddef>
 #include <memory>
 #include <string>
 
-#include "common/config.hpp"
 #include "common/pose.hpp"
 #include "common/timing.hpp"
-#include "mapping/hypotheses.hpp"
 #include "mapping/laser_mapping.hpp"
-#include "odometry/feature_extraction.hpp"
 #include "odometry/front_end.hpp"
-#include "odometry/laser_odometry.hpp"
-#include "odometry/stickypillars_front_end.hpp"
+#include "pipeline/front_end_factory.hpp"
+#include "pipeline/gating.hpp"
+#include "pipeline/motion_model.hpp"
+#include "pipeline/pipeline_config.hpp"
 
 namespace sp {
-
-struct PipelineConfig {
-  std::string frontend = "stickypillars";  // stickypillars | loam (A-LOAM frame-to-frame) | cv
-  // A scan with fewer feature points (less-sharp + less-flat) is degenerate: its pose is the
-  // constant-velocity prediction (last refined motion), it is neither matched nor mapped, and a warning
-  // is counted.
-  int min_feature_points = 100;
-  FeatureConfig features;
-  LaserOdometryConfig odometry;
-  MappingConfig mapping;
-  HypothesisConfig hypotheses;  // which guesses the map decides among (mapping/hypotheses.hpp)
-  // With frontend stickypillars; its mapping_plane_leaf replaces mapping.plane_leaf (the paper's setting)
-  // and its mapping_rounds_per_skip adds rounds at frame deltas > 1.
-  StickyPillarsFrontEndConfig stickypillars;
-
-  template <class V>
-  void visit(V& v) {
-    v("frontend", frontend);
-    v("min_feature_points", min_feature_points, {0, 10000000});
-    v.section("features", features);
-    v.section("odometry", odometry);
-    v.section("mapping", mapping);
-    v.section("hypotheses", hypotheses);
-    v.section("stickypillars", stickypillars);
-  }
-};
 
 struct FrameResult {
   Pose T_w_curr = Pose::Identity();     // refined (mapping) pose, world = first scan's frame
@@ -97,13 +69,15 @@ class OdometryPipeline {
   const LaserMapping& mapping() const { return mapping_; }
 
  private:
+  OdometryPipeline(const PipelineConfig& cfg, FrontEndSetup setup);
   void warn(const std::string& message);
 
   PipelineConfig cfg_;
   std::unique_ptr<FrontEnd> front_end_;
+  GatingPolicy gating_;
   LaserMapping mapping_;
+  MotionModel motion_;
   Pose T_wodom_last_ = Pose::Identity(), T_w_last_ = Pose::Identity();
-  Pose T_last_curr_ = Pose::Identity();  // the last refined motion: the degenerate-scan prediction
   std::size_t frames_ = 0, warnings_ = 0, fallbacks_ = 0, geometry_degenerate_ = 0, poor_fits_ = 0;
   std::size_t second_guesses_ = 0, second_guesses_kept_ = 0, widened_ = 0, rescued_ = 0;
   bool last_poor_fit_ = false;  // the last mapped scan fit poorly: the next guess is uncertain

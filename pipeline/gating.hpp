@@ -1,10 +1,14 @@
 #pragma once
-// Which initial guesses the map decides among ("a map that decides"): the one gating policy of
-// the pipeline. Beyond A-LOAM, whose mapping starts from the odometry pose alone: when that pose is
-// uncertain (the front-end fell back, it disagrees with the constant-velocity prediction, or the last scan
-// fit the map poorly) scan-to-map refines the front-end's pose, the constant-velocity prediction, zero
-// motion, the constant translation without the last rotation and any motion the front-end refused, each
-// with the wider basin (MappingConfig::basin_rounds), and keeps the lowest truncated cost.
+// Which initial guesses the map decides among ("a map that decides"): the one gating policy of the
+// pipeline. Beyond A-LOAM, whose mapping starts from the odometry pose alone:
+// - when that pose is uncertain (the front-end fell back, it disagrees with the constant-velocity
+//   prediction, or the last scan fit the map poorly) scan-to-map refines the front-end's pose, the
+//   constant-velocity prediction, zero motion, the constant translation without the last rotation and any
+//   motion the front-end refused, each with the wider basin (MappingConfig::basin_rounds), and keeps the
+//   lowest truncated cost;
+// - otherwise, with the second guess on (StickyPillars: StickyPillarsFrontEndConfig::second_guess), a
+//   front-end pose a little off the constant-velocity prediction is refined from both, A-LOAM's rounds.
+#include <cstddef>
 #include <vector>
 
 #include "common/config.hpp"
@@ -43,6 +47,18 @@ struct HypothesisConfig {
   }
 };
 
+// The second guess: the constant-velocity prediction beside a front-end pose farther than the gap from it,
+// once two scans are in the map. Resolved by the front-end factory (pipeline/front_end_factory.hpp).
+struct SecondGuessPolicy {
+  bool enabled = false;
+  double gap_m = 0, gap_deg = 0;
+};
+
+struct GatingPolicy {
+  HypothesisConfig hypotheses;
+  SecondGuessPolicy second_guess;
+};
+
 // What the pipeline knows when a scan is to be mapped (world poses; T_last_curr: the last refined motion).
 struct GuessInputs {
   Pose T_w_guess;         // the front-end's pose, corrected by the map (guess 0 of LaserMapping::process)
@@ -50,10 +66,11 @@ struct GuessInputs {
   Pose T_last_curr;       // the last refined motion (the constant-velocity prediction is T_w_last * it)
   const FrontEndResult* front_end = nullptr;  // its fallback flag and refused motions (alternatives)
   bool last_poor_fit = false;                 // the last scan fit the map poorly
+  std::size_t mapped_frames = 0;              // scans in the map: none, no guesses at all
 };
 
-// The guesses for LaserMapping::process: when uncertain all hypotheses widened; otherwise none (the
-// caller's own second guess stays), with all of them as the rescue of a poor fit.
-MappingGuesses choose_guesses(const HypothesisConfig& cfg, const GuessInputs& in);
+// The guesses for LaserMapping::process: when uncertain all hypotheses widened; otherwise the second guess
+// when due, with all hypotheses as the rescue of a poor fit.
+MappingGuesses choose_guesses(const GatingPolicy& policy, const GuessInputs& in);
 
 }  // namespace sp

@@ -1,29 +1,14 @@
-#include "mapping/odometry_pipeline.hpp"
-
-#include <algorithm>
+#include "pipeline/odometry_pipeline.hpp"
 
 #include "common/log.hpp"
 
 namespace sp {
 
-namespace {
-
-MappingConfig mapping_for(const PipelineConfig& cfg, std::size_t frame_skip) {
-  MappingConfig m = cfg.mapping;
-  if (cfg.frontend == "stickypillars") {
-    m.plane_leaf = cfg.stickypillars.mapping_plane_leaf;
-    const std::size_t extra = std::size_t(cfg.stickypillars.mapping_rounds_per_skip) * (frame_skip - 1);
-    m.rounds = int(std::min<std::size_t>(MappingConfig::kMaxRounds, std::size_t(m.rounds) + extra));
-  }
-  return m;
-}
-
-}  // namespace
-
 OdometryPipeline::OdometryPipeline(const PipelineConfig& cfg, std::size_t frame_skip)
-    : cfg_(cfg),
-      front_end_(make_front_end(cfg.frontend, cfg.odometry, cfg.stickypillars)),
-      mapping_(mapping_for(cfg, frame_skip < 1 ? 1 : frame_skip)) {
+    : OdometryPipeline(cfg, make_front_end(cfg, frame_skip)) {}
+
+OdometryPipeline::OdometryPipeline(const PipelineConfig& cfg, FrontEndSetup setup)
+    : cfg_(cfg), front_end_(std::move(setup.front_end)), gating_(setup.gating), mapping_(setup.mapping) {
   validate(cfg.features);
 }
 
@@ -51,11 +36,11 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud) {
     warn("degenerate scan (" + std::to_string(cloud.size()) + " points, " +
          std::to_string(r.less_sharp + r.less_flat) + " feature points): pose predicted");
     front_end_->reset();
-    r.T_w_curr = T_w_last_ * T_last_curr_;
+    r.T_w_curr = motion_.predict(T_w_last_);
     r.T_wodom_curr = mapping_.T_wmap_wodom().inverse() * r.T_w_curr;
   } else {
     stage.reset();
-    const FrontEndResult fe = front_end_->estimate(cloud, features);
+    const FrontEndResult fe = front_end_->estimate(Scan{cloud, features}, motion_.prior());
     r.ms_front_end = stage.elapsed_ms();
     r.front_end = fe.status;
     r.fallback = fe.fallback;
@@ -67,17 +52,9 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud) {
     r.T_wodom_curr = T_wodom_last_ * fe.T_last_curr();  // the first result is the identity
 
     stage.reset();
-    // StickyPillars: a front-end pose far from the constant-velocity prediction is checked by the map.
-    const Pose T_w_predicted = T_w_last_ * T_last_curr_;
-    const Pose T_w_guess = mapping_.guess(r.T_wodom_curr);
-    const StickyPillarsFrontEndConfig& spc = cfg_.stickypillars;
-    const bool check = cfg_.frontend == "stickypillars" && spc.second_guess && mapped_frames_ > 1 &&
-                       pose_gap(T_w_guess, T_w_predicted).exceeds(spc.second_guess_gap_m, spc.second_guess_gap_deg);
-    // The map decides among more guesses, widened, when the front-end's pose is uncertain (hypotheses.hpp).
-    MappingGuesses guesses;
-    if (mapped_frames_ > 0)
-      guesses = choose_guesses(cfg_.hypotheses, {T_w_guess, T_w_last_, T_last_curr_, &fe, last_poor_fit_});
-    if (check && !guesses.wide) guesses.others.push_back(T_w_predicted);
+    // The map decides among the gating policy's guesses (pipeline/gating.hpp).
+    const MappingGuesses guesses = choose_guesses(
+        gating_, {mapping_.guess(r.T_wodom_curr), T_w_last_, motion_.T_last_curr(), &fe, last_poor_fit_, mapped_frames_});
     const MappingResult m = mapping_.process(features, r.T_wodom_curr, guesses);
     r.second_guess_tried = !guesses.others.empty();
     r.second_guess_kept = m.second_guess_kept;
@@ -112,10 +89,7 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud) {
     }
     ++mapped_frames_;
   }
-  if (frames_ > 0) {
-    T_last_curr_ = T_w_last_.inverse() * r.T_w_curr;
-    front_end_->observe_refined(T_last_curr_);
-  }
+  if (frames_ > 0) motion_.observe(T_w_last_, r.T_w_curr);
   r.map_points = mapping_.map().points();
   T_wodom_last_ = r.T_wodom_curr;
   T_w_last_ = r.T_w_curr;

@@ -1,4 +1,4 @@
-#include "mapping/hypotheses.hpp"
+#include "pipeline/gating.hpp"
 
 namespace sp {
 
@@ -12,12 +12,9 @@ void add_distinct(const HypothesisConfig& cfg, const Pose& first, std::vector<Po
   list.push_back(T);
 }
 
-}  // namespace
-
-MappingGuesses choose_guesses(const HypothesisConfig& cfg, const GuessInputs& in) {
+MappingGuesses hypotheses(const HypothesisConfig& cfg, const GuessInputs& in, const Pose& T_w_predicted) {
   MappingGuesses g;
   if (!cfg.enabled) return g;
-  const Pose T_w_predicted = in.T_w_last * in.T_last_curr;
   std::vector<Pose> all;
   add_distinct(cfg, in.T_w_guess, all, T_w_predicted);
   if (in.front_end != nullptr)
@@ -37,6 +34,19 @@ MappingGuesses choose_guesses(const HypothesisConfig& cfg, const GuessInputs& in
   } else {
     g.rescue = std::move(all);
   }
+  return g;
+}
+
+}  // namespace
+
+MappingGuesses choose_guesses(const GatingPolicy& policy, const GuessInputs& in) {
+  if (in.mapped_frames == 0) return {};  // the first scan starts the map
+  const Pose T_w_predicted = in.T_w_last * in.T_last_curr;
+  MappingGuesses g = hypotheses(policy.hypotheses, in, T_w_predicted);
+  const SecondGuessPolicy& second = policy.second_guess;
+  if (second.enabled && in.mapped_frames > 1 && !g.wide &&
+      pose_gap(in.T_w_guess, T_w_predicted).exceeds(second.gap_m, second.gap_deg))
+    g.others.push_back(T_w_predicted);
   return g;
 }
 

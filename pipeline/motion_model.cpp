@@ -1,0 +1,10 @@
+#include "pipeline/motion_model.hpp"
+
+namespace sp {
+
+void MotionModel::observe(const Pose& T_w_last, const Pose& T_w_curr) {
+  prior_.T_last_curr = T_w_last.inverse() * T_w_curr;
+  prior_.known = true;
+}
+
+}  // namespace sp

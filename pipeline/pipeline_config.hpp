@@ -1,0 +1,41 @@
+#pragma once
+// Every setting of the odometry pipeline (sp_odom's YAML, configs/aloam.yaml and configs/stickypillars.yaml).
+#include <string>
+
+#include "common/config.hpp"
+#include "mapping/laser_mapping.hpp"
+#include "odometry/feature_extraction.hpp"
+#include "odometry/laser_odometry.hpp"
+#include "odometry/stickypillars_front_end.hpp"
+#include "pipeline/gating.hpp"
+
+namespace sp {
+
+struct PipelineConfig {
+  std::string frontend = "stickypillars";  // stickypillars | loam (A-LOAM frame-to-frame) | cv
+  // A scan with fewer feature points (less-sharp + less-flat) is degenerate: its pose is the
+  // constant-velocity prediction (last refined motion), it is neither matched nor mapped, and a warning
+  // is counted.
+  int min_feature_points = 100;
+  FeatureConfig features;
+  LaserOdometryConfig odometry;
+  MappingConfig mapping;
+  HypothesisConfig hypotheses;  // which guesses the map decides among (pipeline/gating.hpp)
+  // With frontend stickypillars; its mapping_plane_leaf replaces mapping.plane_leaf (the paper's setting),
+  // its mapping_rounds_per_skip adds rounds at frame deltas > 1 and its second_guess* set the gating's
+  // second guess (pipeline/front_end_factory.hpp).
+  StickyPillarsFrontEndConfig stickypillars;
+
+  template <class V>
+  void visit(V& v) {
+    v("frontend", frontend);
+    v("min_feature_points", min_feature_points, {0, 10000000});
+    v.section("features", features);
+    v.section("odometry", odometry);
+    v.section("mapping", mapping);
+    v.section("hypotheses", hypotheses);
+    v.section("stickypillars", stickypillars);
+  }
+};
+
+}  // namespace sp

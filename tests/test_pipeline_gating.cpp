@@ -1,0 +1,144 @@
+// The pipeline's one gating policy (pipeline/gating.hpp) and the front-end factory's settings
+// (pipeline/front_end_factory.hpp): which guesses the map decides among, and what each front-end maps with.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "common/error.hpp"
+#include "pipeline/front_end_factory.hpp"
+#include "pipeline/gating.hpp"
+#include "pipeline/motion_model.hpp"
+
+namespace {
+
+sp::Pose motion(double x, double yaw_deg) {
+  sp::Pose T = sp::Pose::Identity();
+  T.translation() = Eigen::Vector3d(x, 0, 0);
+  T.linear() = Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return T;
+}
+
+bool holds(const std::vector<sp::Pose>& list, const sp::Pose& T) {
+  for (const sp::Pose& P : list)
+    if (!sp::pose_gap(P, T).exceeds(1e-9, 1e-9)) return true;
+  return false;
+}
+
+// The last scan at (10, 0), last motion 1 m forward with a 2 deg turn.
+struct Scene {
+  sp::Pose T_w_last = motion(10, 0);
+  sp::Pose T_last_curr = motion(1.0, 2.0);
+  sp::Pose predicted() const { return T_w_last * T_last_curr; }
+  sp::GuessInputs inputs(const sp::Pose& T_w_guess, const sp::FrontEndResult* fe, std::size_t mapped = 5) const {
+    return {T_w_guess, T_w_last, T_last_curr, fe, false, mapped};
+  }
+};
+
+}  // namespace
+
+TEST(PipelineGating, NoGuessesBeforeTheMapHoldsAScan) {
+  const Scene s;
+  const sp::FrontEndResult fe;
+  const sp::MappingGuesses g = sp::choose_guesses(sp::GatingPolicy{}, s.inputs(s.predicted() * motion(5, 20), &fe, 0));
+  EXPECT_TRUE(g.others.empty());
+  EXPECT_TRUE(g.rescue.empty());
+  EXPECT_FALSE(g.wide);
+}
+
+TEST(PipelineGating, AnAgreeingFrontEndKeepsOneGuessAndTheRestForRescue) {
+  const Scene s;
+  const sp::FrontEndResult fe;
+  // 0.1 m off the prediction: within the uncertain gap (0.3 m, 1.5 deg).
+  const sp::MappingGuesses g = sp::choose_guesses(sp::GatingPolicy{}, s.inputs(s.predicted() * motion(0.1, 0), &fe));
+  EXPECT_FALSE(g.wide);
+  EXPECT_TRUE(g.others.empty());
+  ASSERT_EQ(g.rescue.size(), 3u);  // constant velocity, constant translation, zero motion
+  EXPECT_TRUE(holds(g.rescue, s.predicted()));
+  EXPECT_TRUE(holds(g.rescue, s.T_w_last));
+  sp::Pose straight = sp::Pose::Identity();
+  straight.translation() = s.T_last_curr.translation();
+  EXPECT_TRUE(holds(g.rescue, s.T_w_last * straight));
+}
+
+TEST(PipelineGating, TheSecondGuessAddsThePredictionOnceTwoScansAreMapped) {
+  const Scene s;
+  const sp::FrontEndResult fe;
+  sp::GatingPolicy policy;
+  policy.second_guess = {true, 0.1, 0.3};
+  const sp::Pose guess = s.predicted() * motion(0.2, 0);  // beyond the second-guess gap, within the uncertain one
+  sp::MappingGuesses g = sp::choose_guesses(policy, s.inputs(guess, &fe));
+  EXPECT_FALSE(g.wide);
+  ASSERT_EQ(g.others.size(), 1u);
+  EXPECT_TRUE(holds(g.others, s.predicted()));
+  EXPECT_TRUE(sp::choose_guesses(policy, s.inputs(guess, &fe, 1)).others.empty());  // one scan mapped
+  EXPECT_TRUE(sp::choose_guesses(policy, s.inputs(s.predicted() * motion(0.05, 0), &fe)).others.empty());
+  policy.hypotheses.enabled = false;  // A-LOAM's single guess plus the second guess
+  g = sp::choose_guesses(policy, s.inputs(guess, &fe));
+  EXPECT_EQ(g.others.size(), 1u);
+  EXPECT_TRUE(g.rescue.empty());
+}
+
+TEST(PipelineGating, AFallbackWidensEveryHypothesisWithTheRefusedMotion) {
+  const Scene s;
+  sp::FrontEndResult fe;
+  fe.fallback = true;
+  const sp::Pose refused = motion(4.0, -10.0);
+  fe.alternatives.push_back(refused);
+  sp::GatingPolicy policy;
+  policy.second_guess = {true, 0.1, 0.3};
+  const sp::MappingGuesses g = sp::choose_guesses(policy, s.inputs(s.predicted(), &fe));
+  EXPECT_TRUE(g.wide);
+  // The prediction equals guess 0 (the fallback's pose) and is dropped as a duplicate; the second guess does not
+  // add it back when the guesses are widened.
+  ASSERT_EQ(g.others.size(), 3u);
+  EXPECT_FALSE(holds(g.others, s.predicted()));
+  EXPECT_TRUE(holds(g.others, s.T_w_last * refused));
+  EXPECT_TRUE(holds(g.others, s.T_w_last));
+  EXPECT_TRUE(g.rescue.empty());
+}
+
+TEST(PipelineGating, APoorFitOrADisagreementMakesTheGuessUncertain) {
+  const Scene s;
+  const sp::FrontEndResult fe;
+  sp::GuessInputs in = s.inputs(s.predicted(), &fe);
+  EXPECT_FALSE(sp::choose_guesses(sp::GatingPolicy{}, in).wide);
+  in.last_poor_fit = true;
+  EXPECT_TRUE(sp::choose_guesses(sp::GatingPolicy{}, in).wide);
+  EXPECT_TRUE(sp::choose_guesses(sp::GatingPolicy{}, s.inputs(s.predicted() * motion(0, 2.0), &fe)).wide);
+}
+
+TEST(PipelineMotionModel, PriorIsTheLastRefinedMotion) {
+  sp::MotionModel model;
+  EXPECT_FALSE(model.prior().known);
+  EXPECT_TRUE(model.prior().T_last_curr.isApprox(sp::Pose::Identity()));
+  const sp::Pose T_w_last = motion(3, 30), step = motion(1.2, -4);
+  model.observe(T_w_last, T_w_last * step);
+  EXPECT_TRUE(model.prior().known);
+  EXPECT_LT(sp::pose_gap(model.T_last_curr(), step).metres, 1e-12);
+  EXPECT_LT(sp::pose_gap(model.predict(T_w_last * step), T_w_last * step * step).metres, 1e-12);
+}
+
+TEST(PipelineFrontEndFactory, EachFrontEndGetsItsMappingAndGating) {
+  sp::PipelineConfig cfg;
+  cfg.mapping.plane_leaf = 0.8;
+  cfg.mapping.rounds = 2;
+  cfg.frontend = "loam";
+  sp::FrontEndSetup loam = sp::make_front_end(cfg, 5);
+  EXPECT_EQ(loam.front_end->name(), "loam");
+  EXPECT_DOUBLE_EQ(loam.mapping.plane_leaf, 0.8);
+  EXPECT_EQ(loam.mapping.rounds, 2);
+  EXPECT_FALSE(loam.gating.second_guess.enabled);
+
+  cfg.frontend = "stickypillars";
+  cfg.stickypillars.weights = std::string(SP_SOURCE_DIR) + "/models/stickypillars.safetensors";
+  sp::FrontEndSetup sticky = sp::make_front_end(cfg, 5);
+  EXPECT_EQ(sticky.front_end->name(), "stickypillars");
+  EXPECT_DOUBLE_EQ(sticky.mapping.plane_leaf, cfg.stickypillars.mapping_plane_leaf);
+  EXPECT_EQ(sticky.mapping.rounds, 2 + 4 * cfg.stickypillars.mapping_rounds_per_skip);  // delta 5: 4 skipped
+  EXPECT_EQ(sp::make_front_end(cfg, 1).mapping.rounds, 2);
+  EXPECT_TRUE(sticky.gating.second_guess.enabled);
+  EXPECT_DOUBLE_EQ(sticky.gating.second_guess.gap_m, cfg.stickypillars.second_guess_gap_m);
+
+  cfg.frontend = "icp";
+  EXPECT_THROW(sp::make_front_end(cfg, 1), sp::Error);
+}
