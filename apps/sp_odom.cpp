@@ -9,35 +9,22 @@
 // scan-to-map observability and fit, map size, stage times). The dataset root is --kitti-root, else the config's
 // dataset.kitti_root, else $SP_KITTI_ROOT, else a simulated KITTI-like sequence (generated when missing).
 #include <CLI/CLI.hpp>
-#include <sys/resource.h>
 
 #include <csignal>
-
-#include <nlohmann/json.hpp>
-
-#include <algorithm>
 #include <cstdio>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
 #include <optional>
 
+#include "apps/odom_config.hpp"
 #include "common/config.hpp"
 #include "common/error.hpp"
 #include "common/progress.hpp"
 #include "data/frames.hpp"
 #include "data/sequence.hpp"
-#include "apps/odom_config.hpp"
 #include "pipeline/odometry_pipeline.hpp"
+#include "pipeline/run_writer.hpp"
 #include "simulator/dataset.hpp"
 
 namespace {
-
-void print_stage(const char* name, const sp::StageStats& s) {
-  std::printf("  %-10s mean %7.2f ms   p95 %7.2f ms\n", name, s.mean(), s.percentile(95));
-}
-
-nlohmann::json stage_json(const sp::StageStats& s) { return {{"mean_ms", s.mean()}, {"p95_ms", s.percentile(95)}}; }
 
 // Set by SIGINT / SIGTERM and checked once a frame: the handler only stores the signal number (no I/O,
 // async-signal-safe), the loop stops after the pose of the current frame is written and flushed. A second
@@ -52,10 +39,33 @@ extern "C" void request_stop(int signal) {
   g_stop_signal = signal;
 }
 
-long peak_rss_mib() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return usage.ru_maxrss / 1024;  // Linux reports KiB
+void print_stage(const char* name, const sp::StageStats& s) {
+  std::printf("  %-10s mean %7.2f ms   p95 %7.2f ms\n", name, s.mean(), s.percentile(95));
+}
+
+// The closing summary on the terminal (the same numbers as NN_summary.json).
+void print_report(const sp::OdometryPipeline& pipeline, const sp::RunWriter& out, std::size_t frames, double seconds) {
+  const sp::PipelineTimings& t = pipeline.timings();
+  std::printf("frames: %zu processed, %zu warnings, %zu front-end fallbacks, %zu degenerate scans, %zu non-finite "
+              "points dropped\n", pipeline.frames(), pipeline.warnings(), pipeline.fallbacks(), out.degenerate_frames(),
+              out.dropped_points());
+  std::printf("scan-to-map: %zu frames geometry-degenerate, %zu poor fits, other guess kept %zu of %zu, %zu widened, "
+              "%zu rescued; map %zu points (at most %zu, %zu cubes evicted)\n", pipeline.geometry_degenerate(),
+              pipeline.poor_fits(), pipeline.second_guesses_kept(), pipeline.second_guesses(), pipeline.widened(),
+              pipeline.rescued(), pipeline.mapping().map().points(), out.map_points_max(),
+              pipeline.mapping().map().evicted_cubes());
+  std::printf("time per frame:\n");
+  print_stage("features", t.features);
+  print_stage("front-end", t.front_end);
+  print_stage("mapping", t.mapping);
+  print_stage("  gather", t.map_gather);
+  print_stage("  index", t.map_index);
+  print_stage("  refine", t.map_refine);
+  print_stage("  insert", t.map_insert);
+  print_stage("total", t.total);
+  std::printf("rate: %.1f Hz pipeline, %.1f Hz with reading (%.1f s)\n",
+              t.total.mean() > 0 ? 1000.0 / t.total.mean() : 0.0, double(frames) / seconds, seconds);
+  std::printf("peak RSS: %ld MiB\n", sp::peak_rss_mib());
 }
 
 }  // namespace
@@ -81,11 +91,13 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
+    // 1. The configuration and the pipeline (an unavailable front-end is rejected before any output).
     sp::OdomConfig cfg = sp::load_config<sp::OdomConfig>(config_file);
     if (!frontend.empty()) cfg.pipeline.frontend = frontend;
     if (!weights.empty()) cfg.pipeline.stickypillars.weights = weights;
-    sp::OdometryPipeline pipeline(cfg.pipeline, skip);  // rejects an unavailable front-end before any output
+    sp::OdometryPipeline pipeline(cfg.pipeline, skip);
 
+    // 2. The data: the sequence, the frames to feed, and Tr for camera-frame poses.
     cfg.dataset.kitti_root = sp::resolve_dataset_root(kitti_root, cfg.dataset, {seq}, "sp_odom");
     const sp::KittiSequence sequence(cfg.dataset.kitti_root, seq);
     const sp::FrameSkipView view(sequence.size(), skip, first, last);
@@ -93,101 +105,39 @@ int main(int argc, char** argv) {
     sp::Pose Tr = sequence.Tr();
     Tr.linear() = sp::nearest_rotation(Tr.linear());
 
-    std::filesystem::create_directories(output);
-    const std::filesystem::path out_dir(output);
-    const std::string poses_path = (out_dir / (seq + ".txt")).string();
-    const std::string frames_path = (out_dir / (seq + "_frames.txt")).string();
-    const std::string config_path = (out_dir / (seq + "_config.yaml")).string();
-    const std::string diagnostics_path = (out_dir / (seq + "_diagnostics.tsv")).string();
-    sp::write_text_file(config_path, sp::config_to_yaml(cfg));
-    sp::PoseFileWriter poses(poses_path);
-    std::ofstream frames_out(frames_path);
-    if (!frames_out) throw sp::Error(frames_path + ": cannot write");
-    std::ofstream diagnostics(diagnostics_path);
-    if (!diagnostics) throw sp::Error(diagnostics_path + ": cannot write");
-    diagnostics << "frame\tdegenerate_scan\tfront_end\tfallback\tmapped\tdegenerate_directions\tobservability"
-                   "\tfit_fraction\tsecond_guess\tmap_points\tms_features\tms_front_end\tms_mapping\n";
-
+    // 3. The outputs, written as they are produced.
+    sp::RunWriter out(output, {seq, cfg.pipeline.frontend, skip}, sp::config_to_yaml(cfg));
     std::printf("sp_odom: sequence %s from %s, %zu of %zu frames (skip %zu), front-end %s, %s\n", seq.c_str(),
                 cfg.dataset.kitti_root.c_str(), view.size(), sequence.size(), skip, cfg.pipeline.frontend.c_str(),
                 sequence.has_calib() ? "camera-frame poses via Tr" : "no calib: LiDAR-frame poses");
     std::fflush(stdout);
+
+    // 4. The run, frame by frame; an interruption leaves the files holding exactly the frames processed.
     sp::ProgressBar bar("sp_odom " + seq, view.size(), !quiet);
     sp::Stopwatch wall;
-    std::size_t dropped_points = 0, degenerate_frames = 0, map_points_max = 0;
     std::signal(SIGINT, request_stop);
     std::signal(SIGTERM, request_stop);
     for (std::size_t k = 0; k < view.size(); ++k) {
       if (g_stop_signal != 0) {
-        // Every written line is already flushed; the files hold exactly the k processed frames.
-        frames_out.flush();
         std::fprintf(stderr, "\nsp_odom: interrupted by %s after %zu of %zu frames; %s and %s hold the %zu frames "
-                     "written\n", g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM", k, view.size(), poses_path.c_str(),
-                     frames_path.c_str(), k);
+                     "written\n", g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM", k, view.size(),
+                     out.poses_path().c_str(), out.frames_path().c_str(), k);
         return 128 + g_stop_signal;  // the shell's convention: 130 for SIGINT, 143 for SIGTERM
       }
       const std::size_t frame = view.frame(k);
       sp::BinReadStats read_stats;
       const sp::FrameResult r = pipeline.process(sequence.cloud(frame, &read_stats));
-      // Reported in the summary: hostile input must not pass silently.
-      dropped_points += read_stats.dropped_non_finite;
-      degenerate_frames += r.degenerate ? 1 : 0;
-      poses.write(sequence.has_calib() ? sp::camera_pose_from_lidar(r.T_w_curr, Tr) : r.T_w_curr);
-      frames_out << frame << '\n' << std::flush;
-      map_points_max = std::max(map_points_max, r.map_points);
-      char line[256];
-      std::snprintf(line, sizeof line, "%zu\t%d\t%s\t%d\t%d\t%d\t%.4f\t%.3f\t%s\t%zu\t%.2f\t%.2f\t%.2f\n",
-                    frame, int(r.degenerate), sp::to_string(r.front_end), int(r.fallback), int(r.mapped),
-                    r.degenerate_directions, r.observability, r.fit_fraction,
-                    r.widened ? (r.second_guess_kept ? "wide-kept" : "wide") : r.second_guess_kept ? "kept"
-                    : r.second_guess_tried ? "tried" : "-", r.map_points, r.ms_features,
-                    r.ms_front_end, r.ms_mapping);
-      diagnostics << line << std::flush;
+      out.write_frame(frame, sequence.has_calib() ? sp::camera_pose_from_lidar(r.T_w_curr, Tr) : r.T_w_curr, r,
+                      read_stats);
       bar.update(k + 1);
     }
     bar.finish();
-    const double seconds = wall.elapsed_ms() / 1000.0;
 
-    const sp::PipelineTimings& t = pipeline.timings();
-    std::printf("frames: %zu processed, %zu warnings, %zu front-end fallbacks, %zu degenerate scans, %zu non-finite "
-                "points dropped\n", pipeline.frames(), pipeline.warnings(), pipeline.fallbacks(), degenerate_frames,
-                dropped_points);
-    std::printf("scan-to-map: %zu frames geometry-degenerate, %zu poor fits, other guess kept %zu of %zu, %zu widened, "
-                "%zu rescued; map %zu points (at most %zu, %zu cubes evicted)\n", pipeline.geometry_degenerate(),
-                pipeline.poor_fits(), pipeline.second_guesses_kept(), pipeline.second_guesses(), pipeline.widened(),
-                pipeline.rescued(), pipeline.mapping().map().points(),
-                map_points_max, pipeline.mapping().map().evicted_cubes());
-    std::printf("time per frame:\n");
-    print_stage("features", t.features);
-    print_stage("front-end", t.front_end);
-    print_stage("mapping", t.mapping);
-    print_stage("  gather", t.map_gather);
-    print_stage("  index", t.map_index);
-    print_stage("  refine", t.map_refine);
-    print_stage("  insert", t.map_insert);
-    print_stage("total", t.total);
-    std::printf("rate: %.1f Hz pipeline, %.1f Hz with reading (%.1f s)\n",
-                t.total.mean() > 0 ? 1000.0 / t.total.mean() : 0.0, double(view.size()) / seconds, seconds);
-    std::printf("peak RSS: %ld MiB\n", peak_rss_mib());
-    const std::string summary_path = (out_dir / (seq + "_summary.json")).string();
-    const nlohmann::json summary = {
-        {"sequence", seq}, {"frontend", cfg.pipeline.frontend}, {"skip", skip},
-        {"frames", pipeline.frames()}, {"warnings", pipeline.warnings()}, {"fallbacks", pipeline.fallbacks()},
-        {"degenerate_frames", degenerate_frames}, {"dropped_non_finite_points", dropped_points},
-        {"geometry_degenerate_frames", pipeline.geometry_degenerate()}, {"poor_fit_frames", pipeline.poor_fits()},
-        {"map_points", pipeline.mapping().map().points()}, {"map_points_max", map_points_max},
-        {"map_evicted_cubes", pipeline.mapping().map().evicted_cubes()},
-        {"second_guesses", pipeline.second_guesses()}, {"second_guesses_kept", pipeline.second_guesses_kept()},
-        {"widened_frames", pipeline.widened()}, {"rescued_frames", pipeline.rescued()},
-        {"stages", {{"features", stage_json(t.features)}, {"front_end", stage_json(t.front_end)},
-                    {"mapping", stage_json(t.mapping)}, {"total", stage_json(t.total)},
-                    {"map_gather", stage_json(t.map_gather)}, {"map_index", stage_json(t.map_index)},
-                    {"map_refine", stage_json(t.map_refine)}, {"map_insert", stage_json(t.map_insert)}}},
-        {"pipeline_hz", t.total.mean() > 0 ? 1000.0 / t.total.mean() : 0.0},
-        {"wall_s", seconds}, {"peak_rss_mib", peak_rss_mib()}};
-    sp::write_text_file(summary_path, summary.dump(1) + "\n");
-    std::printf("files: %s %s %s %s %s\n", poses_path.c_str(), frames_path.c_str(), config_path.c_str(),
-                summary_path.c_str(), diagnostics_path.c_str());
+    // 5. The summary.
+    const double seconds = wall.elapsed_ms() / 1000.0;
+    print_report(pipeline, out, view.size(), seconds);
+    out.write_summary(pipeline, seconds);
+    std::printf("files: %s\n", out.files().c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sp_odom: error: %s\n", e.what());

@@ -1,0 +1,98 @@
+#include "pipeline/run_writer.hpp"
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "common/config.hpp"
+#include "common/error.hpp"
+
+namespace sp {
+
+namespace {
+
+std::string prepared(const std::string& dir, const std::string& name) {
+  std::filesystem::create_directories(dir);
+  return (std::filesystem::path(dir) / name).string();
+}
+
+void open_or_throw(std::ofstream& out, const std::string& path) {
+  out.open(path);
+  if (!out) throw Error(path + ": cannot write");
+}
+
+nlohmann::json stage_json(const StageStats& s) { return {{"mean_ms", s.mean()}, {"p95_ms", s.percentile(95)}}; }
+
+// The diagnostics' second_guess column: which of the map's extra guesses ran, and whether one was kept.
+const char* guess_label(const FrameResult& r) {
+  if (r.widened) return r.second_guess_kept ? "wide-kept" : "wide";
+  if (r.second_guess_kept) return "kept";
+  return r.second_guess_tried ? "tried" : "-";
+}
+
+}  // namespace
+
+long peak_rss_mib() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024;  // Linux reports KiB
+}
+
+RunWriter::RunWriter(const std::string& dir, const RunInfo& info, const std::string& config_yaml)
+    : info_(info),
+      config_path_(prepared(dir, info.sequence + "_config.yaml")),
+      frames_path_(prepared(dir, info.sequence + "_frames.txt")),
+      diagnostics_path_(prepared(dir, info.sequence + "_diagnostics.tsv")),
+      summary_path_(prepared(dir, info.sequence + "_summary.json")),
+      poses_(prepared(dir, info.sequence + ".txt")) {
+  write_text_file(config_path_, config_yaml);
+  open_or_throw(frames_, frames_path_);
+  open_or_throw(diagnostics_, diagnostics_path_);
+  diagnostics_ << "frame\tdegenerate_scan\tfront_end\tfallback\tmapped\tdegenerate_directions\tobservability"
+                  "\tfit_fraction\tsecond_guess\tmap_points\tms_features\tms_front_end\tms_mapping\n";
+}
+
+void RunWriter::write_frame(std::size_t frame, const Pose& T_out, const FrameResult& r, const BinReadStats& read) {
+  // Reported in the summary: hostile input must not pass silently.
+  dropped_points_ += read.dropped_non_finite;
+  degenerate_frames_ += r.degenerate ? 1 : 0;
+  map_points_max_ = std::max(map_points_max_, r.map_points);
+  poses_.write(T_out);
+  frames_ << frame << '\n' << std::flush;
+  char line[256];
+  std::snprintf(line, sizeof line, "%zu\t%d\t%s\t%d\t%d\t%d\t%.4f\t%.3f\t%s\t%zu\t%.2f\t%.2f\t%.2f\n", frame,
+                int(r.degenerate), to_string(r.front_end), int(r.fallback), int(r.mapped), r.degenerate_directions,
+                r.observability, r.fit_fraction, guess_label(r), r.map_points, r.ms_features, r.ms_front_end,
+                r.ms_mapping);
+  diagnostics_ << line << std::flush;
+}
+
+void RunWriter::write_summary(const OdometryPipeline& pipeline, double wall_s) {
+  const PipelineTimings& t = pipeline.timings();
+  const nlohmann::json summary = {
+      {"sequence", info_.sequence}, {"frontend", info_.frontend}, {"skip", info_.skip},
+      {"frames", pipeline.frames()}, {"warnings", pipeline.warnings()}, {"fallbacks", pipeline.fallbacks()},
+      {"degenerate_frames", degenerate_frames_}, {"dropped_non_finite_points", dropped_points_},
+      {"geometry_degenerate_frames", pipeline.geometry_degenerate()}, {"poor_fit_frames", pipeline.poor_fits()},
+      {"map_points", pipeline.mapping().map().points()}, {"map_points_max", map_points_max_},
+      {"map_evicted_cubes", pipeline.mapping().map().evicted_cubes()},
+      {"second_guesses", pipeline.second_guesses()}, {"second_guesses_kept", pipeline.second_guesses_kept()},
+      {"widened_frames", pipeline.widened()}, {"rescued_frames", pipeline.rescued()},
+      {"stages", {{"features", stage_json(t.features)}, {"front_end", stage_json(t.front_end)},
+                  {"mapping", stage_json(t.mapping)}, {"total", stage_json(t.total)},
+                  {"map_gather", stage_json(t.map_gather)}, {"map_index", stage_json(t.map_index)},
+                  {"map_refine", stage_json(t.map_refine)}, {"map_insert", stage_json(t.map_insert)}}},
+      {"pipeline_hz", t.total.mean() > 0 ? 1000.0 / t.total.mean() : 0.0},
+      {"wall_s", wall_s}, {"peak_rss_mib", peak_rss_mib()}};
+  write_text_file(summary_path_, summary.dump(1) + "\n");
+}
+
+std::string RunWriter::files() const {
+  return poses_.path() + " " + frames_path_ + " " + config_path_ + " " + summary_path_ + " " + diagnostics_path_;
+}
+
+}  // namespace sp
