@@ -15,7 +15,7 @@
 #include "data/frames.hpp"
 #include "data/kitti_io.hpp"
 #include "data/sequence.hpp"
-#include "evaluation/pseudo_ground_truth.hpp"
+#include "evaluation/registration/pseudo_ground_truth.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"Pseudo ground truth: chained GICP odometry, each consecutive pair refined by GICP"};
@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   app.add_option("root", root, "dataset root with sequences/NN (KITTI odometry layout)")->required()->check(CLI::ExistingDirectory);
   app.add_option("--seq", seq_id, "sequence id, e.g. 81")->required();
   app.add_option("--output", output, "directory: writes poses/NN.txt and NN_chained.txt (default results/pseudo_gt)");
-  app.add_option("--config", config, "YAML with the chain / refine sections (evaluation/pseudo_ground_truth.hpp)")
+  app.add_option("--config", config, "YAML with the chain / refine sections (evaluation/registration/pseudo_ground_truth.hpp)")
       ->check(CLI::ExistingFile);
   app.add_option("--last", last, "last frame (default: the whole sequence)")->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet", quiet, "no progress bar");

@@ -7,7 +7,7 @@
 //   sp_register_bench --by-displacement [--kitti-root ROOT] --seqs NN [--poses REF.txt] [--bin-width 2]
 //                     [--max-displacement 16] [--pairs-per-bin 12] [--selectors smoothness,structure]
 //                     [--keypoint-selector NAME] [--refine-reference] [--methods ...]   (issue 14: pairs binned by true
-//                     displacement, with key-point counterparts; evaluation/displacement_bench.hpp)
+//                     displacement, with key-point counterparts; evaluation/registration/displacement_bench.hpp)
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -19,8 +19,8 @@
 #include "data/frames.hpp"
 #include "data/kitti_io.hpp"
 #include "data/sequence.hpp"
-#include "evaluation/displacement_bench.hpp"
-#include "evaluation/registration_bench.hpp"
+#include "evaluation/registration/displacement_bench.hpp"
+#include "evaluation/registration/registration_bench.hpp"
 #include "simulator/dataset.hpp"
 
 namespace {

@@ -1,12 +1,6 @@
-find_package(PCL REQUIRED COMPONENTS common filters features registration kdtree search)
+# The devkit metric, ATE / RPE, plots and the registration protocol: poses only (no PCL, Ceres or matcher).
 sp_module(sp_evaluation
   SOURCES kitti_metric.cpp trajectory_metrics.cpp evaluate.cpp plots.cpp registration_protocol.cpp
-          registration_method.cpp pcl_registration.cpp registration_bench.cpp displacement_bench.cpp pseudo_ground_truth.cpp
-  DEPS sp_odometry sp_matcher)
-target_link_libraries(sp_evaluation PRIVATE nlohmann_json::nlohmann_json ${PCL_LIBRARIES} OpenMP::OpenMP_CXX)
-# PCL's include paths only for the one file that needs them (/usr/include is implicit already; listing it
-# again breaks libstdc++'s #include_next).
-set(SP_PCL_INCLUDES ${PCL_INCLUDE_DIRS})
-list(REMOVE_ITEM SP_PCL_INCLUDES /usr/include)
-set_source_files_properties(pcl_registration.cpp PROPERTIES INCLUDE_DIRECTORIES "${SP_PCL_INCLUDES}"
-                            COMPILE_OPTIONS "${PCL_DEFINITIONS}")
+  DEPS sp_data)
+target_link_libraries(sp_evaluation PRIVATE nlohmann_json::nlohmann_json)
+add_subdirectory(registration)

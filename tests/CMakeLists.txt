@@ -51,7 +51,7 @@ add_dependencies(test_loam_cli sp_odom)
 sp_test(test_eval sp_evaluation nlohmann_json::nlohmann_json)
 target_compile_definitions(test_eval PRIVATE SP_EVAL_BIN="$<TARGET_FILE:sp_eval>")
 add_dependencies(test_eval sp_eval)
-sp_test(test_registration sp_evaluation sp_simulator)
+sp_test(test_registration sp_registration sp_simulator)
 add_test(NAME experiments_runner COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_experiments.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 
 # StickyPillars matcher (matcher/, sp_match).

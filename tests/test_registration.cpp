@@ -8,9 +8,9 @@
 #include "data/sequence.hpp"
 #include <nlohmann/json.hpp>
 
-#include "evaluation/displacement_bench.hpp"
-#include "evaluation/pseudo_ground_truth.hpp"
-#include "evaluation/registration_bench.hpp"
+#include "evaluation/registration/displacement_bench.hpp"
+#include "evaluation/registration/pseudo_ground_truth.hpp"
+#include "evaluation/registration/registration_bench.hpp"
 #include "matcher/model.hpp"
 #include "matcher/safetensors.hpp"
 #include "matcher/stickypillars.hpp"

@@ -7,7 +7,7 @@
 #include <pcl/registration/ndt.h>
 
 #include "common/error.hpp"
-#include "evaluation/registration_method.hpp"
+#include "evaluation/registration/registration_method.hpp"
 
 namespace sp {
 namespace {

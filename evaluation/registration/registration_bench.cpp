@@ -1,4 +1,4 @@
-#include "evaluation/registration_bench.hpp"
+#include "evaluation/registration/registration_bench.hpp"
 
 #include <omp.h>
 

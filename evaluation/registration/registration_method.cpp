@@ -1,4 +1,4 @@
-#include "evaluation/registration_method.hpp"
+#include "evaluation/registration/registration_method.hpp"
 
 #include "common/error.hpp"
 #include "matcher/stickypillars.hpp"

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "evaluation/registration_method.hpp"
+#include "evaluation/registration/registration_method.hpp"
 #include "evaluation/registration_protocol.hpp"
 
 namespace sp {

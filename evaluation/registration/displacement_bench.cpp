@@ -1,4 +1,4 @@
-#include "evaluation/displacement_bench.hpp"
+#include "evaluation/registration/displacement_bench.hpp"
 
 #include <omp.h>
 

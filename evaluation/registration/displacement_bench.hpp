@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "common/pose.hpp"
-#include "evaluation/pseudo_ground_truth.hpp"
-#include "evaluation/registration_method.hpp"
+#include "evaluation/registration/pseudo_ground_truth.hpp"
+#include "evaluation/registration/registration_method.hpp"
 #include "matcher/matcher_config.hpp"
 
 namespace sp {

@@ -8,7 +8,7 @@
 
 #include "common/point_cloud.hpp"
 #include "common/pose.hpp"
-#include "evaluation/registration_method.hpp"
+#include "evaluation/registration/registration_method.hpp"
 
 namespace sp {
 

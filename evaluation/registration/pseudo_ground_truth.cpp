@@ -1,4 +1,4 @@
-#include "evaluation/pseudo_ground_truth.hpp"
+#include "evaluation/registration/pseudo_ground_truth.hpp"
 
 #include "common/error.hpp"
 
