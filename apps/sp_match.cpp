@@ -11,7 +11,7 @@
 
 #include "common/error.hpp"
 #include "data/kitti_io.hpp"
-#include "matcher/match_svg.hpp"
+#include "matcher/analysis/match_svg.hpp"
 #include "matcher/stickypillars.hpp"
 
 namespace {

@@ -10,10 +10,10 @@ if(NOT pybind11_FOUND)
   return()
 endif()
 # The module is a shared object: the static libraries it links must be position independent.
-set_target_properties(sp_common sp_data sp_matcher PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(sp_common sp_data sp_matcher sp_matcher_analysis PROPERTIES POSITION_INDEPENDENT_CODE ON)
 pybind11_add_module(_spcore bindings.cpp augment.cpp)
 target_include_directories(_spcore PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(_spcore PRIVATE sp_matcher sp_warnings)
+target_link_libraries(_spcore PRIVATE sp_matcher_analysis sp_warnings)
 # In <build>/training, where sptrain.core() looks for it (SP_BUILD_DIR, else ./build).
 set_target_properties(_spcore PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/training)
 

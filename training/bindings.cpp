@@ -14,7 +14,7 @@
 #include "common/error.hpp"
 #include "data/kitti_io.hpp"
 #include "data/sequence.hpp"
-#include "matcher/ground_truth.hpp"
+#include "matcher/analysis/ground_truth.hpp"
 #include "matcher/keypoints.hpp"
 #include "matcher/model.hpp"
 #include "matcher/pillars.hpp"

@@ -4,7 +4,7 @@ find_package(PCL REQUIRED COMPONENTS common filters features registration kdtree
 sp_module(sp_registration
   SOURCES registration_method.cpp pcl_registration.cpp registration_bench.cpp displacement_bench.cpp
           pseudo_ground_truth.cpp
-  DEPS sp_evaluation sp_odometry sp_matcher)
+  DEPS sp_evaluation sp_odometry sp_matcher_analysis)
 target_link_libraries(sp_registration PRIVATE nlohmann_json::nlohmann_json ${PCL_LIBRARIES} OpenMP::OpenMP_CXX)
 # PCL's include paths only for the one file that needs them (/usr/include is implicit already; listing it
 # again breaks libstdc++'s #include_next).

@@ -14,7 +14,7 @@
 #include "data/frames.hpp"
 #include "data/sequence.hpp"
 #include "evaluation/registration_protocol.hpp"
-#include "matcher/ground_truth.hpp"
+#include "matcher/analysis/ground_truth.hpp"
 #include "matcher/keypoints.hpp"
 
 namespace sp {

@@ -1,7 +1,7 @@
 """Training pairs from sequences with ground truth: frame pairs drawn by frame delta (the paper's 1-10) or
 by the distance between the two scans (uniform in metres, so that far pairs are as common as near ones
 whatever the speed), the C++ features under a random augmentation (training/augment.hpp), ground truth
-from the C++ labeller (matcher/ground_truth.hpp)."""
+from the C++ labeller (matcher/analysis/ground_truth.hpp)."""
 import math
 import random
 from dataclasses import dataclass

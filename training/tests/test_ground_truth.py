@@ -1,4 +1,4 @@
-"""Ground-truth labelling (matcher/ground_truth.hpp) on a hand-made pair, and the C++ features."""
+"""Ground-truth labelling (matcher/analysis/ground_truth.hpp) on a hand-made pair, and the C++ features."""
 import numpy as np
 import pytest
 

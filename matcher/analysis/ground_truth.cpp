@@ -1,4 +1,4 @@
-#include "matcher/ground_truth.hpp"
+#include "matcher/analysis/ground_truth.hpp"
 
 #include <limits>
 

@@ -1,4 +1,4 @@
-#include "matcher/match_svg.hpp"
+#include "matcher/analysis/match_svg.hpp"
 
 #include <sstream>
 
