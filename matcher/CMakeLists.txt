@@ -2,7 +2,7 @@ sp_module(sp_matcher
   SOURCES keypoints.cpp structure_keypoints.cpp pillars.cpp safetensors.cpp kernels.cpp linear.cpp model.cpp sinkhorn.cpp matches.cpp
           rigid_fit.cpp stickypillars.cpp
   DEPS sp_data Eigen3::Eigen)
-target_link_libraries(sp_matcher PRIVATE nanoflann::nanoflann nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+target_link_libraries(sp_matcher PRIVATE nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 # The shipped weights: used without flags when the file exists.
 target_compile_definitions(sp_matcher PRIVATE SP_DEFAULT_WEIGHTS="${PROJECT_SOURCE_DIR}/models/stickypillars.safetensors")
 # The matcher's parallelism is explicit (the two scans, the two graphs: MatcherConfig::threads); Eigen's own

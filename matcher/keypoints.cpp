@@ -6,9 +6,9 @@
 #include <unordered_map>
 
 #include "common/error.hpp"
+#include "common/kdtree.hpp"
 #include "data/rings.hpp"
 #include "matcher/structure_keypoints.hpp"
-#include "matcher/kdtree.hpp"
 
 namespace sp {
 
@@ -220,15 +220,13 @@ double keypoint_repeatability(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf&
   if (a.cols() == 0 || b.cols() == 0) return 0.0;
   const Eigen::Matrix3Xf b_in_a =
       ((T_a_b.topLeftCorner<3, 3>().cast<float>() * b).colwise() + T_a_b.topRightCorner<3, 1>().cast<float>()).eval();
-  ColumnPointsAdaptor<3> adaptor{&b_in_a};
-  ColumnKdTree<3> tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  tree.buildIndex();
+  KdTree tree;
+  tree.build(b_in_a);
   int hits = 0;
   for (Eigen::Index i = 0; i < a.cols(); ++i) {
-    const Eigen::Vector3f q = a.col(i);
     std::size_t idx;
     float d2;
-    tree.knnSearch(q.data(), 1, &idx, &d2);
+    tree.knn(a.col(i), 1, &idx, &d2);
     hits += d2 < radius * radius;
   }
   return double(hits) / double(a.cols());

@@ -3,7 +3,7 @@
 // sharp / flat points against the last scan's less-sharp / less-flat clouds, point-to-line and
 // point-to-plane residuals, 2 association rounds x Ceres, starting from the previous relative motion.
 #include "odometry/front_end.hpp"
-#include "odometry/kdtree.hpp"
+#include "common/kdtree.hpp"
 #include "odometry/pose_problem.hpp"
 #include "odometry/ring_index.hpp"
 

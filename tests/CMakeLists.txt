@@ -6,10 +6,10 @@ function(sp_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-sp_test(test_kitti_io sp_data nanoflann::nanoflann)
-sp_test(test_sequence sp_data nanoflann::nanoflann)
-sp_test(test_simulator sp_simulator nanoflann::nanoflann)
-sp_test(test_real_kitti sp_data nanoflann::nanoflann)
+sp_test(test_kitti_io sp_data)
+sp_test(test_sequence sp_data)
+sp_test(test_simulator sp_simulator)
+sp_test(test_real_kitti sp_data)
 
 # Command-line contracts: a short run succeeds, bad flags fail with a message.
 add_test(NAME cli_simulate_short COMMAND sp_simulate --output ${CMAKE_BINARY_DIR}/test_cli_sim --seq 00 --frames 2 --quiet)
@@ -55,11 +55,11 @@ sp_test(test_registration sp_registration sp_simulator)
 add_test(NAME experiments_runner COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_experiments.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 
 # StickyPillars matcher (matcher/, sp_match).
-sp_test(test_matcher_keypoints sp_matcher sp_simulator nanoflann::nanoflann)
+sp_test(test_matcher_keypoints sp_matcher sp_simulator)
 sp_test(test_matcher_sinkhorn sp_matcher)
 sp_test(test_matcher_pose sp_matcher)
-sp_test(test_matcher_model sp_matcher nanoflann::nanoflann)
-sp_test(test_matcher_end_to_end sp_matcher sp_simulator nanoflann::nanoflann nlohmann_json::nlohmann_json)
+sp_test(test_matcher_model sp_matcher)
+sp_test(test_matcher_end_to_end sp_matcher sp_simulator nlohmann_json::nlohmann_json)
 target_compile_definitions(test_matcher_end_to_end PRIVATE SP_MATCH_BIN="$<TARGET_FILE:sp_match>"
                                                            SP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_matcher_end_to_end sp_match)
@@ -69,4 +69,4 @@ sp_test(test_reliability sp_matcher sp_simulator nlohmann_json::nlohmann_json)
 target_compile_definitions(test_reliability PRIVATE SP_ODOM_BIN="$<TARGET_FILE:sp_odom>")
 add_dependencies(test_reliability sp_odom)
 # What the fuzzers (tests/fuzz/) found, as regression tests.
-sp_test(test_fuzz_regressions sp_matcher sp_odometry nanoflann::nanoflann)
+sp_test(test_fuzz_regressions sp_matcher sp_odometry)

@@ -1,7 +1,6 @@
 #pragma once
 // Shared test utilities: temporary directories, the ../shared fixture root, and cloud alignment checks.
 #include <gtest/gtest.h>
-#include <nanoflann.hpp>
 
 #include <algorithm>
 #include <filesystem>
@@ -9,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "common/kdtree.hpp"
 #include "common/point_cloud.hpp"
 #include "common/pose.hpp"
 
@@ -48,23 +48,12 @@ inline std::size_t first_steady_window(const std::vector<Pose>& T, std::size_t l
   throw std::runtime_error("no steady window in the simulated route");
 }
 
-struct CloudAdaptor {
-  const PointCloud& c;
-  std::size_t kdtree_get_point_count() const { return c.size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t d) const { return d == 0 ? c[i].x : d == 1 ? c[i].y : c[i].z; }
-  template <class B>
-  bool kdtree_get_bbox(B&) const { return false; }
-};
-
 // Median nearest-neighbour distance from every `stride`-th point of `moving` (mapped by T_fixed_moving)
 // to `fixed`, over points within `max_range` of the sensor.
 inline double median_nn_distance(const PointCloud& fixed, const PointCloud& moving, const Pose& T_fixed_moving,
                                  int stride = 20, double max_range = 40.0) {
-  CloudAdaptor adaptor{fixed};
-  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>, CloudAdaptor, 3,
-                                                   std::size_t>;
-  Tree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  tree.buildIndex();
+  KdTree tree;
+  tree.build(fixed);
   std::vector<double> d;
   for (std::size_t i = 0; i < moving.size(); i += std::size_t(stride)) {
     const Eigen::Vector3d p = moving[i].xyzd();
@@ -72,7 +61,7 @@ inline double median_nn_distance(const PointCloud& fixed, const PointCloud& movi
     const Eigen::Vector3f q = (T_fixed_moving * p).cast<float>();
     std::size_t idx;
     float d2;
-    tree.knnSearch(q.data(), 1, &idx, &d2);
+    tree.knn(q, 1, &idx, &d2);
     d.push_back(std::sqrt(double(d2)));
   }
   if (d.empty()) return 1e9;

@@ -1,6 +1,7 @@
 #pragma once
-// A 3-D kd-tree over a point cloud for the nearest-neighbour searches of odometry and mapping
-// (nanoflann behind a small interface, so that its header stays in kdtree.cpp).
+// The 3-D k-d tree of the project: nearest-neighbour searches of odometry, mapping, key-point statistics and
+// the tests (nanoflann behind a small interface, so that its header stays in kdtree.cpp). The simulator's
+// 2-D road index (simulator/world.cpp) is the one other nanoflann user: a radius search over road segments.
 #include <Eigen/Core>
 #include <cstddef>
 #include <memory>
@@ -18,6 +19,8 @@ class KdTree {
 
   // Copies the coordinates of `cloud` and builds the index (an empty cloud gives an empty tree).
   void build(const PointCloud& cloud);
+  // The same over the columns of a 3 x N matrix.
+  void build(const Eigen::Matrix3Xf& points);
   std::size_t size() const;
 
   // The k nearest points of q, closest first: their indices into the built cloud and squared distances.
@@ -25,6 +28,8 @@ class KdTree {
   std::size_t knn(const Eigen::Vector3f& q, std::size_t k, std::size_t* indices, float* squared_distances) const;
 
  private:
+  void build_index();
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -1,4 +1,4 @@
-#include "odometry/kdtree.hpp"
+#include "common/kdtree.hpp"
 
 #include <nanoflann.hpp>
 #include <vector>
@@ -28,10 +28,20 @@ KdTree::KdTree(KdTree&&) noexcept = default;
 KdTree& KdTree::operator=(KdTree&&) noexcept = default;
 
 void KdTree::build(const PointCloud& cloud) {
-  impl_->index.reset();
   impl_->points.xyz.resize(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) impl_->points.xyz[i] = cloud[i].xyz();
-  if (cloud.empty()) return;
+  build_index();
+}
+
+void KdTree::build(const Eigen::Matrix3Xf& points) {
+  impl_->points.xyz.resize(std::size_t(points.cols()));
+  for (Eigen::Index i = 0; i < points.cols(); ++i) impl_->points.xyz[std::size_t(i)] = points.col(i);
+  build_index();
+}
+
+void KdTree::build_index() {
+  impl_->index.reset();
+  if (impl_->points.xyz.empty()) return;
   impl_->index = std::make_unique<Impl::Index>(3, impl_->points,
                                                nanoflann::KDTreeSingleIndexAdaptorParams(Impl::kLeafMaxSize));
   impl_->index->buildIndex();
