@@ -116,11 +116,45 @@ def run_kiss(args, root, seq, delta, out, log):
     return None
 
 
+_FILE_SHA = {}
+
+
+def stamp(args, *cmds):
+    """What a finished result depends on: its commands, and the programs and weights they read (hashed by
+    content), so that a rebuilt program or other weights never leave a stale result marked finished."""
+    h = hashlib.sha256()
+    for cmd in cmds:
+        h.update(("\0".join(cmd) + "\n").encode())
+        for path in (cmd[0], args.weights):
+            if os.path.exists(path):
+                if path not in _FILE_SHA:
+                    _FILE_SHA[path] = sha256_12(path)
+                h.update(_FILE_SHA[path].encode())
+    return h.hexdigest()[:16]
+
+
+def stamped(path, value):
+    """True when the stamp file holds value."""
+    try:
+        with open(path) as f:
+            return f.read().strip() == value
+    except OSError:
+        return False
+
+
 def one_run(args, root, system, seq, delta):
-    """One odometry run (sp_odom or KISS-ICP) and its evaluation; cached when the eval JSON exists."""
+    """One odometry run (sp_odom or KISS-ICP) and its evaluation; cached when the eval JSON exists and its
+    stamp matches the programs, weights and commands of this run."""
     out = run_dir(args, system, delta)
     os.makedirs(out, exist_ok=True)
     eval_json = os.path.join(out, f"{seq}_eval.json")
+    cmd = kiss_cmd(args, root, seq, delta, out) if system == KISS else odom_cmd(args, root, system, seq, delta, out)
+    want = stamp(args, cmd, eval_cmd(args, root, out, seq, eval_json + ".tmp"))
+    stamp_path = os.path.join(out, f"{seq}_stamp.txt")
+    if not stamped(stamp_path, want):
+        for stale in (eval_json, stamp_path):
+            if os.path.exists(stale):
+                os.remove(stale)
     if os.path.exists(eval_json) and os.path.isdir(os.path.join(out, f"{seq}_plots")):
         return system, seq, delta, "cached"
     log = os.path.join(out, f"{seq}.log")
@@ -134,22 +168,33 @@ def one_run(args, root, system, seq, delta):
     if run(eval_cmd(args, root, out, seq, eval_json + ".tmp"), log) != 0:
         return system, seq, delta, f"sp_eval failed (see {log})"
     os.replace(eval_json + ".tmp", eval_json)  # only a complete evaluation marks the run finished
+    with open(stamp_path, "w") as f:
+        f.write(want + "\n")
     return system, seq, delta, "done"
 
 
 def real_run(args, system, seq, delta):
-    """One run on a real drive without ground truth; cached when its summary exists."""
+    """One run on a real drive without ground truth; cached when its summary exists and its stamp matches."""
     out = run_dir(args, system, delta, real=True)
     os.makedirs(out, exist_ok=True)
     marker = os.path.join(out, f"{seq}_kiss.json" if system == KISS else f"{seq}_summary.json")
-    if os.path.exists(marker):
+    cmd = (kiss_cmd(args, args.real_root, seq, delta, out) if system == KISS
+           else odom_cmd(args, args.real_root, system, seq, delta, out))
+    want, stamp_path = stamp(args, cmd), os.path.join(out, f"{seq}_stamp.txt")
+    if os.path.exists(marker) and stamped(stamp_path, want):
         return system, seq, delta, "cached"
+    for stale in (marker, stamp_path):
+        if os.path.exists(stale):
+            os.remove(stale)
     log = os.path.join(out, f"{seq}.log")
     if system == KISS:
         err = run_kiss(args, args.real_root, seq, delta, out, log)
-        return system, seq, delta, err or "done"
-    if run(odom_cmd(args, args.real_root, system, seq, delta, out), log) != 0:
-        return system, seq, delta, f"sp_odom failed (see {log})"
+    else:
+        err = f"sp_odom failed (see {log})" if run(cmd, log) != 0 else None
+    if err:
+        return system, seq, delta, err
+    with open(stamp_path, "w") as f:
+        f.write(want + "\n")
     return system, seq, delta, "done"
 
 
@@ -162,9 +207,16 @@ def registration_cmd(args, root, seqs, methods):
 
 
 def registration_run(args, cmd):
-    """Table 1; sp_register_bench itself skips the pairs its CSV already holds."""
-    os.makedirs(os.path.join(args.output, "registration"), exist_ok=True)
-    log = os.path.join(args.output, "registration", "bench.log")
+    """Table 1; sp_register_bench itself skips the pairs its CSV already holds, so a CSV of other programs
+    or weights (another stamp) is removed first."""
+    out = os.path.join(args.output, "registration")
+    want, stamp_path = stamp(args, cmd), os.path.join(out, "stamp.txt")
+    if os.path.isdir(out) and not stamped(stamp_path, want):
+        shutil.rmtree(out)
+    os.makedirs(out, exist_ok=True)
+    with open(stamp_path, "w") as f:
+        f.write(want + "\n")
+    log = os.path.join(out, "bench.log")
     st = run(cmd, log)
     return "registration", "-", 0, "done" if st == 0 else f"sp_register_bench failed (see {log})"
 
@@ -509,7 +561,8 @@ def write_doc(args, ctx):
     o = ["# Results", "",
          "The product's measured results, written by `scripts/run_experiments.py` from the outputs of one run; "
          "rerunning the command below regenerates this file and its figures (finished runs are cached under "
-         f"`{rel(args.output)}`).", "",
+         f"`{rel(args.output)}`, each stamped with the hashes of its programs, weights and command: a rebuilt "
+         "program or other weights rerun it).", "",
          "| | |", "|---|---|",
          f"| command | `{p['command']}` |",
          f"| commit | `{p['commit']}`" + (f" (uncommitted: {', '.join(p['changed'][:6])}"

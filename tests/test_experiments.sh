@@ -60,4 +60,13 @@ grep -q "KISS-ICP not measured: $work/no-shared/peers absent" "$work/second.txt"
 grep -q "not measured: $work/no-shared/peers absent" "$work/doc2.md"
 grep -q "not measured: $work/no-shared/kitti_raw absent" "$work/doc2.md"
 grep -q "not measured: --no-registration" "$work/doc2.md"
+
+# Other weights (or a rebuilt program) change the runs' stamps: nothing stale is reported as cached.
+cp "$src/models/stickypillars.safetensors" "$work/other.safetensors"
+printf 'x' >> "$work/other.safetensors"
+python3 "$src/scripts/run_experiments.py" --kitti-root "$work/root" --seqs 10 --deltas 1,3 --frontends loam \
+  --build "$build" --output "$work/exp" --shared "$work/no-shared" --no-registration --no-doc \
+  --weights "$work/other.safetensors" > "$work/third.txt"
+test "$(grep -c ': cached' "$work/third.txt")" -eq 0
+grep -q "loam seq 10 delta 3: done" "$work/third.txt"
 echo "experiment runner: ok"
