@@ -1,4 +1,4 @@
-// sp_pseudo_gt: pseudo ground truth of a drive without GPS/IMU (issue 14, item 2): GICP odometry chained
+// sp_pseudo_gt: pseudo ground truth of a drive without GPS/IMU: GICP odometry chained
 // from a constant-velocity guess, then every consecutive pair refined by GICP from the chained pose.
 //   sp_pseudo_gt ROOT --seq NN [--output DIR] [--last L] [--config FILE] [--quiet]
 // Writes DIR/poses/NN.txt (KITTI format, camera frame through the sequence's calib Tr, first pose

@@ -6,7 +6,7 @@
 //                     [--weights FILE]   (StickyPillars: --methods ...,stickypillars)
 //   sp_register_bench --by-displacement [--kitti-root ROOT] --seqs NN [--poses REF.txt] [--bin-width 2]
 //                     [--max-displacement 16] [--pairs-per-bin 12] [--selectors smoothness,structure]
-//                     [--keypoint-selector NAME] [--refine-reference] [--methods ...]   (issue 14: pairs binned by true
+//                     [--keypoint-selector NAME] [--refine-reference] [--methods ...]   (pairs binned by true
 //                     displacement, with key-point counterparts; evaluation/registration/displacement_bench.hpp)
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
   app.add_option("--weights", weights, "StickyPillars weights (for --methods ...,stickypillars)")->check(CLI::ExistingFile);
   app.add_flag("--quiet", quiet, "no progress bar");
   app.add_flag("--no-paper", no_paper, "leave out the paper's reference rows");
-  // --by-displacement (issue 14, item 6): the matcher measured where it fails, far-apart pairs.
+  // --by-displacement: the matcher measured where it fails, far-apart pairs.
   bool by_displacement = false;
   std::string poses_file, keypoint_selector;
   double bin_width = -1, max_displacement = -1;

@@ -4,9 +4,10 @@
 
 threads: 0                   # OpenMP threads (0: OpenMP's default); the two scans / two graphs run in parallel
 
-keypoints:                   # selection by the smoothness term c (paper Eq. 1) or of structure centres (issue 14)
-  selector: smoothness       # smoothness (paper Eq. 1; the shipped weights were trained on it) or structure
-                             # (x-y centres of vertical structures: repeat 10-15 m apart, docs/generalization.md)
+keypoints:                   # selection by the smoothness term c (paper Eq. 1) or of structure centres
+  selector: auto             # auto: the weights' own (metadata keypoint_selector; smoothness when absent),
+                             # smoothness (paper Eq. 1) or structure (x-y centres of vertical structures:
+                             # repeat 10-15 m apart, docs/generalization.md)
   count: 500                 # n = m = 500 key-points a scan
   half_window: 5             # ring neighbours on each side (|S| = 10)
   min_range: 3.0             # m

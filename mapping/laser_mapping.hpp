@@ -11,7 +11,7 @@
 #include "common/timing.hpp"
 #include "mapping/cube_map.hpp"
 #include "odometry/feature_extraction.hpp"
-#include "odometry/kdtree.hpp"
+#include "common/kdtree.hpp"
 #include "odometry/pose_problem.hpp"
 
 namespace sp {
@@ -49,7 +49,7 @@ struct MappingConfig {
   // Truncation of the cost that ranks two initial guesses (MappingResult::score); A-LOAM's Huber scale.
   double score_truncation = 0.1;  // m
   int threads = 2;                 // the guesses in parallel (1: one after the other; same result)
-  // The wider basin (beyond A-LOAM; issue 15): A-LOAM's association (5 neighbours within 1 m) converges
+  // The wider basin (beyond A-LOAM): A-LOAM's association (5 neighbours within 1 m) converges
   // from about a metre, so a guess farther off (a refused matcher at a turn, frames skipped) is never
   // pulled back. An uncertain guess (process() with wide = true) is first refined with basin_rounds coarse
   // rounds whose squared neighbour radius shrinks geometrically from basin_max_neighbour_dist_sq to

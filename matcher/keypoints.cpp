@@ -155,13 +155,19 @@ Candidates extreme_candidates(const std::vector<int>& usable, const std::vector<
 }  // namespace
 
 void validate_keypoint_config(const KeypointConfig& cfg) {
-  if (cfg.selector != "smoothness" && cfg.selector != "structure")
-    throw Error("keypoints.selector: '" + cfg.selector + "' is not a key-point selector (expected smoothness or structure)");
+  if (cfg.selector != "auto" && cfg.selector != "smoothness" && cfg.selector != "structure")
+    throw Error("keypoints.selector: '" + cfg.selector +
+                "' is not a key-point selector (expected auto, smoothness or structure)");
+}
+
+std::string effective_selector(const KeypointConfig& cfg) {
+  validate_keypoint_config(cfg);
+  return cfg.selector == "auto" ? "smoothness" : cfg.selector;
 }
 
 Keypoints select_keypoints(const PointCloud& cloud, const KeypointConfig& cfg) {
-  validate_keypoint_config(cfg);
-  return cfg.selector == "structure" ? select_structure_keypoints(cloud, cfg) : select_smoothness_keypoints(cloud, cfg);
+  return effective_selector(cfg) == "structure" ? select_structure_keypoints(cloud, cfg)
+                                                : select_smoothness_keypoints(cloud, cfg);
 }
 
 Keypoints select_smoothness_keypoints(const PointCloud& cloud, const KeypointConfig& cfg) {

@@ -24,11 +24,15 @@ struct Keypoints {
 // c of every point (paper Eq. 1); negative where unusable (ring end, range limits, occlusion border).
 std::vector<float> smoothness(const PointCloud& cloud, const KeypointConfig& cfg);
 
-// Throws sp::Error naming the value when cfg.selector is not "smoothness" or "structure".
+// Throws sp::Error naming the value when cfg.selector is not "auto", "smoothness" or "structure".
 void validate_keypoint_config(const KeypointConfig& cfg);
 
-// The key-points of cfg.selector. "smoothness" (the paper's): exactly cfg.count key-points when the scan has
-// that many usable points, all usable ones otherwise. "structure": matcher/structure_keypoints.hpp.
+// The selector select_keypoints runs: cfg.selector, "smoothness" for "auto" (no weights to ask; the matcher
+// resolves "auto" from its weights first, StickyPillarsMatcher).
+std::string effective_selector(const KeypointConfig& cfg);
+
+// The key-points of effective_selector(cfg). "smoothness" (the paper's): exactly cfg.count key-points when
+// the scan has that many usable points, all usable ones otherwise. "structure": matcher/structure_keypoints.hpp.
 Keypoints select_keypoints(const PointCloud& cloud, const KeypointConfig& cfg);
 
 // The paper's selector (Eq. 1) whatever cfg.selector says.

@@ -8,7 +8,7 @@
 
 namespace sp {
 
-// The "structure" key-point selector (issue 14, matcher/structure_keypoints.hpp): x-y centres of vertical
+// The "structure" key-point selector (matcher/structure_keypoints.hpp): x-y centres of vertical
 // structures (poles, trunks, corners, wall ends) found by mean shift over the points of tall columns, at a
 // fixed height above the fitted ground. Such a centre is a property of the object, not of where the rings
 // happen to hit it, so it is found again from a viewpoint 15 m away; a raw ring point picked by smoothness
@@ -59,10 +59,12 @@ struct StructureKeypointConfig {
 };
 
 // Key-point selection: by the smoothness term c (paper Eq. 1) on each point's ring neighbourhood
-// (selector "smoothness", the paper's), or centres of vertical structures ("structure", issue 14).
+// (selector "smoothness", the paper's), or centres of vertical structures ("structure").
 struct KeypointConfig {
-  std::string selector = "smoothness";  // "smoothness" (paper Eq. 1; the shipped weights were trained on it)
-                                        // or "structure" (StructureKeypointConfig)
+  // "auto": the selector the weights were trained on (their metadata keypoint_selector; files without it
+  // were trained on smoothness), and smoothness where no weights are involved (training from scratch,
+  // key-point statistics); "smoothness" (paper Eq. 1) or "structure" (StructureKeypointConfig) force one.
+  std::string selector = "auto";
   int count = 500;               // n = m = 500 key-points a scan (paper, model configuration)
   int half_window = 5;           // |S| = 2 * half_window ring neighbours around each point
   double min_range = 3.0;        // m; closer points are the car or noise

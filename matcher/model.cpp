@@ -162,6 +162,11 @@ SafeTensors random_model(const ModelDims& dims, unsigned seed) {
 }
 
 StickyPillarsNet::StickyPillarsNet(const SafeTensors& weights) : dims_(ModelDims::from_metadata(weights)) {
+  if (weights.metadata.count("keypoint_selector")) {
+    keypoint_selector_ = weights.meta("keypoint_selector");
+    if (keypoint_selector_ != "smoothness" && keypoint_selector_ != "structure")
+      throw Error("weights: metadata 'keypoint_selector' is '" + keypoint_selector_ + "' (expected smoothness or structure)");
+  }
   WeightReader r(weights);
   const int F = dims_.feature_dim;
   const float eps = float(dims_.bn_eps);

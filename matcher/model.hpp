@@ -69,6 +69,9 @@ class StickyPillarsNet {
   static StickyPillarsNet from_file(const std::string& path);
 
   const ModelDims& dims() const { return dims_; }
+  // The key-point selector the weights were trained on: metadata keypoint_selector, "smoothness" when absent
+  // (every file written before the key existed was trained on it).
+  const std::string& keypoint_selector() const { return keypoint_selector_; }
   float bin_score() const { return bin_score_; }
   void set_threads(int threads) { threads_ = threads; }
 
@@ -93,6 +96,7 @@ class StickyPillarsNet {
                        Workspace& ws) const;
 
   ModelDims dims_;
+  std::string keypoint_selector_ = "smoothness";
   Linear pillar_encoder_;
   std::vector<Linear> positional_;
   std::vector<AttentionLayer> layers_;

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "common/error.hpp"
+#include "common/log.hpp"
 #include "common/timing.hpp"
 #include "matcher/pillars.hpp"
 
@@ -14,6 +15,14 @@ StickyPillarsMatcher::StickyPillarsMatcher(MatcherConfig cfg, const std::string&
 StickyPillarsMatcher::StickyPillarsMatcher(MatcherConfig cfg, StickyPillarsNet net)
     : cfg_(cfg), net_(std::move(net)), sinkhorn_(cfg.sinkhorn) {
   validate_keypoint_config(cfg_.keypoints);  // a misspelt selector fails at start-up, not on the first scan
+  std::string& selector = cfg_.keypoints.selector;
+  if (selector == "auto") {
+    selector = net_.keypoint_selector();
+  } else if (selector != net_.keypoint_selector()) {
+    // Allowed (the benchmarks compare selectors under one network), but never silent.
+    log_warn("keypoints.selector is '" + selector + "', the weights were trained on '" + net_.keypoint_selector() +
+             "' key-points");
+  }
   net_.set_threads(cfg_.threads);
 }
 

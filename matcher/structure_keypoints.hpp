@@ -1,5 +1,5 @@
 #pragma once
-// Key-points that repeat across metres (issue 14, item 0): x-y centres of vertical structures.
+// Key-points that repeat across metres: x-y centres of vertical structures.
 //
 // 1. Ground: a plane z = a x + b y + c fitted to the lowest point of coarse x-y cells, refitted without the
 //    cells far from it (cars and walls have no ground under them).

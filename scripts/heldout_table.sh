@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs sp_odom (both front-ends) and KISS-ICP at several frame deltas on one sequence and prints one row per
 # run: t_rel / r_rel (sp_eval, devkit), the largest step error against the reference (> 1 m: lost) and the
-# front-end fallbacks (issue 15, item 3).
+# front-end fallbacks.
 # usage: scripts/heldout_table.sh ROOT SEQ OUT [--deltas "1 3 5 10"] [--last L] [--build DIR] [--kiss BIN]
 #        [--frontends "stickypillars loam"] [--no-kiss]
 #   Without ROOT/poses/SEQ.txt (a real drive with no ground truth) KISS-ICP at delta 1 is the reference

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Rate of sp_odom (A-LOAM + StickyPillars and A-LOAM) against KISS-ICP, measured back to back on the same
-# frames in one run (issue 15, item 4): on a shared machine only ratios from the same run are comparable.
+# frames in one run: on a shared machine only ratios from the same run are comparable.
 # usage: scripts/rate_ratio.sh ROOT SEQ [--skip D] [--first F] [--last L] [--build DIR] [--kiss BIN] [--out DIR]
 #   ROOT: a KITTI-layout root (sequences/SEQ/velodyne); KISS-ICP: ../shared/peers/build.sh (default
 #   /tmp/sp-peers/kiss_kitti). Prints each rate (pipeline only, reading excluded, as KISS-ICP's

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Largest per-step error of an odometry run against a reference trajectory (issue 15: > 1 m = lost).
+"""Largest per-step error of an odometry run against a reference trajectory (> 1 m = lost).
 usage: step_error.py RESULT.txt FRAMES.txt REFERENCE.txt [REFERENCE_FRAMES.txt]
 The reference is a KITTI pose file of every frame (ground truth), or another run with its frames file
 (e.g. KISS-ICP at delta 1 where there is no ground truth). Prints max_step_m, max_step_deg, the step."""

@@ -95,7 +95,7 @@ TEST(LoamMapping, TheMapDecidesBetweenTwoGuesses) {
   EXPECT_GT((w.T_w_curr.inverse() * truth).translation().norm(), 0.2);
 }
 
-// The wider basin (MappingConfig::basin_rounds, issue 15): the guess 2 m / 8 deg off that A-LOAM's two
+// The wider basin (MappingConfig::basin_rounds): the guess 2 m / 8 deg off that A-LOAM's two
 // rounds do not recover (above) converges when its first six rounds search from 5 m down to 1.3 m; among
 // guesses (a wrong one first, as a refused matcher's constant-velocity fallback at a turn) the map keeps
 // the right one.

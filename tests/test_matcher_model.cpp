@@ -11,6 +11,7 @@
 #include "common/error.hpp"
 #include "matcher/model.hpp"
 #include "matcher/sinkhorn.hpp"
+#include "matcher/stickypillars.hpp"
 #include "test_helpers.hpp"
 
 namespace sp {
@@ -192,6 +193,31 @@ void expect_error_naming(const std::string& path, const std::string& needle) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
   }
+}
+
+// The selector a network was trained on travels in its file: "auto" resolves to it, files without the key
+// were trained on the paper's smoothness selector, and an unknown value is an error naming the key.
+TEST(MatcherWeights, TheKeypointSelectorTravelsWithTheWeights) {
+  const auto dir = test::temp_dir("selector");
+  SafeTensors st = random_model(small_dims(), 8);
+  const std::string path = (dir / "w.safetensors").string();
+  write_safetensors(path, st);
+  EXPECT_EQ(StickyPillarsNet::from_file(path).keypoint_selector(), "smoothness");
+  EXPECT_EQ(StickyPillarsMatcher(MatcherConfig{}, path).config().keypoints.selector, "smoothness");
+
+  st.metadata["keypoint_selector"] = "structure";
+  write_safetensors(path, st);
+  EXPECT_EQ(StickyPillarsNet::from_file(path).keypoint_selector(), "structure");
+  EXPECT_EQ(StickyPillarsMatcher(MatcherConfig{}, path).config().keypoints.selector, "structure");
+  MatcherConfig forced;
+  forced.keypoints.selector = "smoothness";  // a forced selector wins (with a warning)
+  EXPECT_EQ(StickyPillarsMatcher(forced, path).config().keypoints.selector, "smoothness");
+
+  st.metadata["keypoint_selector"] = "corners";
+  write_safetensors(path, st);
+  expect_error_naming(path, "keypoint_selector");
+  // Without weights "auto" is the paper's selector.
+  EXPECT_EQ(effective_selector(KeypointConfig{}), "smoothness");
 }
 
 TEST(MatcherWeights, RoundTripAndRejections) {

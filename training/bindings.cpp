@@ -203,6 +203,8 @@ PYBIND11_MODULE(_spcore, m) {
         py::arg("match_distance") = GroundTruthConfig{}.match_distance,
         py::arg("unmatched_distance") = GroundTruthConfig{}.unmatched_distance);
   m.def("defaults", &defaults, "C++ defaults of the parameters that training also names");
+  m.def("keypoint_selector", [](const std::string& config) { return effective_selector(matcher_config(config).keypoints); },
+        py::arg("config") = "", "the key-point selector describe() runs with this matcher YAML (auto: smoothness)");
   m.def("log_assignment", &log_assignment, py::arg("weights"), py::arg("kp_a"), py::arg("pillars_a"),
         py::arg("kp_b"), py::arg("pillars_b"), py::arg("iterations") = 100, py::arg("log_domain") = false);
   m.def("robust_pose", &robust_pose_py, py::arg("a"), py::arg("b"), py::arg("w"), py::arg("config") = "",

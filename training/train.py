@@ -250,7 +250,9 @@ def main():
             return
         key = lambda v: (v["success"], -v["trans_err_m"] if math.isfinite(v["trans_err_m"]) else -1e9)
         better = state["best"] is None or key(summary) > key(state["best"])
-        meta = {"trained_steps": state["step"], "trained_hours": f"{state['elapsed'] / 3600:.3f}"}
+        # keypoint_selector: the C++ matcher's "auto" selects what the weights were trained on.
+        meta = {"trained_steps": state["step"], "trained_hours": f"{state['elapsed'] / 3600:.3f}",
+                "keypoint_selector": c.keypoint_selector(a.config)}
         export_model(net.cpu(), os.path.join(a.out, "latest.safetensors"), meta)
         if better:
             state["best"] = {**summary, "step": state["step"]}

@@ -1,5 +1,5 @@
 #pragma once
-// Registration by true displacement (issue 14, item 6): pairs of one sequence with (pseudo) ground truth,
+// Registration by true displacement: pairs of one sequence with (pseudo) ground truth,
 // binned by the distance between the two scans' positions (0-2, 2-4, ... m), every method on every pair
 // from identity, and for each key-point selector the number of true counterparts under the true motion.
 // This measures the matcher where it fails: the paper's Table 1 protocol (registration_bench.hpp) keeps

@@ -1,5 +1,5 @@
 #pragma once
-// Pseudo ground truth for drives without GPS/IMU (issue 14, item 2): chained odometry, then every
+// Pseudo ground truth for drives without GPS/IMU: chained odometry, then every
 // consecutive pair refined directly by a precise registration (PCL GICP) from the chained guess, so that
 // users can validate and fine-tune on their own sensor. Poses of LiDAR frame i in LiDAR frame 0.
 #include <functional>

@@ -28,7 +28,7 @@ const sp::PointCloud& scan(int which) {
   return which == 0 && !real.empty() ? real : sim;
 }
 
-// selector 0: the paper's (smoothness, Eq. 1), 1: structure centres (issue 14)
+// selector 0: the paper's (smoothness, Eq. 1), 1: structure centres
 sp::KeypointConfig keypoint_config(int selector) {
   sp::KeypointConfig kc;
   kc.selector = selector == 1 ? "structure" : "smoothness";

@@ -93,6 +93,9 @@ def test_two_processes_train_and_checkpoint(sim_root, tmp_path):
     final = [x for x in lines if x.get("final")]
     assert len(final) == 1 and final[0]["step"] == 2  # one log, by process 0, after two common steps
     assert "by_displacement" in final[0]["validation"]
+    # The weights name the key-point selector they were trained on (the C++ matcher's "auto" reads it).
+    from sptrain.export import read_safetensors
+    assert read_safetensors(str(out / "latest.safetensors"))[1]["keypoint_selector"] == "smoothness"
 
 
 def test_make_worlds_holds_out_by_world_and_resumes(tmp_path):

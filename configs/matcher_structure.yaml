@@ -1,0 +1,5 @@
+# StickyPillars matcher with structure key-points (x-y centres of vertical structures, filled with the
+# paper's smoothness picks; docs/generalization.md). Every other parameter keeps configs/matcher.yaml's default.
+# Use: sp_match A.bin B.bin --config configs/matcher_structure.yaml; training: train.py --config this file.
+keypoints:
+  selector: structure
