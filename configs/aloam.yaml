@@ -84,6 +84,8 @@ hypotheses:            # the guesses the map decides among (beyond A-LOAM; pipel
   uncertain_gap_m: 0.3       # front-end pose this far from constant velocity: uncertain, all guesses widened
   uncertain_gap_deg: 1.5     # (also uncertain: a fallback, a refused matcher motion, the last scan's poor fit)
   constant_translation: true # guess: the last translation without its rotation (a turn's end)
-  zero_motion: true          # guess: the last pose (a stop)
+  zero_motion: true          # guess: the last pose (a stop) ...
+  max_deceleration: 8.0      # m/s^2: ... when a car can stop within one step (last step <= a (period x skip)^2)
+  frame_period_s: 0.1        # s between two frames of the sequence (KITTI: 10 Hz)
   duplicate_gap_m: 0.02      # guesses closer than this to an earlier one are dropped
   duplicate_gap_deg: 0.1

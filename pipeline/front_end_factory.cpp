@@ -22,6 +22,7 @@ FrontEndSetup make_front_end(const PipelineConfig& cfg, std::size_t frame_skip) 
   s.front_end = make_front_end(cfg.frontend, cfg.odometry, cfg.stickypillars);
   s.mapping = cfg.mapping;
   s.gating.hypotheses = cfg.hypotheses;
+  s.gating.frame_skip = std::max<std::size_t>(frame_skip, 1);
   if (cfg.frontend == "stickypillars") {
     const StickyPillarsFrontEndConfig& spc = cfg.stickypillars;
     s.mapping.plane_leaf = spc.mapping_plane_leaf;

@@ -12,7 +12,14 @@ void add_distinct(const HypothesisConfig& cfg, const Pose& first, std::vector<Po
   list.push_back(T);
 }
 
-MappingGuesses hypotheses(const HypothesisConfig& cfg, const GuessInputs& in, const Pose& T_w_predicted) {
+// A car moving a whole step of `step_m` cannot stand still one step later, at `max_deceleration`.
+bool can_stop(const HypothesisConfig& cfg, std::size_t frame_skip, double step_m) {
+  const double dt = cfg.frame_period_s * double(frame_skip);
+  return step_m <= cfg.max_deceleration * dt * dt;
+}
+
+MappingGuesses hypotheses(const HypothesisConfig& cfg, std::size_t frame_skip, const GuessInputs& in,
+                          const Pose& T_w_predicted) {
   MappingGuesses g;
   if (!cfg.enabled) return g;
   std::vector<Pose> all;
@@ -24,7 +31,8 @@ MappingGuesses hypotheses(const HypothesisConfig& cfg, const GuessInputs& in, co
     straight.translation() = in.T_last_curr.translation();
     add_distinct(cfg, in.T_w_guess, all, in.T_w_last * straight);
   }
-  if (cfg.zero_motion) add_distinct(cfg, in.T_w_guess, all, in.T_w_last);
+  if (cfg.zero_motion && can_stop(cfg, frame_skip, in.T_last_curr.translation().norm()))
+    add_distinct(cfg, in.T_w_guess, all, in.T_w_last);
   const bool uncertain = (in.front_end != nullptr && (in.front_end->fallback || !in.front_end->alternatives.empty())) ||
                          in.last_poor_fit ||
                          pose_gap(in.T_w_guess, T_w_predicted).exceeds(cfg.uncertain_gap_m, cfg.uncertain_gap_deg);
@@ -42,7 +50,7 @@ MappingGuesses hypotheses(const HypothesisConfig& cfg, const GuessInputs& in, co
 MappingGuesses choose_guesses(const GatingPolicy& policy, const GuessInputs& in) {
   if (in.mapped_frames == 0) return {};  // the first scan starts the map
   const Pose T_w_predicted = in.T_w_last * in.T_last_curr;
-  MappingGuesses g = hypotheses(policy.hypotheses, in, T_w_predicted);
+  MappingGuesses g = hypotheses(policy.hypotheses, policy.frame_skip, in, T_w_predicted);
   const SecondGuessPolicy& second = policy.second_guess;
   if (second.enabled && in.mapped_frames > 1 && !g.wide &&
       pose_gap(in.T_w_guess, T_w_predicted).exceeds(second.gap_m, second.gap_deg))

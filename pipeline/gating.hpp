@@ -31,6 +31,13 @@ struct HypothesisConfig {
   bool constant_translation = true;
   // Zero motion (the last pose): a stop, or a fresh run whose prior is zero anyway (deduplicated then).
   bool zero_motion = true;
+  // ... only when a car can stop within one processed step: the last step is at most
+  // max_deceleration x (frame_period x frame skip)^2 long (8 m/s^2, an emergency stop; KITTI's 10 Hz: 0.08 m
+  // at delta 1, 2 m at delta 5). In a corridor-like stretch the map cannot tell an along-track shift, and
+  // zero motion, which puts the scan onto the last scan just added to the map, was measured to win there:
+  // simulated 10 at delta 5 stood still for 9 steps of 6 m (t_rel 11.6 %).
+  double max_deceleration = 8.0;  // m/s^2
+  double frame_period_s = 0.1;    // s between two frames of the sequence (KITTI: 10 Hz)
   // Guesses closer than these to an earlier one are dropped (refining both would give the same pose).
   double duplicate_gap_m = 0.02;
   double duplicate_gap_deg = 0.1;
@@ -42,6 +49,8 @@ struct HypothesisConfig {
     v("uncertain_gap_deg", uncertain_gap_deg, {0, 360});
     v("constant_translation", constant_translation);
     v("zero_motion", zero_motion);
+    v("max_deceleration", max_deceleration, {0, 1e6});
+    v("frame_period_s", frame_period_s, {1e-6, 1e3});
     v("duplicate_gap_m", duplicate_gap_m, {0, 1e6});
     v("duplicate_gap_deg", duplicate_gap_deg, {0, 360});
   }
@@ -57,6 +66,7 @@ struct SecondGuessPolicy {
 struct GatingPolicy {
   HypothesisConfig hypotheses;
   SecondGuessPolicy second_guess;
+  std::size_t frame_skip = 1;  // frames between two processed scans (sp_odom --skip)
 };
 
 // What the pipeline knows when a scan is to be mapped (world poses; T_last_curr: the last refined motion).

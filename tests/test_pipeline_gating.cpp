@@ -24,8 +24,14 @@ bool holds(const std::vector<sp::Pose>& list, const sp::Pose& T) {
   return false;
 }
 
-// The last scan at (10, 0), last motion 1 m forward with a 2 deg turn.
+// The last scan at (10, 0), last motion 1 m forward with a 2 deg turn; at delta 5 (policy()) a car can stop
+// from 1 m a step (up to 2 m), so zero motion is one of the hypotheses.
 struct Scene {
+  static sp::GatingPolicy policy() {
+    sp::GatingPolicy p;
+    p.frame_skip = 5;
+    return p;
+  }
   sp::Pose T_w_last = motion(10, 0);
   sp::Pose T_last_curr = motion(1.0, 2.0);
   sp::Pose predicted() const { return T_w_last * T_last_curr; }
@@ -39,7 +45,7 @@ struct Scene {
 TEST(PipelineGating, NoGuessesBeforeTheMapHoldsAScan) {
   const Scene s;
   const sp::FrontEndResult fe;
-  const sp::MappingGuesses g = sp::choose_guesses(sp::GatingPolicy{}, s.inputs(s.predicted() * motion(5, 20), &fe, 0));
+  const sp::MappingGuesses g = sp::choose_guesses(Scene::policy(), s.inputs(s.predicted() * motion(5, 20), &fe, 0));
   EXPECT_TRUE(g.others.empty());
   EXPECT_TRUE(g.rescue.empty());
   EXPECT_FALSE(g.wide);
@@ -49,7 +55,7 @@ TEST(PipelineGating, AnAgreeingFrontEndKeepsOneGuessAndTheRestForRescue) {
   const Scene s;
   const sp::FrontEndResult fe;
   // 0.1 m off the prediction: within the uncertain gap (0.3 m, 1.5 deg).
-  const sp::MappingGuesses g = sp::choose_guesses(sp::GatingPolicy{}, s.inputs(s.predicted() * motion(0.1, 0), &fe));
+  const sp::MappingGuesses g = sp::choose_guesses(Scene::policy(), s.inputs(s.predicted() * motion(0.1, 0), &fe));
   EXPECT_FALSE(g.wide);
   EXPECT_TRUE(g.others.empty());
   ASSERT_EQ(g.rescue.size(), 3u);  // constant velocity, constant translation, zero motion
@@ -63,7 +69,7 @@ TEST(PipelineGating, AnAgreeingFrontEndKeepsOneGuessAndTheRestForRescue) {
 TEST(PipelineGating, TheSecondGuessAddsThePredictionOnceTwoScansAreMapped) {
   const Scene s;
   const sp::FrontEndResult fe;
-  sp::GatingPolicy policy;
+  sp::GatingPolicy policy = Scene::policy();
   policy.second_guess = {true, 0.1, 0.3};
   const sp::Pose guess = s.predicted() * motion(0.2, 0);  // beyond the second-guess gap, within the uncertain one
   sp::MappingGuesses g = sp::choose_guesses(policy, s.inputs(guess, &fe));
@@ -84,7 +90,7 @@ TEST(PipelineGating, AFallbackWidensEveryHypothesisWithTheRefusedMotion) {
   fe.fallback = true;
   const sp::Pose refused = motion(4.0, -10.0);
   fe.alternatives.push_back(refused);
-  sp::GatingPolicy policy;
+  sp::GatingPolicy policy = Scene::policy();
   policy.second_guess = {true, 0.1, 0.3};
   const sp::MappingGuesses g = sp::choose_guesses(policy, s.inputs(s.predicted(), &fe));
   EXPECT_TRUE(g.wide);
@@ -101,10 +107,28 @@ TEST(PipelineGating, APoorFitOrADisagreementMakesTheGuessUncertain) {
   const Scene s;
   const sp::FrontEndResult fe;
   sp::GuessInputs in = s.inputs(s.predicted(), &fe);
-  EXPECT_FALSE(sp::choose_guesses(sp::GatingPolicy{}, in).wide);
+  EXPECT_FALSE(sp::choose_guesses(Scene::policy(), in).wide);
   in.last_poor_fit = true;
-  EXPECT_TRUE(sp::choose_guesses(sp::GatingPolicy{}, in).wide);
-  EXPECT_TRUE(sp::choose_guesses(sp::GatingPolicy{}, s.inputs(s.predicted() * motion(0, 2.0), &fe)).wide);
+  EXPECT_TRUE(sp::choose_guesses(Scene::policy(), in).wide);
+  EXPECT_TRUE(sp::choose_guesses(Scene::policy(), s.inputs(s.predicted() * motion(0, 2.0), &fe)).wide);
+}
+
+TEST(PipelineGating, ZeroMotionOnlyWhenTheCarCanStopWithinAStep) {
+  Scene s;
+  sp::FrontEndResult fe;
+  fe.fallback = true;
+  // 6 m a step at delta 5 (12 m/s): stopping within 0.5 s needs 24 m/s^2, beyond the 8 m/s^2 bound.
+  s.T_last_curr = motion(6.0, 0.5);
+  sp::MappingGuesses g = sp::choose_guesses(Scene::policy(), s.inputs(s.predicted(), &fe));
+  EXPECT_TRUE(g.wide);
+  EXPECT_FALSE(holds(g.others, s.T_w_last));
+  EXPECT_EQ(g.others.size(), 1u);  // the constant translation only
+  // 1.5 m a step at delta 5 (3 m/s): a stop is possible, and at delta 1 1.5 m a step is not.
+  s.T_last_curr = motion(1.5, 0.5);
+  EXPECT_TRUE(holds(sp::choose_guesses(Scene::policy(), s.inputs(s.predicted(), &fe)).others, s.T_w_last));
+  sp::GatingPolicy delta1 = Scene::policy();
+  delta1.frame_skip = 1;
+  EXPECT_FALSE(holds(sp::choose_guesses(delta1, s.inputs(s.predicted(), &fe)).others, s.T_w_last));
 }
 
 TEST(PipelineMotionModel, PriorIsTheLastRefinedMotion) {
@@ -128,6 +152,7 @@ TEST(PipelineFrontEndFactory, EachFrontEndGetsItsMappingAndGating) {
   EXPECT_DOUBLE_EQ(loam.mapping.plane_leaf, 0.8);
   EXPECT_EQ(loam.mapping.rounds, 2);
   EXPECT_FALSE(loam.gating.second_guess.enabled);
+  EXPECT_EQ(loam.gating.frame_skip, 5u);
 
   cfg.frontend = "stickypillars";
   cfg.stickypillars.weights = std::string(SP_SOURCE_DIR) + "/models/stickypillars.safetensors";
