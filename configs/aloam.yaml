@@ -11,6 +11,7 @@ dataset:
 
 frontend: loam         # loam (A-LOAM frame-to-frame) | cv (constant velocity, F-LOAM style) | stickypillars (configs/stickypillars.yaml)
 min_feature_points: 100  # fewer less-sharp + less-flat points: degenerate scan, pose predicted, warning counted
+threads: 2             # 2: the front-end's preparation (StickyPillars' key-points, pillars) beside feature extraction
 
 features:              # scan registration (section 1)
   minimum_range: 5     # m, KITTI launch value (the code default is 0.1)

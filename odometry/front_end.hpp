@@ -59,6 +59,9 @@ class FrontEnd {
   // Estimates the motion from the last scan given to estimate() to `scan`, which becomes the last scan. The
   // prior is the motion model's: front-ends that predict or gate with it use it, the others ignore it.
   virtual FrontEndResult estimate(const Scan& scan, const MotionPrior& prior) = 0;
+  // The work on the raw scan that needs neither features nor prior (StickyPillars: key-points and pillars),
+  // which the pipeline runs beside feature extraction; estimate() of the same scan uses it.
+  virtual void prepare(const PointCloud& /*points*/) {}
   // Drops the reference scan (e.g. after a degenerate scan).
   virtual void reset() = 0;
 };

@@ -15,8 +15,13 @@ StickyPillarsFrontEnd::StickyPillarsFrontEnd(const StickyPillarsFrontEndConfig& 
 
 StickyPillarsFrontEnd::~StickyPillarsFrontEnd() = default;
 
+void StickyPillarsFrontEnd::prepare(const PointCloud& points) {
+  prepared_ = matcher_.describe(points);
+  has_prepared_ = true;
+}
+
 void StickyPillarsFrontEnd::reset() {
-  has_last_ = false;
+  has_last_ = has_prepared_ = false;
   if (loam_) loam_->reset();
 }
 
@@ -32,7 +37,8 @@ FrontEndResult StickyPillarsFrontEnd::fall_back(const Features& curr, const Fron
 FrontEndResult StickyPillarsFrontEnd::estimate(const Scan& scan, const MotionPrior& prior) {
   const Features& curr = scan.features;
   const FrontEndResult predicted = FrontEndResult::from_motion(prior.T_last_curr);  // the last refined motion
-  ScanFeatures described = matcher_.describe(scan.points);
+  ScanFeatures described = has_prepared_ ? std::move(prepared_) : matcher_.describe(scan.points);
+  has_prepared_ = false;
   const bool had_last = has_last_;
   last_match_ = had_last ? matcher_.match(last_, described) : MatchResult{};
   last_ = std::move(described);  // this scan is the next pair's source

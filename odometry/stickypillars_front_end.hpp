@@ -61,6 +61,7 @@ class StickyPillarsFrontEnd : public FrontEnd {
 
   std::string name() const override { return "stickypillars"; }
   FrontEndResult estimate(const Scan& scan, const MotionPrior& prior) override;
+  void prepare(const PointCloud& points) override;  // describes the scan (key-points + pillars)
   void reset() override;
 
   const StickyPillarsMatcher& matcher() const { return matcher_; }
@@ -73,7 +74,8 @@ class StickyPillarsFrontEnd : public FrontEnd {
   StickyPillarsMatcher matcher_;
   std::unique_ptr<LaserOdometry> loam_;  // only with fallback: loam (fed every scan to keep its reference)
   ScanFeatures last_;                    // the previous scan's key-points and pillars (reused as the source)
-  bool has_last_ = false;
+  ScanFeatures prepared_;                // this scan's, from prepare()
+  bool has_last_ = false, has_prepared_ = false;
   MatchResult last_match_;
 };
 

@@ -1,5 +1,7 @@
 #include "pipeline/odometry_pipeline.hpp"
 
+#include <exception>
+
 #include "common/log.hpp"
 
 namespace sp {
@@ -19,10 +21,39 @@ void OdometryPipeline::warn(const std::string& message) {
   log_warn("frame " + std::to_string(frames_) + ": " + message);
 }
 
+Features OdometryPipeline::extract_and_prepare(const PointCloud& cloud) {
+  // Two independent parts of the scan's work side by side; an exception of either is rethrown here, never
+  // lost inside the parallel region.
+  Features features;
+  std::exception_ptr failure[2];
+#pragma omp parallel sections num_threads(2) if (cfg_.threads > 1)
+  {
+#pragma omp section
+    {
+      try {
+        features = extract_features(cloud, cfg_.features);
+      } catch (...) {
+        failure[0] = std::current_exception();
+      }
+    }
+#pragma omp section
+    {
+      try {
+        front_end_->prepare(cloud);
+      } catch (...) {
+        failure[1] = std::current_exception();
+      }
+    }
+  }
+  for (const std::exception_ptr& e : failure)
+    if (e) std::rethrow_exception(e);
+  return features;
+}
+
 FrameResult OdometryPipeline::process(const PointCloud& cloud) {
   FrameResult r;
   Stopwatch total, stage;
-  const Features features = extract_features(cloud, cfg_.features);
+  const Features features = extract_and_prepare(cloud);
   r.ms_features = stage.elapsed_ms();
   r.sharp = features.sharp.size();
   r.flat = features.flat.size();

@@ -34,6 +34,7 @@ struct FrameResult {
   bool widened = false, rescued = false;
   std::size_t map_points = 0;           // held by the map after this scan
   std::size_t sharp = 0, flat = 0, less_sharp = 0, less_flat = 0;
+  // ms_features: A-LOAM's features, and beside them (PipelineConfig::threads) the front-end's preparation.
   double ms_features = 0, ms_front_end = 0, ms_mapping = 0;
 };
 
@@ -70,6 +71,8 @@ class OdometryPipeline {
 
  private:
   OdometryPipeline(const PipelineConfig& cfg, FrontEndSetup setup);
+  // A-LOAM's features of the scan, and beside them the front-end's preparation (PipelineConfig::threads).
+  Features extract_and_prepare(const PointCloud& cloud);
   void warn(const std::string& message);
 
   PipelineConfig cfg_;

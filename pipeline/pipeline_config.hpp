@@ -17,6 +17,9 @@ struct PipelineConfig {
   // constant-velocity prediction (last refined motion), it is neither matched nor mapped, and a warning
   // is counted.
   int min_feature_points = 100;
+  // 2: the front-end's preparation (StickyPillars: key-points and pillars) runs beside feature extraction, on
+  // a second core; 1: one after the other (the same poses).
+  int threads = 2;
   FeatureConfig features;
   LaserOdometryConfig odometry;
   MappingConfig mapping;
@@ -30,6 +33,7 @@ struct PipelineConfig {
   void visit(V& v) {
     v("frontend", frontend);
     v("min_feature_points", min_feature_points, {0, 10000000});
+    v("threads", threads, {1, 2});
     v.section("features", features);
     v.section("odometry", odometry);
     v.section("mapping", mapping);
