@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Validation of trained weights with the C++ matcher (the product's path: key-points, pillars, network,
-Sinkhorn, mutual matches >= 0.6, RANSAC + weighted Kabsch; no ICP), per frame delta on held-out simulated
+Sinkhorn, mutual matches at the matcher's P >= 0.1, RANSAC + weighted Kabsch; no ICP), per frame delta on held-out simulated
 sequences, and on the real KITTI scans of ../shared/kitti when present.
 
     /usr/bin/python3 training/validate.py --weights models/stickypillars.safetensors \
