@@ -65,9 +65,7 @@ FrontEndResult StickyPillarsFrontEnd::estimate(const Scan& scan, const MotionPri
     }
   }
   if (loam_) loam_->estimate(curr);  // keeps the fallback's reference scan current
-  FrontEndResult r;
-  r.q_last_curr = Eigen::Quaterniond(T.rotation()).normalized();
-  r.t_last_curr = T.translation();
+  FrontEndResult r = FrontEndResult::from_motion(T);
   r.status = FrontEndStatus::tracked;
   r.matches = int(last_match_.matches.size());
   r.inliers = last_match_.inliers;

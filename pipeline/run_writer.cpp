@@ -15,9 +15,10 @@ namespace sp {
 
 namespace {
 
-std::string prepared(const std::string& dir, const std::string& name) {
+// The output directory, created (before any member opens a file in it).
+std::filesystem::path created(const std::string& dir) {
   std::filesystem::create_directories(dir);
-  return (std::filesystem::path(dir) / name).string();
+  return dir;
 }
 
 void open_or_throw(std::ofstream& out, const std::string& path) {
@@ -44,11 +45,12 @@ long peak_rss_mib() {
 
 RunWriter::RunWriter(const std::string& dir, const RunInfo& info, const std::string& config_yaml)
     : info_(info),
-      config_path_(prepared(dir, info.sequence + "_config.yaml")),
-      frames_path_(prepared(dir, info.sequence + "_frames.txt")),
-      diagnostics_path_(prepared(dir, info.sequence + "_diagnostics.tsv")),
-      summary_path_(prepared(dir, info.sequence + "_summary.json")),
-      poses_(prepared(dir, info.sequence + ".txt")) {
+      dir_(created(dir)),
+      config_path_((dir_ / (info.sequence + "_config.yaml")).string()),
+      frames_path_((dir_ / (info.sequence + "_frames.txt")).string()),
+      diagnostics_path_((dir_ / (info.sequence + "_diagnostics.tsv")).string()),
+      summary_path_((dir_ / (info.sequence + "_summary.json")).string()),
+      poses_((dir_ / (info.sequence + ".txt")).string()) {
   write_text_file(config_path_, config_yaml);
   open_or_throw(frames_, frames_path_);
   open_or_throw(diagnostics_, diagnostics_path_);

@@ -6,6 +6,7 @@
 //   DIR/NN_diagnostics.tsv  a line a frame, flushed: front-end status, scan-to-map quality, map size, stage times
 //   DIR/NN_summary.json     at the end: counts, map size, per-stage timings, rate, peak RSS
 #include <cstddef>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -42,6 +43,7 @@ class RunWriter {
 
  private:
   RunInfo info_;
+  std::filesystem::path dir_;  // first: created before the files below are opened
   std::string config_path_, frames_path_, diagnostics_path_, summary_path_;
   PoseFileWriter poses_;
   std::ofstream frames_, diagnostics_;

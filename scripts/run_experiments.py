@@ -101,11 +101,12 @@ def eval_cmd(args, root, out, seq, json_path):
             "--plots", os.path.join(out, f"{seq}_plots")]
 
 
-def run_kiss(args, root, seq, delta, out, log):
-    """KISS-ICP on one sequence; its printed timing goes to out/NN_kiss.json. Returns an error or None."""
+def run_kiss(cmd, out, seq, log):
+    """KISS-ICP (kiss_cmd) on one sequence; its printed timing goes to out/NN_kiss.json. Returns an error or
+    None."""
     with open(log, "a") as f:
-        f.write("$ " + " ".join(kiss_cmd(args, root, seq, delta, out)) + "\n")
-    p = subprocess.run(kiss_cmd(args, root, seq, delta, out), capture_output=True, text=True)
+        f.write("$ " + " ".join(cmd) + "\n")
+    p = subprocess.run(cmd, capture_output=True, text=True)
     with open(log, "a") as f:
         f.write(p.stdout + p.stderr)
     m = re.search(r"mean_ms_per_frame ([0-9.]+).*wall_ms_per_frame ([0-9.]+)", p.stdout)
@@ -142,6 +143,17 @@ def stamped(path, value):
         return False
 
 
+def write_stamp(path, value):
+    with open(path, "w") as f:
+        f.write(value + "\n")
+
+
+def remove_stale(*paths):
+    for path in paths:
+        if os.path.exists(path):
+            os.remove(path)
+
+
 def one_run(args, root, system, seq, delta):
     """One odometry run (sp_odom or KISS-ICP) and its evaluation; cached when the eval JSON exists and its
     stamp matches the programs, weights and commands of this run."""
@@ -149,27 +161,25 @@ def one_run(args, root, system, seq, delta):
     os.makedirs(out, exist_ok=True)
     eval_json = os.path.join(out, f"{seq}_eval.json")
     cmd = kiss_cmd(args, root, seq, delta, out) if system == KISS else odom_cmd(args, root, system, seq, delta, out)
-    want = stamp(args, cmd, eval_cmd(args, root, out, seq, eval_json + ".tmp"))
+    evaluate = eval_cmd(args, root, out, seq, eval_json + ".tmp")
+    want = stamp(args, cmd, evaluate)
     stamp_path = os.path.join(out, f"{seq}_stamp.txt")
     if not stamped(stamp_path, want):
-        for stale in (eval_json, stamp_path):
-            if os.path.exists(stale):
-                os.remove(stale)
+        remove_stale(eval_json, stamp_path)
     if os.path.exists(eval_json) and os.path.isdir(os.path.join(out, f"{seq}_plots")):
         return system, seq, delta, "cached"
     log = os.path.join(out, f"{seq}.log")
     if not os.path.exists(eval_json):
         if system == KISS:
-            err = run_kiss(args, root, seq, delta, out, log)
+            err = run_kiss(cmd, out, seq, log)
             if err:
                 return system, seq, delta, err
-        elif run(odom_cmd(args, root, system, seq, delta, out), log) != 0:
+        elif run(cmd, log) != 0:
             return system, seq, delta, f"sp_odom failed (see {log})"
-    if run(eval_cmd(args, root, out, seq, eval_json + ".tmp"), log) != 0:
+    if run(evaluate, log) != 0:
         return system, seq, delta, f"sp_eval failed (see {log})"
     os.replace(eval_json + ".tmp", eval_json)  # only a complete evaluation marks the run finished
-    with open(stamp_path, "w") as f:
-        f.write(want + "\n")
+    write_stamp(stamp_path, want)
     return system, seq, delta, "done"
 
 
@@ -183,18 +193,15 @@ def real_run(args, system, seq, delta):
     want, stamp_path = stamp(args, cmd), os.path.join(out, f"{seq}_stamp.txt")
     if os.path.exists(marker) and stamped(stamp_path, want):
         return system, seq, delta, "cached"
-    for stale in (marker, stamp_path):
-        if os.path.exists(stale):
-            os.remove(stale)
+    remove_stale(marker, stamp_path)
     log = os.path.join(out, f"{seq}.log")
     if system == KISS:
-        err = run_kiss(args, args.real_root, seq, delta, out, log)
+        err = run_kiss(cmd, out, seq, log)
     else:
         err = f"sp_odom failed (see {log})" if run(cmd, log) != 0 else None
     if err:
         return system, seq, delta, err
-    with open(stamp_path, "w") as f:
-        f.write(want + "\n")
+    write_stamp(stamp_path, want)
     return system, seq, delta, "done"
 
 
@@ -214,8 +221,7 @@ def registration_run(args, cmd):
     if os.path.isdir(out) and not stamped(stamp_path, want):
         shutil.rmtree(out)
     os.makedirs(out, exist_ok=True)
-    with open(stamp_path, "w") as f:
-        f.write(want + "\n")
+    write_stamp(stamp_path, want)
     log = os.path.join(out, "bench.log")
     st = run(cmd, log)
     return "registration", "-", 0, "done" if st == 0 else f"sp_register_bench failed (see {log})"
