@@ -3,12 +3,12 @@
 // comes from, then the pipeline's keys at the top level. Shared with the test that checks the shipped files
 // against the built-in defaults.
 #include "pipeline/odometry_pipeline.hpp"
-#include "simulator/dataset.hpp"
+#include "data/dataset_root.hpp"
 
 namespace sp {
 
 struct OdomConfig {
-  DatasetSourceConfig dataset;  // where the data comes from (simulator/dataset.hpp)
+  DatasetSourceConfig dataset;  // where the data comes from (data/dataset_root.hpp)
   PipelineConfig pipeline;
 
   template <class V>

@@ -98,7 +98,9 @@ int main(int argc, char** argv) {
     sp::OdometryPipeline pipeline(cfg.pipeline, skip);
 
     // 2. The data: the sequence, the frames to feed, and Tr for camera-frame poses.
-    cfg.dataset.kitti_root = sp::resolve_dataset_root(kitti_root, cfg.dataset, {seq}, "sp_odom");
+    const sp::DatasetRoot source = sp::resolve_dataset_root(kitti_root, cfg.dataset, {seq});
+    sp::simulate_missing(source, cfg.dataset, "sp_odom");  // the embedded default, generated when missing
+    cfg.dataset.kitti_root = source.root;
     const sp::KittiSequence sequence(cfg.dataset.kitti_root, seq);
     const sp::FrameSkipView view(sequence.size(), skip, first, last);
     // Tr from a 6-digit calib.txt is rigid only to ~1e-7; projected onto SO(3), P_0 = Tr Tr^-1 is exactly I.

@@ -107,7 +107,9 @@ int main(int argc, char** argv) {
       std::snprintf(buf, sizeof buf, "%02d", int(s));
       ids.push_back(buf);
     }
-    const std::string data_root = sp::resolve_dataset_root(root, cfg.dataset, ids, "sp_register_bench");
+    const sp::DatasetRoot source = sp::resolve_dataset_root(root, cfg.dataset, ids);
+    sp::simulate_missing(source, cfg.dataset, "sp_register_bench");  // the embedded default, generated when missing
+    const std::string data_root = source.root;
     std::filesystem::create_directories(output);
     const auto out = std::filesystem::path(output);
     sp::write_text_file((out / "config.yaml").string(), sp::config_to_yaml(cfg));

@@ -1,7 +1,6 @@
 #include "simulator/dataset.hpp"
 
 #include <algorithm>
-#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 
@@ -51,28 +50,16 @@ int simulate_dataset(const DatasetRequest& req) {
   return written;
 }
 
-std::string default_simulation_root() { return SP_DEFAULT_SIM_ROOT; }
-
-std::string resolve_dataset_root(const std::string& root_flag, const DatasetSourceConfig& cfg,
-                                 const std::vector<std::string>& sequences, const std::string& who) {
-  if (!root_flag.empty()) return root_flag;
-  if (!cfg.kitti_root.empty()) return cfg.kitti_root;
-  if (const char* env = std::getenv("SP_KITTI_ROOT"); env && *env) return env;
-  const std::filesystem::path root = cfg.sim_cache_dir.empty() ? default_simulation_root() : cfg.sim_cache_dir;
-  std::vector<std::string> missing;
-  for (const auto& id : sequences)
-    if (!std::filesystem::is_directory(root / "sequences" / id / "velodyne")) missing.push_back(id);
-  if (!missing.empty()) {
-    std::fprintf(stderr, "%s: no KITTI root given; simulating %zu sequence(s) (%d frames) under %s\n", who.c_str(),
-                 missing.size(), cfg.sim_frames, root.c_str());
-    DatasetRequest req;
-    req.output_root = root.string();
-    req.frames = cfg.sim_frames;
-    req.seed = cfg.sim_seed;
-    req.only = missing;
-    simulate_dataset(req);
-  }
-  return root.string();
+void simulate_missing(const DatasetRoot& source, const DatasetSourceConfig& cfg, const std::string& who) {
+  if (!source.simulated_default || source.missing.empty()) return;
+  std::fprintf(stderr, "%s: no KITTI root given; simulating %zu sequence(s) (%d frames) under %s\n", who.c_str(),
+               source.missing.size(), cfg.sim_frames, source.root.c_str());
+  DatasetRequest req;
+  req.output_root = source.root;
+  req.frames = cfg.sim_frames;
+  req.seed = cfg.sim_seed;
+  req.only = source.missing;
+  simulate_dataset(req);
 }
 
 }  // namespace sp

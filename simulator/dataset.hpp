@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "data/dataset_root.hpp"
 #include "simulator/sim_config.hpp"
 
 namespace sp {
@@ -28,31 +29,11 @@ struct DatasetRequest {
   bool progress = true;
 };
 
-constexpr int kDefaultDatasetFrames = 500;
-
 // Writes every sequence; returns the number written. Sequences are seeded by (seed, id).
 int simulate_dataset(const DatasetRequest& request);
 
-// Where a command's data comes from: a KITTI root (flag, config, or $SP_KITTI_ROOT), else the embedded
-// default, the simulated KITTI-like set under the build tree (or `sim_cache_dir`), generated on demand.
-struct DatasetSourceConfig {
-  std::string kitti_root;     // empty: $SP_KITTI_ROOT, else the simulated default
-  std::string sim_cache_dir;  // empty: the build tree's sim_kitti
-  int sim_frames = kDefaultDatasetFrames;  // frames of a generated sequence
-  int sim_seed = 1;           // as sp_simulate --dataset --seed
-
-  template <class V>
-  void visit(V& v) {
-    v("kitti_root", kitti_root);
-    v("sim_cache_dir", sim_cache_dir);
-    v("sim_frames", sim_frames, {1, 1000000});
-    v("sim_seed", sim_seed, {0, 1000000});
-  }
-};
-
-// The dataset root holding `sequences` (each simulated first when the default is used and it is missing).
-std::string resolve_dataset_root(const std::string& root_flag, const DatasetSourceConfig& config,
-                                 const std::vector<std::string>& sequences, const std::string& who);
-std::string default_simulation_root();
+// Simulates the sequences the embedded default still lacks (DatasetRoot::missing), announcing it on stderr
+// as `who`; nothing for a given root.
+void simulate_missing(const DatasetRoot& source, const DatasetSourceConfig& config, const std::string& who);
 
 }  // namespace sp

@@ -1,10 +1,13 @@
-// KittiSequence, the frame-skip view, the ring split and the config loader.
+// KittiSequence, the frame-skip view, the ring split, the dataset root and the config loader.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 
 #include "common/config.hpp"
 #include "common/error.hpp"
+#include "data/dataset_root.hpp"
 #include "data/frames.hpp"
 #include "data/rings.hpp"
 #include "data/sequence.hpp"
@@ -156,6 +159,33 @@ TEST(Config, LoadsValidatesAndRoundTrips) {
   EXPECT_NE(message("count: [1\n").find("invalid YAML"), std::string::npos);
   EXPECT_NE(message("on: maybe\n").find("'on'"), std::string::npos);
   EXPECT_THROW(load_config<Outer>((dir / "none.yaml").string()), Error);
+}
+
+// The root comes from the flag, else the config, else $SP_KITTI_ROOT, else the simulated default, which then
+// lists the requested sequences it lacks; resolving writes nothing.
+TEST(DatasetRoot, FlagThenConfigThenEnvironmentThenTheDefault) {
+  const char* saved = std::getenv("SP_KITTI_ROOT");
+  const std::string saved_value = saved ? saved : "";
+  ::unsetenv("SP_KITTI_ROOT");
+  const auto cache = make_dataset("dataset_root", 2);  // holds sequence 03
+  DatasetSourceConfig cfg;
+  cfg.sim_cache_dir = cache.string();
+  DatasetRoot r = resolve_dataset_root("", cfg, {"03", "07"});
+  EXPECT_TRUE(r.simulated_default);
+  EXPECT_EQ(r.root, cache.string());
+  EXPECT_EQ(r.missing, std::vector<std::string>{"07"});
+  EXPECT_FALSE(std::filesystem::exists(cache / "sequences" / "07"));
+
+  ::setenv("SP_KITTI_ROOT", "/from/env", 1);
+  r = resolve_dataset_root("", cfg, {"07"});
+  EXPECT_EQ(r.root, "/from/env");
+  EXPECT_FALSE(r.simulated_default);
+  EXPECT_TRUE(r.missing.empty());
+  cfg.kitti_root = "/from/config";
+  EXPECT_EQ(resolve_dataset_root("", cfg, {"07"}).root, "/from/config");
+  EXPECT_EQ(resolve_dataset_root("/from/flag", cfg, {"07"}).root, "/from/flag");
+  if (saved) ::setenv("SP_KITTI_ROOT", saved_value.c_str(), 1);
+  else ::unsetenv("SP_KITTI_ROOT");
 }
 
 }  // namespace
