@@ -715,6 +715,9 @@ def figures_section(args, ctx, fig_dir):
             o.append("![StickyPillars matches on KITTI 00, frames 0 and 1](figures/match_kitti00.png)")
         elif name:
             o.append(f"![StickyPillars matches on KITTI 00, frames 0 and 1]({name})")
+        else:
+            o.append(f"The picture (`{rel(svg)}`, {os.path.getsize(svg) // 1000} kB) is too large to copy beside the "
+                     "document as SVG, and its PNG copy needs rsvg-convert.")
         o += ["", f"Command: `{how}`."]
     if not shutil.which("rsvg-convert"):
         o += ["", "PNG copies not made: rsvg-convert missing (`scripts/setup.sh --with-docs`)."]
