@@ -12,6 +12,7 @@
 
 #include <csignal>
 #include <cstdio>
+#include <exception>
 #include <optional>
 
 #include "apps/odom_config.hpp"
@@ -119,7 +120,25 @@ int main(int argc, char** argv) {
     sp::Stopwatch wall;
     std::signal(SIGINT, request_stop);
     std::signal(SIGTERM, request_stop);
+    // One scan is read ahead, so that the pipeline works on it beside the current scan's mapping. A scan that
+    // fails to read is reported after the frames before it are written.
+    struct Read {
+      sp::PointCloud cloud;
+      sp::BinReadStats stats;
+      std::exception_ptr failure;
+    };
+    const auto read = [&](std::size_t k) {
+      Read r;
+      try {
+        r.cloud = sequence.cloud(view.frame(k), &r.stats);
+      } catch (...) {
+        r.failure = std::current_exception();
+      }
+      return r;
+    };
+    Read curr = view.size() > 0 ? read(0) : Read{};
     for (std::size_t k = 0; k < view.size(); ++k) {
+      if (curr.failure) std::rethrow_exception(curr.failure);
       if (g_stop_signal != 0) {
         std::fprintf(stderr, "\nsp_odom: interrupted by %s after %zu of %zu frames; %s and %s hold the %zu frames "
                      "written\n", g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM", k, view.size(),
@@ -127,11 +146,13 @@ int main(int argc, char** argv) {
         return 128 + g_stop_signal;  // the shell's convention: 130 for SIGINT, 143 for SIGTERM
       }
       const std::size_t frame = view.frame(k);
-      sp::BinReadStats read_stats;
-      const sp::FrameResult r = pipeline.process(sequence.cloud(frame, &read_stats));
+      Read next = k + 1 < view.size() ? read(k + 1) : Read{};
+      const bool ahead = k + 1 < view.size() && !next.failure;
+      const sp::FrameResult r = pipeline.process(curr.cloud, ahead ? &next.cloud : nullptr);
       out.write_frame(frame, sequence.has_calib() ? sp::camera_pose_from_lidar(r.T_w_curr, Tr) : r.T_w_curr, r,
-                      read_stats);
+                      curr.stats);
       bar.update(k + 1);
+      curr = std::move(next);
     }
     bar.finish();
 

@@ -1,6 +1,8 @@
 #include "common/kdtree.hpp"
 
 #include <nanoflann.hpp>
+#include <cmath>
+#include <limits>
 #include <vector>
 
 namespace sp {
@@ -53,6 +55,22 @@ std::size_t KdTree::knn(const Eigen::Vector3f& q, std::size_t k, std::size_t* in
                         float* squared_distances) const {
   if (!impl_->index || k == 0) return 0;
   return impl_->index->knnSearch(q.data(), k, indices, squared_distances);
+}
+
+std::size_t KdTree::knn_within(const Eigen::Vector3f& q, std::size_t k, double max_squared_distance,
+                               std::size_t* indices, float* squared_distances) const {
+  if (!impl_->index || k == 0) return 0;
+  // The smallest float not below the bound: for a float distance d, d < bound exactly when d < the double.
+  float bound = float(max_squared_distance);
+  if (double(bound) < max_squared_distance) bound = std::nextafter(bound, std::numeric_limits<float>::infinity());
+  // nanoflann's k-NN result set reads its worst distance from the last slot, which init() sets to the
+  // largest float: set to the bound instead, points at or beyond it are never added and branches beyond it
+  // never searched. The slot is overwritten only when the k-th point is found, closer than the bound.
+  nanoflann::KNNResultSet<float, std::size_t, std::size_t> result(k);
+  result.init(indices, squared_distances);
+  squared_distances[k - 1] = bound;
+  impl_->index->findNeighbors(result, q.data(), nanoflann::SearchParams());
+  return result.size();
 }
 
 }  // namespace sp

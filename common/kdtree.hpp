@@ -26,6 +26,11 @@ class KdTree {
   // The k nearest points of q, closest first: their indices into the built cloud and squared distances.
   // Returns how many were found (fewer than k only when the tree holds fewer points).
   std::size_t knn(const Eigen::Vector3f& q, std::size_t k, std::size_t* indices, float* squared_distances) const;
+  // The same among the points closer than sqrt(max_squared_distance) (fewer than k when fewer are): the
+  // search prunes every branch beyond the bound, so a query far from the points (a scan point the map does
+  // not cover) costs a few nodes instead of a walk to the k nearest, however far they are.
+  std::size_t knn_within(const Eigen::Vector3f& q, std::size_t k, double max_squared_distance, std::size_t* indices,
+                         float* squared_distances) const;
 
  private:
   void build_index();

@@ -1,6 +1,7 @@
 #include "mapping/laser_mapping.hpp"
 
 #include <Eigen/Dense>
+#include <omp.h>
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -32,7 +33,7 @@ bool close_neighbours(const KdTree& tree, const PointCloud& map, const Eigen::Ve
   std::size_t idx[MappingConfig::kMaxNeighbours];
   float d2[MappingConfig::kMaxNeighbours];
   const std::size_t want = std::size_t(std::min(k, MappingConfig::kMaxNeighbours));
-  if (tree.knn(x.cast<float>(), want, idx, d2) != want || d2[want - 1] >= max_dist_sq) return false;
+  if (tree.knn_within(x.cast<float>(), want, max_dist_sq, idx, d2) != want) return false;
   points.resize(Eigen::Index(want), 3);
   for (std::size_t i = 0; i < want; ++i) points.row(Eigen::Index(i)) = map[idx[i]].xyzd().transpose();
   return true;
@@ -51,50 +52,64 @@ LaserMapping::LaserMapping(const MappingConfig& cfg) : cfg_(cfg), map_(cfg.grid)
 
 // Edges (section 3): a line when the neighbours' covariance has one dominant eigenvalue; the residual
 // uses two points on the line around the centroid.
-int LaserMapping::add_edges(const PointCloud& corners, const Pose& T_w_curr, double max_dist_sq,
-                            PoseProblem& problem, Associations& found) const {
-  int added = 0;
+bool LaserMapping::edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq,
+                           Associations::Line& line) const {
   Eigen::MatrixXd nb;
-  for (const PointXYZI& point : corners) {
-    const Eigen::Vector3d p = point.xyzd();
-    if (!close_neighbours(edge_tree_, map_edges_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb))
-      continue;
-    const Eigen::Vector3d centre = nb.colwise().mean().transpose();
-    const Eigen::MatrixXd centred = nb.rowwise() - centre.transpose();
-    const Eigen::Matrix3d covariance = centred.transpose() * centred / double(nb.rows());
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(covariance);  // eigenvalues ascending
-    if (eig.eigenvalues()[2] <= cfg_.edge_eigen_ratio * eig.eigenvalues()[1]) continue;
-    const Eigen::Vector3d direction = eig.eigenvectors().col(2);
-    const Eigen::Vector3d a = centre + cfg_.edge_half_length * direction, b = centre - cfg_.edge_half_length * direction;
-    problem.add_point_to_line(p, a, b);
-    found.lines.push_back({p, a, b});
-    ++added;
-  }
-  return added;
+  if (!close_neighbours(edge_tree_, map_edges_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) return false;
+  const Eigen::Vector3d centre = nb.colwise().mean().transpose();
+  const Eigen::MatrixXd centred = nb.rowwise() - centre.transpose();
+  const Eigen::Matrix3d covariance = centred.transpose() * centred / double(nb.rows());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(covariance);  // eigenvalues ascending
+  if (eig.eigenvalues()[2] <= cfg_.edge_eigen_ratio * eig.eigenvalues()[1]) return false;
+  const Eigen::Vector3d direction = eig.eigenvectors().col(2);
+  line = {p, centre + cfg_.edge_half_length * direction, centre - cfg_.edge_half_length * direction};
+  return true;
 }
 
 // Planes (section 3): least squares n' x = -1 over the neighbours (QR), d = 1/|n'|, n = n'/|n'|;
 // rejected when a neighbour lies farther than plane_max_deviation from it.
-int LaserMapping::add_planes(const PointCloud& surfs, const Pose& T_w_curr, double max_dist_sq,
-                             PoseProblem& problem, Associations& found) const {
-  int added = 0;
+bool LaserMapping::plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq,
+                            Associations::Plane& plane) const {
   Eigen::MatrixXd nb;
-  for (const PointXYZI& point : surfs) {
-    const Eigen::Vector3d p = point.xyzd();
-    if (!close_neighbours(plane_tree_, map_planes_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb))
-      continue;
-    const Eigen::VectorXd minus_ones = -Eigen::VectorXd::Ones(nb.rows());
-    Eigen::Vector3d n = nb.colPivHouseholderQr().solve(minus_ones);
-    const double norm = n.norm();
-    if (!(norm > 0.0)) continue;
-    const double d = 1.0 / norm;
-    n /= norm;
-    if (((nb * n).array() + d).abs().maxCoeff() > cfg_.plane_max_deviation) continue;
-    problem.add_point_to_plane(p, n, d);
-    found.planes.push_back({p, n, d});
-    ++added;
-  }
-  return added;
+  if (!close_neighbours(plane_tree_, map_planes_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) return false;
+  const Eigen::VectorXd minus_ones = -Eigen::VectorXd::Ones(nb.rows());
+  Eigen::Vector3d n = nb.colPivHouseholderQr().solve(minus_ones);
+  const double norm = n.norm();
+  if (!(norm > 0.0)) return false;
+  const double d = 1.0 / norm;
+  n /= norm;
+  if (((nb * n).array() + d).abs().maxCoeff() > cfg_.plane_max_deviation) return false;
+  plane = {p, n, d};
+  return true;
+}
+
+// Each point's association is independent of the others: they are found side by side (a second core when
+// the guesses do not already take both) and added to the problem in the points' order, so that the problem,
+// and the solution, are the same on any number of threads.
+int LaserMapping::associate(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_curr,
+                            double max_dist_sq, PoseProblem& problem, Associations& found) const {
+  const int nc = int(corners.size()), n = nc + int(surfs.size());
+  std::vector<Associations::Line> lines(corners.size());
+  std::vector<Associations::Plane> planes(surfs.size());
+  std::vector<char> matched(std::size_t(n), 0);
+#pragma omp parallel for num_threads(cfg_.threads) schedule(dynamic, 64) if (cfg_.threads > 1 && !omp_in_parallel())
+  for (int i = 0; i < n; ++i)
+    matched[std::size_t(i)] = i < nc ? edge_of(corners[std::size_t(i)].xyzd(), T_w_curr, max_dist_sq, lines[std::size_t(i)])
+                                     : plane_of(surfs[std::size_t(i - nc)].xyzd(), T_w_curr, max_dist_sq,
+                                                planes[std::size_t(i - nc)]);
+  for (int i = 0; i < nc; ++i)
+    if (matched[std::size_t(i)]) {
+      const Associations::Line& l = lines[std::size_t(i)];
+      problem.add_point_to_line(l.p, l.a, l.b);
+      found.lines.push_back(l);
+    }
+  for (int i = nc; i < n; ++i)
+    if (matched[std::size_t(i)]) {
+      const Associations::Plane& pl = planes[std::size_t(i - nc)];
+      problem.add_point_to_plane(pl.p, pl.n, pl.d);
+      found.planes.push_back(pl);
+    }
+  return int(found.lines.size() + found.planes.size());
 }
 
 // The smallest eigenvalue of J'J / rows and the number of eigenvalues below min_observability.
@@ -143,8 +158,13 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   const double ms_gather = stage.elapsed_ms();
   stage.reset();
   if (matchable) {
-    edge_tree_.build(map_edges_);
-    plane_tree_.build(map_planes_);
+#pragma omp parallel sections num_threads(2) if (cfg_.threads > 1)
+    {
+#pragma omp section
+      edge_tree_.build(map_edges_);
+#pragma omp section
+      plane_tree_.build(map_planes_);
+    }
   }
   const double ms_index = stage.elapsed_ms();
   stage.reset();
@@ -200,8 +220,9 @@ MappingResult LaserMapping::refine(const PointCloud& corners, const PointCloud& 
     const Pose T_w_curr = pose_from(q_w_curr, t_w_curr);
     PoseProblem problem(q_w_curr, t_w_curr, cfg_.solver);
     found = Associations{};
-    r.edge_matches = add_edges(corners, T_w_curr, max_dist_sq, problem, found);
-    r.plane_matches = add_planes(surfs, T_w_curr, max_dist_sq, problem, found);
+    associate(corners, surfs, T_w_curr, max_dist_sq, problem, found);
+    r.edge_matches = int(found.lines.size());
+    r.plane_matches = int(found.planes.size());
     problem.solve();
   }
   r.T_w_curr = pose_from(q_w_curr, t_w_curr);

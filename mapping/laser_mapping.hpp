@@ -48,7 +48,7 @@ struct MappingConfig {
   double fit_smoothing = 0.1;
   // Truncation of the cost that ranks two initial guesses (MappingResult::score); A-LOAM's Huber scale.
   double score_truncation = 0.1;  // m
-  int threads = 2;                 // the guesses in parallel (1: one after the other; same result)
+  int threads = 2;  // the guesses, or one guess's associations, in parallel (1: one after the other; same result)
   // The wider basin (beyond A-LOAM): A-LOAM's association (5 neighbours within 1 m) converges
   // from about a metre, so a guess farther off (a refused matcher at a turn, frames skipped) is never
   // pulled back. An uncertain guess (process() with wide = true) is first refined with basin_rounds coarse
@@ -156,10 +156,12 @@ class LaserMapping {
     std::vector<Line> lines;
     std::vector<Plane> planes;
   };
-  int add_edges(const PointCloud& corners, const Pose& T_w_curr, double max_dist_sq, PoseProblem& problem,
-                Associations& found) const;
-  int add_planes(const PointCloud& surfs, const Pose& T_w_curr, double max_dist_sq, PoseProblem& problem,
-                 Associations& found) const;
+  // The map's line or plane of one feature point at T_w_curr (false: none within the radius, or no fit).
+  bool edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq, Associations::Line& line) const;
+  bool plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq, Associations::Plane& plane) const;
+  // One round's associations of every feature point, added to the problem in the points' order.
+  int associate(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_curr, double max_dist_sq,
+                PoseProblem& problem, Associations& found) const;
   MappingResult refine(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_guess, bool matchable,
                        bool wide) const;
   // Refines every guess (in parallel) and returns the lowest score's, its index in MappingResult::hypothesis.

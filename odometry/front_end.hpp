@@ -62,6 +62,10 @@ class FrontEnd {
   // The work on the raw scan that needs neither features nor prior (StickyPillars: key-points and pillars),
   // which the pipeline runs beside feature extraction; estimate() of the same scan uses it.
   virtual void prepare(const PointCloud& /*points*/) {}
+  // The work of estimate() that needs the features but not the prior (StickyPillars: the match; A-LOAM: its
+  // whole step), which the pipeline runs ahead, beside the previous scan's mapping (frame pipelining); the
+  // next estimate(), of the same scan, then only decides with the prior. Without it estimate() does it all.
+  virtual void match(const Scan& /*scan*/) {}
   // Drops the reference scan (e.g. after a degenerate scan).
   virtual void reset() = 0;
 };

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "common/log.hpp"
 
@@ -19,7 +20,7 @@ Nearest nearest_within(const KdTree& tree, const Eigen::Vector3f& x, double max_
   std::size_t index = 0;
   float d2 = 0;
   Nearest n;
-  if (tree.knn(x, 1, &index, &d2) == 1 && d2 < max_dist_sq) n = {index, true};
+  if (tree.knn_within(x, 1, max_dist_sq, &index, &d2) == 1) n = {index, true};
   return n;
 }
 
@@ -86,6 +87,17 @@ void LaserOdometry::set_last(const Features& curr) {
   corner_rings_.build(corner_last_);
   surf_rings_.build(surf_last_);
   has_last_ = true;
+}
+
+void LaserOdometry::match(const Scan& scan) {
+  matched_ = estimate(scan.features);
+  has_matched_ = true;
+}
+
+FrontEndResult LaserOdometry::estimate(const Scan& scan, const MotionPrior& /*prior*/) {
+  if (!has_matched_) match(scan);
+  has_matched_ = false;
+  return std::move(matched_);
 }
 
 FrontEndResult LaserOdometry::estimate(const Features& curr) {

@@ -32,10 +32,11 @@ class LaserOdometry : public FrontEnd {
   std::string name() const override { return "loam"; }
   // A-LOAM starts from its own previous frame-to-frame estimate, not from the refined motion: the prior is
   // not used.
-  FrontEndResult estimate(const Scan& scan, const MotionPrior& /*prior*/) override { return estimate(scan.features); }
+  FrontEndResult estimate(const Scan& scan, const MotionPrior& prior) override;
+  void match(const Scan& scan) override;  // the whole step (it needs no prior)
   // The same on the features alone (the registration benchmark, the StickyPillars fallback).
   FrontEndResult estimate(const Features& curr);
-  void reset() override { has_last_ = false; }
+  void reset() override { has_last_ = has_matched_ = false; }
 
  private:
   int add_edges(const PointCloud& sharp, PoseProblem& problem) const;
@@ -50,6 +51,8 @@ class LaserOdometry : public FrontEnd {
   // The estimate, kept between frames: each frame starts from the previous relative motion.
   Eigen::Quaterniond q_last_curr_ = Eigen::Quaterniond::Identity();
   Eigen::Vector3d t_last_curr_ = Eigen::Vector3d::Zero();
+  FrontEndResult matched_;     // match()'s result, taken by the next estimate()
+  bool has_matched_ = false;
 };
 
 }  // namespace sp

@@ -21,13 +21,24 @@ void StickyPillarsFrontEnd::prepare(const PointCloud& points) {
 }
 
 void StickyPillarsFrontEnd::reset() {
-  has_last_ = has_prepared_ = false;
+  has_last_ = has_prepared_ = has_matched_ = false;
   if (loam_) loam_->reset();
 }
 
-FrontEndResult StickyPillarsFrontEnd::fall_back(const Features& curr, const FrontEndResult& predicted,
-                                                const std::string& why) {
-  FrontEndResult r = loam_ ? loam_->estimate(curr) : predicted;
+void StickyPillarsFrontEnd::match(const Scan& scan) {
+  ScanFeatures described = has_prepared_ ? std::move(prepared_) : matcher_.describe(scan.points);
+  has_prepared_ = false;
+  had_last_ = has_last_;
+  last_match_ = had_last_ ? matcher_.match(last_, described) : MatchResult{};
+  last_ = std::move(described);  // this scan is the next pair's source
+  has_last_ = true;
+  // The fallback sees every scan, whatever the gate decides, to keep its reference current.
+  if (loam_) loam_result_ = loam_->estimate(scan.features);
+  has_matched_ = true;
+}
+
+FrontEndResult StickyPillarsFrontEnd::fall_back(const FrontEndResult& predicted, const std::string& why) const {
+  FrontEndResult r = loam_ ? loam_result_ : predicted;
   r.status = FrontEndStatus::tracked;
   r.fallback = true;
   r.fallback_reason = why;
@@ -35,36 +46,29 @@ FrontEndResult StickyPillarsFrontEnd::fall_back(const Features& curr, const Fron
 }
 
 FrontEndResult StickyPillarsFrontEnd::estimate(const Scan& scan, const MotionPrior& prior) {
-  const Features& curr = scan.features;
+  if (!has_matched_) match(scan);
+  has_matched_ = false;
   const FrontEndResult predicted = FrontEndResult::from_motion(prior.T_last_curr);  // the last refined motion
-  ScanFeatures described = has_prepared_ ? std::move(prepared_) : matcher_.describe(scan.points);
-  has_prepared_ = false;
-  const bool had_last = has_last_;
-  last_match_ = had_last ? matcher_.match(last_, described) : MatchResult{};
-  last_ = std::move(described);  // this scan is the next pair's source
-  has_last_ = true;
-  if (!had_last) {
+  if (!had_last_) {
     // The first scan, or the first after a reset: nothing to match. The prediction stands in (identity at
-    // the start), and the A-LOAM fallback takes this scan as its reference.
-    if (loam_) loam_->estimate(curr);
+    // the start), and the A-LOAM fallback has taken this scan as its reference.
     FrontEndResult r = predicted;
     r.status = FrontEndStatus::initialising;
     return r;
   }
-  if (!last_match_.ok()) return fall_back(curr, predicted, "matcher: " + to_string(last_match_.status));
+  if (!last_match_.ok()) return fall_back(predicted, "matcher: " + to_string(last_match_.status));
 
   const Pose T(last_match_.T_a_b);  // maps the current scan (B) into the last one (A): T_last_curr
   if (prior.known) {
     const PoseGap gap = pose_gap(predicted.T_last_curr(), T);
     if (gap.exceeds(cfg_.max_prediction_gap_m, cfg_.max_prediction_gap_deg)) {
-      FrontEndResult r = fall_back(curr, predicted,
-                                   "matcher disagrees with the motion prediction by " + std::to_string(gap.metres) +
-                                       " m, " + std::to_string(gap.degrees) + " deg");
+      FrontEndResult r = fall_back(predicted, "matcher disagrees with the motion prediction by " +
+                                                  std::to_string(gap.metres) + " m, " + std::to_string(gap.degrees) +
+                                                  " deg");
       r.alternatives.push_back(T);  // the map may still find the matcher right (a wrong prediction at a turn)
       return r;
     }
   }
-  if (loam_) loam_->estimate(curr);  // keeps the fallback's reference scan current
   FrontEndResult r = FrontEndResult::from_motion(T);
   r.status = FrontEndStatus::tracked;
   r.matches = int(last_match_.matches.size());

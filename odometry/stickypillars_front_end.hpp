@@ -62,13 +62,14 @@ class StickyPillarsFrontEnd : public FrontEnd {
   std::string name() const override { return "stickypillars"; }
   FrontEndResult estimate(const Scan& scan, const MotionPrior& prior) override;
   void prepare(const PointCloud& points) override;  // describes the scan (key-points + pillars)
+  void match(const Scan& scan) override;             // matches it with the last scan (and runs the fallback)
   void reset() override;
 
   const StickyPillarsMatcher& matcher() const { return matcher_; }
   const MatchResult& last_match() const { return last_match_; }
 
  private:
-  FrontEndResult fall_back(const Features& curr, const FrontEndResult& predicted, const std::string& why);
+  FrontEndResult fall_back(const FrontEndResult& predicted, const std::string& why) const;
 
   StickyPillarsFrontEndConfig cfg_;
   StickyPillarsMatcher matcher_;
@@ -76,7 +77,10 @@ class StickyPillarsFrontEnd : public FrontEnd {
   ScanFeatures last_;                    // the previous scan's key-points and pillars (reused as the source)
   ScanFeatures prepared_;                // this scan's, from prepare()
   bool has_last_ = false, has_prepared_ = false;
+  // match()'s results, taken by the next estimate(): whether there was a last scan, the match, the fallback's.
+  bool has_matched_ = false, had_last_ = false;
   MatchResult last_match_;
+  FrontEndResult loam_result_;
 };
 
 }  // namespace sp

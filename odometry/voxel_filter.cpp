@@ -30,7 +30,12 @@ PointCloud voxel_downsample(const PointCloud& cloud, double leaf) {
   const double inv_leaf = 1.0 / leaf;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) keyed[i] = {voxel_key(cloud[i], inv_leaf), std::uint32_t(i)};
-  std::sort(keyed.begin(), keyed.end());
+  // A map cube is filtered again after each insertion: its old points, one a voxel, come first and already in
+  // key order (this function's output order). Only the rest is sorted, then merged: the same order as a
+  // full sort, in a fraction of its time.
+  const auto unsorted = std::is_sorted_until(keyed.begin(), keyed.end());
+  std::sort(unsorted, keyed.end());
+  std::inplace_merge(keyed.begin(), unsorted, keyed.end());
 
   PointCloud out;
   out.reserve(cloud.size() / 2);

@@ -1,7 +1,11 @@
 #include "pipeline/odometry_pipeline.hpp"
 
+#include <algorithm>
 #include <exception>
+#include <future>
+#include <string>
 
+#include "common/error.hpp"
 #include "common/log.hpp"
 
 namespace sp {
@@ -21,17 +25,33 @@ void OdometryPipeline::warn(const std::string& message) {
   log_warn("frame " + std::to_string(frames_) + ": " + message);
 }
 
-Features OdometryPipeline::extract_and_prepare(const PointCloud& cloud) {
+void OdometryPipeline::ScanWork::identify(const PointCloud& cloud) {
+  points = cloud.size();
+  if (cloud.empty()) return;
+  const PointXYZI &a = cloud.front(), &b = cloud.back();
+  first[0] = a.x, first[1] = a.y, first[2] = a.z;
+  last[0] = b.x, last[1] = b.y, last[2] = b.z;
+}
+
+bool OdometryPipeline::ScanWork::same_scan(const PointCloud& cloud) const {
+  ScanWork other;
+  other.identify(cloud);
+  return other.points == points && std::equal(first, first + 3, other.first) && std::equal(last, last + 3, other.last);
+}
+
+OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud) {
+  ScanWork w;
+  w.identify(cloud);
+  Stopwatch stage;
   // Two independent parts of the scan's work side by side; an exception of either is rethrown here, never
   // lost inside the parallel region.
-  Features features;
   std::exception_ptr failure[2];
 #pragma omp parallel sections num_threads(2) if (cfg_.threads > 1)
   {
 #pragma omp section
     {
       try {
-        features = extract_features(cloud, cfg_.features);
+        w.features = extract_features(cloud, cfg_.features);
       } catch (...) {
         failure[0] = std::current_exception();
       }
@@ -47,32 +67,67 @@ Features OdometryPipeline::extract_and_prepare(const PointCloud& cloud) {
   }
   for (const std::exception_ptr& e : failure)
     if (e) std::rethrow_exception(e);
-  return features;
+  w.ms_features = stage.elapsed_ms();
+  stage.reset();
+  // Degenerate scan (empty, tiny, or blinded): the front-end restarts its reference on the next good scan.
+  w.degenerate = w.features.less_sharp.size() + w.features.less_flat.size() < std::size_t(cfg_.min_feature_points);
+  if (w.degenerate) front_end_->reset();
+  else front_end_->match(Scan{cloud, w.features});
+  w.ms_match = stage.elapsed_ms();
+  return w;
 }
 
-FrameResult OdometryPipeline::process(const PointCloud& cloud) {
+FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud* next) {
   FrameResult r;
   Stopwatch total, stage;
-  const Features features = extract_and_prepare(cloud);
-  r.ms_features = stage.elapsed_ms();
+  ScanWork work;
+  if (ahead_) {
+    work = std::move(*ahead_);
+    ahead_.reset();
+    if (work.failure) std::rethrow_exception(work.failure);
+    if (!work.same_scan(cloud))
+      throw Error("odometry pipeline: scan " + std::to_string(frames_) + " is not the `next` scan given with scan " +
+                  std::to_string(frames_ - 1) + " (" + std::to_string(cloud.size()) + " points, expected " +
+                  std::to_string(work.points) + ")");
+  } else {
+    work = work_on(cloud);
+  }
+  const Features& features = work.features;
+  r.ms_features = work.ms_features;
   r.sharp = features.sharp.size();
   r.flat = features.flat.size();
   r.less_sharp = features.less_sharp.size();
   r.less_flat = features.less_flat.size();
 
-  if (features.less_sharp.size() + features.less_flat.size() < std::size_t(cfg_.min_feature_points)) {
+  FrontEndResult fe;
+  if (!work.degenerate) {
+    stage.reset();
+    fe = front_end_->estimate(Scan{cloud, features}, motion_.prior());  // matched already: decides with the prior
+    r.ms_front_end = work.ms_match + stage.elapsed_ms();
+  }
+  // The next scan's own work beside this one's mapping; the front-end has decided on this scan, so the next
+  // one's match may replace its state. The future's destructor waits, should the mapping throw.
+  std::future<ScanWork> next_work;
+  if (next != nullptr && cfg_.threads > 1)
+    next_work = std::async(std::launch::async, [this, next] {
+      try {
+        return work_on(*next);
+      } catch (...) {
+        ScanWork failed;
+        failed.failure = std::current_exception();
+        return failed;
+      }
+    });
+
+  if (work.degenerate) {
     // Degenerate scan (empty, tiny, or blinded): keep the constant-velocity prediction from the refined
     // motion, and restart the front-end's reference on the next good scan.
     r.degenerate = true;
     warn("degenerate scan (" + std::to_string(cloud.size()) + " points, " +
          std::to_string(r.less_sharp + r.less_flat) + " feature points): pose predicted");
-    front_end_->reset();
     r.T_w_curr = motion_.predict(T_w_last_);
     r.T_wodom_curr = mapping_.T_wmap_wodom().inverse() * r.T_w_curr;
   } else {
-    stage.reset();
-    const FrontEndResult fe = front_end_->estimate(Scan{cloud, features}, motion_.prior());
-    r.ms_front_end = stage.elapsed_ms();
     r.front_end = fe.status;
     r.fallback = fe.fallback;
     if (fe.fallback) {
@@ -129,6 +184,7 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud) {
   timings_.features.add(r.ms_features);
   timings_.front_end.add(r.ms_front_end);
   timings_.mapping.add(r.ms_mapping);
+  if (next_work.valid()) ahead_ = std::make_unique<ScanWork>(next_work.get());
   timings_.total.add(total.elapsed_ms());
   return r;
 }

@@ -3,6 +3,7 @@
 // constant velocity, StickyPillars) for the odometry pose from the motion model's prior, the gating policy's
 // guesses, and A-LOAM scan-to-map mapping for the refined pose T_w_curr (../shared/reference/aloam.md).
 #include <cstddef>
+#include <exception>
 #include <memory>
 #include <string>
 
@@ -50,7 +51,11 @@ class OdometryPipeline {
   explicit OdometryPipeline(const PipelineConfig& cfg, std::size_t frame_skip = 1);
   ~OdometryPipeline();
 
-  FrameResult process(const PointCloud& cloud);
+  // The pose of `cloud`, the scan after the last one processed. With `next` (the scan the following call will
+  // get, which the caller has already read) and threads > 1, that scan's own work (features, the front-end's
+  // preparation and match) runs beside this scan's mapping (frame pipelining, as A-LOAM's odometry and mapping
+  // nodes overlap): the same poses, in less time. Throws sp::Error when the following call gets another scan.
+  FrameResult process(const PointCloud& cloud, const PointCloud* next = nullptr);
 
   std::size_t frames() const { return frames_; }
   // Degenerate scans, front-end frames with few correspondences, and scans (after the first mapped one)
@@ -71,8 +76,19 @@ class OdometryPipeline {
 
  private:
   OdometryPipeline(const PipelineConfig& cfg, FrontEndSetup setup);
-  // A-LOAM's features of the scan, and beside them the front-end's preparation (PipelineConfig::threads).
-  Features extract_and_prepare(const PointCloud& cloud);
+  // A scan's work that needs neither the map nor the motion model: A-LOAM's features, beside them the
+  // front-end's preparation (PipelineConfig::threads), then its match (or its reset, for a degenerate scan).
+  struct ScanWork {
+    Features features;
+    bool degenerate = false;
+    double ms_features = 0, ms_match = 0;
+    std::size_t points = 0;  // the scan's identity, checked when it was worked ahead (ScanWork::same_scan)
+    float first[3] = {0, 0, 0}, last[3] = {0, 0, 0};
+    std::exception_ptr failure;  // thrown by the work ahead; rethrown where the scan is processed
+    void identify(const PointCloud& cloud);
+    bool same_scan(const PointCloud& cloud) const;
+  };
+  ScanWork work_on(const PointCloud& cloud);
   void warn(const std::string& message);
 
   PipelineConfig cfg_;
@@ -85,6 +101,7 @@ class OdometryPipeline {
   std::size_t second_guesses_ = 0, second_guesses_kept_ = 0, widened_ = 0, rescued_ = 0;
   bool last_poor_fit_ = false;  // the last mapped scan fit poorly: the next guess is uncertain
   std::size_t mapped_frames_ = 0;  // scans added to the map
+  std::unique_ptr<ScanWork> ahead_;  // the next scan's work, done beside this one's mapping
   PipelineTimings timings_;
 };
 

@@ -6,6 +6,7 @@ function(sp_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+sp_test(test_kdtree sp_common)
 sp_test(test_kitti_io sp_data)
 sp_test(test_sequence sp_data)
 sp_test(test_simulator sp_simulator)

@@ -69,6 +69,27 @@ TEST(LoamMapping, ConvergesFromAPerturbedStart) {
   expect_refined(converging, features_b, truth * perturbation(0.4, 2.0), truth, 0.02, 0.05);
 }
 
+// The associations of a round are found on two threads and added in the points' order: the same pose, to
+// the last bit, as on one thread, for one guess and for two refined side by side.
+TEST(LoamMapping, ThreadsDoNotChangeTheResult) {
+  const auto [features_a, features_b, truth] = street_pair();
+  sp::Pose T[2][2];
+  for (int threads : {1, 2}) {
+    sp::MappingConfig cfg;
+    cfg.threads = threads;
+    sp::LaserMapping one(cfg), two(cfg);
+    one.process(features_a, sp::Pose::Identity());
+    two.process(features_a, sp::Pose::Identity());
+    const sp::Pose start = truth * perturbation(0.3, 1.5), other = truth * perturbation(0.1, 0.5);
+    T[threads - 1][0] = one.process(features_b, start).T_w_curr;
+    T[threads - 1][1] = two.process(features_b, start, &other).T_w_curr;
+  }
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_TRUE(T[0][k].matrix() == T[1][k].matrix()) << "guesses: " << k + 1;
+    EXPECT_LT((T[1][k].inverse() * truth).translation().norm(), 0.1);
+  }
+}
+
 TEST(LoamMapping, TheMapDecidesBetweenTwoGuesses) {
   const auto [features_a, features_b, truth] = street_pair();
   // 2 m / 8 deg off: beyond what two rounds recover (a wrong matcher pose); 0.1 m / 0.5 deg: a good one.

@@ -9,6 +9,7 @@
 
 #include "apps/odom_config.hpp"
 #include "common/config.hpp"
+#include "common/error.hpp"
 #include "common/log.hpp"
 #include "pipeline/odometry_pipeline.hpp"
 #include "simulator/simulator.hpp"
@@ -123,6 +124,58 @@ TEST(StickyPillarsPipeline, FallbackOnAFeaturelessScan) {
   EXPECT_LE(pipeline.fallbacks(), 4u);
   EXPECT_FALSE(fell_back[20]);  // back on the matcher
   sp::set_log_level(sp::LogLevel::info);
+}
+
+// Frame pipelining (process with the next scan) overlaps a scan's own work with the previous scan's
+// mapping: the poses and counts must be exactly those of one scan at a time, through a degenerate scan (the
+// front-end's reset) and a featureless one (StickyPillars' fallback).
+TEST(FramePipelining, SamePosesAsOneScanAtATime) {
+  sp::set_log_level(sp::LogLevel::error);
+  sp::SimulatorConfig sim_cfg = sp::load_simulator_config("", "urban");
+  sim_cfg.frames = 20;
+  sim_cfg.seed = 11;
+  auto sim = sp::ScanSimulator::procedural(sim_cfg);
+  std::vector<sp::PointCloud> scans;
+  for (std::size_t i = 0; i < 20; ++i) scans.push_back(i == 8 ? sp::PointCloud{} : sim->render(i));
+  for (int ring = 0; ring < 40; ++ring)  // scan 12: a featureless floor, which the matcher refuses
+    for (int k = 0; k < 1500; ++k) {
+      const double az = 2 * M_PI * k / 1500, r = 6.0 + 0.5 * ring;
+      if (ring == 0 && k == 0) scans[12].clear();
+      scans[12].push_back({float(r * std::cos(az)), float(r * std::sin(az)), -1.73f, 0.3f});
+    }
+  for (const std::string frontend : {"loam", "stickypillars"}) {
+    sp::PipelineConfig cfg;
+    cfg.frontend = frontend;
+    sp::OdometryPipeline one(cfg), overlapped(cfg);
+    for (std::size_t i = 0; i < scans.size(); ++i) {
+      const sp::FrameResult a = one.process(scans[i]);
+      const sp::FrameResult b = overlapped.process(scans[i], i + 1 < scans.size() ? &scans[i + 1] : nullptr);
+      EXPECT_TRUE(a.T_w_curr.matrix() == b.T_w_curr.matrix()) << frontend << " frame " << i;
+      EXPECT_EQ(a.degenerate, b.degenerate);
+      EXPECT_EQ(a.fallback, b.fallback);
+    }
+    EXPECT_EQ(one.warnings(), overlapped.warnings()) << frontend;
+    EXPECT_EQ(one.fallbacks(), overlapped.fallbacks()) << frontend;
+    EXPECT_GE(one.warnings(), 1u);  // the empty scan
+    if (frontend == "stickypillars") EXPECT_GE(one.fallbacks(), 1u);  // the floor
+  }
+  sp::set_log_level(sp::LogLevel::info);
+}
+
+// A caller that announces one scan and then gives another gets an error, not poses from the wrong match.
+TEST(FramePipelining, AnotherScanThanTheAnnouncedOneIsAnError) {
+  sp::SimulatorConfig sim_cfg = sp::load_simulator_config("", "urban");
+  sim_cfg.frames = 3;
+  auto sim = sp::ScanSimulator::procedural(sim_cfg);
+  const sp::PointCloud a = sim->render(0), b = sim->render(1), c = sim->render(2);
+  sp::OdometryPipeline pipeline(loam_config());
+  pipeline.process(a, &b);
+  try {
+    pipeline.process(c);
+    FAIL() << "no error";
+  } catch (const sp::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not the `next` scan"), std::string::npos) << e.what();
+  }
 }
 
 TEST(LoamPipeline, EmptyAndTinyScansKeepThePredictedPose) {
