@@ -11,6 +11,8 @@ dataset:
 
 frontend: loam         # loam (A-LOAM frame-to-frame) | cv (constant velocity, F-LOAM style) | stickypillars (configs/stickypillars.yaml)
 min_feature_points: 100  # fewer less-sharp + less-flat points: degenerate scan, pose predicted, warning counted
+elevation_correction_deg: 0.205  # not A-LOAM: KITTI's HDL-64E reports points too low by this elevation (IMLS-SLAM,
+                       # KISS-ICP); every scan is corrected first (data/elevation_correction.hpp). 0: another sensor
 threads: 2             # 2: the front-end's preparation (StickyPillars' key-points, pillars) beside feature extraction
 
 features:              # scan registration (section 1)

@@ -7,6 +7,7 @@
 
 #include "common/error.hpp"
 #include "common/log.hpp"
+#include "data/elevation_correction.hpp"
 
 namespace sp {
 
@@ -26,7 +27,7 @@ void OdometryPipeline::warn(const std::string& message) {
 }
 
 void OdometryPipeline::ScanWork::identify(const PointCloud& cloud) {
-  points = cloud.size();
+  size = cloud.size();
   if (cloud.empty()) return;
   const PointXYZI &a = cloud.front(), &b = cloud.back();
   first[0] = a.x, first[1] = a.y, first[2] = a.z;
@@ -36,13 +37,15 @@ void OdometryPipeline::ScanWork::identify(const PointCloud& cloud) {
 bool OdometryPipeline::ScanWork::same_scan(const PointCloud& cloud) const {
   ScanWork other;
   other.identify(cloud);
-  return other.points == points && std::equal(first, first + 3, other.first) && std::equal(last, last + 3, other.last);
+  return other.size == size && std::equal(first, first + 3, other.first) && std::equal(last, last + 3, other.last);
 }
 
 OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud) {
   ScanWork w;
   w.identify(cloud);
   Stopwatch stage;
+  w.points = cloud;
+  correct_elevation(w.points, cfg_.elevation_correction_deg);
   // Two independent parts of the scan's work side by side; an exception of either is rethrown here, never
   // lost inside the parallel region.
   std::exception_ptr failure[2];
@@ -51,7 +54,7 @@ OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud) {
 #pragma omp section
     {
       try {
-        w.features = extract_features(cloud, cfg_.features);
+        w.features = extract_features(w.points, cfg_.features);
       } catch (...) {
         failure[0] = std::current_exception();
       }
@@ -59,7 +62,7 @@ OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud) {
 #pragma omp section
     {
       try {
-        front_end_->prepare(cloud);
+        front_end_->prepare(w.points);
       } catch (...) {
         failure[1] = std::current_exception();
       }
@@ -72,7 +75,7 @@ OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud) {
   // Degenerate scan (empty, tiny, or blinded): the front-end restarts its reference on the next good scan.
   w.degenerate = w.features.less_sharp.size() + w.features.less_flat.size() < std::size_t(cfg_.min_feature_points);
   if (w.degenerate) front_end_->reset();
-  else front_end_->match(Scan{cloud, w.features});
+  else front_end_->match(Scan{w.points, w.features});
   w.ms_match = stage.elapsed_ms();
   return w;
 }
@@ -88,7 +91,7 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
     if (!work.same_scan(cloud))
       throw Error("odometry pipeline: scan " + std::to_string(frames_) + " is not the `next` scan given with scan " +
                   std::to_string(frames_ - 1) + " (" + std::to_string(cloud.size()) + " points, expected " +
-                  std::to_string(work.points) + ")");
+                  std::to_string(work.size) + ")");
   } else {
     work = work_on(cloud);
   }
@@ -102,7 +105,7 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
   FrontEndResult fe;
   if (!work.degenerate) {
     stage.reset();
-    fe = front_end_->estimate(Scan{cloud, features}, motion_.prior());  // matched already: decides with the prior
+    fe = front_end_->estimate(Scan{work.points, features}, motion_.prior());  // matched already: decides with the prior
     r.ms_front_end = work.ms_match + stage.elapsed_ms();
   }
   // The next scan's own work beside this one's mapping; the front-end has decided on this scan, so the next

@@ -79,10 +79,11 @@ class OdometryPipeline {
   // A scan's work that needs neither the map nor the motion model: A-LOAM's features, beside them the
   // front-end's preparation (PipelineConfig::threads), then its match (or its reset, for a degenerate scan).
   struct ScanWork {
+    PointCloud points;  // the scan, its elevation corrected (PipelineConfig::elevation_correction_deg)
     Features features;
     bool degenerate = false;
     double ms_features = 0, ms_match = 0;
-    std::size_t points = 0;  // the scan's identity, checked when it was worked ahead (ScanWork::same_scan)
+    std::size_t size = 0;  // the scan's identity, checked when it was worked ahead (ScanWork::same_scan)
     float first[3] = {0, 0, 0}, last[3] = {0, 0, 0};
     std::exception_ptr failure;  // thrown by the work ahead; rethrown where the scan is processed
     void identify(const PointCloud& cloud);

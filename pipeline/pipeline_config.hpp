@@ -17,6 +17,9 @@ struct PipelineConfig {
   // constant-velocity prediction (last refined motion), it is neither matched nor mapped, and a warning
   // is counted.
   int min_feature_points = 100;
+  // Beyond A-LOAM: KITTI's elevation artefact undone before anything reads the scan (data/elevation_correction.hpp;
+  // IMLS-SLAM's and KISS-ICP's 0.205 deg, which the simulator's sensor reproduces). 0 for a sensor without it.
+  double elevation_correction_deg = 0.205;
   // 2: the front-end's preparation (StickyPillars: key-points and pillars) runs beside feature extraction, on
   // a second core; 1: one after the other (the same poses).
   int threads = 2;
@@ -33,6 +36,7 @@ struct PipelineConfig {
   void visit(V& v) {
     v("frontend", frontend);
     v("min_feature_points", min_feature_points, {0, 10000000});
+    v("elevation_correction_deg", elevation_correction_deg, {-2, 2});
     v("threads", threads, {1, 2});
     v.section("features", features);
     v.section("odometry", odometry);

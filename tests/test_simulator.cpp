@@ -7,6 +7,7 @@
 #include <iterator>
 
 #include "common/error.hpp"
+#include "data/elevation_correction.hpp"
 #include "data/frames.hpp"
 #include "data/kitti_io.hpp"
 #include "data/rings.hpp"
@@ -35,6 +36,34 @@ MeshSet ground_plane(float albedo) {
   MeshSet m;
   m.add_quad(Material::asphalt, {-300, -300, 0}, {300, -300, 0}, {300, 300, 0}, {-300, 300, 0}, albedo);
   return m;
+}
+
+// KITTI's elevation artefact, as the simulator's sensor reproduces it, is what correct_elevation undoes:
+// the corrected scan of a biased sensor is the scan of an unbiased one, point for point.
+TEST(SimulatorRayCast, ElevationCorrectionUndoesTheSensorsBias) {
+  SimulatorConfig cfg;
+  cfg.sensor.range_noise_sigma = 0;
+  cfg.sensor.dropout_probability = 0;
+  ASSERT_NEAR(cfg.sensor.elevation_bias_deg, 0.205, 1e-12);  // the pipeline's default correction
+  auto biased = static_scene(ground_plane(0.5f), cfg);
+  cfg.sensor.elevation_bias_deg = 0;
+  auto exact = static_scene(ground_plane(0.5f), cfg);
+  PointCloud corrected = biased->render(0);
+  const PointCloud truth = exact->render(0);
+  ASSERT_EQ(corrected.size(), truth.size());
+  ASSERT_GT(truth.size(), 1000u);
+  double before = 0, after = 0;
+  correct_elevation(corrected, 0.205);
+  const PointCloud raw = biased->render(0);
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    before = std::max(before, double((raw[i].xyz() - truth[i].xyz()).norm()));
+    after = std::max(after, double((corrected[i].xyz() - truth[i].xyz()).norm()));
+  }
+  EXPECT_GT(before, 0.05);  // far ground points sink by range x 0.0036
+  EXPECT_LT(after, 2e-4);
+  PointCloud vertical{{0, 0, 5, 0}};
+  correct_elevation(vertical, 0.205);  // on the z axis: no azimuth, left as it is
+  EXPECT_EQ(vertical[0].z, 5.f);
 }
 
 TEST(SimulatorRayCast, PlaneRangesAreExactWithoutNoise) {

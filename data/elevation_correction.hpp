@@ -1,0 +1,16 @@
+#pragma once
+// KITTI's HDL-64E scans report every point slightly too low: the elevation of each beam is off by about
+// 0.2 deg (Deschaud, IMLS-SLAM, ICRA 2018; KISS-ICP corrects it by default, 0.205 deg). Uncorrected, the
+// ground seen far ahead and far behind bends down by range x 0.0036, and a scan-to-map fit turns that into a
+// steady pitch drift (measured on simulated sequences, whose sensor has the same bias: -0.002 to -0.007 deg
+// a frame about the lateral axis, most of A-LOAM's t_rel). The simulator reproduces the bias
+// (sensor.elevation_bias_deg), so the same correction fits both.
+#include "common/point_cloud.hpp"
+
+namespace sp {
+
+// Rotates every point by `degrees` about the horizontal axis normalize(p x z), raising it (the correction of
+// IMLS-SLAM and KISS-ICP); points on the z axis are left as they are. 0: the cloud unchanged.
+void correct_elevation(PointCloud& cloud, double degrees);
+
+}  // namespace sp
