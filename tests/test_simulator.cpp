@@ -6,6 +6,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "common/config.hpp"
 #include "common/error.hpp"
 #include "data/elevation_correction.hpp"
 #include "data/frames.hpp"
@@ -385,6 +386,28 @@ TEST(SimulatorRoute, HighwayIsFastAndSmooth) {
   EXPECT_LE(vmax, 25.0);
   EXPECT_GT(vmin, 12.0);
   EXPECT_LT(max_pitch, std::atan(cfg.world.max_slope) + 0.005);
+}
+
+// The profiles are data read over the urban defaults: each sets its own keys, and the effective config of
+// every profile (what sp_simulate --print-config prints) loads back unchanged, its values within range.
+TEST(SimulatorProfiles, EachProfileSetsItsKeysAndItsConfigLoadsBack) {
+  const SimulatorConfig urban = load_simulator_config("", "urban");
+  EXPECT_EQ(config_to_yaml(urban.world), config_to_yaml(WorldConfig{}));
+  const SimulatorConfig highway = load_simulator_config("", "highway");
+  EXPECT_EQ(highway.world.lanes_same, 3);
+  EXPECT_TRUE(highway.world.guard_rails);
+  EXPECT_FALSE(highway.route.grid);
+  EXPECT_DOUBLE_EQ(highway.route.cruise_speed, 23.0);
+  EXPECT_DOUBLE_EQ(load_simulator_config("", "residential").world.parking_width, 2.2);
+  EXPECT_DOUBLE_EQ(load_simulator_config("", "country").route.speed_variation, 0.15);
+  const auto dir = temp_dir("profiles");
+  for (const std::string profile : {"urban", "residential", "highway", "country"}) {
+    const SimulatorConfig cfg = load_simulator_config("", profile);
+    const std::string file = (dir / (profile + ".yaml")).string();
+    write_text_file(file, config_to_yaml(cfg));
+    EXPECT_EQ(config_to_yaml(load_simulator_config(file)), config_to_yaml(cfg)) << profile;
+  }
+  EXPECT_THROW(load_simulator_config("", "moon"), Error);
 }
 
 TEST(SimulatorWorld, TrafficMovesAlongTheRoad) {
