@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "apps/odom_config.hpp"
@@ -29,6 +30,25 @@ sp::PipelineConfig loam_config() {
   sp::PipelineConfig cfg;
   cfg.frontend = "loam";
   return cfg;
+}
+
+// The urban test world (seed 11) of `frames` frames.
+std::unique_ptr<sp::ScanSimulator> urban_simulator(int frames) {
+  sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
+  cfg.frames = frames;
+  cfg.seed = 11;
+  return sp::ScanSimulator::procedural(cfg);
+}
+
+// A flat ground disc of 40 rings: no structure for the matcher.
+sp::PointCloud featureless_floor() {
+  sp::PointCloud flat;
+  for (int ring = 0; ring < 40; ++ring)
+    for (int k = 0; k < 1500; ++k) {
+      const double az = 2 * M_PI * k / 1500, r = 6.0 + 0.5 * ring;
+      flat.push_back({float(r * std::cos(az)), float(r * std::sin(az)), -1.73f, 0.3f});
+    }
+  return flat;
 }
 
 Drift run_sequence(const std::string& profile, int frames, const std::string& frontend, int skip = 1) {
@@ -100,16 +120,8 @@ TEST(StickyPillarsPipeline, DriftAtFrameDeltaOneAndThree) {
 // counts it, and the run continues on the matcher afterwards.
 TEST(StickyPillarsPipeline, FallbackOnAFeaturelessScan) {
   sp::set_log_level(sp::LogLevel::error);
-  sp::SimulatorConfig sim_cfg = sp::load_simulator_config("", "urban");
-  sim_cfg.frames = 30;
-  sim_cfg.seed = 11;
-  auto sim = sp::ScanSimulator::procedural(sim_cfg);
-  sp::PointCloud flat;
-  for (int ring = 0; ring < 40; ++ring)
-    for (int k = 0; k < 1500; ++k) {
-      const double az = 2 * M_PI * k / 1500, r = 6.0 + 0.5 * ring;
-      flat.push_back({float(r * std::cos(az)), float(r * std::sin(az)), -1.73f, 0.3f});
-    }
+  auto sim = urban_simulator(30);
+  const sp::PointCloud flat = featureless_floor();
   sp::PipelineConfig cfg;
   cfg.frontend = "stickypillars";
   sp::OdometryPipeline pipeline(cfg);
@@ -131,18 +143,10 @@ TEST(StickyPillarsPipeline, FallbackOnAFeaturelessScan) {
 // front-end's reset) and a featureless one (StickyPillars' fallback).
 TEST(FramePipelining, SamePosesAsOneScanAtATime) {
   sp::set_log_level(sp::LogLevel::error);
-  sp::SimulatorConfig sim_cfg = sp::load_simulator_config("", "urban");
-  sim_cfg.frames = 20;
-  sim_cfg.seed = 11;
-  auto sim = sp::ScanSimulator::procedural(sim_cfg);
+  auto sim = urban_simulator(20);
   std::vector<sp::PointCloud> scans;
   for (std::size_t i = 0; i < 20; ++i) scans.push_back(i == 8 ? sp::PointCloud{} : sim->render(i));
-  for (int ring = 0; ring < 40; ++ring)  // scan 12: a featureless floor, which the matcher refuses
-    for (int k = 0; k < 1500; ++k) {
-      const double az = 2 * M_PI * k / 1500, r = 6.0 + 0.5 * ring;
-      if (ring == 0 && k == 0) scans[12].clear();
-      scans[12].push_back({float(r * std::cos(az)), float(r * std::sin(az)), -1.73f, 0.3f});
-    }
+  scans[12] = featureless_floor();  // which the matcher refuses
   for (const std::string frontend : {"loam", "stickypillars"}) {
     sp::PipelineConfig cfg;
     cfg.frontend = frontend;
