@@ -71,8 +71,8 @@ int main(int argc, char** argv) {
     std::printf("status: %s\n", sp::to_string(r.status).c_str());
     if (r.ok()) {
       std::printf("T_a_b:\n");
-      for (int i = 0; i < 4; ++i)
-        std::printf("  % .6f % .6f % .6f % .6f\n", r.T_a_b(i, 0), r.T_a_b(i, 1), r.T_a_b(i, 2), r.T_a_b(i, 3));
+      const Eigen::Matrix4d& T = r.T_a_b.matrix();
+      for (int i = 0; i < 4; ++i) std::printf("  % .6f % .6f % .6f % .6f\n", T(i, 0), T(i, 1), T(i, 2), T(i, 3));
     }
     const sp::MatchTimings& t = r.timings;
     std::printf("time [ms]: key-points %.1f, pillars %.1f, network %.1f, Sinkhorn %.1f, matches %.1f, pose %.1f, "
@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
       j["status"] = sp::to_string(r.status);
       j["matches"] = r.matches.size();
       j["inliers"] = r.inliers;
-      j["T_a_b"] = row_major(r.T_a_b);
+      j["T_a_b"] = row_major(r.T_a_b.matrix());
       j["inlier_rmse"] = r.inlier_rmse;
       j["keypoints_a"] = r.keypoints_a.size();
       j["keypoints_b"] = r.keypoints_b.size();

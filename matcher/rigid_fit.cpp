@@ -127,7 +127,7 @@ RobustPose robust_pose(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, con
     out.status = PoseStatus::degenerate;
     return out;
   }
-  out.T_a_b = T;
+  out.T_a_b.matrix() = T;
   out.status = PoseStatus::ok;
   return out;
 }

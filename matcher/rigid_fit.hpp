@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "common/pose.hpp"
 #include "matcher/matcher_config.hpp"
 
 namespace sp {
@@ -20,8 +21,8 @@ std::string to_string(PoseStatus s);
 
 struct RobustPose {
   PoseStatus status = PoseStatus::too_few_matches;
-  Eigen::Matrix4d T_a_b = Eigen::Matrix4d::Identity();  // valid only when status == ok
-  std::vector<bool> inlier;                              // a flag a correspondence
+  Pose T_a_b = Pose::Identity();  // valid only when status == ok
+  std::vector<bool> inlier;       // a flag a correspondence
   int inliers = 0;
   double rmse = 0;  // of the inliers after the last refit, m
 };

@@ -29,7 +29,7 @@ struct MatchResult {
   Keypoints keypoints_a, keypoints_b;
   std::vector<Match> matches;  // mutual, confidence >= matching.min_confidence
   PoseStatus status = PoseStatus::too_few_keypoints;
-  Eigen::Matrix4d T_a_b = Eigen::Matrix4d::Identity();  // valid only when status == ok
+  Pose T_a_b = Pose::Identity();  // valid only when status == ok
   std::vector<bool> inlier;  // one flag a match
   int inliers = 0;
   double inlier_rmse = 0;

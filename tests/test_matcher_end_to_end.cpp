@@ -48,9 +48,9 @@ TEST(MatcherEndToEnd, RandomWeightsGiveAStatus) {
   for (const Match& x : r.matches) EXPECT_GE(x.confidence, cfg.matching.min_confidence);
   if (r.ok()) {
     EXPECT_GE(r.inliers, cfg.pose.min_inliers);
-    EXPECT_TRUE(is_rigid(r.T_a_b.topLeftCorner<3, 3>(), 1e-6));
+    EXPECT_TRUE(is_rigid(r.T_a_b.linear(), 1e-6));
   } else {
-    EXPECT_TRUE(r.T_a_b.isIdentity());  // a refusal never carries a pose
+    EXPECT_TRUE(r.T_a_b.matrix().isIdentity());  // a refusal never carries a pose
   }
   if (int(r.matches.size()) < cfg.pose.min_matches) {
     EXPECT_EQ(r.status, PoseStatus::too_few_matches);

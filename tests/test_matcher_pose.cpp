@@ -55,7 +55,7 @@ TEST(MatcherPose, RobustStepWithHalfOutliers) {
   const RobustPose r = robust_pose(a, b, Eigen::VectorXd::Ones(K), PoseConfig{});
   ASSERT_EQ(r.status, PoseStatus::ok) << to_string(r.status);
   EXPECT_EQ(r.inliers, K / 2);
-  EXPECT_LT((r.T_a_b - T).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((r.T_a_b.matrix() - T).cwiseAbs().maxCoeff(), 1e-6);
   for (int k = 0; k < K; ++k) EXPECT_EQ(r.inlier[std::size_t(k)], k % 2 == 1);
 }
 
@@ -69,7 +69,7 @@ TEST(MatcherPose, RefusesThinEvidence) {
   const Eigen::Matrix3Xd bn = random_points(60, 5), an = random_points(60, 6);
   const RobustPose noise = robust_pose(an, bn, Eigen::VectorXd::Ones(60), cfg);
   EXPECT_EQ(noise.status, PoseStatus::too_few_inliers);
-  EXPECT_TRUE(noise.T_a_b.isIdentity());
+  EXPECT_TRUE(noise.T_a_b.matrix().isIdentity());
   // All inliers on one line: rotation about it unobservable.
   Eigen::Matrix3Xd line(3, 20);
   for (int k = 0; k < 20; ++k) line.col(k) << double(k), 0.5 * k, 0.0;

@@ -118,7 +118,7 @@ py::dict robust_pose_py(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, co
   const RobustPose p = robust_pose(a, b, w, matcher_config(config).pose);
   py::dict d;
   d["status"] = to_string(p.status);
-  d["T_a_b"] = Eigen::Matrix4d(p.T_a_b);
+  d["T_a_b"] = Eigen::Matrix4d(p.T_a_b.matrix());
   d["inliers"] = p.inliers;
   d["rmse"] = p.rmse;
   return d;
@@ -133,7 +133,7 @@ py::dict match_result_to_dict(const MatchResult& r) {
   }
   py::dict d;
   d["status"] = to_string(r.status);
-  d["T_a_b"] = Eigen::Matrix4d(r.T_a_b);
+  d["T_a_b"] = Eigen::Matrix4d(r.T_a_b.matrix());
   d["matches"] = idx;
   d["confidence"] = conf;
   d["inliers"] = r.inliers;

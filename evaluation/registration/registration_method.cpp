@@ -36,7 +36,7 @@ class StickyPillarsRegistration : public RegistrationMethod {
     const MatchResult r = matcher_.match(source, target);  // T_a_b maps target (b) points into source (a)
     RegistrationOutput out;
     out.ok = r.ok();
-    out.T_source_target.matrix() = r.T_a_b;
+    out.T_source_target = r.T_a_b;
     return out;
   }
 

@@ -29,7 +29,7 @@ std::string match_svg(const PointCloud& a, const PointCloud& b, const MatchResul
   const double half = cfg.view_range, s = cfg.pixels_per_metre, size = 2 * half * s;
   // x forward is up in the picture, y left is left.
   auto px = [&](const Eigen::Vector3d& p) { return Eigen::Vector2d((half - p.y()) * s, (half - p.x()) * s); };
-  const Eigen::Matrix4d T_draw = T_gt_a_b ? *T_gt_a_b : (r.ok() ? r.T_a_b : Eigen::Matrix4d::Identity());
+  const Eigen::Matrix4d T_draw = T_gt_a_b ? *T_gt_a_b : (r.ok() ? r.T_a_b.matrix() : Eigen::Matrix4d::Identity());
   std::ostringstream o;
   o.precision(1);
   o << std::fixed << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << size << "\" height=\"" << size
