@@ -1,7 +1,8 @@
 #pragma once
 // The 3-D k-d tree of the project: nearest-neighbour searches of odometry, mapping, key-point statistics and
 // the tests (nanoflann behind a small interface, so that its header stays in kdtree.cpp). The simulator's
-// 2-D road index (simulator/world.cpp) is the one other nanoflann user: a radius search over road segments.
+// 2-D road index (simulator/road_network.hpp) is the one other nanoflann user: a radius search over road
+// segments.
 #include <Eigen/Core>
 #include <cstddef>
 #include <memory>

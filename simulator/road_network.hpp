@@ -1,6 +1,7 @@
 #pragma once
-// The road network of a procedural world (simulator/world.cpp builds the rest on it): each road's lateral
-// layout, its samples, and a 2-D index over every road sample. Internal to the simulator's world builder.
+// The road network of a procedural world, on which the world builder (simulator/world_builder.hpp) builds
+// the rest: each road's lateral layout, its samples, and a 2-D index over every road sample. Internal to
+// the simulator.
 #include <nanoflann.hpp>
 
 #include <Eigen/Core>

@@ -231,7 +231,8 @@ struct SimulatorConfig {
   }
 };
 
-// The preset world and route of a profile; throws sp::Error on an unknown name.
+// The preset world and route of a profile (simulator/profiles.cpp, a table of YAML over the struct
+// defaults); throws sp::Error on an unknown name.
 void apply_profile(const std::string& profile, WorldConfig& world, RouteConfig& route);
 bool is_known_profile(const std::string& profile);
 
