@@ -17,7 +17,7 @@
 namespace {
 
 // 12 (KITTI 3x4) or 16 numbers, row-major, whitespace separated.
-Eigen::Matrix4d read_pose_file(const std::string& path) {
+sp::Pose read_pose_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw sp::Error("--gt-pose: cannot open '" + path + "'");
   std::vector<double> v;
@@ -27,7 +27,9 @@ Eigen::Matrix4d read_pose_file(const std::string& path) {
     throw sp::Error("--gt-pose: '" + path + "' must hold 12 or 16 numbers (row-major), has " + std::to_string(v.size()));
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
   for (int i = 0; i < int(v.size()); ++i) T(i / 4, i % 4) = v[std::size_t(i)];
-  return T;
+  sp::Pose pose;
+  pose.matrix() = T;
+  return pose;
 }
 
 nlohmann::json row_major(const Eigen::Matrix4d& T) {
@@ -59,7 +61,7 @@ int main(int argc, char** argv) {
     sp::StickyPillarsMatcher matcher(cfg, weights);
     const sp::PointCloud a = sp::read_velodyne_bin(path_a), b = sp::read_velodyne_bin(path_b);
     const sp::MatchResult r = matcher.match(a, b);
-    std::optional<Eigen::Matrix4d> gt;
+    std::optional<sp::Pose> gt;
     if (!gt_path.empty()) gt = read_pose_file(gt_path);
 
     std::printf("key-points: %d in A, %d in B\n", r.keypoints_a.size(), r.keypoints_b.size());

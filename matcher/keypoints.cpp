@@ -221,11 +221,11 @@ Keypoints select_smoothness_keypoints(const PointCloud& cloud, const KeypointCon
   return kp;
 }
 
-double keypoint_repeatability(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b, const Eigen::Matrix4d& T_a_b,
+double keypoint_repeatability(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b, const Pose& T_a_b,
                               double radius) {
   if (a.cols() == 0 || b.cols() == 0) return 0.0;
   const Eigen::Matrix3Xf b_in_a =
-      ((T_a_b.topLeftCorner<3, 3>().cast<float>() * b).colwise() + T_a_b.topRightCorner<3, 1>().cast<float>()).eval();
+      ((T_a_b.linear().cast<float>() * b).colwise() + T_a_b.translation().cast<float>()).eval();
   KdTree tree;
   tree.build(b_in_a);
   int hits = 0;

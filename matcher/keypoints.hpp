@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/point_cloud.hpp"
+#include "common/pose.hpp"
 #include "matcher/matcher_config.hpp"
 
 namespace sp {
@@ -39,7 +40,7 @@ Keypoints select_keypoints(const PointCloud& cloud, const KeypointConfig& cfg);
 Keypoints select_smoothness_keypoints(const PointCloud& cloud, const KeypointConfig& cfg);
 
 // Fraction of a's key-points with one of b's (mapped into a by T_a_b) within `radius`.
-double keypoint_repeatability(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b, const Eigen::Matrix4d& T_a_b,
+double keypoint_repeatability(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b, const Pose& T_a_b,
                               double radius);
 
 }  // namespace sp

@@ -240,7 +240,7 @@ TEST(MatcherKeypoints, RepeatabilitySimulatedAndReal) {
   for (int delta : {1, 5, 10}) {
     const Keypoints kd = select_keypoints(sim->render(std::size_t(1 + delta)), kc);
     const Pose T = relative_pose(sim->route().T_w_lidar[1], sim->route().T_w_lidar[std::size_t(1 + delta)]);
-    const double rep = keypoint_repeatability(k0.xyz, kd.xyz, T.matrix(), kRepeatRadius);
+    const double rep = keypoint_repeatability(k0.xyz, kd.xyz, T, kRepeatRadius);
     std::printf("repeatability simulated delta %2d: %.3f\n", delta, rep);
     EXPECT_GT(rep, floor.at(delta));
   }
@@ -253,7 +253,7 @@ TEST(MatcherKeypoints, RepeatabilitySimulatedAndReal) {
   const Keypoints r0 = select_keypoints(seq.cloud(0), kc);
   for (std::size_t j : {std::size_t(1), std::size_t(2)}) {
     const Pose T = relative_pose(lidar_pose_from_camera(P[0], seq.Tr()), lidar_pose_from_camera(P[j], seq.Tr()));
-    const double rep = keypoint_repeatability(r0.xyz, select_keypoints(seq.cloud(j), kc).xyz, T.matrix(), kRepeatRadius);
+    const double rep = keypoint_repeatability(r0.xyz, select_keypoints(seq.cloud(j), kc).xyz, T, kRepeatRadius);
     std::printf("repeatability real (00, 0-%zu) delta %zu: %.3f\n", j, j, rep);
     EXPECT_GT(rep, 0.18);  // measured 0.27 / 0.24
   }

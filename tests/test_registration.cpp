@@ -107,13 +107,13 @@ TEST(DisplacementBench, PairsAreBinnedByTrueDisplacementAndSubsampledEvenly) {
   // Counterparts: a set against itself moved by T, under T, is all mutual; under identity none within 0.1 m.
   Eigen::Matrix3Xf a(3, 4);
   a << 0, 5, 0, 3, 0, 0, 5, 3, 0, 0, 0, 1;
-  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
-  T(0, 3) = 0.2;
+  Pose T = Pose::Identity();
+  T.translation().x() = 0.2;
   const Eigen::Matrix3Xf b = a.colwise() - Eigen::Vector3f(0.2f, 0, 0);  // b = T^-1 a
   const Counterparts c = count_counterparts(a, b, T, cfg);
   EXPECT_EQ(c.mutual, 4);
   EXPECT_EQ(c.near, 4);
-  const Counterparts none = count_counterparts(a, b, Eigen::Matrix4d::Identity(), cfg);
+  const Counterparts none = count_counterparts(a, b, Pose::Identity(), cfg);
   EXPECT_EQ(none.mutual, 0);
   EXPECT_EQ(none.near, 4);  // 0.2 m apart: within 0.3
 }

@@ -38,7 +38,7 @@ std::vector<DisplacementPair> select_displacement_pairs(const std::vector<Pose>&
   return out;
 }
 
-Counterparts count_counterparts(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b, const Eigen::Matrix4d& T_a_b,
+Counterparts count_counterparts(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b, const Pose& T_a_b,
                                 const DisplacementBenchConfig& cfg) {
   Counterparts c;
   if (a.cols() == 0 || b.cols() == 0) return c;
@@ -153,7 +153,7 @@ DisplacementReport run_displacement_bench(const std::string& root, const std::st
       char line[320];
       for (std::size_t si = 0; si < selectors.size(); ++si) {
         const Keypoints ka = select_keypoints(a, kcfg[si]), kb = select_keypoints(b, kcfg[si]);
-        SelectorRecord r{count_counterparts(ka.xyz, kb.xyz, T_gt.matrix(), cfg), ka.size()};
+        SelectorRecord r{count_counterparts(ka.xyz, kb.xyz, T_gt, cfg), ka.size()};
 #pragma omp critical(sp_disp_results)
         srec[si][std::size_t(p.bin)].push_back(r);
         std::snprintf(line, sizeof line, "%s,%zu,%zu,%.3f,%d,keypoints:%s,,,,,%d,%d,%d\n", seq_id.c_str(), p.source,

@@ -60,7 +60,7 @@ struct Counterparts {
   int mutual = 0;  // mutual nearest neighbours closer than counterpart_distance
   int near = 0;    // key-points of a with any of b within near_distance
 };
-Counterparts count_counterparts(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b, const Eigen::Matrix4d& T_a_b,
+Counterparts count_counterparts(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b, const Pose& T_a_b,
                                 const DisplacementBenchConfig& cfg);
 
 struct BinStats {  // one method (or selector) in one bin

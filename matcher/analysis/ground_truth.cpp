@@ -7,13 +7,13 @@
 namespace sp {
 
 GroundTruth label_ground_truth(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& kp_b,
-                               const Eigen::Matrix4d& T_a_b, const GroundTruthConfig& cfg) {
+                               const Pose& T_a_b, const GroundTruthConfig& cfg) {
   if (cfg.unmatched_distance < cfg.match_distance)
     throw Error("ground truth: unmatched_distance (" + std::to_string(cfg.unmatched_distance) +
                 ") must not be below match_distance (" + std::to_string(cfg.match_distance) + ")");
   const Eigen::Index n = kp_a.cols(), m = kp_b.cols();
-  const Eigen::Matrix3f R = T_a_b.topLeftCorner<3, 3>().cast<float>();
-  const Eigen::Vector3f t = T_a_b.topRightCorner<3, 1>().cast<float>();
+  const Eigen::Matrix3f R = T_a_b.linear().cast<float>();
+  const Eigen::Vector3f t = T_a_b.translation().cast<float>();
   const Eigen::Matrix3Xf b_in_a = (R * kp_b).colwise() + t;
   // n x m squared distances: 500 x 500 is a quarter of a million, cheaper than building trees.
   const Eigen::MatrixXf d2 = (kp_a.colwise().squaredNorm().transpose().replicate(1, m) +

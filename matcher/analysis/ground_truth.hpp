@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/config.hpp"
+#include "common/pose.hpp"
 
 namespace sp {
 
@@ -32,6 +33,6 @@ struct GroundTruth {
 // kp_a: 3 x n, kp_b: 3 x m; T_a_b maps B's points into A's frame. Throws sp::Error when
 // unmatched_distance < match_distance.
 GroundTruth label_ground_truth(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& kp_b,
-                               const Eigen::Matrix4d& T_a_b, const GroundTruthConfig& cfg);
+                               const Pose& T_a_b, const GroundTruthConfig& cfg);
 
 }  // namespace sp

@@ -6,11 +6,11 @@ namespace sp {
 
 namespace {
 
-Eigen::Vector3d map(const Eigen::Matrix4d& T, const Eigen::Vector3d& p) {
-  return T.topLeftCorner<3, 3>() * p + T.topRightCorner<3, 1>();
+Eigen::Vector3d map(const Pose& T, const Eigen::Vector3d& p) {
+  return T.linear() * p + T.translation();
 }
 
-bool is_correct(const MatchResult& r, const Match& m, const Eigen::Matrix4d& T, double max_distance) {
+bool is_correct(const MatchResult& r, const Match& m, const Pose& T, double max_distance) {
   const Eigen::Vector3d a = r.keypoints_a.xyz.col(m.a).cast<double>();
   const Eigen::Vector3d b = map(T, r.keypoints_b.xyz.col(m.b).cast<double>());
   return (a - b).norm() < max_distance;
@@ -18,23 +18,23 @@ bool is_correct(const MatchResult& r, const Match& m, const Eigen::Matrix4d& T, 
 
 }  // namespace
 
-int correct_matches(const MatchResult& r, const Eigen::Matrix4d& T_a_b, double max_distance) {
+int correct_matches(const MatchResult& r, const Pose& T_a_b, double max_distance) {
   int n = 0;
   for (const Match& m : r.matches) n += is_correct(r, m, T_a_b, max_distance);
   return n;
 }
 
 std::string match_svg(const PointCloud& a, const PointCloud& b, const MatchResult& r,
-                      const std::optional<Eigen::Matrix4d>& T_gt_a_b, const SvgConfig& cfg) {
+                      const std::optional<Pose>& T_gt_a_b, const SvgConfig& cfg) {
   const double half = cfg.view_range, s = cfg.pixels_per_metre, size = 2 * half * s;
   // x forward is up in the picture, y left is left.
   auto px = [&](const Eigen::Vector3d& p) { return Eigen::Vector2d((half - p.y()) * s, (half - p.x()) * s); };
-  const Eigen::Matrix4d T_draw = T_gt_a_b ? *T_gt_a_b : (r.ok() ? r.T_a_b.matrix() : Eigen::Matrix4d::Identity());
+  const Pose T_draw = T_gt_a_b ? *T_gt_a_b : r.ok() ? r.T_a_b : Pose::Identity();
   std::ostringstream o;
   o.precision(1);
   o << std::fixed << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << size << "\" height=\"" << size
     << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  auto cloud = [&](const PointCloud& c, const Eigen::Matrix4d& T, const char* colour) {
+  auto cloud = [&](const PointCloud& c, const Pose& T, const char* colour) {
     o << "<g fill=\"" << colour << "\">\n";
     for (std::size_t i = 0; i < c.size(); i += std::size_t(cfg.point_stride)) {
       const Eigen::Vector3d p = map(T, c[i].xyzd());
@@ -44,7 +44,7 @@ std::string match_svg(const PointCloud& a, const PointCloud& b, const MatchResul
     }
     o << "</g>\n";
   };
-  cloud(a, Eigen::Matrix4d::Identity(), "#888888");
+  cloud(a, Pose::Identity(), "#888888");
   cloud(b, T_draw, "#8ecae6");
   o << "<g stroke-width=\"1.5\">\n";
   for (const Match& m : r.matches) {

@@ -13,9 +13,9 @@ namespace sp {
 
 // B is drawn through T_gt when given, else through the estimated pose when there is one, else as is.
 std::string match_svg(const PointCloud& a, const PointCloud& b, const MatchResult& r,
-                      const std::optional<Eigen::Matrix4d>& T_gt_a_b, const SvgConfig& cfg);
+                      const std::optional<Pose>& T_gt_a_b, const SvgConfig& cfg);
 
 // Counts of matches within cfg.correct_distance under T_a_b.
-int correct_matches(const MatchResult& r, const Eigen::Matrix4d& T_a_b, double max_distance);
+int correct_matches(const MatchResult& r, const Pose& T_a_b, double max_distance);
 
 }  // namespace sp
