@@ -86,8 +86,8 @@ bool LaserMapping::plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doub
 // Each point's association is independent of the others: they are found side by side (a second core when
 // the guesses do not already take both) and added to the problem in the points' order, so that the problem,
 // and the solution, are the same on any number of threads.
-int LaserMapping::associate(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_curr,
-                            double max_dist_sq, PoseProblem& problem, Associations& found) const {
+void LaserMapping::associate(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_curr,
+                             double max_dist_sq, PoseProblem& problem, Associations& found) const {
   const int nc = int(corners.size()), n = nc + int(surfs.size());
   std::vector<Associations::Line> lines(corners.size());
   std::vector<Associations::Plane> planes(surfs.size());
@@ -109,7 +109,6 @@ int LaserMapping::associate(const PointCloud& corners, const PointCloud& surfs, 
       problem.add_point_to_plane(pl.p, pl.n, pl.d);
       found.planes.push_back(pl);
     }
-  return int(found.lines.size() + found.planes.size());
 }
 
 // The smallest eigenvalue of J'J / rows and the number of eigenvalues below min_observability.

@@ -160,8 +160,8 @@ class LaserMapping {
   bool edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq, Associations::Line& line) const;
   bool plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq, Associations::Plane& plane) const;
   // One round's associations of every feature point, added to the problem in the points' order.
-  int associate(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_curr, double max_dist_sq,
-                PoseProblem& problem, Associations& found) const;
+  void associate(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_curr, double max_dist_sq,
+                 PoseProblem& problem, Associations& found) const;
   MappingResult refine(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_guess, bool matchable,
                        bool wide) const;
   // Refines every guess (in parallel) and returns the lowest score's, its index in MappingResult::hypothesis.

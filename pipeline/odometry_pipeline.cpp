@@ -1,6 +1,5 @@
 #include "pipeline/odometry_pipeline.hpp"
 
-#include <algorithm>
 #include <exception>
 #include <future>
 #include <string>
@@ -26,23 +25,20 @@ void OdometryPipeline::warn(const std::string& message) {
   log_warn("frame " + std::to_string(frames_) + ": " + message);
 }
 
-void OdometryPipeline::ScanWork::identify(const PointCloud& cloud) {
-  size = cloud.size();
-  if (cloud.empty()) return;
-  const PointXYZI &a = cloud.front(), &b = cloud.back();
-  first[0] = a.x, first[1] = a.y, first[2] = a.z;
-  last[0] = b.x, last[1] = b.y, last[2] = b.z;
+OdometryPipeline::ScanId OdometryPipeline::ScanId::of(const PointCloud& cloud) {
+  ScanId id;
+  id.size = cloud.size();
+  if (!cloud.empty()) id.first = cloud.front(), id.last = cloud.back();
+  return id;
 }
 
-bool OdometryPipeline::ScanWork::same_scan(const PointCloud& cloud) const {
-  ScanWork other;
-  other.identify(cloud);
-  return other.size == size && std::equal(first, first + 3, other.first) && std::equal(last, last + 3, other.last);
+bool OdometryPipeline::ScanId::operator==(const ScanId& o) const {
+  return size == o.size && first.xyz() == o.first.xyz() && last.xyz() == o.last.xyz();
 }
 
 OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud) {
   ScanWork w;
-  w.identify(cloud);
+  w.id = ScanId::of(cloud);
   Stopwatch stage;
   w.points = cloud;
   correct_elevation(w.points, cfg_.elevation_correction_deg);
@@ -88,10 +84,10 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
     work = std::move(*ahead_);
     ahead_.reset();
     if (work.failure) std::rethrow_exception(work.failure);
-    if (!work.same_scan(cloud))
+    if (!(work.id == ScanId::of(cloud)))
       throw Error("odometry pipeline: scan " + std::to_string(frames_) + " is not the `next` scan given with scan " +
                   std::to_string(frames_ - 1) + " (" + std::to_string(cloud.size()) + " points, expected " +
-                  std::to_string(work.size) + ")");
+                  std::to_string(work.id.size) + ")");
   } else {
     work = work_on(cloud);
   }
@@ -187,7 +183,7 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
   timings_.features.add(r.ms_features);
   timings_.front_end.add(r.ms_front_end);
   timings_.mapping.add(r.ms_mapping);
-  if (next_work.valid()) ahead_ = std::make_unique<ScanWork>(next_work.get());
+  if (next_work.valid()) ahead_ = next_work.get();
   timings_.total.add(total.elapsed_ms());
   return r;
 }

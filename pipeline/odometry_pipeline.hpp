@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <exception>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "common/pose.hpp"
@@ -78,16 +79,20 @@ class OdometryPipeline {
   OdometryPipeline(const PipelineConfig& cfg, FrontEndSetup setup);
   // A scan's work that needs neither the map nor the motion model: A-LOAM's features, beside them the
   // front-end's preparation (PipelineConfig::threads), then its match (or its reset, for a degenerate scan).
+  // A scan's identity, checked when it was worked ahead: its size and first and last points.
+  struct ScanId {
+    std::size_t size = 0;
+    PointXYZI first{}, last{};
+    static ScanId of(const PointCloud& cloud);
+    bool operator==(const ScanId& o) const;
+  };
   struct ScanWork {
+    ScanId id;
     PointCloud points;  // the scan, its elevation corrected (PipelineConfig::elevation_correction_deg)
     Features features;
     bool degenerate = false;
     double ms_features = 0, ms_match = 0;
-    std::size_t size = 0;  // the scan's identity, checked when it was worked ahead (ScanWork::same_scan)
-    float first[3] = {0, 0, 0}, last[3] = {0, 0, 0};
     std::exception_ptr failure;  // thrown by the work ahead; rethrown where the scan is processed
-    void identify(const PointCloud& cloud);
-    bool same_scan(const PointCloud& cloud) const;
   };
   ScanWork work_on(const PointCloud& cloud);
   void warn(const std::string& message);
@@ -102,7 +107,7 @@ class OdometryPipeline {
   std::size_t second_guesses_ = 0, second_guesses_kept_ = 0, widened_ = 0, rescued_ = 0;
   bool last_poor_fit_ = false;  // the last mapped scan fit poorly: the next guess is uncertain
   std::size_t mapped_frames_ = 0;  // scans added to the map
-  std::unique_ptr<ScanWork> ahead_;  // the next scan's work, done beside this one's mapping
+  std::optional<ScanWork> ahead_;  // the next scan's work, done beside this one's mapping
   PipelineTimings timings_;
 };
 

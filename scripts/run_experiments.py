@@ -57,6 +57,9 @@ def run(cmd, log):
         return subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT).returncode
 
 
+KITTI_ELEVATION_BIAS_DEG = 0.205  # the HDL-64E artefact KISS-ICP and sp_odom correct by default
+
+
 def app(args, name):
     return os.path.join(args.build, "apps", name)
 
@@ -68,6 +71,15 @@ def run_dir(args, system, delta, real=False):
 def odom_cmd(args, root, frontend, seq, delta, out):
     cmd = [app(args, "sp_odom"), "--kitti-root", root, "--seq", seq, "--skip", str(delta), "--frontend", frontend,
            "--output", out, "--quiet"]
+    # sp_odom corrects KITTI's 0.205 deg elevation artefact by default (elevation_correction_deg); on a sequence
+    # simulated with another bias it undoes exactly that one, as KISS-ICP's correction is switched off there.
+    bias = KITTI_ELEVATION_BIAS_DEG if args.real_kitti or root == args.real_root else simulated_bias_deg(root, seq)
+    if bias != KITTI_ELEVATION_BIAS_DEG:
+        config = os.path.join(out, "elevation.yaml")
+        os.makedirs(out, exist_ok=True)
+        with open(config, "w") as f:
+            f.write(f"elevation_correction_deg: {bias}\n")
+        cmd += ["--config", config]
     return cmd + (["--weights", args.weights] if args.weights_flag else [])
 
 
@@ -82,8 +94,8 @@ def kiss_cmd(args, root, seq, delta, out):
 
 
 def simulated_bias_deg(root, seq):
-    """sensor.elevation_bias_deg of a simulated sequence (its sequences/NN/simulator.yaml); 0.205, KITTI's,
-    when the file or the key is absent."""
+    """sensor.elevation_bias_deg of a simulated sequence (its sequences/NN/simulator.yaml); KITTI's when the
+    file or the key is absent."""
     path = os.path.join(root, "sequences", seq, "simulator.yaml")
     if os.path.exists(path):
         with open(path) as f:
@@ -91,7 +103,7 @@ def simulated_bias_deg(root, seq):
                 key, _, value = line.partition(":")
                 if key.strip() == "elevation_bias_deg":
                     return float(value.split("#")[0])
-    return 0.205
+    return KITTI_ELEVATION_BIAS_DEG
 
 
 def eval_cmd(args, root, out, seq, json_path):
