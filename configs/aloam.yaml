@@ -55,6 +55,7 @@ mapping:               # laserMapping (section 3); every frame is mapped
   edge_eigen_ratio: 3
   edge_half_length: 0.1      # m
   plane_max_deviation: 0.2   # m
+  plane_min_spread: 0.05     # not A-LOAM: nearly collinear neighbours (middle / largest eigenvalue below it) fit no plane
   min_map_edges: 10
   min_map_planes: 50
   observability_lever: 10    # m; rotation columns of J'J divided by it (a typical range)
@@ -80,7 +81,8 @@ mapping:               # laserMapping (section 3); every frame is mapped
     search_half_width: 2     # matching neighbourhood 5 x 5 x 3
     search_half_height: 2
     search_half_depth: 1
-    max_points: 500000       # map bound (16 B a point): the farthest cubes are emptied first; 0: none (A-LOAM)
+    max_points: 500000       # map bound (16 B a point, ~60 with voxel_update first): the farthest cubes are emptied first; 0: none (A-LOAM)
+    voxel_update: first      # first: a voxel keeps its first point (KISS-ICP) | centroid: A-LOAM's re-filtered cubes
 
 hypotheses:            # the guesses the map decides among (beyond A-LOAM; pipeline/gating.hpp)
   enabled: true        # false: the front-end's pose alone (plus StickyPillars' second guess)

@@ -10,7 +10,10 @@
 
 namespace sp {
 
-CubeMap::CubeMap(const CubeGridConfig& cfg) : cfg_(cfg), centre_(cfg.initial_centre) {
+CubeMap::CubeMap(const CubeGridConfig& cfg)
+    : cfg_(cfg), keep_first_(cfg.voxel_update == "first"), centre_(cfg.initial_centre) {
+  if (!keep_first_ && cfg_.voxel_update != "centroid")
+    throw Error("mapping: grid.voxel_update '" + cfg_.voxel_update + "' is not first or centroid");
   for (int a = 0; a < 3; ++a) {
     if (centre_[a] < 0 || centre_[a] >= cfg_.dims[a]) throw Error("mapping: grid centre outside the grid");
     if (2 * cfg_.shift_margin >= cfg_.dims[a]) throw Error("mapping: shift margin too large for the grid");
@@ -78,27 +81,44 @@ void CubeMap::gather(const Eigen::Vector3d& sensor_position, PointCloud& edges, 
 
 void CubeMap::insert(const PointCloud& edges, const PointCloud& planes, double edge_leaf, double plane_leaf,
                      const Eigen::Vector3d& sensor_position) {
-  std::vector<bool> touched(cubes_.size(), false);
-  auto add = [&](const PointCloud& cloud, PointCloud Cube::*member) {
-    for (const PointXYZI& p : cloud) {
-      const std::array<int, 3> g = grid_index(p.xyzd());
-      if (!inside(g)) continue;
-      const std::size_t i = flat(g);
-      (cubes_[i].*member).push_back(p);
-      ++points_;
-      touched[i] = true;
+  if (keep_first_) {
+    auto add = [&](const PointCloud& cloud, double leaf, PointCloud Cube::*points,
+                   std::unordered_set<std::uint64_t> Cube::*voxels) {
+      const double inv_leaf = leaf > 0 ? 1.0 / leaf : 0.0;
+      for (const PointXYZI& p : cloud) {
+        const std::array<int, 3> g = grid_index(p.xyzd());
+        if (!inside(g)) continue;
+        Cube& cube = cubes_[flat(g)];
+        if (leaf > 0 && !(cube.*voxels).insert(voxel_key(p, inv_leaf)).second) continue;
+        (cube.*points).push_back(p);
+        ++points_;
+      }
+    };
+    add(edges, edge_leaf, &Cube::edges, &Cube::edge_voxels);
+    add(planes, plane_leaf, &Cube::planes, &Cube::plane_voxels);
+  } else {
+    std::vector<bool> touched(cubes_.size(), false);
+    auto add = [&](const PointCloud& cloud, PointCloud Cube::*member) {
+      for (const PointXYZI& p : cloud) {
+        const std::array<int, 3> g = grid_index(p.xyzd());
+        if (!inside(g)) continue;
+        const std::size_t i = flat(g);
+        (cubes_[i].*member).push_back(p);
+        ++points_;
+        touched[i] = true;
+      }
+    };
+    add(edges, &Cube::edges);
+    add(planes, &Cube::planes);
+    // A-LOAM re-filters the cubes around the sensor after each insertion; the cubes that received points
+    // are the ones that can have changed.
+    for (std::size_t i = 0; i < cubes_.size(); ++i) {
+      if (!touched[i]) continue;
+      points_ -= cubes_[i].edges.size() + cubes_[i].planes.size();
+      cubes_[i].edges = voxel_downsample(cubes_[i].edges, edge_leaf);
+      cubes_[i].planes = voxel_downsample(cubes_[i].planes, plane_leaf);
+      points_ += cubes_[i].edges.size() + cubes_[i].planes.size();
     }
-  };
-  add(edges, &Cube::edges);
-  add(planes, &Cube::planes);
-  // A-LOAM re-filters the cubes around the sensor after each insertion; the cubes that received points
-  // are the ones that can have changed.
-  for (std::size_t i = 0; i < cubes_.size(); ++i) {
-    if (!touched[i]) continue;
-    points_ -= cubes_[i].edges.size() + cubes_[i].planes.size();
-    cubes_[i].edges = voxel_downsample(cubes_[i].edges, edge_leaf);
-    cubes_[i].planes = voxel_downsample(cubes_[i].planes, plane_leaf);
-    points_ += cubes_[i].edges.size() + cubes_[i].planes.size();
   }
   if (cfg_.max_points > 0 && points_ > std::size_t(cfg_.max_points)) evict_farthest(sensor_position);
 }

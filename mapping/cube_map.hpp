@@ -5,6 +5,9 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstddef>
+#include <cstdint>
+#include <string>
+#include <unordered_set>
 #include <vector>
 
 #include "common/config.hpp"
@@ -25,6 +28,14 @@ struct CubeGridConfig {
   // A-LOAM's leaves (423 k at 1000 frames): a revisit after more road than that finds no map. 0: no bound
   // (A-LOAM).
   int max_points = 500000;
+  // How a voxel of the map takes new points (beyond A-LOAM):
+  // "first": a new point is added only where its voxel (edge or plane leaf) holds none yet, and a map point
+  //   never moves (KISS-ICP's voxel map). Measured on simulated sequence 21 (600 frames, delta 1,
+  //   scripts/heldout_table.sh): t_rel 0.18 -> 0.07 % (A-LOAM) and 0.18 -> 0.10 % (StickyPillars), the
+  //   steady pitch drift of step_bias.py halved.
+  // "centroid": A-LOAM: each cube that received points is voxel-filtered again, a voxel becoming the
+  //   centroid of its old point and the new ones, so the map follows the latest scans and their errors.
+  std::string voxel_update = "first";
 
   template <class V>
   void visit(V& v) {
@@ -40,12 +51,14 @@ struct CubeGridConfig {
     v("search_half_height", search_half[1], {0, 500});
     v("search_half_depth", search_half[2], {0, 500});
     v("max_points", max_points, {0, 2e9});
+    v("voxel_update", voxel_update);
   }
 };
 
 class CubeMap {
  public:
-  // Throws sp::Error when the grid is inconsistent (centre outside, margin or neighbourhood too large).
+  // Throws sp::Error when the grid is inconsistent (centre outside, margin or neighbourhood too large) or
+  // voxel_update is unknown.
   explicit CubeMap(const CubeGridConfig& cfg);
 
   // Shifts the grid (clearing the slices that fall off) until the sensor's cube is at least shift_margin
@@ -55,8 +68,8 @@ class CubeMap {
   // The edge and plane points of the search neighbourhood around the sensor's cube.
   void gather(const Eigen::Vector3d& sensor_position, PointCloud& edges, PointCloud& planes) const;
 
-  // Adds world-frame points to their cubes (points outside the grid are dropped), re-filters each cube
-  // that received points with the given voxel leaves, then enforces max_points around the sensor.
+  // Adds world-frame points to their cubes (points outside the grid are dropped) by voxel_update with the
+  // given voxel leaves, then enforces max_points around the sensor.
   void insert(const PointCloud& edges, const PointCloud& planes, double edge_leaf, double plane_leaf,
               const Eigen::Vector3d& sensor_position);
 
@@ -69,6 +82,7 @@ class CubeMap {
  private:
   struct Cube {
     PointCloud edges, planes;
+    std::unordered_set<std::uint64_t> edge_voxels, plane_voxels;  // occupied voxels ("first" only)
   };
   std::array<int, 3> grid_index(const Eigen::Vector3d& p) const;  // may lie outside the grid
   bool inside(const std::array<int, 3>& g) const;
@@ -77,6 +91,7 @@ class CubeMap {
   void evict_farthest(const Eigen::Vector3d& sensor_position);
 
   CubeGridConfig cfg_;
+  bool keep_first_;  // voxel_update == "first"
   std::array<int, 3> centre_;  // grid index of the world cube holding the origin (A-LOAM's laserCloudCen*)
   std::vector<Cube> cubes_;
   std::size_t shifts_ = 0, evicted_ = 0;

@@ -67,11 +67,17 @@ bool LaserMapping::edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doubl
 }
 
 // Planes (section 3): least squares n' x = -1 over the neighbours (QR), d = 1/|n'|, n = n'/|n'|;
-// rejected when a neighbour lies farther than plane_max_deviation from it.
+// rejected when a neighbour lies farther than plane_max_deviation from it, and (beyond A-LOAM) when the
+// neighbours are nearly collinear (see MappingConfig::plane_min_spread).
 bool LaserMapping::plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq,
                             Associations::Plane& plane) const {
   Eigen::MatrixXd nb;
   if (!close_neighbours(plane_tree_, map_planes_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) return false;
+  if (cfg_.plane_min_spread > 0) {
+    const Eigen::MatrixXd centred = nb.rowwise() - nb.colwise().mean();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(centred.transpose() * centred, Eigen::EigenvaluesOnly);
+    if (eig.eigenvalues()[1] < cfg_.plane_min_spread * eig.eigenvalues()[2]) return false;  // ascending
+  }
   const Eigen::VectorXd minus_ones = -Eigen::VectorXd::Ones(nb.rows());
   Eigen::Vector3d n = nb.colPivHouseholderQr().solve(minus_ones);
   const double norm = n.norm();

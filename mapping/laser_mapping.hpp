@@ -27,6 +27,13 @@ struct MappingConfig {
   double edge_eigen_ratio = 3.0;       // a line when the largest eigenvalue > ratio x the middle one
   double edge_half_length = 0.1;       // m; the line residual uses centroid +- this x direction
   double plane_max_deviation = 0.2;    // m; any neighbour farther from the fitted plane rejects it
+  // Beyond A-LOAM: neighbours along one line (a far ring's row of points) fit any plane through that line,
+  // and the least-squares one tilts with the points' noise. Such a plane is rejected: the middle eigenvalue
+  // of the neighbours' covariance must reach plane_min_spread x the largest (0: no test). Measured in the
+  // simulated featureless tunnel (tests/test_reliability.cpp): a map that keeps its first points (grid
+  // voxel_update first) gave tilted row planes an apparent observability of the tunnel's axis (0.02-0.025 in
+  // 6 of 19 frames); with 0.02-0.1 all 19 stay below 0.01. Neutral on sequence 21 (t_rel 0.07 / 0.10 %).
+  double plane_min_spread = 0.05;
   int min_map_edges = 10;              // matching only with more map edge points than this
   int min_map_planes = 50;             // ... and more map plane points than this
   // Degeneracy (LOAM's mapping, after Zhang, Kaess & Singh 2016; A-LOAM dropped it): the eigenvalues of
@@ -72,6 +79,7 @@ struct MappingConfig {
     v("edge_eigen_ratio", edge_eigen_ratio, {1, 1e6});
     v("edge_half_length", edge_half_length, {1e-3, 100});
     v("plane_max_deviation", plane_max_deviation, {0, 100});
+    v("plane_min_spread", plane_min_spread, {0, 1});
     v("min_map_edges", min_map_edges, {0, 1000000});
     v("min_map_planes", min_map_planes, {0, 1000000});
     v("observability_lever", observability_lever, {1e-3, 1e4});

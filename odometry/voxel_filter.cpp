@@ -13,6 +13,8 @@ constexpr int kKeyBits = 21;
 constexpr std::int64_t kKeyOffset = std::int64_t(1) << (kKeyBits - 1);
 constexpr std::uint64_t kKeyMask = (std::uint64_t(1) << kKeyBits) - 1;
 
+}  // namespace
+
 std::uint64_t voxel_key(const PointXYZI& p, double inv_leaf) {
   // Corrupt scans can hold finite but absurd coordinates (1e30 m): the cell index saturates at the key
   // range instead of overflowing the integer conversion (undefined behaviour) or wrapping into a near voxel.
@@ -22,8 +24,6 @@ std::uint64_t voxel_key(const PointXYZI& p, double inv_leaf) {
   };
   return (cell(p.x) << (2 * kKeyBits)) | (cell(p.y) << kKeyBits) | cell(p.z);
 }
-
-}  // namespace
 
 PointCloud voxel_downsample(const PointCloud& cloud, double leaf) {
   if (leaf <= 0.0 || cloud.empty()) return cloud;

@@ -2,6 +2,7 @@
 // cube map's shifting and neighbourhood.
 #include <gtest/gtest.h>
 
+#include "common/error.hpp"
 #include "mapping/cube_map.hpp"
 #include "mapping/laser_mapping.hpp"
 #include "simulator/simulator.hpp"
@@ -191,6 +192,34 @@ TEST(LoamCubeMap, RefiltersCubesOnInsertion) {
   map.insert({}, planes, 0.4, 0.8, Eigen::Vector3d::Zero());
   EXPECT_EQ(map.plane_points(), 1u);  // the map does not grow with repeated points
   EXPECT_EQ(map.points(), 1u);        // ... nor its running count
+}
+
+// "first" (the default): a voxel keeps the point that came first, exactly; "centroid" (A-LOAM) moves it to
+// the mean of its old point and the new ones.
+TEST(LoamCubeMap, VoxelUpdateKeepsTheFirstPointOrTheCentroid) {
+  const sp::PointCloud first{{0.1f, 0.1f, 0.1f, 0}}, second{{0.5f, 0.3f, 0.7f, 0}};  // one 0.8 m voxel
+  for (const std::string update : {"first", "centroid"}) {
+    sp::CubeGridConfig cfg;
+    cfg.voxel_update = update;
+    sp::CubeMap map(cfg);
+    map.insert(first, first, 0.4, 0.8, Eigen::Vector3d::Zero());  // the edge leaf (0.4) splits them
+    map.insert(second, second, 0.4, 0.8, Eigen::Vector3d::Zero());
+    sp::PointCloud edges, planes;
+    map.gather(Eigen::Vector3d::Zero(), edges, planes);
+    ASSERT_EQ(planes.size(), 1u) << update;
+    EXPECT_EQ(edges.size(), 2u) << update;
+    EXPECT_EQ(map.points(), 3u) << update;
+    const Eigen::Vector3f expected = update == "first" ? first[0].xyz() : Eigen::Vector3f(0.3f, 0.2f, 0.4f);
+    EXPECT_LT((planes[0].xyz() - expected).norm(), 1e-6f) << update;
+  }
+  sp::CubeGridConfig bad;
+  bad.voxel_update = "median";
+  try {
+    sp::CubeMap map(bad);
+    FAIL() << "an unknown voxel_update was accepted";
+  } catch (const sp::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("median"), std::string::npos) << e.what();
+  }
 }
 
 TEST(LoamCubeMap, EvictsTheFarthestCubesBeyondThePointBudget) {
