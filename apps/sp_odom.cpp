@@ -60,7 +60,6 @@ void print_report(const sp::OdometryPipeline& pipeline, const sp::RunWriter& out
   print_stage("front-end", t.front_end);
   print_stage("mapping", t.mapping);
   print_stage("  gather", t.map_gather);
-  print_stage("  index", t.map_index);
   print_stage("  refine", t.map_refine);
   print_stage("  insert", t.map_insert);
   print_stage("total", t.total);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <utility>
 
 #include "common/error.hpp"
@@ -81,6 +82,7 @@ void CubeMap::gather(const Eigen::Vector3d& sensor_position, PointCloud& edges, 
 
 void CubeMap::insert(const PointCloud& edges, const PointCloud& planes, double edge_leaf, double plane_leaf,
                      const Eigen::Vector3d& sensor_position) {
+  std::vector<bool> touched(cubes_.size(), false);
   if (keep_first_) {
     auto add = [&](const PointCloud& cloud, double leaf, PointCloud Cube::*points,
                    std::unordered_set<std::uint64_t> Cube::*voxels) {
@@ -92,12 +94,16 @@ void CubeMap::insert(const PointCloud& edges, const PointCloud& planes, double e
         if (leaf > 0 && !(cube.*voxels).insert(voxel_key(p, inv_leaf)).second) continue;
         (cube.*points).push_back(p);
         ++points_;
+        touched[flat(g)] = true;
       }
     };
+    std::vector<std::array<std::size_t, 2>> before(cubes_.size());
+    for (std::size_t i = 0; i < cubes_.size(); ++i) before[i] = {cubes_[i].edges.size(), cubes_[i].planes.size()};
     add(edges, edge_leaf, &Cube::edges, &Cube::edge_voxels);
     add(planes, plane_leaf, &Cube::planes, &Cube::plane_voxels);
+    for (std::size_t i = 0; i < cubes_.size(); ++i)
+      if (touched[i]) index_from(before[i][0], before[i][1], cubes_[i]);
   } else {
-    std::vector<bool> touched(cubes_.size(), false);
     auto add = [&](const PointCloud& cloud, PointCloud Cube::*member) {
       for (const PointXYZI& p : cloud) {
         const std::array<int, 3> g = grid_index(p.xyzd());
@@ -118,6 +124,9 @@ void CubeMap::insert(const PointCloud& edges, const PointCloud& planes, double e
       cubes_[i].edges = voxel_downsample(cubes_[i].edges, edge_leaf);
       cubes_[i].planes = voxel_downsample(cubes_[i].planes, plane_leaf);
       points_ += cubes_[i].edges.size() + cubes_[i].planes.size();
+      cubes_[i].edge_cells.clear();
+      cubes_[i].plane_cells.clear();
+      index_from(0, 0, cubes_[i]);
     }
   }
   if (cfg_.max_points > 0 && points_ > std::size_t(cfg_.max_points)) evict_farthest(sensor_position);
@@ -150,6 +159,92 @@ void CubeMap::evict_farthest(const Eigen::Vector3d& sensor_position) {
     cubes_[i] = Cube{};  // releases the memory (clear() would keep the capacity)
     ++evicted_;
   }
+}
+
+// 21 bits a cell coordinate (+-2^20 cells; the grid's 1050 m are +-263 cells of 2 m).
+std::uint64_t CubeMap::cell_key(const Eigen::Vector3i& c) const {
+  constexpr int kBits = 21;
+  constexpr int kOffset = 1 << (kBits - 1);
+  auto field = [&](int v) { return std::uint64_t(std::clamp(v, -kOffset, kOffset - 1) + kOffset); };
+  return (field(c.x()) << (2 * kBits)) | (field(c.y()) << kBits) | field(c.z());
+}
+
+Eigen::Vector3i CubeMap::cell_of(const Eigen::Vector3f& p) const {
+  // Map points lie inside the grid, queries may not: the cell index is clamped before the conversion.
+  const double inv = 1.0 / cfg_.cell_size, bound = double(1 << 24);
+  Eigen::Vector3i c;
+  for (int a = 0; a < 3; ++a) c[a] = int(std::clamp(std::floor(double(p[a]) * inv), -bound, bound));
+  return c;
+}
+
+void CubeMap::index_from(std::size_t first_edge, std::size_t first_plane, Cube& cube) const {
+  for (std::size_t i = first_edge; i < cube.edges.size(); ++i)
+    cube.edge_cells[cell_key(cell_of(cube.edges[i].xyz()))].push_back(std::uint32_t(i));
+  for (std::size_t i = first_plane; i < cube.planes.size(); ++i)
+    cube.plane_cells[cell_key(cell_of(cube.planes[i].xyz()))].push_back(std::uint32_t(i));
+}
+
+std::array<std::size_t, 2> CubeMap::select(const Eigen::Vector3d& sensor_position) {
+  selected_ = grid_index(sensor_position);
+  std::array<std::size_t, 2> n{0, 0};
+  std::array<int, 3> g;
+  for (g[2] = selected_[2] - cfg_.search_half[2]; g[2] <= selected_[2] + cfg_.search_half[2]; ++g[2])
+    for (g[1] = selected_[1] - cfg_.search_half[1]; g[1] <= selected_[1] + cfg_.search_half[1]; ++g[1])
+      for (g[0] = selected_[0] - cfg_.search_half[0]; g[0] <= selected_[0] + cfg_.search_half[0]; ++g[0]) {
+        if (!inside(g)) continue;
+        n[0] += cubes_[flat(g)].edges.size();
+        n[1] += cubes_[flat(g)].planes.size();
+      }
+  return n;
+}
+
+// The cubes and cells that the query's bounding box q +- r overlaps, within the selected neighbourhood;
+// the k best kept by insertion into a short sorted list.
+std::size_t CubeMap::knn_within(Layer layer, const Eigen::Vector3f& q, std::size_t k, double max_squared_distance,
+                                Eigen::Vector3f* points, float* squared_distances) const {
+  k = std::min(k, kMaxK);
+  if (k == 0 || !(max_squared_distance > 0)) return 0;
+  // As KdTree::knn_within: d < bound in floats exactly when d < the double bound.
+  float max_d2 = float(max_squared_distance);
+  if (double(max_d2) < max_squared_distance) max_d2 = std::nextafter(max_d2, std::numeric_limits<float>::infinity());
+  const float r = float(std::sqrt(max_squared_distance));
+  const Eigen::Vector3f lo = q.array() - r, hi = q.array() + r;
+  const std::array<int, 3> g_lo = grid_index(lo.cast<double>()), g_hi = grid_index(hi.cast<double>());
+  const Eigen::Vector3i c_lo = cell_of(lo), c_hi = cell_of(hi);
+  std::size_t found = 0;
+  std::array<int, 3> g;
+  for (g[2] = std::max(g_lo[2], selected_[2] - cfg_.search_half[2]);
+       g[2] <= std::min(g_hi[2], selected_[2] + cfg_.search_half[2]); ++g[2])
+    for (g[1] = std::max(g_lo[1], selected_[1] - cfg_.search_half[1]);
+         g[1] <= std::min(g_hi[1], selected_[1] + cfg_.search_half[1]); ++g[1])
+      for (g[0] = std::max(g_lo[0], selected_[0] - cfg_.search_half[0]);
+           g[0] <= std::min(g_hi[0], selected_[0] + cfg_.search_half[0]); ++g[0]) {
+        if (!inside(g)) continue;
+        const Cube& cube = cubes_[flat(g)];
+        const PointCloud& cloud = layer == Layer::edges ? cube.edges : cube.planes;
+        const Cells& cells = layer == Layer::edges ? cube.edge_cells : cube.plane_cells;
+        if (cells.empty()) continue;
+        Eigen::Vector3i c;
+        for (c.z() = c_lo.z(); c.z() <= c_hi.z(); ++c.z())
+          for (c.y() = c_lo.y(); c.y() <= c_hi.y(); ++c.y())
+            for (c.x() = c_lo.x(); c.x() <= c_hi.x(); ++c.x()) {
+              const auto it = cells.find(cell_key(c));
+              if (it == cells.end()) continue;
+              for (const std::uint32_t i : it->second) {
+                const Eigen::Vector3f p = cloud[i].xyz();
+                const float d2 = (p - q).squaredNorm();
+                if (d2 >= max_d2 || (found == k && d2 >= squared_distances[k - 1])) continue;
+                std::size_t j = found < k ? found++ : k - 1;
+                for (; j > 0 && squared_distances[j - 1] > d2; --j) {
+                  squared_distances[j] = squared_distances[j - 1];
+                  points[j] = points[j - 1];
+                }
+                squared_distances[j] = d2;
+                points[j] = p;
+              }
+            }
+      }
+  return found;
 }
 
 std::size_t CubeMap::edge_points() const {

@@ -1,12 +1,15 @@
 #pragma once
 // A-LOAM's map (laserMapping, ../shared/reference/aloam.md section 3): a fixed grid of cubes (21 x 21 x 11
 // of 50 m) that follows the sensor by shifting whole slices, each cube holding voxel-filtered edge and plane
-// points. Its size bounds the memory: shifted-out slices are cleared.
+// points. Its size bounds the memory: shifted-out slices are cleared. Beyond A-LOAM, which copies the
+// neighbourhood and builds two k-d trees over it every frame (a fifth of a frame's CPU), each cube keeps its
+// points in cells updated as points arrive, and the nearest-neighbour searches run on those cells.
 #include <Eigen/Core>
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <unordered_map>
 #include <unordered_set>
 #include <vector>
 
@@ -36,6 +39,9 @@ struct CubeGridConfig {
   // "centroid": A-LOAM: each cube that received points is voxel-filtered again, a voxel becoming the
   //   centroid of its old point and the new ones, so the map follows the latest scans and their errors.
   std::string voxel_update = "first";
+  // Side of the cells of the neighbour search (m). A search within radius r visits the cells that its
+  // bounding box overlaps: 2 x 2 x 2 for the fine radius (1 m) at 2 m.
+  double cell_size = 2.0;
 
   template <class V>
   void visit(V& v) {
@@ -52,6 +58,7 @@ struct CubeGridConfig {
     v("search_half_depth", search_half[2], {0, 500});
     v("max_points", max_points, {0, 2e9});
     v("voxel_update", voxel_update);
+    v("cell_size", cell_size, {0.1, 100});
   }
 };
 
@@ -67,6 +74,16 @@ class CubeMap {
 
   // The edge and plane points of the search neighbourhood around the sensor's cube.
   void gather(const Eigen::Vector3d& sensor_position, PointCloud& edges, PointCloud& planes) const;
+  // Sets the search neighbourhood of knn_within to the cubes around the sensor's cube (gather's cubes) and
+  // returns how many edge and plane points they hold.
+  std::array<std::size_t, 2> select(const Eigen::Vector3d& sensor_position);
+
+  enum class Layer { edges, planes };
+  // The k nearest points of q (at most kMaxK) in `layer` of the selected neighbourhood within
+  // sqrt(max_squared_distance), closest first; returns how many (fewer than k when fewer are that close).
+  static constexpr std::size_t kMaxK = 64;
+  std::size_t knn_within(Layer layer, const Eigen::Vector3f& q, std::size_t k, double max_squared_distance,
+                         Eigen::Vector3f* points, float* squared_distances) const;
 
   // Adds world-frame points to their cubes (points outside the grid are dropped) by voxel_update with the
   // given voxel leaves, then enforces max_points around the sensor.
@@ -80,10 +97,15 @@ class CubeMap {
   std::size_t evicted_cubes() const { return evicted_; }  // emptied to keep max_points
 
  private:
+  using Cells = std::unordered_map<std::uint64_t, std::vector<std::uint32_t>>;  // cell key -> point indices
   struct Cube {
     PointCloud edges, planes;
     std::unordered_set<std::uint64_t> edge_voxels, plane_voxels;  // occupied voxels ("first" only)
+    Cells edge_cells, plane_cells;                                // the points by search cell
   };
+  std::uint64_t cell_key(const Eigen::Vector3i& c) const;
+  Eigen::Vector3i cell_of(const Eigen::Vector3f& p) const;
+  void index_from(std::size_t first_edge, std::size_t first_plane, Cube& cube) const;  // cells of new points
   std::array<int, 3> grid_index(const Eigen::Vector3d& p) const;  // may lie outside the grid
   bool inside(const std::array<int, 3>& g) const;
   std::size_t flat(const std::array<int, 3>& g) const;
@@ -92,7 +114,8 @@ class CubeMap {
 
   CubeGridConfig cfg_;
   bool keep_first_;  // voxel_update == "first"
-  std::array<int, 3> centre_;  // grid index of the world cube holding the origin (A-LOAM's laserCloudCen*)
+  std::array<int, 3> centre_;
+  std::array<int, 3> selected_{0, 0, 0};  // grid index of the neighbourhood's centre cube (select())  // grid index of the world cube holding the origin (A-LOAM's laserCloudCen*)
   std::vector<Cube> cubes_;
   std::size_t shifts_ = 0, evicted_ = 0;
   std::size_t points_ = 0;  // edges + planes held, kept up to date by insert, shift and eviction

@@ -28,14 +28,14 @@ Pose pose_from(const Eigen::Quaterniond& q, const Eigen::Vector3d& t) {
 }
 
 // The k nearest map points of x, when the farthest of them is within the limit.
-bool close_neighbours(const KdTree& tree, const PointCloud& map, const Eigen::Vector3d& x, int k,
-                      double max_dist_sq, Eigen::MatrixXd& points) {
-  std::size_t idx[MappingConfig::kMaxNeighbours];
-  float d2[MappingConfig::kMaxNeighbours];
-  const std::size_t want = std::size_t(std::min(k, MappingConfig::kMaxNeighbours));
-  if (tree.knn_within(x.cast<float>(), want, max_dist_sq, idx, d2) != want) return false;
+bool close_neighbours(const CubeMap& map, CubeMap::Layer layer, const Eigen::Vector3d& x, int k, double max_dist_sq,
+                      Eigen::MatrixXd& points) {
+  Eigen::Vector3f nearest[CubeMap::kMaxK];
+  float d2[CubeMap::kMaxK];
+  const std::size_t want = std::min(std::size_t(k), CubeMap::kMaxK);
+  if (map.knn_within(layer, x.cast<float>(), want, max_dist_sq, nearest, d2) != want) return false;
   points.resize(Eigen::Index(want), 3);
-  for (std::size_t i = 0; i < want; ++i) points.row(Eigen::Index(i)) = map[idx[i]].xyzd().transpose();
+  for (std::size_t i = 0; i < want; ++i) points.row(Eigen::Index(i)) = nearest[i].cast<double>().transpose();
   return true;
 }
 
@@ -55,7 +55,7 @@ LaserMapping::LaserMapping(const MappingConfig& cfg) : cfg_(cfg), map_(cfg.grid)
 bool LaserMapping::edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq,
                            Associations::Line& line) const {
   Eigen::MatrixXd nb;
-  if (!close_neighbours(edge_tree_, map_edges_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) return false;
+  if (!close_neighbours(map_, CubeMap::Layer::edges, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) return false;
   const Eigen::Vector3d centre = nb.colwise().mean().transpose();
   const Eigen::MatrixXd centred = nb.rowwise() - centre.transpose();
   const Eigen::Matrix3d covariance = centred.transpose() * centred / double(nb.rows());
@@ -72,7 +72,7 @@ bool LaserMapping::edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doubl
 bool LaserMapping::plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq,
                             Associations::Plane& plane) const {
   Eigen::MatrixXd nb;
-  if (!close_neighbours(plane_tree_, map_planes_, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) return false;
+  if (!close_neighbours(map_, CubeMap::Layer::planes, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) return false;
   if (cfg_.plane_min_spread > 0) {
     const Eigen::MatrixXd centred = nb.rowwise() - nb.colwise().mean();
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(centred.transpose() * centred, Eigen::EigenvaluesOnly);
@@ -155,23 +155,13 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   Stopwatch stage;
   const Pose T_w_guess = guess(T_wodom_curr);
   map_.recentre(T_w_guess.translation());
-  map_.gather(T_w_guess.translation(), map_edges_, map_planes_);
+  const std::array<std::size_t, 2> neighbourhood = map_.select(T_w_guess.translation());
+  map_edges_ = neighbourhood[0];
+  map_planes_ = neighbourhood[1];
   const PointCloud corners = voxel_downsample(features.less_sharp, cfg_.line_leaf);
   const PointCloud surfs = voxel_downsample(features.less_flat, cfg_.plane_leaf);
-  const bool matchable = map_edges_.size() > std::size_t(cfg_.min_map_edges) &&
-                         map_planes_.size() > std::size_t(cfg_.min_map_planes);
+  const bool matchable = map_edges_ > std::size_t(cfg_.min_map_edges) && map_planes_ > std::size_t(cfg_.min_map_planes);
   const double ms_gather = stage.elapsed_ms();
-  stage.reset();
-  if (matchable) {
-#pragma omp parallel sections num_threads(2) if (cfg_.threads > 1)
-    {
-#pragma omp section
-      edge_tree_.build(map_edges_);
-#pragma omp section
-      plane_tree_.build(map_planes_);
-    }
-  }
-  const double ms_index = stage.elapsed_ms();
   stage.reset();
   // With other guesses the map decides (the same neighbourhood: the guesses lie within its cubes): all are
   // refined and the refinement with the lower truncated cost is kept.
@@ -185,7 +175,6 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
     r.rescued = true;
   }
   r.ms_gather = ms_gather;
-  r.ms_index = ms_index;
   r.ms_refine = stage.elapsed_ms();
   stage.reset();
   if (r.matched && !r.poor_fit) {
@@ -206,8 +195,8 @@ MappingResult LaserMapping::refine(const PointCloud& corners, const PointCloud& 
                                    bool matchable, bool wide) const {
   MappingResult r;
   r.T_w_curr = T_w_guess;
-  r.map_edges = map_edges_.size();
-  r.map_planes = map_planes_.size();
+  r.map_edges = map_edges_;
+  r.map_planes = map_planes_;
   if (!matchable) return r;
   Eigen::Quaterniond q_w_curr(T_w_guess.rotation());
   Eigen::Vector3d t_w_curr = T_w_guess.translation();

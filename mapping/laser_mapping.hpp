@@ -11,13 +11,12 @@
 #include "common/timing.hpp"
 #include "mapping/cube_map.hpp"
 #include "odometry/feature_extraction.hpp"
-#include "common/kdtree.hpp"
 #include "odometry/pose_problem.hpp"
 
 namespace sp {
 
 struct MappingConfig {
-  static constexpr int kMaxNeighbours = 64;  // bound of `neighbours` (stack buffers of the searches)
+  static constexpr int kMaxNeighbours = int(CubeMap::kMaxK);  // bound of `neighbours` (the searches' buffers)
   static constexpr int kMaxRounds = 100;     // bound of `rounds`
   double line_leaf = 0.4;   // m; voxel leaf of the current less-sharp cloud and the map's edge points
   double plane_leaf = 0.8;  // m; A-LOAM's KITTI value; the StickyPillars paper uses 1.0
@@ -133,9 +132,9 @@ struct MappingResult {
   bool widened = false;            // refined with the wider basin (MappingConfig::basin_rounds)
   bool rescued = false;            // refined again, widened, after a poor fit (MappingGuesses::rescue)
   NormalEquations normal_equations;  // of the last round
-  // Where process() spent its time: gathering the neighbourhood, building its search structures,
-  // refining the guesses, adding the scan to the map.
-  double ms_gather = 0, ms_index = 0, ms_refine = 0, ms_insert = 0;
+  // Where process() spent its time: selecting the neighbourhood (and downsampling the scan), refining the
+  // guesses, adding the scan to the map and its search cells.
+  double ms_gather = 0, ms_refine = 0, ms_insert = 0;
 };
 
 class LaserMapping {
@@ -181,8 +180,7 @@ class LaserMapping {
   CubeMap map_;
   Pose T_wmap_wodom_ = Pose::Identity();
   double fit_average_ = 0;  // recent fit_fraction (0: none yet)
-  PointCloud map_edges_, map_planes_;  // the gathered neighbourhood (buffers kept between frames)
-  KdTree edge_tree_, plane_tree_;
+  std::size_t map_edges_ = 0, map_planes_ = 0;  // points of the selected neighbourhood
 };
 
 }  // namespace sp

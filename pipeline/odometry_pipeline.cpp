@@ -152,7 +152,6 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
     last_poor_fit_ = m.poor_fit;
     r.ms_mapping = stage.elapsed_ms();
     timings_.map_gather.add(m.ms_gather);
-    timings_.map_index.add(m.ms_index);
     timings_.map_refine.add(m.ms_refine);
     timings_.map_insert.add(m.ms_insert);
     r.T_w_curr = m.T_w_curr;

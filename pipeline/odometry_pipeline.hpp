@@ -42,7 +42,7 @@ struct FrameResult {
 
 struct PipelineTimings {
   StageStats features, front_end, mapping, total;
-  StageStats map_gather, map_index, map_refine, map_insert;  // the parts of mapping (MappingResult::ms_*)
+  StageStats map_gather, map_refine, map_insert;  // the parts of mapping (MappingResult::ms_*)
 };
 
 class OdometryPipeline {

@@ -86,7 +86,7 @@ void RunWriter::write_summary(const OdometryPipeline& pipeline, double wall_s) {
       {"widened_frames", pipeline.widened()}, {"rescued_frames", pipeline.rescued()},
       {"stages", {{"features", stage_json(t.features)}, {"front_end", stage_json(t.front_end)},
                   {"mapping", stage_json(t.mapping)}, {"total", stage_json(t.total)},
-                  {"map_gather", stage_json(t.map_gather)}, {"map_index", stage_json(t.map_index)},
+                  {"map_gather", stage_json(t.map_gather)},
                   {"map_refine", stage_json(t.map_refine)}, {"map_insert", stage_json(t.map_insert)}}},
       {"pipeline_hz", t.total.mean() > 0 ? 1000.0 / t.total.mean() : 0.0},
       {"wall_s", wall_s}, {"peak_rss_mib", peak_rss_mib()}};

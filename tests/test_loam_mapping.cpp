@@ -2,6 +2,11 @@
 // cube map's shifting and neighbourhood.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
+#include <string>
+#include <vector>
+
 #include "common/error.hpp"
 #include "mapping/cube_map.hpp"
 #include "mapping/laser_mapping.hpp"
@@ -220,6 +225,56 @@ TEST(LoamCubeMap, VoxelUpdateKeepsTheFirstPointOrTheCentroid) {
   } catch (const sp::Error& e) {
     EXPECT_NE(std::string(e.what()).find("median"), std::string::npos) << e.what();
   }
+}
+
+// The cells' k-NN search equals a brute-force search over the selected neighbourhood (gather's points):
+// queries across cube borders, at the fine radius and the wider basin's, in both voxel_update modes.
+TEST(LoamCubeMap, CellSearchEqualsBruteForce) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-30.f, 130.f), h(-3.f, 3.f);
+  for (const std::string update : {"first", "centroid"}) {
+    sp::CubeGridConfig cfg;
+    cfg.voxel_update = update;
+    sp::CubeMap map(cfg);
+    for (int batch = 0; batch < 3; ++batch) {
+      sp::PointCloud planes;
+      for (int i = 0; i < 4000; ++i) planes.push_back({u(rng), 0.1f * u(rng), h(rng), 0.f});
+      map.insert({}, planes, 0.4, 0.8, Eigen::Vector3d::Zero());
+    }
+    const Eigen::Vector3d sensor(10, 0, 0);
+    const std::array<std::size_t, 2> n = map.select(sensor);
+    sp::PointCloud edges, gathered;
+    map.gather(sensor, edges, gathered);
+    EXPECT_EQ(n[0], 0u);
+    ASSERT_EQ(n[1], gathered.size());
+    ASSERT_GT(gathered.size(), 1000u);
+    for (int t = 0; t < 300; ++t) {
+      const Eigen::Vector3f q(u(rng), 0.1f * u(rng), h(rng));
+      for (const double r2 : {1.0, 25.0}) {
+        std::vector<float> brute;
+        for (const auto& p : gathered)
+          if ((p.xyz() - q).squaredNorm() < float(r2)) brute.push_back((p.xyz() - q).squaredNorm());
+        std::sort(brute.begin(), brute.end());
+        Eigen::Vector3f pts[5];
+        float d2[5];
+        const std::size_t found = map.knn_within(sp::CubeMap::Layer::planes, q, 5, r2, pts, d2);
+        ASSERT_EQ(found, std::min<std::size_t>(5, brute.size())) << update << " r2 " << r2;
+        for (std::size_t i = 0; i < found; ++i) {
+          EXPECT_FLOAT_EQ(d2[i], brute[i]);
+          EXPECT_FLOAT_EQ((pts[i] - q).squaredNorm(), d2[i]);
+        }
+      }
+    }
+  }
+  // Outside the selected neighbourhood nothing is found: the cube at x = 150 m is beyond 5 x 5 x 3 of x = 400.
+  sp::CubeMap map(sp::CubeGridConfig{});
+  map.insert({}, {{150.f, 0.f, 0.f, 0.f}}, 0.4, 0.8, Eigen::Vector3d::Zero());
+  Eigen::Vector3f pts[1];
+  float d2[1];
+  map.select(Eigen::Vector3d(400, 0, 0));
+  EXPECT_EQ(map.knn_within(sp::CubeMap::Layer::planes, Eigen::Vector3f(150.5f, 0, 0), 1, 1.0, pts, d2), 0u);
+  map.select(Eigen::Vector3d(200, 0, 0));
+  EXPECT_EQ(map.knn_within(sp::CubeMap::Layer::planes, Eigen::Vector3f(150.5f, 0, 0), 1, 1.0, pts, d2), 1u);
 }
 
 TEST(LoamCubeMap, EvictsTheFarthestCubesBeyondThePointBudget) {
