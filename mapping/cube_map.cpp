@@ -179,9 +179,9 @@ Eigen::Vector3i CubeMap::cell_of(const Eigen::Vector3f& p) const {
 
 void CubeMap::index_from(std::size_t first_edge, std::size_t first_plane, Cube& cube) const {
   for (std::size_t i = first_edge; i < cube.edges.size(); ++i)
-    cube.edge_cells[cell_key(cell_of(cube.edges[i].xyz()))].push_back(std::uint32_t(i));
+    cube.edge_cells[cell_key(cell_of(cube.edges[i].xyz()))].push_back(cube.edges[i].xyz());
   for (std::size_t i = first_plane; i < cube.planes.size(); ++i)
-    cube.plane_cells[cell_key(cell_of(cube.planes[i].xyz()))].push_back(std::uint32_t(i));
+    cube.plane_cells[cell_key(cell_of(cube.planes[i].xyz()))].push_back(cube.planes[i].xyz());
 }
 
 std::array<std::size_t, 2> CubeMap::select(const Eigen::Vector3d& sensor_position) {
@@ -221,7 +221,6 @@ std::size_t CubeMap::knn_within(Layer layer, const Eigen::Vector3f& q, std::size
            g[0] <= std::min(g_hi[0], selected_[0] + cfg_.search_half[0]); ++g[0]) {
         if (!inside(g)) continue;
         const Cube& cube = cubes_[flat(g)];
-        const PointCloud& cloud = layer == Layer::edges ? cube.edges : cube.planes;
         const Cells& cells = layer == Layer::edges ? cube.edge_cells : cube.plane_cells;
         if (cells.empty()) continue;
         Eigen::Vector3i c;
@@ -230,8 +229,7 @@ std::size_t CubeMap::knn_within(Layer layer, const Eigen::Vector3f& q, std::size
             for (c.x() = c_lo.x(); c.x() <= c_hi.x(); ++c.x()) {
               const auto it = cells.find(cell_key(c));
               if (it == cells.end()) continue;
-              for (const std::uint32_t i : it->second) {
-                const Eigen::Vector3f p = cloud[i].xyz();
+              for (const Eigen::Vector3f& p : it->second) {
                 const float d2 = (p - q).squaredNorm();
                 if (d2 >= max_d2 || (found == k && d2 >= squared_distances[k - 1])) continue;
                 std::size_t j = found < k ? found++ : k - 1;

@@ -97,7 +97,8 @@ class CubeMap {
   std::size_t evicted_cubes() const { return evicted_; }  // emptied to keep max_points
 
  private:
-  using Cells = std::unordered_map<std::uint64_t, std::vector<std::uint32_t>>;  // cell key -> point indices
+  // Cell key -> the cell's points (copies: a search reads them in a row instead of across the cube's cloud).
+  using Cells = std::unordered_map<std::uint64_t, std::vector<Eigen::Vector3f>>;
   struct Cube {
     PointCloud edges, planes;
     std::unordered_set<std::uint64_t> edge_voxels, plane_voxels;  // occupied voxels ("first" only)
