@@ -59,7 +59,8 @@ bool LaserMapping::edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doubl
   const Eigen::Vector3d centre = nb.colwise().mean().transpose();
   const Eigen::MatrixXd centred = nb.rowwise() - centre.transpose();
   const Eigen::Matrix3d covariance = centred.transpose() * centred / double(nb.rows());
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(covariance);  // eigenvalues ascending
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(covariance);  // closed form (3 x 3), eigenvalues ascending
   if (eig.eigenvalues()[2] <= cfg_.edge_eigen_ratio * eig.eigenvalues()[1]) return false;
   const Eigen::Vector3d direction = eig.eigenvectors().col(2);
   line = {p, centre + cfg_.edge_half_length * direction, centre - cfg_.edge_half_length * direction};
@@ -75,7 +76,8 @@ bool LaserMapping::plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doub
   if (!close_neighbours(map_, CubeMap::Layer::planes, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) return false;
   if (cfg_.plane_min_spread > 0) {
     const Eigen::MatrixXd centred = nb.rowwise() - nb.colwise().mean();
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(centred.transpose() * centred, Eigen::EigenvaluesOnly);
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+    eig.computeDirect(centred.transpose() * centred, Eigen::EigenvaluesOnly);
     if (eig.eigenvalues()[1] < cfg_.plane_min_spread * eig.eigenvalues()[2]) return false;  // ascending
   }
   const Eigen::VectorXd minus_ones = -Eigen::VectorXd::Ones(nb.rows());
