@@ -10,7 +10,7 @@ stickypillars:
   fallback: cv             # when the matcher refuses or disagrees: cv (constant velocity) | loam (A-LOAM step)
   max_prediction_gap_m: 2  # matcher motion farther than this from the constant-velocity prediction: fallback
   max_prediction_gap_deg: 10
-  mapping_plane_leaf: 1.0  # m; replaces mapping.plane_leaf with this front-end (the paper's setting)
+  mapping_plane_leaf: 0.8  # m; replaces mapping.plane_leaf with this front-end (the paper: 1.0; 0.8 measured better)
   mapping_rounds_per_skip: 1  # mapping.rounds + this per skipped frame (delta 5: 2 + 4 rounds)
   second_guess: true       # pose far from the constant-velocity prediction: the map refines both, keeps the better
   second_guess_gap_m: 0.1  # "far": more than this translation ...

@@ -24,7 +24,10 @@ struct StickyPillarsFrontEndConfig {
   // this (once the motion model knows a motion; a KITTI car changes its per-frame motion by centimetres).
   double max_prediction_gap_m = 2.0;
   double max_prediction_gap_deg = 10.0;
-  double mapping_plane_leaf = 1.0;  // m; the paper's scan-to-map plane leaf with StickyPillars (A-LOAM: 0.8)
+  // m; the scan-to-map plane leaf with StickyPillars. The paper uses 1.0; with the first-point map
+  // (mapping.grid.voxel_update) A-LOAM's 0.8 measured better: simulated 21 at delta 1 t_rel 0.097 -> 0.068 %,
+  // 08 at delta 3 0.50 -> 0.25 %, for about 10 % of the rate.
+  double mapping_plane_leaf = 0.8;
   // Beyond the paper: mapping.rounds plus this many association rounds per skipped frame (delta 5: 2 + 4).
   // A skipped frame leaves the mapping that much more time and a guess farther from the truth; measured on
   // simulated 08 / 10 at delta 5: 1.42 / 1.45 % t_rel with 2 rounds, 0.19 / 1.08 % with 6.
