@@ -41,7 +41,7 @@ struct MappingConfig {
   // is below min_observability is not observed (a tunnel's axis, a lone wall's length): the frame is
   // counted as geometry-degenerate and warned. Measured (docs/reliability.md): in a featureless tunnel
   // <= 0.015; on 4000 simulated urban frames >= 0.058 (A-LOAM's 0.8 m plane leaf) and >= 0.021
-  // (StickyPillars' 1.0 m leaf: fewer planes across the road). LOAM's solution remapping (keeping the guess
+  // (the paper's 1.0 m leaf: fewer planes across the road). LOAM's solution remapping (keeping the guess
   // along such directions) was tried and left out: with a wrong guess the few matches of the first round
   // look degenerate too, and remapping then keeps the wrong guess (a 100-frame standstill drifted 1.5 m).
   double observability_lever = 10.0;   // m

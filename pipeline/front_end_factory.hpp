@@ -1,6 +1,6 @@
 #pragma once
 // The one place that knows the front-ends by name: builds one, and the mapping settings and gating policy
-// that go with it (StickyPillars maps with the paper's plane leaf, more rounds per skipped frame, and a
+// that go with it (StickyPillars maps with its own plane leaf, more rounds per skipped frame, and a
 // second guess), so that the pipeline itself never asks which front-end it runs.
 #include <cstddef>
 #include <memory>
