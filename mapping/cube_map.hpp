@@ -24,7 +24,8 @@ struct CubeGridConfig {
   std::array<int, 3> initial_centre{10, 10, 5};  // grid cube of the world origin
   int shift_margin = 3;                     // shift when the sensor is within 3 cubes of a border
   std::array<int, 3> search_half{2, 2, 1};  // matching neighbourhood: 5 x 5 x 3 cubes
-  // Bound of the map's points (edges + planes; 16 bytes each). A-LOAM keeps every cube of the grid, so its
+  // Bound of the map's points (edges + planes; 16 bytes each, about 70 more with voxel_update "first": its
+  // voxel sets and the search cells; measured 91 against 73 MB peak on 21's 350 k points). A-LOAM keeps every cube of the grid, so its
   // memory grows with the area driven (1050 x 1050 m here; 1.45 M points after 4000 simulated urban frames).
   // Beyond this many points the cubes farthest from the sensor are emptied first; the matching
   // neighbourhood is never emptied. 500 k points (8 MB) hold about 1200 frames, 850 m of urban road, with
@@ -115,8 +116,8 @@ class CubeMap {
 
   CubeGridConfig cfg_;
   bool keep_first_;  // voxel_update == "first"
-  std::array<int, 3> centre_;
-  std::array<int, 3> selected_{0, 0, 0};  // grid index of the neighbourhood's centre cube (select())  // grid index of the world cube holding the origin (A-LOAM's laserCloudCen*)
+  std::array<int, 3> centre_;  // grid index of the world cube holding the origin (A-LOAM's laserCloudCen*)
+  std::array<int, 3> selected_{0, 0, 0};  // grid index of the neighbourhood's centre cube (select())
   std::vector<Cube> cubes_;
   std::size_t shifts_ = 0, evicted_ = 0;
   std::size_t points_ = 0;  // edges + planes held, kept up to date by insert, shift and eviction
