@@ -6,6 +6,7 @@
 
 #include "common/error.hpp"
 #include "common/log.hpp"
+#include "common/worker.hpp"
 #include "data/elevation_correction.hpp"
 
 namespace sp {
@@ -105,18 +106,28 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
     r.ms_front_end = work.ms_match + stage.elapsed_ms();
   }
   // The next scan's own work beside this one's mapping; the front-end has decided on this scan, so the next
-  // one's match may replace its state. The future's destructor waits, should the mapping throw.
-  std::future<ScanWork> next_work;
-  if (next != nullptr && cfg_.threads > 1)
-    next_work = std::async(std::launch::async, [this, next] {
+  // one's match may replace its state. Should the mapping throw, the guard waits for the work before
+  // `next_work` goes out of scope.
+  std::optional<ScanWork> next_work;
+  std::future<void> next_done;
+  struct WaitFor {
+    std::future<void>& done;
+    ~WaitFor() {
+      if (done.valid()) done.wait();
+    }
+  } wait_for_next{next_done};
+  if (next != nullptr && cfg_.threads > 1) {
+    if (!worker_) worker_ = std::make_unique<Worker>();
+    next_done = worker_->submit([this, next, &next_work] {
       try {
-        return work_on(*next);
+        next_work = work_on(*next);
       } catch (...) {
         ScanWork failed;
         failed.failure = std::current_exception();
-        return failed;
+        next_work = std::move(failed);
       }
     });
+  }
 
   if (work.degenerate) {
     // Degenerate scan (empty, tiny, or blinded): keep the constant-velocity prediction from the refined
@@ -182,7 +193,10 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
   timings_.features.add(r.ms_features);
   timings_.front_end.add(r.ms_front_end);
   timings_.mapping.add(r.ms_mapping);
-  if (next_work.valid()) ahead_ = next_work.get();
+  if (next_done.valid()) {
+    next_done.get();
+    ahead_ = std::move(next_work);
+  }
   timings_.total.add(total.elapsed_ms());
   return r;
 }

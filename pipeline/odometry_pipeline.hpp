@@ -19,6 +19,8 @@
 
 namespace sp {
 
+class Worker;  // common/worker.hpp
+
 struct FrameResult {
   Pose T_w_curr = Pose::Identity();     // refined (mapping) pose, world = first scan's frame
   Pose T_wodom_curr = Pose::Identity(); // front-end (odometry) pose
@@ -108,6 +110,7 @@ class OdometryPipeline {
   bool last_poor_fit_ = false;  // the last mapped scan fit poorly: the next guess is uncertain
   std::size_t mapped_frames_ = 0;  // scans added to the map
   std::optional<ScanWork> ahead_;  // the next scan's work, done beside this one's mapping
+  std::unique_ptr<Worker> worker_;  // the thread that does it (started with the first scan worked ahead)
   PipelineTimings timings_;
 };
 

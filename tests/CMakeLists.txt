@@ -7,6 +7,7 @@ function(sp_test name)
 endfunction()
 
 sp_test(test_kdtree sp_common)
+sp_test(test_worker sp_common)
 sp_test(test_kitti_io sp_data)
 sp_test(test_sequence sp_data)
 sp_test(test_simulator sp_simulator)
