@@ -82,10 +82,9 @@ void CubeMap::gather(const Eigen::Vector3d& sensor_position, PointCloud& edges, 
 
 void CubeMap::insert(const PointCloud& edges, const PointCloud& planes, double edge_leaf, double plane_leaf,
                      const Eigen::Vector3d& sensor_position) {
-  std::vector<bool> touched(cubes_.size(), false);
   if (keep_first_) {
     auto add = [&](const PointCloud& cloud, double leaf, PointCloud Cube::*points,
-                   std::unordered_set<std::uint64_t> Cube::*voxels) {
+                   std::unordered_set<std::uint64_t> Cube::*voxels, Cells Cube::*cells) {
       const double inv_leaf = leaf > 0 ? 1.0 / leaf : 0.0;
       for (const PointXYZI& p : cloud) {
         const std::array<int, 3> g = grid_index(p.xyzd());
@@ -93,17 +92,14 @@ void CubeMap::insert(const PointCloud& edges, const PointCloud& planes, double e
         Cube& cube = cubes_[flat(g)];
         if (leaf > 0 && !(cube.*voxels).insert(voxel_key(p, inv_leaf)).second) continue;
         (cube.*points).push_back(p);
+        add_to_cells(p.xyz(), cube.*cells);
         ++points_;
-        touched[flat(g)] = true;
       }
     };
-    std::vector<std::array<std::size_t, 2>> before(cubes_.size());
-    for (std::size_t i = 0; i < cubes_.size(); ++i) before[i] = {cubes_[i].edges.size(), cubes_[i].planes.size()};
-    add(edges, edge_leaf, &Cube::edges, &Cube::edge_voxels);
-    add(planes, plane_leaf, &Cube::planes, &Cube::plane_voxels);
-    for (std::size_t i = 0; i < cubes_.size(); ++i)
-      if (touched[i]) index_from(before[i][0], before[i][1], cubes_[i]);
+    add(edges, edge_leaf, &Cube::edges, &Cube::edge_voxels, &Cube::edge_cells);
+    add(planes, plane_leaf, &Cube::planes, &Cube::plane_voxels, &Cube::plane_cells);
   } else {
+    std::vector<bool> touched(cubes_.size(), false);
     auto add = [&](const PointCloud& cloud, PointCloud Cube::*member) {
       for (const PointXYZI& p : cloud) {
         const std::array<int, 3> g = grid_index(p.xyzd());
@@ -124,9 +120,7 @@ void CubeMap::insert(const PointCloud& edges, const PointCloud& planes, double e
       cubes_[i].edges = voxel_downsample(cubes_[i].edges, edge_leaf);
       cubes_[i].planes = voxel_downsample(cubes_[i].planes, plane_leaf);
       points_ += cubes_[i].edges.size() + cubes_[i].planes.size();
-      cubes_[i].edge_cells.clear();
-      cubes_[i].plane_cells.clear();
-      index_from(0, 0, cubes_[i]);
+      index(cubes_[i]);
     }
   }
   if (cfg_.max_points > 0 && points_ > std::size_t(cfg_.max_points)) evict_farthest(sensor_position);
@@ -161,27 +155,18 @@ void CubeMap::evict_farthest(const Eigen::Vector3d& sensor_position) {
   }
 }
 
-// 21 bits a cell coordinate (+-2^20 cells; the grid's 1050 m are +-263 cells of 2 m).
-std::uint64_t CubeMap::cell_key(const Eigen::Vector3i& c) const {
-  constexpr int kBits = 21;
-  constexpr int kOffset = 1 << (kBits - 1);
-  auto field = [&](int v) { return std::uint64_t(std::clamp(v, -kOffset, kOffset - 1) + kOffset); };
-  return (field(c.x()) << (2 * kBits)) | (field(c.y()) << kBits) | field(c.z());
+// Map points lie inside the grid; a query far outside it saturates at the key range (voxel_of).
+Eigen::Vector3i CubeMap::cell_of(const Eigen::Vector3f& p) const { return voxel_of(p, 1.0 / cfg_.cell_size); }
+
+void CubeMap::add_to_cells(const Eigen::Vector3f& p, Cells& cells) const {
+  cells[voxel_key(cell_of(p))].push_back(p);
 }
 
-Eigen::Vector3i CubeMap::cell_of(const Eigen::Vector3f& p) const {
-  // Map points lie inside the grid, queries may not: the cell index is clamped before the conversion.
-  const double inv = 1.0 / cfg_.cell_size, bound = double(1 << 24);
-  Eigen::Vector3i c;
-  for (int a = 0; a < 3; ++a) c[a] = int(std::clamp(std::floor(double(p[a]) * inv), -bound, bound));
-  return c;
-}
-
-void CubeMap::index_from(std::size_t first_edge, std::size_t first_plane, Cube& cube) const {
-  for (std::size_t i = first_edge; i < cube.edges.size(); ++i)
-    cube.edge_cells[cell_key(cell_of(cube.edges[i].xyz()))].push_back(cube.edges[i].xyz());
-  for (std::size_t i = first_plane; i < cube.planes.size(); ++i)
-    cube.plane_cells[cell_key(cell_of(cube.planes[i].xyz()))].push_back(cube.planes[i].xyz());
+void CubeMap::index(Cube& cube) const {
+  cube.edge_cells.clear();
+  cube.plane_cells.clear();
+  for (const PointXYZI& p : cube.edges) add_to_cells(p.xyz(), cube.edge_cells);
+  for (const PointXYZI& p : cube.planes) add_to_cells(p.xyz(), cube.plane_cells);
 }
 
 std::array<std::size_t, 2> CubeMap::select(const Eigen::Vector3d& sensor_position) {
@@ -227,7 +212,7 @@ std::size_t CubeMap::knn_within(Layer layer, const Eigen::Vector3f& q, std::size
         for (c.z() = c_lo.z(); c.z() <= c_hi.z(); ++c.z())
           for (c.y() = c_lo.y(); c.y() <= c_hi.y(); ++c.y())
             for (c.x() = c_lo.x(); c.x() <= c_hi.x(); ++c.x()) {
-              const auto it = cells.find(cell_key(c));
+              const auto it = cells.find(voxel_key(c));
               if (it == cells.end()) continue;
               for (const Eigen::Vector3f& p : it->second) {
                 const float d2 = (p - q).squaredNorm();

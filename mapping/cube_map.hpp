@@ -105,9 +105,9 @@ class CubeMap {
     std::unordered_set<std::uint64_t> edge_voxels, plane_voxels;  // occupied voxels ("first" only)
     Cells edge_cells, plane_cells;                                // the points by search cell
   };
-  std::uint64_t cell_key(const Eigen::Vector3i& c) const;
-  Eigen::Vector3i cell_of(const Eigen::Vector3f& p) const;
-  void index_from(std::size_t first_edge, std::size_t first_plane, Cube& cube) const;  // cells of new points
+  Eigen::Vector3i cell_of(const Eigen::Vector3f& p) const;  // the search cell of p
+  void add_to_cells(const Eigen::Vector3f& p, Cells& cells) const;
+  void index(Cube& cube) const;  // the cells of all of the cube's points
   std::array<int, 3> grid_index(const Eigen::Vector3d& p) const;  // may lie outside the grid
   bool inside(const std::array<int, 3>& g) const;
   std::size_t flat(const std::array<int, 3>& g) const;

@@ -15,15 +15,23 @@ constexpr std::uint64_t kKeyMask = (std::uint64_t(1) << kKeyBits) - 1;
 
 }  // namespace
 
-std::uint64_t voxel_key(const PointXYZI& p, double inv_leaf) {
+Eigen::Vector3i voxel_of(const Eigen::Vector3f& p, double inv_leaf) {
   // Corrupt scans can hold finite but absurd coordinates (1e30 m): the cell index saturates at the key
   // range instead of overflowing the integer conversion (undefined behaviour) or wrapping into a near voxel.
-  auto cell = [&](float v) {
-    const double c = std::clamp(std::floor(double(v) * inv_leaf), double(-kKeyOffset), double(kKeyOffset - 1));
-    return std::uint64_t(std::int64_t(c) + kKeyOffset) & kKeyMask;
-  };
-  return (cell(p.x) << (2 * kKeyBits)) | (cell(p.y) << kKeyBits) | cell(p.z);
+  Eigen::Vector3i v;
+  for (int a = 0; a < 3; ++a)
+    v[a] = int(std::clamp(std::floor(double(p[a]) * inv_leaf), double(-kKeyOffset), double(kKeyOffset - 1)));
+  return v;
 }
+
+std::uint64_t voxel_key(const Eigen::Vector3i& voxel) {
+  auto field = [](int c) {
+    return std::uint64_t(std::clamp(std::int64_t(c), -kKeyOffset, kKeyOffset - 1) + kKeyOffset) & kKeyMask;
+  };
+  return (field(voxel.x()) << (2 * kKeyBits)) | (field(voxel.y()) << kKeyBits) | field(voxel.z());
+}
+
+std::uint64_t voxel_key(const PointXYZI& p, double inv_leaf) { return voxel_key(voxel_of(p.xyz(), inv_leaf)); }
 
 PointCloud voxel_downsample(const PointCloud& cloud, double leaf) {
   if (leaf <= 0.0 || cloud.empty()) return cloud;

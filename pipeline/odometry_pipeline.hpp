@@ -79,8 +79,6 @@ class OdometryPipeline {
 
  private:
   OdometryPipeline(const PipelineConfig& cfg, FrontEndSetup setup);
-  // A scan's work that needs neither the map nor the motion model: A-LOAM's features, beside them the
-  // front-end's preparation (PipelineConfig::threads), then its match (or its reset, for a degenerate scan).
   // A scan's identity, checked when it was worked ahead: its size and first and last points.
   struct ScanId {
     std::size_t size = 0;
@@ -88,6 +86,8 @@ class OdometryPipeline {
     static ScanId of(const PointCloud& cloud);
     bool operator==(const ScanId& o) const;
   };
+  // A scan's work that needs neither the map nor the motion model: A-LOAM's features, beside them the
+  // front-end's preparation (PipelineConfig::threads), then its match (or its reset, for a degenerate scan).
   struct ScanWork {
     ScanId id;
     PointCloud points;  // the scan, its elevation corrected (PipelineConfig::elevation_correction_deg)
