@@ -27,9 +27,7 @@ sp::Pose read_pose_file(const std::string& path) {
     throw sp::Error("--gt-pose: '" + path + "' must hold 12 or 16 numbers (row-major), has " + std::to_string(v.size()));
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
   for (int i = 0; i < int(v.size()); ++i) T(i / 4, i % 4) = v[std::size_t(i)];
-  sp::Pose pose;
-  pose.matrix() = T;
-  return pose;
+  return sp::Pose(T);
 }
 
 nlohmann::json row_major(const Eigen::Matrix4d& T) {

@@ -86,9 +86,7 @@ py::dict describe(const Points& points, const Eigen::Matrix3d& rotation, double 
 
 py::dict label(const RowMatrixXf& kp_a, const RowMatrixXf& kp_b, const Eigen::Matrix4d& T_a_b, double match_distance,
                double unmatched_distance) {
-  Pose T;
-  T.matrix() = T_a_b;
-  const GroundTruth gt = label_ground_truth(keypoints_from_numpy(kp_a), keypoints_from_numpy(kp_b), T,
+  const GroundTruth gt = label_ground_truth(keypoints_from_numpy(kp_a), keypoints_from_numpy(kp_b), Pose(T_a_b),
                                             {match_distance, unmatched_distance});
   Eigen::Matrix<int, Eigen::Dynamic, 2, Eigen::RowMajor> matches(Eigen::Index(gt.matches.size()), 2);
   for (std::size_t k = 0; k < gt.matches.size(); ++k) matches.row(Eigen::Index(k)) = gt.matches[k].transpose();

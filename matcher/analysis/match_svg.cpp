@@ -6,13 +6,9 @@ namespace sp {
 
 namespace {
 
-Eigen::Vector3d map(const Pose& T, const Eigen::Vector3d& p) {
-  return T.linear() * p + T.translation();
-}
-
 bool is_correct(const MatchResult& r, const Match& m, const Pose& T, double max_distance) {
   const Eigen::Vector3d a = r.keypoints_a.xyz.col(m.a).cast<double>();
-  const Eigen::Vector3d b = map(T, r.keypoints_b.xyz.col(m.b).cast<double>());
+  const Eigen::Vector3d b = T * r.keypoints_b.xyz.col(m.b).cast<double>();
   return (a - b).norm() < max_distance;
 }
 
@@ -37,7 +33,7 @@ std::string match_svg(const PointCloud& a, const PointCloud& b, const MatchResul
   auto cloud = [&](const PointCloud& c, const Pose& T, const char* colour) {
     o << "<g fill=\"" << colour << "\">\n";
     for (std::size_t i = 0; i < c.size(); i += std::size_t(cfg.point_stride)) {
-      const Eigen::Vector3d p = map(T, c[i].xyzd());
+      const Eigen::Vector3d p = T * c[i].xyzd();
       if (std::abs(p.x()) > half || std::abs(p.y()) > half) continue;
       const Eigen::Vector2d q = px(p);
       o << "<rect x=\"" << q.x() << "\" y=\"" << q.y() << "\" width=\"1\" height=\"1\"/>\n";
@@ -49,7 +45,7 @@ std::string match_svg(const PointCloud& a, const PointCloud& b, const MatchResul
   o << "<g stroke-width=\"1.5\">\n";
   for (const Match& m : r.matches) {
     const Eigen::Vector2d p = px(r.keypoints_a.xyz.col(m.a).cast<double>());
-    const Eigen::Vector2d q = px(map(T_draw, r.keypoints_b.xyz.col(m.b).cast<double>()));
+    const Eigen::Vector2d q = px(T_draw * r.keypoints_b.xyz.col(m.b).cast<double>());
     const char* colour = !T_gt_a_b ? "#1f77b4" : is_correct(r, m, *T_gt_a_b, cfg.correct_distance) ? "#2ca02c" : "#d62728";
     o << "<line x1=\"" << p.x() << "\" y1=\"" << p.y() << "\" x2=\"" << q.x() << "\" y2=\"" << q.y()
       << "\" stroke=\"" << colour << "\"/>\n";
