@@ -13,10 +13,16 @@
 namespace sp {
 
 std::vector<float> smoothness(const PointCloud& cloud, const KeypointConfig& cfg) {
+  return smoothness(cloud, split_rings_by_azimuth(cloud), cfg);
+}
+
+std::vector<float> smoothness(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg) {
+  if (rings.ring_of_point.size() != cloud.size())
+    throw Error("key-points: a ring split of " + std::to_string(rings.ring_of_point.size()) + " points for a scan of " +
+                std::to_string(cloud.size()));
   const int N = int(cloud.size()), w = cfg.half_window;
   std::vector<float> c(cloud.size(), -1.f);
   if (N < 2 * w + 1) return c;
-  const RingSplit rings = split_rings_by_azimuth(cloud);
   // Structure of arrays, so that the window sums below vectorise across points (this stage was the largest
   // part of key-point selection). Each point's sums keep the order k - w .. k + w of the scalar form, so
   // the values are bit for bit the same.
@@ -166,12 +172,20 @@ std::string effective_selector(const KeypointConfig& cfg) {
 }
 
 Keypoints select_keypoints(const PointCloud& cloud, const KeypointConfig& cfg) {
-  return effective_selector(cfg) == "structure" ? select_structure_keypoints(cloud, cfg)
-                                                : select_smoothness_keypoints(cloud, cfg);
+  return select_keypoints(cloud, split_rings_by_azimuth(cloud), cfg);
+}
+
+Keypoints select_keypoints(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg) {
+  return effective_selector(cfg) == "structure" ? select_structure_keypoints(cloud, rings, cfg)
+                                                : select_smoothness_keypoints(cloud, rings, cfg);
 }
 
 Keypoints select_smoothness_keypoints(const PointCloud& cloud, const KeypointConfig& cfg) {
-  const std::vector<float> c = smoothness(cloud, cfg);
+  return select_smoothness_keypoints(cloud, split_rings_by_azimuth(cloud), cfg);
+}
+
+Keypoints select_smoothness_keypoints(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg) {
+  const std::vector<float> c = smoothness(cloud, rings, cfg);
   std::vector<int> usable;
   usable.reserve(cloud.size());
   for (int k = 0; k < int(c.size()); ++k)

@@ -8,6 +8,7 @@
 
 #include "common/point_cloud.hpp"
 #include "common/pose.hpp"
+#include "data/rings.hpp"
 #include "matcher/matcher_config.hpp"
 
 namespace sp {
@@ -22,8 +23,11 @@ struct Keypoints {
   int size() const { return int(index.size()); }
 };
 
-// c of every point (paper Eq. 1); negative where unusable (ring end, range limits, occlusion border).
+// c of every point (paper Eq. 1); negative where unusable (ring end, range limits, occlusion border). The
+// overloads without `rings` split the scan into rings themselves (split_rings_by_azimuth); the odometry
+// pipeline splits each scan once and hands the split to feature extraction and key-point selection alike.
 std::vector<float> smoothness(const PointCloud& cloud, const KeypointConfig& cfg);
+std::vector<float> smoothness(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg);
 
 // Throws sp::Error naming the value when cfg.selector is not "auto", "smoothness" or "structure".
 void validate_keypoint_config(const KeypointConfig& cfg);
@@ -35,9 +39,11 @@ std::string effective_selector(const KeypointConfig& cfg);
 // The key-points of effective_selector(cfg). "smoothness" (the paper's): exactly cfg.count key-points when
 // the scan has that many usable points, all usable ones otherwise. "structure": matcher/structure_keypoints.hpp.
 Keypoints select_keypoints(const PointCloud& cloud, const KeypointConfig& cfg);
+Keypoints select_keypoints(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg);
 
 // The paper's selector (Eq. 1) whatever cfg.selector says.
 Keypoints select_smoothness_keypoints(const PointCloud& cloud, const KeypointConfig& cfg);
+Keypoints select_smoothness_keypoints(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg);
 
 // Fraction of a's key-points with one of b's (mapped into a by T_a_b) within `radius`.
 double keypoint_repeatability(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b, const Pose& T_a_b,

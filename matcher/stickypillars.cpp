@@ -27,9 +27,13 @@ StickyPillarsMatcher::StickyPillarsMatcher(MatcherConfig cfg, StickyPillarsNet n
 }
 
 ScanFeatures StickyPillarsMatcher::describe(const PointCloud& scan) const {
+  return describe(scan, split_rings_by_azimuth(scan));
+}
+
+ScanFeatures StickyPillarsMatcher::describe(const PointCloud& scan, const RingSplit& rings) const {
   ScanFeatures f;
   Stopwatch sw;
-  f.keypoints = select_keypoints(scan, cfg_.keypoints);
+  f.keypoints = select_keypoints(scan, rings, cfg_.keypoints);
   f.keypoints_ms = sw.elapsed_ms();
   sw.reset();
   f.pillars = pillar_features(scan, f.keypoints.xyz, net_.dims().points_per_pillar, cfg_.pillars, cfg_.threads);

@@ -48,6 +48,7 @@ class StickyPillarsMatcher {
   const StickyPillarsNet& network() const { return net_; }
 
   ScanFeatures describe(const PointCloud& scan) const;
+  ScanFeatures describe(const PointCloud& scan, const RingSplit& rings) const;  // the scan's rings split already
   // Not reentrant (buffers are reused): one instance a thread.
   MatchResult match(const PointCloud& scan_a, const PointCloud& scan_b);
   MatchResult match(const ScanFeatures& a, const ScanFeatures& b);

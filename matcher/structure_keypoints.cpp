@@ -210,6 +210,10 @@ StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig
 }
 
 Keypoints select_structure_keypoints(const PointCloud& cloud, const KeypointConfig& cfg) {
+  return select_structure_keypoints(cloud, split_rings_by_azimuth(cloud), cfg);
+}
+
+Keypoints select_structure_keypoints(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg) {
   const StructureCentres sc = structure_centres(cloud, cfg);
   Keypoints kp;
   const long ns = sc.xyz.cols();
@@ -221,7 +225,7 @@ Keypoints select_structure_keypoints(const PointCloud& cloud, const KeypointConf
   if (cfg.structure.fill_with_smoothness && ns < cfg.count) {
     KeypointConfig more = cfg;  // some of the paper's picks fall near a centre and are skipped
     more.count = cfg.count + int(ns);
-    const Keypoints paper = select_smoothness_keypoints(cloud, more);
+    const Keypoints paper = select_smoothness_keypoints(cloud, rings, more);
     kp.usable_points = paper.usable_points;
     kp.c_min = paper.c_min, kp.c_max = paper.c_max;
     // Away from the structure centres in x-y: a pillar is an x-y neighbourhood (Eq. 2), two pillars on one

@@ -29,5 +29,6 @@ StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig
 // structure.suppression away from them in x-y, up to cfg.count. Constructed key-points have index -1,
 // smoothness -1 and sharp = true.
 Keypoints select_structure_keypoints(const PointCloud& cloud, const KeypointConfig& cfg);
+Keypoints select_structure_keypoints(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg);
 
 }  // namespace sp

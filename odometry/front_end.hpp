@@ -21,11 +21,12 @@ enum class FrontEndStatus {
 };
 const char* to_string(FrontEndStatus status);
 
-// One scan as every front-end sees it: the raw points (StickyPillars describes them itself) and their A-LOAM
-// features.
+// One scan as every front-end sees it: the raw points (StickyPillars describes them itself), their A-LOAM
+// features and, where the caller split it once for both (the pipeline), its rings.
 struct Scan {
   const PointCloud& points;
   const Features& features;
+  const RingSplit* rings = nullptr;  // nullptr: a front-end that needs the rings splits the scan itself
 };
 
 // The motion model's prediction of this scan's T_last_curr (pipeline/motion_model.hpp): the last refined
@@ -61,7 +62,7 @@ class FrontEnd {
   virtual FrontEndResult estimate(const Scan& scan, const MotionPrior& prior) = 0;
   // The work on the raw scan that needs neither features nor prior (StickyPillars: key-points and pillars),
   // which the pipeline runs beside feature extraction; estimate() of the same scan uses it.
-  virtual void prepare(const PointCloud& /*points*/) {}
+  virtual void prepare(const PointCloud& /*points*/, const RingSplit& /*rings*/) {}
   // The work of estimate() that needs the features but not the prior (StickyPillars: the match; A-LOAM: its
   // whole step), which the pipeline runs ahead, beside the previous scan's mapping (frame pipelining); the
   // next estimate(), of the same scan, then only decides with the prior. Without it estimate() does it all.

@@ -15,8 +15,8 @@ StickyPillarsFrontEnd::StickyPillarsFrontEnd(const StickyPillarsFrontEndConfig& 
 
 StickyPillarsFrontEnd::~StickyPillarsFrontEnd() = default;
 
-void StickyPillarsFrontEnd::prepare(const PointCloud& points) {
-  prepared_ = matcher_.describe(points);
+void StickyPillarsFrontEnd::prepare(const PointCloud& points, const RingSplit& rings) {
+  prepared_ = matcher_.describe(points, rings);
   has_prepared_ = true;
 }
 
@@ -26,7 +26,9 @@ void StickyPillarsFrontEnd::reset() {
 }
 
 void StickyPillarsFrontEnd::match(const Scan& scan) {
-  ScanFeatures described = has_prepared_ ? std::move(prepared_) : matcher_.describe(scan.points);
+  ScanFeatures described = has_prepared_ ? std::move(prepared_)
+                           : scan.rings     ? matcher_.describe(scan.points, *scan.rings)
+                                            : matcher_.describe(scan.points);
   has_prepared_ = false;
   had_last_ = has_last_;
   last_match_ = had_last_ ? matcher_.match(last_, described) : MatchResult{};

@@ -64,7 +64,7 @@ class StickyPillarsFrontEnd : public FrontEnd {
 
   std::string name() const override { return "stickypillars"; }
   FrontEndResult estimate(const Scan& scan, const MotionPrior& prior) override;
-  void prepare(const PointCloud& points) override;  // describes the scan (key-points + pillars)
+  void prepare(const PointCloud& points, const RingSplit& rings) override;  // describes the scan (key-points + pillars)
   void match(const Scan& scan) override;             // matches it with the last scan (and runs the fallback)
   void reset() override;
 

@@ -43,6 +43,9 @@ OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud) {
   Stopwatch stage;
   w.points = cloud;
   correct_elevation(w.points, cfg_.elevation_correction_deg);
+  // One ring split for the features and the key-points (both need the rings; their curvatures differ:
+  // A-LOAM's and the paper's Eq. 1).
+  w.rings = split_rings_by_azimuth(w.points);
   // Two independent parts of the scan's work side by side; an exception of either is rethrown here, never
   // lost inside the parallel region.
   std::exception_ptr failure[2];
@@ -51,7 +54,7 @@ OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud) {
 #pragma omp section
     {
       try {
-        w.features = extract_features(w.points, cfg_.features);
+        w.features = extract_features(w.points, w.rings, cfg_.features);
       } catch (...) {
         failure[0] = std::current_exception();
       }
@@ -59,7 +62,7 @@ OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud) {
 #pragma omp section
     {
       try {
-        front_end_->prepare(w.points);
+        front_end_->prepare(w.points, w.rings);
       } catch (...) {
         failure[1] = std::current_exception();
       }
@@ -72,7 +75,7 @@ OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud) {
   // Degenerate scan (empty, tiny, or blinded): the front-end restarts its reference on the next good scan.
   w.degenerate = w.features.less_sharp.size() + w.features.less_flat.size() < std::size_t(cfg_.min_feature_points);
   if (w.degenerate) front_end_->reset();
-  else front_end_->match(Scan{w.points, w.features});
+  else front_end_->match(Scan{w.points, w.features, &w.rings});
   w.ms_match = stage.elapsed_ms();
   return w;
 }
@@ -102,7 +105,7 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
   FrontEndResult fe;
   if (!work.degenerate) {
     stage.reset();
-    fe = front_end_->estimate(Scan{work.points, features}, motion_.prior());  // matched already: decides with the prior
+    fe = front_end_->estimate(Scan{work.points, features, &work.rings}, motion_.prior());  // matched already: decides with the prior
     r.ms_front_end = work.ms_match + stage.elapsed_ms();
   }
   // The next scan's own work beside this one's mapping; the front-end has decided on this scan, so the next

@@ -91,6 +91,7 @@ class OdometryPipeline {
   struct ScanWork {
     ScanId id;
     PointCloud points;  // the scan, its elevation corrected (PipelineConfig::elevation_correction_deg)
+    RingSplit rings;    // of points, split once for the features and the key-points
     Features features;
     bool degenerate = false;
     double ms_features = 0, ms_match = 0;

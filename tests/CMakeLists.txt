@@ -58,7 +58,7 @@ add_test(NAME step_bias_script COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_ste
 add_test(NAME experiments_runner COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_experiments.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 
 # StickyPillars matcher (matcher/, sp_match).
-sp_test(test_matcher_keypoints sp_matcher sp_simulator)
+sp_test(test_matcher_keypoints sp_matcher sp_odometry sp_simulator)
 sp_test(test_matcher_sinkhorn sp_matcher)
 sp_test(test_matcher_pose sp_matcher)
 sp_test(test_matcher_model sp_matcher)

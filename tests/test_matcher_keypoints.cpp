@@ -13,6 +13,7 @@
 #include "matcher/keypoints.hpp"
 #include "matcher/pillars.hpp"
 #include "matcher/structure_keypoints.hpp"
+#include "odometry/feature_extraction.hpp"
 #include "simulator/simulator.hpp"
 #include "test_helpers.hpp"
 
@@ -225,6 +226,43 @@ TEST(StructureKeypoints, ExactCountWithTheSmoothnessFillAndBadSelector) {
     ADD_FAILURE() << "no error for an unknown selector";
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("'corners'"), std::string::npos) << e.what();
+  }
+}
+
+// The pipeline splits a scan into rings once and hands the split to the features and the key-points
+// (issue: one scan, one ring split): the same key-points and features as when each splits it itself, and a
+// split of another scan is refused with both sizes named.
+TEST(MatcherKeypoints, SharedRingSplitGivesTheSameKeypointsAndFeatures) {
+  SimulatorConfig cfg = load_simulator_config("", "urban");
+  cfg.frames = 2;
+  const PointCloud scan = ScanSimulator::procedural(cfg)->render(1);
+  const RingSplit split = split_rings_by_azimuth(scan);
+  ASSERT_GT(split.ring_count, 50);
+  for (const char* selector : {"smoothness", "structure"}) {
+    KeypointConfig kc;
+    kc.selector = selector;
+    const Keypoints own = select_keypoints(scan, kc), shared = select_keypoints(scan, split, kc);
+    EXPECT_EQ(own.index, shared.index) << selector;
+    EXPECT_TRUE(own.xyz.isApprox(shared.xyz, 0.f)) << selector;
+    EXPECT_EQ(own.smoothness, shared.smoothness) << selector;
+  }
+  const FeatureConfig fc;
+  const Features own = extract_features(scan, fc), shared = extract_features(scan, split, fc);
+  ASSERT_GT(own.less_flat.size(), 1000u);
+  ASSERT_EQ(own.sharp.size(), shared.sharp.size());
+  ASSERT_EQ(own.less_flat.size(), shared.less_flat.size());
+  for (std::size_t i = 0; i < own.less_flat.size(); ++i) ASSERT_EQ(own.less_flat[i].xyz(), shared.less_flat[i].xyz());
+  PointCloud shorter = scan;
+  shorter.resize(scan.size() - 10);
+  for (int which = 0; which < 2; ++which) {
+    try {
+      if (which == 0) select_keypoints(shorter, split, KeypointConfig{});
+      else extract_features(shorter, split, fc);
+      ADD_FAILURE() << "no error for a ring split of another scan";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(std::to_string(scan.size()) + " points for a scan of " +
+                                           std::to_string(shorter.size())), std::string::npos) << e.what();
+    }
   }
 }
 
