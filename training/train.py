@@ -30,9 +30,9 @@ import torch  # noqa: E402
 
 from sptrain import core  # noqa: E402
 from sptrain.data import AugmentConfig, PairingConfig, PairSource, gt_tensors, pair_loader, stack  # noqa: E402
-from sptrain.export import export_model  # noqa: E402
+from sptrain.export import export_model, load_into, read_safetensors  # noqa: E402
 from sptrain.metrics import by_displacement, pair_metrics, summarise  # noqa: E402
-from sptrain.model import ModelDims, StickyPillarsNet, nll_loss  # noqa: E402
+from sptrain.model import ModelDims, StickyPillarsNet, nll_loss, pose_loss, tolerant_nll_loss  # noqa: E402
 
 
 def parse():
@@ -69,7 +69,15 @@ def parse():
     p.add_argument("--message-mlp", action="store_true",
                    help="SuperGlue's message MLP in every graph layer (metadata message_mlp = 1)")
     p.add_argument("--init", default="",
-                   help="start from the model of this checkpoint.pt (fine-tuning: fresh optimiser and schedule)")
+                   help="start from the model of this checkpoint.pt or weight file (.safetensors, e.g. the "
+                        "shipped models/stickypillars.safetensors): fine-tuning, fresh optimiser and schedule")
+    p.add_argument("--label-radius", type=float, default=0.0,
+                   help="m; > 0: a key-point is rewarded for its probability on any partner within this radius of "
+                        "its true position (model.tolerant_nll_loss) instead of the paper's one mutual-nearest "
+                        "label; 0: the paper's labels")
+    p.add_argument("--pose-loss-weight", type=float, default=0.0,
+                   help="> 0: add this times the pose error of the soft assignment's weighted SVD "
+                        "(model.pose_loss) to the NLL")
     p.add_argument("--max-yaw-deg", type=float, default=AugmentConfig.max_yaw_deg,
                    help="random yaw of the whole pair (the sensor frame's orientation), up to +-this")
     p.add_argument("--max-relative-yaw-deg", type=float, default=AugmentConfig.max_relative_yaw_deg,
@@ -83,7 +91,11 @@ def parse():
     p.add_argument("--port", type=int, default=29511, help="with --processes: the local rendezvous port")
     p.add_argument("--profile-steps", type=int, default=0,
                    help="run this many steps under torch.profiler, print the costliest operators, exit")
-    return p.parse_args()
+    a = p.parse_args()
+    for flag in ("label_radius", "pose_loss_weight"):
+        if getattr(a, flag) < 0:
+            p.error(f"--{flag.replace('_', '-')} must be >= 0, not {getattr(a, flag)}")
+    return a
 
 
 def sequence_list(text):
@@ -220,7 +232,11 @@ def main():
     if a.init and not (a.resume and os.path.exists(ckpt)):
         if not os.path.exists(a.init):
             raise SystemExit(f"--init {a.init}: no such checkpoint")
-        load_model(net, torch.load(a.init, map_location=device)["model"], a.init)
+        if a.init.endswith(".safetensors"):
+            check_weights_match(net, a.init)
+            load_into(net, a.init)
+        else:
+            load_model(net, torch.load(a.init, map_location=device)["model"], a.init)
         print(f"initialised from {a.init}", file=sys.stderr)
     augment = AugmentConfig(max_yaw_deg=a.max_yaw_deg, max_relative_yaw_deg=a.max_relative_yaw_deg)
     with open(os.path.join(a.out, "config.json"), "w") as f:
@@ -252,7 +268,7 @@ def main():
         better = state["best"] is None or key(summary) > key(state["best"])
         # keypoint_selector: the C++ matcher's "auto" selects what the weights were trained on.
         meta = {"trained_steps": state["step"], "trained_hours": f"{state['elapsed'] / 3600:.3f}",
-                "keypoint_selector": c.keypoint_selector(a.config)}
+                "keypoint_selector": c.keypoint_selector(a.config), "loss": loss_name(a)}
         export_model(net.cpu(), os.path.join(a.out, "latest.safetensors"), meta)
         if better:
             state["best"] = {**summary, "step": state["step"]}
@@ -318,11 +334,42 @@ def train_step(a, model, opt, draw, device):
     pairs = [draw() for _ in range(a.batch)]
     kp_a, pa, kp_b, pb = (t.to(device) for t in stack(pairs))
     log_p = model(kp_a, pa, kp_b, pb, a.sinkhorn_iterations)
-    loss = sum(nll_loss(log_p[k], *(g.to(device) for g in gt_tensors(p))) for k, p in enumerate(pairs)) / len(pairs)
+    loss = sum(pair_loss(a, log_p[k], p, device) for k, p in enumerate(pairs)) / len(pairs)
     opt.zero_grad()
     loss.backward()
     opt.step()
     return loss
+
+
+def pair_loss(a, log_p, p, device):
+    """The loss of one pair: the paper's balanced NLL, or its near-duplicate tolerant form (--label-radius),
+    plus the weighted-SVD pose loss (--pose-loss-weight)."""
+    matches, unmatched_a, unmatched_b = (g.to(device) for g in gt_tensors(p))
+    tensor = lambda k: torch.as_tensor(np.asarray(p[k]), dtype=torch.float32, device=device)  # noqa: E731
+    if a.label_radius > 0:
+        loss = tolerant_nll_loss(log_p, tensor("kp_a"), tensor("kp_b"), tensor("T_a_b"), a.label_radius,
+                                 unmatched_a, unmatched_b)
+    else:
+        loss = nll_loss(log_p, matches, unmatched_a, unmatched_b)
+    if a.pose_loss_weight > 0:
+        loss = loss + a.pose_loss_weight * pose_loss(log_p, tensor("kp_a"), tensor("kp_b"), tensor("T_a_b"))
+    return loss
+
+
+def loss_name(a):
+    """The loss as the weight file's metadata names it (the C++ matcher ignores it)."""
+    name = f"tolerant_nll r={a.label_radius:g} m" if a.label_radius > 0 else "nll"
+    return name + (f" + {a.pose_loss_weight:g} pose" if a.pose_loss_weight > 0 else "")
+
+
+def check_weights_match(net, path):
+    """A weight file of other dimensions or options is named, not a traceback."""
+    _, meta = read_safetensors(path)
+    want = net.dims.metadata()
+    differ = {k: (meta.get(k), v) for k, v in want.items() if k in meta and str(meta[k]) != str(v)}
+    if differ:
+        raise SystemExit(f"--init {path}: not weights of this network: " +
+                         ", ".join(f"{k} is {got}, this run {v}" for k, (got, v) in differ.items()))
 
 
 def profile(a, model, draw, device, dist):

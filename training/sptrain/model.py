@@ -190,6 +190,72 @@ def nll_loss(log_p, matches, unmatched_a, unmatched_b):
     return sum(terms) / len(terms)
 
 
+def tolerant_nll_loss(log_p, kp_a, kp_b, T_a_b, radius, unmatched_a, unmatched_b):
+    """The balanced NLL with labels that tolerate near-duplicate key-points (one pair): a key-point of A
+    whose true position in B has key-points of B within `radius` is rewarded for the probability mass it
+    puts on any of them, -log sum_{j : d_ij < radius} P_ij, and likewise for B's key-points; the dustbin
+    terms are nll_loss's (no key-point of the other scan within the unmatched distance).
+
+    Why: structure key-points 0.1-0.3 m apart along one pole or edge make the paper's mutual-nearest
+    labels at 0.1 m ambiguous (models/README.md); any of those partners moves the SVD pose by less than the
+    radius, so the network need not guess which one the labeller picked."""
+    n, m = log_p.shape[0] - 1, log_p.shape[1] - 1
+    T = T_a_b.to(kp_b)
+    b_in_a = kp_b @ T[:3, :3].T + T[:3, 3]
+    near = torch.cdist(kp_a, b_in_a) < radius  # (n, m)
+    inner = log_p[:n, :m].masked_fill(~near, float("-inf"))
+    rows, cols = near.any(1), near.any(0)
+    terms = []
+    if rows.any() or cols.any():
+        mass = torch.cat([torch.logsumexp(inner[rows], 1), torch.logsumexp(inner[:, cols], 0)])
+        terms.append(-mass.mean())
+    dust = []
+    if len(unmatched_a):
+        dust.append(-log_p[unmatched_a, m])
+    if len(unmatched_b):
+        dust.append(-log_p[n, unmatched_b])
+    if dust:
+        terms.append(torch.cat(dust).mean())
+    if not terms:
+        return log_p.sum() * 0
+    return sum(terms) / len(terms)
+
+
+def soft_kabsch(log_p, kp_a, kp_b):
+    """The pose (R, t) mapping B into A from the assignment (one pair), as the C++ matcher computes it but
+    differentiable: the mutual best partners of the inner block (matcher/matches.hpp, without its
+    threshold) weighted by their probability P_ij in the weighted Kabsch / Umeyama SVD
+    (matcher/rigid_fit.hpp). Gradients reach the weights: confident wrong partners that pull the pose
+    away are pushed down, right ones up. float64, so that the SVD's gradient stays finite."""
+    n, m = log_p.shape[0] - 1, log_p.shape[1] - 1
+    inner = log_p[:n, :m]
+    best_b, best_a = inner.argmax(1), inner.argmax(0)
+    i = torch.nonzero(best_a[best_b] == torch.arange(n, device=inner.device)).squeeze(1)
+    j = best_b[i]
+    w = inner[i, j].exp().double()
+    a, b = kp_a[i].double(), kp_b[j].double()
+    wn = w / w.sum().clamp_min(1e-12)
+    ca, cb = wn @ a, wn @ b
+    H = ((b - cb) * wn[:, None]).T @ (a - ca)  # sum_k w_k (b_k - cb)(a_k - ca)^T
+    U, _, Vt = torch.linalg.svd(H)
+    d = torch.sign(torch.linalg.det(Vt.T @ U.T))
+    D = torch.diag(torch.stack([torch.ones_like(d), torch.ones_like(d), d]))
+    R = Vt.T @ D @ U.T
+    return R, ca - R @ cb
+
+
+def pose_loss(log_p, kp_a, kp_b, T_a_b, delta=0.1):
+    """Pose error of soft_kabsch against the truth, as the mean over B's key-points of the pseudo-Huber
+    distance between where the estimate and the truth put them (metres, quadratic below `delta`, linear
+    above it): it rewards assignments whose pose is right, whichever near-duplicate partner they pick, and
+    punishes confidence in wrong partners in proportion to how far it pulls the pose."""
+    R, t = soft_kabsch(log_p, kp_a, kp_b)
+    T = T_a_b.to(R)
+    b = kp_b.double()
+    err = (b @ (R - T[:3, :3]).T + (t - T[:3, 3])).norm(dim=1)
+    return ((delta * delta + err * err).sqrt() - delta).mean().to(log_p.dtype)
+
+
 def mutual_matches(log_p, min_confidence):
     """Mutual argmax over the inner block, confidence exp(log P) >= min_confidence (matcher/matches.hpp).
     Returns (indices (K, 2), confidences (K,))."""

@@ -6,7 +6,8 @@ import torch
 
 from sptrain.data import rotation
 from sptrain.export import export_model, read_safetensors
-from sptrain.model import ModelDims, StickyPillarsNet, mutual_matches, nll_loss
+from sptrain.model import (ModelDims, StickyPillarsNet, mutual_matches, nll_loss, pose_loss, soft_kabsch,
+                           tolerant_nll_loss)
 
 
 def random_net(dims, seed=0):
@@ -143,3 +144,64 @@ def test_a_few_training_steps_reduce_the_loss():
         idx, _ = mutual_matches(net(kp_a, fa, kp_b, fb, 100)[0], 0.2)
     truth = {tuple(r) for r in m.tolist()}
     assert sum(tuple(r) in truth for r in idx.tolist()) >= 0.8 * len(idx) > 0
+
+
+def _pair_with_duplicates():
+    """A's key-points, and B = A moved by a known pose, every second key-point of B with a near-duplicate
+    0.15 m beside it (two picks along one pole): (kp_a, kp_b, T_a_b, index of each B point's true A point)."""
+    rng = np.random.default_rng(5)
+    kp_a = torch.from_numpy(rng.uniform(-20, 20, (30, 3))).float()
+    R = torch.from_numpy(rotation(0.3, 0.02, -0.01)).float()
+    t = torch.tensor([2.0, -1.0, 0.1])
+    T = torch.eye(4)
+    T[:3, :3], T[:3, 3] = R, t
+    # b = R^T (a - t): T maps B into A.
+    base = (kp_a - t) @ R
+    dup = base[::2] + torch.tensor([0.0, 0.0, 0.15]) @ R
+    kp_b = torch.cat([base, dup])
+    source = torch.cat([torch.arange(30), torch.arange(0, 30, 2)])
+    return kp_a, kp_b, T, source
+
+
+def test_tolerant_nll_rewards_mass_on_any_near_duplicate():
+    kp_a, kp_b, T, source = _pair_with_duplicates()
+    n, m = len(kp_a), len(kp_b)
+    none = torch.tensor([], dtype=torch.int64)
+
+    def log_p_with(partner):  # each row of A puts 0.9 on one partner column, the rest spread thin
+        P = torch.full((n + 1, m + 1), 0.1 / m)
+        for i, j in enumerate(partner):
+            P[i, j] = 0.9
+        return P.log()
+
+    first = log_p_with(list(range(n)))  # the original points
+    second = log_p_with([n + i // 2 if i % 2 == 0 else i for i in range(n)])  # the duplicates where they exist
+    loss = lambda lp, r: tolerant_nll_loss(lp, kp_a, kp_b, T, r, none, none).item()
+    # At 0.3 m both partners are right: the same loss whichever duplicate carries the mass.
+    assert abs(loss(first, 0.3) - loss(second, 0.3)) < 1e-5
+    # At 0.1 m only the original points count: mass on the duplicates is punished.
+    assert loss(second, 0.1) > loss(first, 0.1) + 0.5
+    # Without the duplicates every term is -log of the one partner's 0.9.
+    rows_only = tolerant_nll_loss(first[:, :n + 1].contiguous(), kp_a, kp_b[:n], T, 0.3, none, none)
+    assert abs(rows_only.item() - (-np.log(0.9))) < 1e-4
+
+
+def test_pose_loss_is_zero_at_the_true_assignment_and_has_gradients():
+    kp_a, kp_b, T, source = _pair_with_duplicates()
+    n, m = len(kp_a), len(kp_b)
+    logits = torch.full((n + 1, m + 1), -30.0)
+    for j, i in enumerate(source.tolist()):
+        if j < n:
+            logits[i, j] = 0.0
+    logits.requires_grad_(True)
+    right = pose_loss(torch.log_softmax(logits, 1), kp_a, kp_b, T)
+    assert right.item() < 1e-3
+    R, t = soft_kabsch(torch.log_softmax(logits, 1).detach(), kp_a, kp_b)
+    assert torch.allclose(R.float(), T[:3, :3], atol=1e-4) and torch.allclose(t.float(), T[:3, 3], atol=1e-3)
+    shuffled = torch.full((n + 1, m + 1), -30.0)
+    shuffled[torch.arange(n), torch.roll(torch.arange(n), 1)] = 0.0
+    shuffled.requires_grad_(True)
+    wrong = pose_loss(torch.log_softmax(shuffled, 1), kp_a, kp_b, T)
+    assert wrong.item() > 1.0  # metres: the shuffled pairs give a pose far from the truth
+    wrong.backward()
+    assert torch.isfinite(shuffled.grad).all() and shuffled.grad.abs().sum() > 0

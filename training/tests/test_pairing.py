@@ -14,6 +14,7 @@ from sptrain.data import PairingConfig, PairSource, displacement_partner, headin
 from sptrain.metrics import by_displacement
 
 HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.abspath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, os.path.join(HERE, ".."))
 import train  # noqa: E402
 
@@ -96,6 +97,34 @@ def test_two_processes_train_and_checkpoint(sim_root, tmp_path):
     # The weights name the key-point selector they were trained on (the C++ matcher's "auto" reads it).
     from sptrain.export import read_safetensors
     assert read_safetensors(str(out / "latest.safetensors"))[1]["keypoint_selector"] == "smoothness"
+
+
+def test_fine_tune_from_shipped_weights_with_the_tolerant_and_pose_losses(sim_root, tmp_path):
+    """--init from a weight file, --label-radius and --pose-loss-weight: two steps, the loss named in the
+    exported file's metadata; a weight file of another network and a negative radius are refused by name."""
+    train = os.path.join(HERE, "..", "train.py")
+    shipped = os.path.join(REPO, "models", "stickypillars.safetensors")
+    out = tmp_path / "ft"
+    base = [sys.executable, train, "--root", sim_root, "--train", "07", "--val", "07", "--steps", "2",
+            "--val-pairs", "2", "--val-every", "1e9", "--pairing", "displacement", "--max-displacement", "4",
+            "--config", os.path.join(REPO, "configs", "matcher_structure.yaml")]
+    r = subprocess.run(base + ["--out", str(out), "--init", shipped, "--pointnet-pillars", "--message-mlp",
+                               "--label-radius", "0.3", "--pose-loss-weight", "0.3"],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "initialised from" in r.stderr
+    from sptrain.export import read_safetensors
+    meta = read_safetensors(str(out / "latest.safetensors"))[1]
+    assert meta["loss"] == "tolerant_nll r=0.3 m + 0.3 pose" and meta["trained_steps"] == "2"
+    final = [json.loads(x) for x in (out / "log.jsonl").read_text().splitlines() if "final" in x]
+    assert final and final[0]["validation"]["pairs"] == 2
+    # The paper's plain network cannot start from weights with both options on.
+    r = subprocess.run(base + ["--out", str(tmp_path / "bad"), "--init", shipped], capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode != 0 and "not weights of this network" in r.stderr and "message_mlp" in r.stderr
+    r = subprocess.run(base + ["--out", str(tmp_path / "bad"), "--label-radius", "-1"], capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode != 0 and "--label-radius must be >= 0" in r.stderr
 
 
 def test_make_worlds_holds_out_by_world_and_resumes(tmp_path):
