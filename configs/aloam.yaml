@@ -68,7 +68,7 @@ mapping:               # laserMapping (section 3); every frame is mapped
   basin_max_neighbour_dist_sq: 25  # m^2; the first coarse round's radius (5 m), shrinking to max_neighbour_dist_sq
   solver:
     max_iterations: 4
-    huber_delta: 0.1
+    huber_delta: 0.05  # not A-LOAM (0.1): 2.5 x the sensor's 2 cm noise; larger residuals pull linearly
   grid:                # 21 x 21 x 11 cubes of 50 m, origin cube (10, 10, 5)
     cube_size: 50
     width: 21

@@ -65,7 +65,12 @@ struct MappingConfig {
   // from 4 m end 1.0 m off, 5 from 4 m 0.07 m, 6 from 5 m within 0.05 m / 0.1 deg.
   int basin_rounds = 6;
   double basin_max_neighbour_dist_sq = 25.0;  // m^2: a 5 m radius first
-  SolverConfig solver;
+  // Not A-LOAM's Huber scale of 0.1 m: 0.05 m, 2.5 x the HDL-64E's 2 cm range noise. A residual beyond the
+  // scale pulls with the scale's weight, so points on the wrong surface (a plane fitted across an edge) pull
+  // half as hard against the true surfaces' residuals; they biased the step (simulated 22 at delta 1: 0.8 mm
+  // a step short; t_rel 0.23 -> 0.15 %, KISS-ICP 0.16 %; docs/pipeline_robustness.md). 0.03 m measured a
+  // little better on the simulator, no different on the real drives: 0.05 keeps a margin for real noise.
+  SolverConfig solver{4, 0.05};
   CubeGridConfig grid;
 
   template <class V>

@@ -3,18 +3,19 @@
 # run: t_rel / r_rel (sp_eval, devkit), the largest step error against the reference (> 1 m: lost) and the
 # front-end fallbacks.
 # usage: scripts/heldout_table.sh ROOT SEQ OUT [--deltas "1 3 5 10"] [--last L] [--build DIR] [--kiss BIN]
-#        [--frontends "stickypillars loam"] [--no-kiss]
+#        [--frontends "stickypillars loam"] [--no-kiss] [--config FILE]
 #   Without ROOT/poses/SEQ.txt (a real drive with no ground truth) KISS-ICP at delta 1 is the reference
 #   and no t_rel is given.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 [ $# -ge 3 ] || { sed -n 2,9p "$0"; exit 2; }
 root=$1 seq=$2 out=$3; shift 3
-deltas="1 3 5 10" last=-1 build="$here/build" kiss=/tmp/sp-peers/kiss_kitti frontends="stickypillars loam" with_kiss=1
+deltas="1 3 5 10" last=-1 build="$here/build" kiss=/tmp/sp-peers/kiss_kitti frontends="stickypillars loam" with_kiss=1 config=()
 while [ $# -gt 0 ]; do
   case $1 in
     --deltas) deltas=$2; shift 2 ;; --last) last=$2; shift 2 ;; --build) build=$2; shift 2 ;;
     --kiss) kiss=$2; shift 2 ;; --frontends) frontends=$2; shift 2 ;; --no-kiss) with_kiss=0; shift ;;
+    --config) config=(--config "$2"); shift 2 ;;
     *) echo "heldout_table.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -43,7 +44,7 @@ for d in $deltas; do
   for fe in $frontends; do
     dir="$out/$fe/d$d"
     mkdir -p "$dir"
-    "$build/apps/sp_odom" --kitti-root "$root" --seq "$seq" --skip "$d" "${range[@]}" --frontend "$fe" \
+    "$build/apps/sp_odom" --kitti-root "$root" --seq "$seq" --skip "$d" "${range[@]}" --frontend "$fe" "${config[@]}" \
       --output "$dir" --quiet > "$dir.log" 2>&1
     row "$fe" "$d" "$dir/$seq.txt" "$dir/${seq}_frames.txt" "$dir/${seq}_summary.json"
   done

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
@@ -73,6 +74,35 @@ TEST(LoamMapping, ConvergesFromAPerturbedStart) {
   sp::LaserMapping converging(more);
   converging.process(features_a, sp::Pose::Identity());
   expect_refined(converging, features_b, truth * perturbation(0.4, 2.0), truth, 0.02, 0.05);
+}
+
+// The Huber scale: a tenth of the scan's planar points 25 cm off their surface along the driving direction
+// (points associated with the wrong surface, planes fitted across an edge) bias the fit forwards. Beyond the
+// scale a residual pulls with the scale's weight, so the product's 0.05 m (2.5 x the sensor's noise) lets
+// them pull half as hard as A-LOAM's 0.1 m against the residuals of the true surfaces.
+TEST(LoamMapping, TheSmallerHuberScaleResistsBiasedResiduals) {
+  const auto [features_a, features_b, truth] = street_pair();
+  sp::Features biased = features_b;
+  std::mt19937 rng(3);
+  for (sp::PointXYZI& p : biased.less_flat)
+    if (rng() % 10 == 0) p.x += 0.25f;
+  auto step = [&](double huber, const sp::Features& scan) {
+    sp::MappingConfig cfg;
+    cfg.solver.huber_delta = huber;
+    cfg.rounds = 4;
+    sp::LaserMapping mapping(cfg);
+    mapping.process(features_a, sp::Pose::Identity());
+    const sp::MappingResult r = mapping.process(scan, truth);
+    EXPECT_TRUE(r.matched);
+    return r.T_w_curr;
+  };
+  EXPECT_DOUBLE_EQ(sp::MappingConfig{}.solver.huber_delta, 0.05);
+  // How far the biased points move the refined pose, with either scale.
+  const double aloam = (step(0.1, biased).inverse() * step(0.1, features_b)).translation().norm();
+  const double product = (step(0.05, biased).inverse() * step(0.05, features_b)).translation().norm();
+  std::printf("pose moved by biased residuals: Huber 0.1 m %.4f m, 0.05 m %.4f m\n", aloam, product);
+  EXPECT_GT(aloam, 0.005);
+  EXPECT_LT(product, 0.75 * aloam);  // measured 0.0155 against 0.0104 m
 }
 
 // The associations of a round are found on two threads and added in the points' order: the same pose, to
