@@ -174,10 +174,15 @@ def nll_loss(log_p, matches, unmatched_a, unmatched_b):
 
     Balanced rather than the paper's plain sum: a pair has ~100-180 matches but ~150-200 unmatched points
     and, at larger deltas, the dustbin terms would dominate the plain sum and teach "match nothing"."""
+    match_nll = -log_p[matches[:, 0], matches[:, 1]] if len(matches) else None
+    return balanced(log_p, match_nll, unmatched_a, unmatched_b)
+
+
+def balanced(log_p, match_nll, unmatched_a, unmatched_b):
+    """0.5 * mean of the match terms (None: none) + 0.5 * mean of the dustbin terms of the unmatched
+    key-points; either half alone when the other is empty, 0 (with a gradient) when both are."""
     n, m = log_p.shape[0] - 1, log_p.shape[1] - 1
-    terms = []
-    if len(matches):
-        terms.append(-log_p[matches[:, 0], matches[:, 1]].mean())
+    terms = [] if match_nll is None else [match_nll.mean()]
     dust = []
     if len(unmatched_a):
         dust.append(-log_p[unmatched_a, m])
@@ -205,20 +210,10 @@ def tolerant_nll_loss(log_p, kp_a, kp_b, T_a_b, radius, unmatched_a, unmatched_b
     near = torch.cdist(kp_a, b_in_a) < radius  # (n, m)
     inner = log_p[:n, :m].masked_fill(~near, float("-inf"))
     rows, cols = near.any(1), near.any(0)
-    terms = []
+    mass = None
     if rows.any() or cols.any():
-        mass = torch.cat([torch.logsumexp(inner[rows], 1), torch.logsumexp(inner[:, cols], 0)])
-        terms.append(-mass.mean())
-    dust = []
-    if len(unmatched_a):
-        dust.append(-log_p[unmatched_a, m])
-    if len(unmatched_b):
-        dust.append(-log_p[n, unmatched_b])
-    if dust:
-        terms.append(torch.cat(dust).mean())
-    if not terms:
-        return log_p.sum() * 0
-    return sum(terms) / len(terms)
+        mass = -torch.cat([torch.logsumexp(inner[rows], 1), torch.logsumexp(inner[:, cols], 0)])
+    return balanced(log_p, mass, unmatched_a, unmatched_b)
 
 
 def soft_kabsch(log_p, kp_a, kp_b):
