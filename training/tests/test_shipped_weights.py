@@ -29,10 +29,10 @@ def test_metadata_names_the_training(c):
     assert os.path.getsize(WEIGHTS) < 1_000_000  # about 0.5 MB
 
 
-# Floors below the shipped weights' level (measured on these pairs: 81 % at delta 1, 52 % at delta 5; the
-# weights before them 73 % at delta 1) and below the issue's targets of 90 / 80 % (models/README.md): they
+# Floors below the shipped weights' level (measured on these pairs: 80 % at delta 1, 71 % at delta 5; the
+# base weights they were fine-tuned from 81 / 52 %, the smoothness weights 73 % at delta 1) and below the issue's targets of 90 / 80 % (models/README.md): they
 # guard against regressions, not the target.
-@pytest.mark.parametrize("delta,min_precision", [(1, 0.7), (5, 0.4)])
+@pytest.mark.parametrize("delta,min_precision", [(1, 0.7), (5, 0.6)])
 def test_simulated_pairs(c, sim_root, matcher, delta, min_precision):
     s = c.Sequence(sim_root, "07")
     kept, correct = 0, 0.0
