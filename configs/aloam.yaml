@@ -66,6 +66,7 @@ mapping:               # laserMapping (section 3); every frame is mapped
   threads: 2                 # the guesses refined in parallel (1: in turn; the same result)
   basin_rounds: 6            # wider basin for an uncertain guess: coarse rounds before the fine ones (0: none)
   basin_max_neighbour_dist_sq: 25  # m^2; the first coarse round's radius (5 m), shrinking to max_neighbour_dist_sq
+  basin_huber_delta: 0.1     # m; the coarse rounds' Huber scale (A-LOAM's; the fine rounds: solver.huber_delta)
   solver:
     max_iterations: 4
     huber_delta: 0.05  # not A-LOAM (0.1): 2.5 x the sensor's 2 cm noise; larger residuals pull linearly

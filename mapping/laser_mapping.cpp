@@ -214,7 +214,9 @@ MappingResult LaserMapping::refine(const PointCloud& corners, const PointCloud& 
     const double max_dist_sq = round < coarse ? cfg_.basin_max_neighbour_dist_sq * std::pow(shrink, double(round))
                                               : cfg_.max_neighbour_dist_sq;
     const Pose T_w_curr = pose_from(q_w_curr, t_w_curr);
-    PoseProblem problem(q_w_curr, t_w_curr, cfg_.solver);
+    SolverConfig solver = cfg_.solver;
+    if (round < coarse) solver.huber_delta = cfg_.basin_huber_delta;
+    PoseProblem problem(q_w_curr, t_w_curr, solver);
     found = Associations{};
     associate(corners, surfs, T_w_curr, max_dist_sq, problem, found);
     r.edge_matches = int(found.lines.size());

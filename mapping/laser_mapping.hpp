@@ -65,6 +65,10 @@ struct MappingConfig {
   // from 4 m end 1.0 m off, 5 from 4 m 0.07 m, 6 from 5 m within 0.05 m / 0.1 deg.
   int basin_rounds = 6;
   double basin_max_neighbour_dist_sq = 25.0;  // m^2: a 5 m radius first
+  // The coarse rounds' Huber scale (m): A-LOAM's 0.1, not solver.huber_delta's 0.05. Their guess is metres
+  // off and most residuals large; at 0.05 they pull with half the weight and the basin stops short (real
+  // drive 82 at delta 10, the first step from rest: 1.13 m off against 0.72 m).
+  double basin_huber_delta = 0.1;
   // Not A-LOAM's Huber scale of 0.1 m: 0.05 m, 2.5 x the HDL-64E's 2 cm range noise. A residual beyond the
   // scale pulls with the scale's weight, so points on the wrong surface (a plane fitted across an edge) pull
   // half as hard against the true surfaces' residuals; they biased the step (simulated 22 at delta 1: 0.8 mm
@@ -94,6 +98,7 @@ struct MappingConfig {
     v("threads", threads, {1, 2});
     v("basin_rounds", basin_rounds, {0, kMaxRounds});
     v("basin_max_neighbour_dist_sq", basin_max_neighbour_dist_sq, {0, 1e6});
+    v("basin_huber_delta", basin_huber_delta, {1e-6, 100});
     v.section("solver", solver);
     v.section("grid", grid);
   }

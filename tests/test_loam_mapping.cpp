@@ -152,6 +152,29 @@ TEST(LoamMapping, TheMapDecidesBetweenTwoGuesses) {
   EXPECT_GT((w.T_w_curr.inverse() * truth).translation().norm(), 0.2);
 }
 
+// The basin's coarse rounds keep A-LOAM's Huber scale (basin_huber_delta 0.1 m): from a guess standing
+// still while the car moved 3.6 m (a first step from rest at a large delta), most residuals are large and
+// at the fine rounds' 0.05 m they pull with half the weight.
+TEST(LoamMapping, TheBasinKeepsTheCoarseHuberScale) {
+  const auto [features_a, features_b, truth] = street_pair();
+  EXPECT_DOUBLE_EQ(sp::MappingConfig{}.basin_huber_delta, 0.1);
+  sp::MappingGuesses wide;
+  wide.wide = true;
+  auto error_m = [&](double basin_huber) {
+    sp::MappingConfig cfg;
+    cfg.basin_huber_delta = basin_huber;
+    sp::LaserMapping mapping(cfg);
+    mapping.process(features_a, sp::Pose::Identity());
+    const sp::MappingResult r = mapping.process(features_b, sp::Pose::Identity(), wide);
+    EXPECT_TRUE(r.widened);
+    return (r.T_w_curr.inverse() * truth).translation().norm();
+  };
+  const double coarse = error_m(0.1), fine = error_m(0.05);
+  std::printf("from rest, 3.6 m: basin Huber 0.1 m %.4f m, 0.05 m %.4f m\n", coarse, fine);
+  EXPECT_LT(coarse, 0.05);
+  EXPECT_LE(coarse, fine);
+}
+
 // The wider basin (MappingConfig::basin_rounds): the guess 2 m / 8 deg off that A-LOAM's two
 // rounds do not recover (above) converges when its first six rounds search from 5 m down to 1.3 m; among
 // guesses (a wrong one first, as a refused matcher's constant-velocity fallback at a turn) the map keeps
