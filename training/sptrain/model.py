@@ -244,6 +244,10 @@ def pose_loss(log_p, kp_a, kp_b, T_a_b, delta=0.1):
     distance between where the estimate and the truth put them (metres, quadratic below `delta`, linear
     above it): it rewards assignments whose pose is right, whichever near-duplicate partner they pick, and
     punishes confidence in wrong partners in proportion to how far it pulls the pose."""
+    inner = log_p[:-1, :-1]
+    mutual = int((inner.argmax(0)[inner.argmax(1)] == torch.arange(inner.shape[0], device=inner.device)).sum())
+    if mutual < 3:  # no pose (and an SVD without a gradient): nothing to learn from this pair's pose
+        return log_p.sum() * 0
     R, t = soft_kabsch(log_p, kp_a, kp_b)
     T = T_a_b.to(R)
     b = kp_b.double()

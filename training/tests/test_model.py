@@ -205,3 +205,10 @@ def test_pose_loss_is_zero_at_the_true_assignment_and_has_gradients():
     assert wrong.item() > 1.0  # metres: the shuffled pairs give a pose far from the truth
     wrong.backward()
     assert torch.isfinite(shuffled.grad).all() and shuffled.grad.abs().sum() > 0
+    # Fewer than three mutual partners give no pose: the loss is 0 and its gradient finite.
+    few = torch.full((n + 1, m + 1), -30.0)
+    few[:2, :2] = torch.eye(2) * 30
+    few.requires_grad_(True)
+    none = pose_loss(torch.log_softmax(few, 1), kp_a, kp_b, T)
+    none.backward()
+    assert none.item() == 0 and torch.isfinite(few.grad).all()
