@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <vector>
+
+#include "common/error.hpp"
 
 namespace sp {
 
@@ -52,6 +55,12 @@ RingSplit split_rings_by_azimuth(const PointCloud& cloud) {
   }
   out.ring_count = ring + 1;
   return out;
+}
+
+void require_split_of(const RingSplit& rings, const PointCloud& cloud, const char* who) {
+  if (rings.ring_of_point.size() != cloud.size())
+    throw Error(std::string(who) + ": a ring split of " + std::to_string(rings.ring_of_point.size()) +
+                " points for a scan of " + std::to_string(cloud.size()));
 }
 
 }  // namespace sp

@@ -17,9 +17,7 @@ std::vector<float> smoothness(const PointCloud& cloud, const KeypointConfig& cfg
 }
 
 std::vector<float> smoothness(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg) {
-  if (rings.ring_of_point.size() != cloud.size())
-    throw Error("key-points: a ring split of " + std::to_string(rings.ring_of_point.size()) + " points for a scan of " +
-                std::to_string(cloud.size()));
+  require_split_of(rings, cloud, "key-points");
   const int N = int(cloud.size()), w = cfg.half_window;
   std::vector<float> c(cloud.size(), -1.f);
   if (N < 2 * w + 1) return c;

@@ -157,12 +157,12 @@ Features extract_features(const PointCloud& cloud, const FeatureConfig& cfg) {
 
 Features extract_features(const PointCloud& cloud, const RingSplit& split, const FeatureConfig& cfg) {
   validate(cfg);
-  if (cfg.ring_method == "azimuth" && split.ring_of_point.size() != cloud.size())
-    throw Error("features: a ring split of " + std::to_string(split.ring_of_point.size()) + " points for a scan of " +
-                std::to_string(cloud.size()));
+  const bool azimuth = cfg.ring_method == "azimuth";
+  if (azimuth) require_split_of(split, cloud, "features");
   Features out;
   out.input_points = cloud.size();
-  const std::vector<int> ring_of_point = cfg.ring_method == "azimuth" ? split.ring_of_point : assign_rings(cloud, cfg);
+  const std::vector<int> own = azimuth ? std::vector<int>{} : assign_rings(cloud, cfg);
+  const std::vector<int>& ring_of_point = azimuth ? split.ring_of_point : own;  // the split itself, not a copy
 
   // Range and ring filters, then the points grouped by ring in firing order; intensity := ring (A-LOAM).
   std::vector<PointCloud> rings(std::size_t(cfg.max_ring) + 1);

@@ -345,14 +345,15 @@ def pair_loss(a, log_p, p, device):
     """The loss of one pair: the paper's balanced NLL, or its near-duplicate tolerant form (--label-radius),
     plus the weighted-SVD pose loss (--pose-loss-weight)."""
     matches, unmatched_a, unmatched_b = (g.to(device) for g in gt_tensors(p))
-    tensor = lambda k: torch.as_tensor(np.asarray(p[k]), dtype=torch.float32, device=device)  # noqa: E731
+    if a.label_radius > 0 or a.pose_loss_weight > 0:  # both need the key-points and the true pose
+        kp_a, kp_b, T_a_b = (torch.as_tensor(np.asarray(p[k]), dtype=torch.float32, device=device)
+                             for k in ("kp_a", "kp_b", "T_a_b"))
     if a.label_radius > 0:
-        loss = tolerant_nll_loss(log_p, tensor("kp_a"), tensor("kp_b"), tensor("T_a_b"), a.label_radius,
-                                 unmatched_a, unmatched_b)
+        loss = tolerant_nll_loss(log_p, kp_a, kp_b, T_a_b, a.label_radius, unmatched_a, unmatched_b)
     else:
         loss = nll_loss(log_p, matches, unmatched_a, unmatched_b)
     if a.pose_loss_weight > 0:
-        loss = loss + a.pose_loss_weight * pose_loss(log_p, tensor("kp_a"), tensor("kp_b"), tensor("T_a_b"))
+        loss = loss + a.pose_loss_weight * pose_loss(log_p, kp_a, kp_b, T_a_b)
     return loss
 
 

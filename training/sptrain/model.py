@@ -221,11 +221,14 @@ def soft_kabsch(log_p, kp_a, kp_b):
     differentiable: the mutual best partners of the inner block (matcher/matches.hpp, without its
     threshold) weighted by their probability P_ij in the weighted Kabsch / Umeyama SVD
     (matcher/rigid_fit.hpp). Gradients reach the weights: confident wrong partners that pull the pose
-    away are pushed down, right ones up. float64, so that the SVD's gradient stays finite."""
+    away are pushed down, right ones up. float64, so that the SVD's gradient stays finite. None with fewer
+    than three mutual partners: no pose (and an SVD without a finite gradient)."""
     n, m = log_p.shape[0] - 1, log_p.shape[1] - 1
     inner = log_p[:n, :m]
     best_b, best_a = inner.argmax(1), inner.argmax(0)
     i = torch.nonzero(best_a[best_b] == torch.arange(n, device=inner.device)).squeeze(1)
+    if len(i) < 3:
+        return None
     j = best_b[i]
     w = inner[i, j].exp().double()
     a, b = kp_a[i].double(), kp_b[j].double()
@@ -244,11 +247,10 @@ def pose_loss(log_p, kp_a, kp_b, T_a_b, delta=0.1):
     distance between where the estimate and the truth put them (metres, quadratic below `delta`, linear
     above it): it rewards assignments whose pose is right, whichever near-duplicate partner they pick, and
     punishes confidence in wrong partners in proportion to how far it pulls the pose."""
-    inner = log_p[:-1, :-1]
-    mutual = int((inner.argmax(0)[inner.argmax(1)] == torch.arange(inner.shape[0], device=inner.device)).sum())
-    if mutual < 3:  # no pose (and an SVD without a gradient): nothing to learn from this pair's pose
+    fit = soft_kabsch(log_p, kp_a, kp_b)
+    if fit is None:  # no pose: nothing to learn from this pair's pose
         return log_p.sum() * 0
-    R, t = soft_kabsch(log_p, kp_a, kp_b)
+    R, t = fit
     T = T_a_b.to(R)
     b = kp_b.double()
     err = (b @ (R - T[:3, :3]).T + (t - T[:3, 3])).norm(dim=1)
