@@ -64,6 +64,7 @@ mapping:               # laserMapping (section 3); every frame is mapped
   fit_smoothing: 0.1         # weight of a new frame in the recent matched fraction
   score_truncation: 0.1      # m; truncated cost that ranks two initial guesses (StickyPillars' second guess)
   threads: 2                 # the guesses refined in parallel (1: in turn; the same result)
+  preselect_guesses: true    # several guesses, no wider basin: each scored at its start, the best alone refined
   basin_rounds: 6            # wider basin for an uncertain guess: coarse rounds before the fine ones (0: none)
   basin_max_neighbour_dist_sq: 25  # m^2; the first coarse round's radius (5 m), shrinking to max_neighbour_dist_sq
   basin_huber_delta: 0.1     # m; the coarse rounds' Huber scale (A-LOAM's; the fine rounds: solver.huber_delta)

@@ -92,10 +92,10 @@ bool LaserMapping::plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doub
 }
 
 // Each point's association is independent of the others: they are found side by side (a second core when
-// the guesses do not already take both) and added to the problem in the points' order, so that the problem,
-// and the solution, are the same on any number of threads.
-void LaserMapping::associate(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_curr,
-                             double max_dist_sq, PoseProblem& problem, Associations& found) const {
+// the guesses do not already take both) and kept in the points' order, so that the problem, and the
+// solution, are the same on any number of threads.
+LaserMapping::Associations LaserMapping::associate(const PointCloud& corners, const PointCloud& surfs,
+                                                   const Pose& T_w_curr, double max_dist_sq) const {
   const int nc = int(corners.size()), n = nc + int(surfs.size());
   std::vector<Associations::Line> lines(corners.size());
   std::vector<Associations::Plane> planes(surfs.size());
@@ -105,18 +105,30 @@ void LaserMapping::associate(const PointCloud& corners, const PointCloud& surfs,
     matched[std::size_t(i)] = i < nc ? edge_of(corners[std::size_t(i)].xyzd(), T_w_curr, max_dist_sq, lines[std::size_t(i)])
                                      : plane_of(surfs[std::size_t(i - nc)].xyzd(), T_w_curr, max_dist_sq,
                                                 planes[std::size_t(i - nc)]);
+  Associations found;
   for (int i = 0; i < nc; ++i)
-    if (matched[std::size_t(i)]) {
-      const Associations::Line& l = lines[std::size_t(i)];
-      problem.add_point_to_line(l.p, l.a, l.b);
-      found.lines.push_back(l);
-    }
+    if (matched[std::size_t(i)]) found.lines.push_back(lines[std::size_t(i)]);
   for (int i = nc; i < n; ++i)
-    if (matched[std::size_t(i)]) {
-      const Associations::Plane& pl = planes[std::size_t(i - nc)];
-      problem.add_point_to_plane(pl.p, pl.n, pl.d);
-      found.planes.push_back(pl);
-    }
+    if (matched[std::size_t(i)]) found.planes.push_back(planes[std::size_t(i - nc)]);
+  return found;
+}
+
+void LaserMapping::add_to(PoseProblem& problem, const Associations& found) {
+  for (const Associations::Line& l : found.lines) problem.add_point_to_line(l.p, l.a, l.b);
+  for (const Associations::Plane& pl : found.planes) problem.add_point_to_plane(pl.p, pl.n, pl.d);
+}
+
+// MSAC-like: each residual counts min(r^2, c^2), each unmatched point c^2.
+double LaserMapping::truncated_cost(const Associations& found, const Pose& T_w_curr, std::size_t points) const {
+  const double c2 = cfg_.score_truncation * cfg_.score_truncation;
+  double cost = double(points - found.planes.size() - found.lines.size()) * c2;
+  for (const auto& pl : found.planes)
+    cost += std::min(c2, std::pow(pl.n.dot(T_w_curr * pl.p) + pl.d, 2));
+  for (const auto& ln : found.lines) {
+    const Eigen::Vector3d x = T_w_curr * ln.p;
+    cost += std::min(c2, ((x - ln.a).cross(x - ln.b)).squaredNorm() / (ln.a - ln.b).squaredNorm());
+  }
+  return cost;
 }
 
 // The smallest eigenvalue of J'J / rows and the number of eigenvalues below min_observability.
@@ -139,6 +151,22 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
 MappingResult LaserMapping::decide(const PointCloud& corners, const PointCloud& surfs,
                                    const std::vector<Pose>& guesses, bool matchable, bool wide) const {
   const int n = int(guesses.size());
+  if (n > 1 && matchable && !wide && cfg_.preselect_guesses) {
+    // Each guess associated and scored where it starts (side by side); the best alone is refined.
+    std::vector<Associations> found(guesses.size());
+    std::vector<double> cost(guesses.size());
+    const std::size_t points = corners.size() + surfs.size();
+#pragma omp parallel for num_threads(cfg_.threads) schedule(static, 1) if (cfg_.threads > 1)
+    for (int k = 0; k < n; ++k) {
+      found[std::size_t(k)] = associate(corners, surfs, guesses[std::size_t(k)], cfg_.max_neighbour_dist_sq);
+      cost[std::size_t(k)] = truncated_cost(found[std::size_t(k)], guesses[std::size_t(k)], points);
+    }
+    const int best = int(std::min_element(cost.begin(), cost.end()) - cost.begin());  // ties: the earlier
+    MappingResult r = refine(corners, surfs, guesses[std::size_t(best)], matchable, wide, &found[std::size_t(best)]);
+    r.hypothesis = best;
+    r.second_guess_kept = best > 0;
+    return r;
+  }
   std::vector<MappingResult> refined(guesses.size());
 #pragma omp parallel for num_threads(cfg_.threads) schedule(static, 1) if (n > 1 && cfg_.threads > 1)
   for (int k = 0; k < n; ++k)
@@ -194,7 +222,7 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
 // A-LOAM's rounds of association + Ceres solve from T_w_guess against the gathered neighbourhood; changes
 // nothing but the result.
 MappingResult LaserMapping::refine(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_guess,
-                                   bool matchable, bool wide) const {
+                                   bool matchable, bool wide, const Associations* first) const {
   MappingResult r;
   r.T_w_curr = T_w_guess;
   r.map_edges = map_edges_;
@@ -217,8 +245,8 @@ MappingResult LaserMapping::refine(const PointCloud& corners, const PointCloud& 
     SolverConfig solver = cfg_.solver;
     if (round < coarse) solver.huber_delta = cfg_.basin_huber_delta;
     PoseProblem problem(q_w_curr, t_w_curr, solver);
-    found = Associations{};
-    associate(corners, surfs, T_w_curr, max_dist_sq, problem, found);
+    found = round == coarse && first != nullptr ? *first : associate(corners, surfs, T_w_curr, max_dist_sq);
+    add_to(problem, found);
     r.edge_matches = int(found.lines.size());
     r.plane_matches = int(found.planes.size());
     problem.solve();
@@ -227,20 +255,11 @@ MappingResult LaserMapping::refine(const PointCloud& corners, const PointCloud& 
   r.matched = true;
   // The last round's planes at the final pose: the normal equations of the degeneracy test (Rp = x - t,
   // the lever of a rotation about the sensor), and with the lines the truncated cost that ranks two guesses
-  // (MSAC-like: each residual counts min(r^2, c^2), each unmatched point c^2).
+  // (truncated_cost).
   r.normal_equations.lever = cfg_.observability_lever;
-  const double c2 = cfg_.score_truncation * cfg_.score_truncation;
   const std::size_t points = corners.size() + surfs.size();
-  r.score = double(points - found.planes.size() - found.lines.size()) * c2;
-  for (const auto& pl : found.planes) {
-    const Eigen::Vector3d Rp = r.T_w_curr.linear() * pl.p;
-    r.normal_equations.add(Rp, pl.n);
-    r.score += std::min(c2, std::pow(pl.n.dot(Rp + r.T_w_curr.translation()) + pl.d, 2));
-  }
-  for (const auto& ln : found.lines) {
-    const Eigen::Vector3d x = r.T_w_curr * ln.p;
-    r.score += std::min(c2, ((x - ln.a).cross(x - ln.b)).squaredNorm() / (ln.a - ln.b).squaredNorm());
-  }
+  for (const auto& pl : found.planes) r.normal_equations.add(r.T_w_curr.linear() * pl.p, pl.n);
+  r.score = truncated_cost(found, r.T_w_curr, points);
   // The last round's association judges the scan: relative to the recent fit (the matched fraction
   // depends on the leaves and the scene), few matches mean a wrong guess, and unobserved directions then
   // say nothing about the scene; otherwise they are a degenerate scene.

@@ -55,6 +55,11 @@ struct MappingConfig {
   // Truncation of the cost that ranks two initial guesses (MappingResult::score); A-LOAM's Huber scale.
   double score_truncation = 0.1;  // m
   int threads = 2;  // the guesses, or one guess's associations, in parallel (1: one after the other; same result)
+  // Several guesses without the wider basin (StickyPillars' second guess beside the constant-velocity
+  // prediction, 0.1-0.6 m apart at delta 1): each is associated and scored (score_truncation) at its start
+  // pose, and only the best is refined, its association reused as the first round's. false: every guess is
+  // refined and the best refinement kept, about twice the mapping time on those frames.
+  bool preselect_guesses = true;
   // The wider basin (beyond A-LOAM): A-LOAM's association (5 neighbours within 1 m) converges
   // from about a metre, so a guess farther off (a refused matcher at a turn, frames skipped) is never
   // pulled back. An uncertain guess (process() with wide = true) is first refined with basin_rounds coarse
@@ -96,6 +101,7 @@ struct MappingConfig {
     v("fit_smoothing", fit_smoothing, {1e-3, 1});
     v("score_truncation", score_truncation, {1e-4, 100});
     v("threads", threads, {1, 2});
+    v("preselect_guesses", preselect_guesses);
     v("basin_rounds", basin_rounds, {0, kMaxRounds});
     v("basin_max_neighbour_dist_sq", basin_max_neighbour_dist_sq, {0, 1e6});
     v("basin_huber_delta", basin_huber_delta, {1e-6, 100});
@@ -176,12 +182,17 @@ class LaserMapping {
   // The map's line or plane of one feature point at T_w_curr (false: none within the radius, or no fit).
   bool edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq, Associations::Line& line) const;
   bool plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq, Associations::Plane& plane) const;
-  // One round's associations of every feature point, added to the problem in the points' order.
-  void associate(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_curr, double max_dist_sq,
-                 PoseProblem& problem, Associations& found) const;
+  // One round's associations of every feature point, in the points' order; added to a problem in that order.
+  Associations associate(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_curr,
+                         double max_dist_sq) const;
+  static void add_to(PoseProblem& problem, const Associations& found);
+  // The truncated cost of associations at T_w_curr over `points` feature points (MappingResult::score).
+  double truncated_cost(const Associations& found, const Pose& T_w_curr, std::size_t points) const;
+  // `first`: the first fine round's associations at T_w_guess, when already found (preselection).
   MappingResult refine(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_guess, bool matchable,
-                       bool wide) const;
-  // Refines every guess (in parallel) and returns the lowest score's, its index in MappingResult::hypothesis.
+                       bool wide, const Associations* first = nullptr) const;
+  // Refines every guess (in parallel) and returns the lowest score's, its index in MappingResult::hypothesis;
+  // with preselect_guesses and no wider basin, scores each at its start and refines the best alone.
   MappingResult decide(const PointCloud& corners, const PointCloud& surfs, const std::vector<Pose>& guesses,
                        bool matchable, bool wide) const;
   void measure_observability(const NormalEquations& h, MappingResult& r) const;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -150,6 +151,36 @@ TEST(LoamMapping, TheMapDecidesBetweenTwoGuesses) {
   alone.process(features_a, sp::Pose::Identity());
   const sp::MappingResult w = alone.process(features_b, wrong);
   EXPECT_GT((w.T_w_curr.inverse() * truth).translation().norm(), 0.2);
+}
+
+// Two guesses without the wider basin (StickyPillars' second guess): each is scored at its start and the
+// better alone refined, its first association reused: the same pose, to the last bit, as refining it alone,
+// whichever order the guesses come in. Without preselection both are refined and the better kept.
+TEST(LoamMapping, ThePreselectedGuessIsRefinedAlone) {
+  const auto [features_a, features_b, truth] = street_pair();
+  const sp::Pose better = truth * perturbation(0.05, 0.2), worse = truth * perturbation(0.4, 1.5);
+  auto mapped = [&](const sp::MappingConfig& cfg) {
+    auto m = std::make_unique<sp::LaserMapping>(cfg);
+    m->process(features_a, sp::Pose::Identity());
+    return m;
+  };
+  const sp::MappingConfig cfg;
+  ASSERT_TRUE(cfg.preselect_guesses);
+  const sp::MappingResult alone = mapped(cfg)->process(features_b, better);
+  for (const bool better_first : {true, false}) {
+    const sp::Pose& primary = better_first ? better : worse;
+    const sp::Pose& second = better_first ? worse : better;
+    const sp::MappingResult r = mapped(cfg)->process(features_b, primary, &second);
+    EXPECT_EQ(r.hypothesis, better_first ? 0 : 1);
+    EXPECT_EQ(r.second_guess_kept, !better_first);
+    EXPECT_TRUE(r.T_w_curr.matrix() == alone.T_w_curr.matrix());
+    EXPECT_DOUBLE_EQ(r.score, alone.score);
+  }
+  EXPECT_LT((alone.T_w_curr.inverse() * truth).translation().norm(), 0.05);
+  sp::MappingConfig both = cfg;
+  both.preselect_guesses = false;
+  const sp::MappingResult r = mapped(both)->process(features_b, worse, &better);
+  EXPECT_LT((r.T_w_curr.inverse() * truth).translation().norm(), 0.05);
 }
 
 // The basin's coarse rounds keep A-LOAM's Huber scale (basin_huber_delta 0.1 m): from a guess standing
