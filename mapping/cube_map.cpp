@@ -183,8 +183,11 @@ std::array<std::size_t, 2> CubeMap::select(const Eigen::Vector3d& sensor_positio
   return n;
 }
 
-// The cubes and cells that the query's bounding box q +- r overlaps, within the selected neighbourhood;
-// the k best kept by insertion into a short sorted list.
+// The cells that the query's bounding box q +- r overlaps, nearest first, in each cube of the selected
+// neighbourhood that the box overlaps; the k best kept by insertion into a short sorted list. Once k points
+// are found, a cell whose box is no nearer than the k-th point cannot improve the list and the search ends:
+// the same k points as visiting every cell, with a fraction of the distances (A-LOAM's fine radius against
+// 2 m cells: mostly the query's own cell and the nearest of its neighbours).
 std::size_t CubeMap::knn_within(Layer layer, const Eigen::Vector3f& q, std::size_t k, double max_squared_distance,
                                 Eigen::Vector3f* points, float* squared_distances) const {
   k = std::min(k, kMaxK);
@@ -195,38 +198,74 @@ std::size_t CubeMap::knn_within(Layer layer, const Eigen::Vector3f& q, std::size
   const float r = float(std::sqrt(max_squared_distance));
   const Eigen::Vector3f lo = q.array() - r, hi = q.array() + r;
   const std::array<int, 3> g_lo = grid_index(lo.cast<double>()), g_hi = grid_index(hi.cast<double>());
+  std::array<int, 3> cube_lo, cube_hi;
+  for (int a = 0; a < 3; ++a) {
+    cube_lo[a] = std::max({g_lo[a], selected_[a] - cfg_.search_half[a], 0});
+    cube_hi[a] = std::min({g_hi[a], selected_[a] + cfg_.search_half[a], cfg_.dims[a] - 1});
+    if (cube_lo[a] > cube_hi[a]) return 0;
+  }
+  // The overlapped cells with the squared distance from q to each one's box. A wide radius (the basin's)
+  // overlaps more cells than the list holds: they are then visited in grid order, without the early end.
+  struct Cell {
+    float d2;
+    std::uint64_t key;
+  };
+  constexpr int kSortedCells = 27;
+  Cell cells_by_distance[kSortedCells];
   const Eigen::Vector3i c_lo = cell_of(lo), c_hi = cell_of(hi);
+  const Eigen::Vector3i span = c_hi - c_lo + Eigen::Vector3i::Ones();
+  const bool sorted = span.prod() <= kSortedCells;
+  const float side = float(cfg_.cell_size);
+  constexpr float kGuard = 1e-3f;  // m
+  int n_cells = 0;
   std::size_t found = 0;
-  std::array<int, 3> g;
-  for (g[2] = std::max(g_lo[2], selected_[2] - cfg_.search_half[2]);
-       g[2] <= std::min(g_hi[2], selected_[2] + cfg_.search_half[2]); ++g[2])
-    for (g[1] = std::max(g_lo[1], selected_[1] - cfg_.search_half[1]);
-         g[1] <= std::min(g_hi[1], selected_[1] + cfg_.search_half[1]); ++g[1])
-      for (g[0] = std::max(g_lo[0], selected_[0] - cfg_.search_half[0]);
-           g[0] <= std::min(g_hi[0], selected_[0] + cfg_.search_half[0]); ++g[0]) {
-        if (!inside(g)) continue;
-        const Cube& cube = cubes_[flat(g)];
-        const Cells& cells = layer == Layer::edges ? cube.edge_cells : cube.plane_cells;
-        if (cells.empty()) continue;
-        Eigen::Vector3i c;
-        for (c.z() = c_lo.z(); c.z() <= c_hi.z(); ++c.z())
-          for (c.y() = c_lo.y(); c.y() <= c_hi.y(); ++c.y())
-            for (c.x() = c_lo.x(); c.x() <= c_hi.x(); ++c.x()) {
-              const auto it = cells.find(voxel_key(c));
-              if (it == cells.end()) continue;
-              for (const Eigen::Vector3f& p : it->second) {
-                const float d2 = (p - q).squaredNorm();
-                if (d2 >= max_d2 || (found == k && d2 >= squared_distances[k - 1])) continue;
-                std::size_t j = found < k ? found++ : k - 1;
-                for (; j > 0 && squared_distances[j - 1] > d2; --j) {
-                  squared_distances[j] = squared_distances[j - 1];
-                  points[j] = points[j - 1];
-                }
-                squared_distances[j] = d2;
-                points[j] = p;
-              }
+  auto scan = [&](std::uint64_t key) {
+    std::array<int, 3> g;
+    for (g[2] = cube_lo[2]; g[2] <= cube_hi[2]; ++g[2])
+      for (g[1] = cube_lo[1]; g[1] <= cube_hi[1]; ++g[1])
+        for (g[0] = cube_lo[0]; g[0] <= cube_hi[0]; ++g[0]) {
+          const Cube& cube = cubes_[flat(g)];
+          const Cells& cells = layer == Layer::edges ? cube.edge_cells : cube.plane_cells;
+          const auto it = cells.find(key);
+          if (it == cells.end()) continue;
+          for (const Eigen::Vector3f& p : it->second) {
+            const float d2 = (p - q).squaredNorm();
+            if (d2 >= max_d2 || (found == k && d2 >= squared_distances[k - 1])) continue;
+            std::size_t j = found < k ? found++ : k - 1;
+            for (; j > 0 && squared_distances[j - 1] > d2; --j) {
+              squared_distances[j] = squared_distances[j - 1];
+              points[j] = points[j - 1];
             }
+            squared_distances[j] = d2;
+            points[j] = p;
+          }
+        }
+  };
+  Eigen::Vector3i c;
+  for (c.z() = c_lo.z(); c.z() <= c_hi.z(); ++c.z())
+    for (c.y() = c_lo.y(); c.y() <= c_hi.y(); ++c.y())
+      for (c.x() = c_lo.x(); c.x() <= c_hi.x(); ++c.x()) {
+        if (!sorted) {
+          scan(voxel_key(c));
+          continue;
+        }
+        // The box a little larger than the cell (kGuard) so that float rounding never puts one of its
+        // points nearer than the box.
+        float d2 = 0;
+        for (int a = 0; a < 3; ++a) {
+          const float below = float(c[a]) * side - q[a], above = q[a] - float(c[a] + 1) * side;
+          const float d = std::max({below - kGuard, above - kGuard, 0.0f});
+          d2 += d * d;
+        }
+        int j = n_cells++;
+        for (; j > 0 && cells_by_distance[j - 1].d2 > d2; --j) cells_by_distance[j] = cells_by_distance[j - 1];
+        cells_by_distance[j] = {d2, voxel_key(c)};
       }
+  for (int i = 0; i < n_cells; ++i) {
+    const float d2 = cells_by_distance[i].d2;
+    if (d2 >= max_d2 || (found == k && d2 >= squared_distances[k - 1])) break;
+    scan(cells_by_distance[i].key);
+  }
   return found;
 }
 
