@@ -133,6 +133,31 @@ SP_BODY void linear_body(const float* W, int rows, int cols, const float* b, con
   }
 }
 
+SP_BODY void pillar_max_body(const float* W, int rows, int cols, const float* b, const float* X, int z, int n,
+                             float* out) {
+  alignas(64) float acc[kLinearMaxRows];
+  for (int i = 0; i < n; ++i) {
+    float* o = out + std::ptrdiff_t(i) * rows;
+    for (int r = 0; r < rows; ++r) o[r] = 0.f;
+    for (int k = 0; k < z; ++k) {
+      const float* x = X + (std::ptrdiff_t(i) * z + k) * cols;
+      bool any = false;
+      for (int c = 0; c < cols; ++c) any = any || x[c] != 0.f;
+      if (!any) continue;
+#pragma omp simd
+      for (int r = 0; r < rows; ++r) acc[r] = b[r];
+      for (int c = 0; c < cols; ++c) {
+        const float* w = W + std::ptrdiff_t(c) * rows;
+        const float xc = x[c];
+#pragma omp simd
+        for (int r = 0; r < rows; ++r) acc[r] += w[r] * xc;
+      }
+#pragma omp simd
+      for (int r = 0; r < rows; ++r) o[r] = acc[r] > o[r] ? acc[r] : o[r];
+    }
+  }
+}
+
 SP_BODY void matvec_body(const float* K, int rows, int cols, const float* x, float* y) {
   for (int r = 0; r < rows; ++r) y[r] = 0.f;
   for (int c = 0; c < cols; ++c) {
@@ -211,7 +236,23 @@ void linear_base(const float* W, int r, int c, const float* b, const float* X, i
   linear_body(W, r, c, b, X, n, Y);
 }
 
+SP_AVX512 void pillar_max_avx512(const float* W, int r, int c, const float* b, const float* X, int z, int n, float* o) {
+  pillar_max_body(W, r, c, b, X, z, n, o);
+}
+SP_AVX2 void pillar_max_avx2(const float* W, int r, int c, const float* b, const float* X, int z, int n, float* o) {
+  pillar_max_body(W, r, c, b, X, z, n, o);
+}
+void pillar_max_base(const float* W, int r, int c, const float* b, const float* X, int z, int n, float* o) {
+  pillar_max_body(W, r, c, b, X, z, n, o);
+}
+
 }  // namespace
+
+void pillar_max(const float* W, int rows, int cols, const float* b, const float* X, int z, int n, float* out) {
+  if (avx512()) pillar_max_avx512(W, rows, cols, b, X, z, n, out);
+  else if (avx2_fma()) pillar_max_avx2(W, rows, cols, b, X, z, n, out);
+  else pillar_max_base(W, rows, cols, b, X, z, n, out);
+}
 
 void linear(const float* W, int rows, int cols, const float* b, const float* X, int n, float* Y) {
   if (avx512()) linear_avx512(W, rows, cols, b, X, n, Y);

@@ -18,6 +18,11 @@ void matvec_transposed(const float* K, int rows, int cols, const float* x, float
 // Four nodes share each pass over W's columns. rows <= kLinearMaxRows.
 inline constexpr int kLinearMaxRows = 1024;
 void linear(const float* W, int rows, int cols, const float* b, const float* X, int n, float* Y);
+// The PointNet pillar encoder's linear layer, ReLU and max in one pass (paper Eq. 4 with the pillars' points
+// as PointPillars' PointNet): out[:, i] = max(0, max over the non-zero points p of pillar i of W p + b), for
+// n pillars of z points of cols features each (pillar i's points contiguous from X + i * z * cols). A
+// column-major rows x cols W; out: rows x n. Zero padding is skipped, never encoded. rows <= kLinearMaxRows.
+void pillar_max(const float* W, int rows, int cols, const float* b, const float* X, int z, int n, float* out);
 // x = exp(x), n values; accurate to a few float ulp for x in [-87, 88], clamped beyond.
 void exp_inplace(float* x, int n);
 

@@ -96,6 +96,9 @@ ModelDims ModelDims::from_metadata(const SafeTensors& st) {
   if (d.points_per_pillar < 1 || d.feature_dim < 1 || d.layers < 0 || d.heads < 1 || d.feature_dim % d.heads != 0)
     throw Error("weights: inconsistent dimensions (points_per_pillar >= 1, feature_dim >= 1 divisible by heads)");
   if (d.point_features != 11) throw Error("weights: point_features must be 11 (the paper's pillar features)");
+  if (d.pointnet_pillars && d.feature_dim > kernels::kLinearMaxRows)
+    throw Error("weights: a PointNet pillar encoder of " + std::to_string(d.feature_dim) + " channels (at most " +
+                std::to_string(kernels::kLinearMaxRows) + ")");
   if (d.position_scale <= 0 || d.bn_eps < 0) throw Error("weights: position_scale must be > 0 and bn_eps >= 0");
   for (int w : d.positional_widths)
     if (w < 1) throw Error("weights: positional_widths must be positive");
@@ -209,15 +212,12 @@ void StickyPillarsNet::encode(const Eigen::Matrix3Xf& kp, const Eigen::MatrixXf&
                 ", the model needs " + std::to_string(dims_.input_dim()) + " x " + std::to_string(kp.cols()));
   if (dims_.pointnet_pillars) {
     // Each pillar column holds z points of 11 features, one after the other: as 11 x (z n) one column a point.
-    const int z = dims_.points_per_pillar;
-    const Eigen::Map<const Eigen::MatrixXf> points(pillars.data(), dims_.point_features, Eigen::Index(z) * kp.cols());
-    ws.point_features.noalias() = pillar_encoder_.W * points;
-    ws.point_features.colwise() += pillar_encoder_.b;
-    // ReLU and max over the pillar's points in one: the max starts at 0; zero padding is no point.
-    ws.state.setZero(dims_.feature_dim, kp.cols());
-    for (Eigen::Index i = 0; i < kp.cols(); ++i)
-      for (Eigen::Index k = i * z; k < (i + 1) * z; ++k)
-        if ((points.col(k).array() != 0.f).any()) ws.state.col(i) = ws.state.col(i).cwiseMax(ws.point_features.col(k));
+    // The linear layer, ReLU and max over the pillar's points in one (the max starts at 0); zero padding is
+    // no point and is not encoded. As one 32 x (z n) matrix product it was a tenth of a frame.
+    ws.state.resize(dims_.feature_dim, kp.cols());
+    kernels::pillar_max(pillar_encoder_.W.data(), int(pillar_encoder_.W.rows()), dims_.point_features,
+                        pillar_encoder_.b.data(), pillars.data(), dims_.points_per_pillar, int(kp.cols()),
+                        ws.state.data());
   } else {
     pillar_encoder_.apply(pillars, ws.state);  // Eq. 4 (BN folded)
     relu(ws.state);

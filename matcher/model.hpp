@@ -87,7 +87,7 @@ class StickyPillarsNet {
     bool cross = false;
   };
   struct Workspace {
-    Eigen::MatrixXf state, delta, q, kt, vt, heads, hidden_a, hidden_b, desc, update_in, update_hidden, point_features;
+    Eigen::MatrixXf state, delta, q, kt, vt, heads, hidden_a, hidden_b, desc, update_in, update_hidden;
     std::vector<float> scratch;
   };
 
