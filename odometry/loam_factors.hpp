@@ -3,7 +3,7 @@
 // Ceres-style cost functors: operator()(q, t, residual) with q a unit quaternion in Eigen's (x, y, z, w)
 // order and t a translation; the current point p is mapped by R(q) p + t into the reference frame
 // (the last frame for odometry, the map for mapping). Plain templates on Eigen, so that this header does
-// not need Ceres; pose_problem.cpp wraps them in ceres::AutoDiffCostFunction. A-LOAM's undistortion is
+// not need Ceres; pose_problem.cpp wraps them in Ceres cost functions with their closed-form Jacobians. A-LOAM's undistortion is
 // off on KITTI, so there is no per-point time interpolation.
 #include <Eigen/Geometry>
 
@@ -14,6 +14,24 @@ Eigen::Matrix<T, 3, 1> transform_point(const T* q, const T* t, const Eigen::Vect
   const Eigen::Quaternion<T> rotation(q[3], q[0], q[1], q[2]);  // Eigen's constructor takes (w, x, y, z)
   return rotation * p.cast<T>() + Eigen::Matrix<T, 3, 1>(t[0], t[1], t[2]);
 }
+
+// The Jacobian of R(q) p (+ t) in the quaternion's four coefficients (x, y, z, w), differentiating the
+// formula Eigen's rotation applies, p + 2 w (u x p) + 2 u x (u x p) with u = (x, y, z): the derivatives
+// that automatic differentiation of transform_point gives, in closed form. Its Jacobian in t is the identity.
+inline Eigen::Matrix<double, 3, 4> point_jacobian_in_q(const double* q, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d u(q[0], q[1], q[2]);
+  const double w = q[3];
+  Eigen::Matrix3d p_cross;
+  p_cross << 0, -p.z(), p.y(), p.z(), 0, -p.x(), -p.y(), p.x(), 0;
+  Eigen::Matrix<double, 3, 4> J;
+  J.leftCols<3>() = -2.0 * w * p_cross +
+                    2.0 * (u.dot(p) * Eigen::Matrix3d::Identity() + u * p.transpose() - 2.0 * p * u.transpose());
+  J.col(3) = 2.0 * u.cross(p);
+  return J;
+}
+
+// Each factor's gradient_at(x): the Jacobian of its residuals in the mapped point x = R p + t; times
+// point_jacobian_in_q it is the Jacobian in q (pose_problem.cpp's analytic cost functions).
 
 // Edge: the line through a and b; residual ((Rp+t) - a) x ((Rp+t) - b) / |a - b|, whose norm is the
 // point-to-line distance. 3 residuals.
@@ -27,6 +45,13 @@ struct PointToLineFactor {
     const T inv_length = T(1.0 / (a - b).norm());
     for (int i = 0; i < 3; ++i) residual[i] = cross[i] * inv_length;
     return true;
+  }
+  // d((x - a) x (x - b)) = (b - a) x dx: the same at every x.
+  Eigen::Matrix3d gradient_at(const Eigen::Vector3d& /*x*/) const {
+    const Eigen::Vector3d v = (b - a) / (a - b).norm();
+    Eigen::Matrix3d g;
+    g << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+    return g;
   }
 };
 
@@ -44,6 +69,7 @@ struct PointToPlaneFactor {
     residual[0] = (transform_point(q, t, p) - j.cast<T>()).dot(n.cast<T>());
     return true;
   }
+  Eigen::Matrix<double, 1, 3> gradient_at(const Eigen::Vector3d& /*x*/) const { return n.transpose(); }
 };
 
 // Mapping plane in Hessian form n . x + d = 0 (|n| = 1); residual n . (Rp+t) + d. 1 residual.
@@ -56,6 +82,7 @@ struct PointToPlaneNormalFactor {
     residual[0] = transform_point(q, t, p).dot(n.cast<T>()) + T(d);
     return true;
   }
+  Eigen::Matrix<double, 1, 3> gradient_at(const Eigen::Vector3d& /*x*/) const { return n.transpose(); }
 };
 
 }  // namespace sp

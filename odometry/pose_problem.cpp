@@ -5,6 +5,38 @@
 #include "odometry/loam_factors.hpp"
 
 namespace sp {
+namespace {
+
+// A factor of loam_factors.hpp with its closed-form Jacobians: the residual's gradient in the mapped point
+// times the mapped point's Jacobian in (q, t). The derivatives of ceres::AutoDiffCostFunction on the same
+// functor (tests/test_loam_factors.cpp) without its dual numbers, as F-LOAM's analytic Jacobians: the
+// autodiff evaluation was a tenth of a frame.
+template <class Factor, int kResiduals>
+class AnalyticCost final : public ceres::SizedCostFunction<kResiduals, 4, 3> {
+ public:
+  explicit AnalyticCost(const Factor& factor) : factor_(factor) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const double *q = parameters[0], *t = parameters[1];
+    factor_(q, t, residuals);
+    if (jacobians == nullptr) return true;
+    const Eigen::Matrix<double, kResiduals, 3> g = factor_.gradient_at(transform_point(q, t, factor_.p));
+    if (jacobians[0] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, kResiduals, 4, Eigen::RowMajor>> J_q(jacobians[0]);
+      J_q = g * point_jacobian_in_q(q, factor_.p);
+    }
+    if (jacobians[1] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, kResiduals, 3, Eigen::RowMajor>> J_t(jacobians[1]);
+      J_t = g;
+    }
+    return true;
+  }
+
+ private:
+  Factor factor_;
+};
+
+}  // namespace
 
 struct PoseProblem::Impl {
   Impl(Eigen::Quaterniond& q_, Eigen::Vector3d& t_, const SolverConfig& cfg_) : q(q_), t(t_), cfg(cfg_) {
@@ -16,9 +48,8 @@ struct PoseProblem::Impl {
   }
 
   template <class Factor, int kResiduals>
-  void add(Factor* factor) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Factor, kResiduals, 4, 3>(factor), loss,
-                             q.coeffs().data(), t.data());
+  void add(const Factor& factor) {
+    problem.AddResidualBlock(new AnalyticCost<Factor, kResiduals>(factor), loss, q.coeffs().data(), t.data());
   }
 
   Eigen::Quaterniond& q;
@@ -37,18 +68,18 @@ PoseProblem::~PoseProblem() {
 }
 
 void PoseProblem::add_point_to_line(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  impl_->add<PointToLineFactor, 3>(new PointToLineFactor{p, a, b});
+  impl_->add<PointToLineFactor, 3>(PointToLineFactor{p, a, b});
   ++blocks_;
 }
 
 void PoseProblem::add_point_to_plane(const Eigen::Vector3d& p, const Eigen::Vector3d& j, const Eigen::Vector3d& l,
                                      const Eigen::Vector3d& m) {
-  impl_->add<PointToPlaneFactor, 1>(new PointToPlaneFactor(p, j, l, m));
+  impl_->add<PointToPlaneFactor, 1>(PointToPlaneFactor(p, j, l, m));
   ++blocks_;
 }
 
 void PoseProblem::add_point_to_plane(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double d) {
-  impl_->add<PointToPlaneNormalFactor, 1>(new PointToPlaneNormalFactor{p, n, d});
+  impl_->add<PointToPlaneNormalFactor, 1>(PointToPlaneNormalFactor{p, n, d});
   ++blocks_;
 }
 

@@ -1,5 +1,5 @@
 // The A-LOAM residuals (odometry/loam_factors.hpp): values on hand-made cases, autodiff Jacobians against
-// central differences, and one PoseProblem solve on the quaternion manifold.
+// central differences, the closed-form Jacobians against autodiff, and one PoseProblem solve on the quaternion manifold.
 #include <gtest/gtest.h>
 
 #include <ceres/ceres.h>
@@ -89,6 +89,37 @@ TEST(LoamFactors, JacobiansMatchCentralDifferences) {
   expect_jacobians_match<3>(sp::PointToLineFactor{{3, 1, -1}, {2, 0, 0}, {2.5, 1, 0.2}}, x);
   expect_jacobians_match<1>(sp::PointToPlaneFactor({4, -1, 0.5}, {1, 1, 0}, {2, 1, 0.1}, {1, 2, -0.1}), x);
   expect_jacobians_match<1>(sp::PointToPlaneNormalFactor{{4, -1, 0.5}, Vector3d(1, 1, 1).normalized(), 0.7}, x);
+}
+
+// The closed-form Jacobians that PoseProblem hands Ceres (gradient_at x point_jacobian_in_q, and gradient_at
+// in t) against automatic differentiation of the same functor, at poses and points away from the identity.
+template <int N, class F>
+void expect_closed_form_equals_autodiff(const F& f, const Pose7& x) {
+  ceres::AutoDiffCostFunction<F, N, 4, 3> cost(new F(f));
+  double r[N], jq[N * 4], jt[N * 3];
+  const double* params[2] = {x.q, x.t};
+  double* jac[2] = {jq, jt};
+  ASSERT_TRUE(cost.Evaluate(params, r, jac));
+  const Eigen::Matrix<double, N, 3> g = f.gradient_at(sp::transform_point(x.q, x.t, f.p));
+  const Eigen::Matrix<double, N, 4> closed_q = g * sp::point_jacobian_in_q(x.q, f.p);
+  for (int i = 0; i < N; ++i) {
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(closed_q(i, k), jq[i * 4 + k], 1e-12) << "q " << i << " " << k;
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(g(i, k), jt[i * 3 + k], 1e-12) << "t " << i << " " << k;
+  }
+}
+
+TEST(LoamFactors, ClosedFormJacobiansEqualAutodiff) {
+  for (const double angle : {0.0, 0.3, 2.5}) {
+    const Pose7 x(Quaterniond(Eigen::AngleAxisd(angle, Vector3d(1, 2, 3).normalized())), {0.4, -0.2, 0.1});
+    expect_closed_form_equals_autodiff<3>(sp::PointToLineFactor{{3, 1, -1}, {2, 0, 0}, {2.5, 1, 0.2}}, x);
+    expect_closed_form_equals_autodiff<1>(sp::PointToPlaneFactor({4, -1, 0.5}, {1, 1, 0}, {2, 1, 0.1}, {1, 2, -0.1}), x);
+    expect_closed_form_equals_autodiff<1>(
+        sp::PointToPlaneNormalFactor{{-7, 12, 0.5}, Vector3d(1, 1, 1).normalized(), 0.7}, x);
+  }
+  // A quaternion off the unit sphere (between the manifold's steps the coefficients are what Ceres holds).
+  Pose7 y(Quaterniond(Eigen::AngleAxisd(0.7, Vector3d::UnitZ())), {1, 2, 3});
+  for (double& c : y.q) c *= 1.01;
+  expect_closed_form_equals_autodiff<3>(sp::PointToLineFactor{{3, 1, -1}, {2, 0, 0}, {2.5, 1, 0.2}}, y);
 }
 
 TEST(LoamFactors, PlaneJacobianInTranslationIsTheNormal) {
