@@ -133,9 +133,12 @@ SP_BODY void linear_body(const float* W, int rows, int cols, const float* b, con
   }
 }
 
-SP_BODY void pillar_max_body(const float* W, int rows, int cols, const float* b, const float* X, int z, int n,
+// R > 0 fixes the rows at compile time (the accumulators stay in registers); R == 0 reads them from rows.
+template <int R>
+SP_BODY void pillar_max_body(const float* W, int rows_, int cols, const float* b, const float* X, int z, int n,
                              float* out) {
-  alignas(64) float acc[kLinearMaxRows];
+  const int rows = R > 0 ? R : rows_;
+  alignas(64) float acc[R > 0 ? R : kLinearMaxRows];
   for (int i = 0; i < n; ++i) {
     float* o = out + std::ptrdiff_t(i) * rows;
     for (int r = 0; r < rows; ++r) o[r] = 0.f;
@@ -237,13 +240,15 @@ void linear_base(const float* W, int r, int c, const float* b, const float* X, i
 }
 
 SP_AVX512 void pillar_max_avx512(const float* W, int r, int c, const float* b, const float* X, int z, int n, float* o) {
-  pillar_max_body(W, r, c, b, X, z, n, o);
+  if (r == 32) pillar_max_body<32>(W, r, c, b, X, z, n, o);  // the shipped feature width
+  else pillar_max_body<0>(W, r, c, b, X, z, n, o);
 }
 SP_AVX2 void pillar_max_avx2(const float* W, int r, int c, const float* b, const float* X, int z, int n, float* o) {
-  pillar_max_body(W, r, c, b, X, z, n, o);
+  if (r == 32) pillar_max_body<32>(W, r, c, b, X, z, n, o);
+  else pillar_max_body<0>(W, r, c, b, X, z, n, o);
 }
 void pillar_max_base(const float* W, int r, int c, const float* b, const float* X, int z, int n, float* o) {
-  pillar_max_body(W, r, c, b, X, z, n, o);
+  pillar_max_body<0>(W, r, c, b, X, z, n, o);
 }
 
 }  // namespace
