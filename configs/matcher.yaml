@@ -36,7 +36,8 @@ pillars:                     # paper Eq. 2-3
   radius: 0.5                # d, m, in the x-y plane (up to z nearest points; z comes from the weights)
 
 sinkhorn:                    # optimal transport (paper Sec. 3.3)
-  iterations: 100            # T
+  iterations: 100            # T (the most)
+  tolerance: 1.0e-4          # beyond the paper: stop once P's rows meet their marginals this closely (0: always T)
   max_scaling_range: 80      # score range beyond which the scaling domain would underflow float: log domain
   force_log_domain: false
 

@@ -113,13 +113,18 @@ struct PillarConfig {
 
 // Optimal transport (paper Sec. 3.3).
 struct SinkhornConfig {
-  int iterations = 100;           // T = 100 (paper)
+  int iterations = 100;           // T = 100 (paper): the most iterations
+  // Beyond the paper: the scaling iteration stops once every row of P sums to its marginal within this
+  // relative error (the columns do after each iteration by construction). On the shipped weights the error
+  // falls a decade every 10 iterations: 1e-3 at 30, 1e-4 at 40, float's resolution by 60. 0: always T.
+  double tolerance = 1e-4;
   double max_scaling_range = 80;  // max Z - min Z above which exp(Z - max) underflows float: log domain
   bool force_log_domain = false;  // for comparisons and tests
 
   template <class V>
   void visit(V& v) {
     v("iterations", iterations, {1, 100000});
+    v("tolerance", tolerance, {0, 1});
     v("max_scaling_range", max_scaling_range, {1, 85});
     v("force_log_domain", force_log_domain);
   }

@@ -19,7 +19,7 @@ void Sinkhorn::build_couplings(const Eigen::MatrixXf& scores, float bin_score) {
   log_nu_(m) = std::log(float(n)) + norm_;
 }
 
-bool Sinkhorn::scaling_domain(Eigen::MatrixXf& log_p) {
+bool Sinkhorn::scaling_domain(Eigen::MatrixXf& log_p, int& iterations) {
   const int rows = int(Z_.rows()), cols = int(Z_.cols());
   const float zmax = Z_.maxCoeff();
   K_ = (Z_.array() - zmax).matrix();
@@ -29,8 +29,16 @@ bool Sinkhorn::scaling_domain(Eigen::MatrixXf& log_p) {
   v_.setOnes(cols);
   tmp_u_.resize(rows);
   tmp_v_.resize(cols);
+  const float tolerance = float(cfg_.tolerance);
   for (int t = 0; t < cfg_.iterations; ++t) {
     kernels::matvec(K_.data(), rows, cols, v_.data(), tmp_u_.data());
+    // The rows of the current P sum to u (K v): once within the tolerance of mu, P is converged (its
+    // columns sum to nu since v's update). The test costs no product: K v is the next update's.
+    if (t > 0 && tolerance > 0 &&
+        ((u_.cwiseProduct(tmp_u_) - mu).cwiseAbs().array() <= tolerance * mu.array()).all()) {
+      break;
+    }
+    iterations = t + 1;
     u_ = mu.cwiseQuotient(tmp_u_);
     kernels::matvec_transposed(K_.data(), rows, cols, u_.data(), tmp_v_.data());
     v_ = nu.cwiseQuotient(tmp_v_);
@@ -76,8 +84,9 @@ SinkhornStats Sinkhorn::solve(const Eigen::MatrixXf& scores, float bin_score, Ei
   SinkhornStats stats;
   stats.score_range = Z_.maxCoeff() - Z_.minCoeff();
   const bool scaling_safe = !cfg_.force_log_domain && stats.score_range < float(cfg_.max_scaling_range);
-  if (!(scaling_safe && scaling_domain(log_p))) {
+  if (!(scaling_safe && scaling_domain(log_p, stats.iterations))) {
     stats.log_domain = true;
+    stats.iterations = cfg_.iterations;
     log_domain(log_p);
   }
   return stats;

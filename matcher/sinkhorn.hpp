@@ -9,7 +9,7 @@
 // Scaling domain (fast path): K = exp(Z - max Z) once, then u = mu / (K v), v = nu / (K^T u): two
 // matrix-vector products an iteration instead of (n+1)(m+1) exponentials. It is exact in real arithmetic;
 // in float it is safe while max Z - min Z stays below cfg.max_scaling_range (exp underflow), so beyond that,
-// or when it produces a non-finite value, the log-domain iteration runs instead.
+// or when it produces a non-finite value, the log-domain iteration runs instead (always T iterations).
 #include <Eigen/Core>
 
 #include "matcher/matcher_config.hpp"
@@ -19,6 +19,7 @@ namespace sp {
 struct SinkhornStats {
   bool log_domain = false;  // the fallback ran
   float score_range = 0;    // max Z - min Z
+  int iterations = 0;       // run (SinkhornConfig::tolerance may end the scaling iteration before T)
 };
 
 class Sinkhorn {
@@ -29,7 +30,7 @@ class Sinkhorn {
 
  private:
   void build_couplings(const Eigen::MatrixXf& scores, float bin_score);
-  bool scaling_domain(Eigen::MatrixXf& log_p);
+  bool scaling_domain(Eigen::MatrixXf& log_p, int& iterations);
   void log_domain(Eigen::MatrixXf& log_p);
 
   SinkhornConfig cfg_;

@@ -45,6 +45,23 @@ TEST(MatcherSinkhorn, MarginalsAndLogDomainAgree) {
   EXPECT_LT((fast - slow).cwiseAbs().maxCoeff(), 1e-2f);  // log P where P is not negligible agrees too
 }
 
+// The tolerance ends the scaling iteration once the rows meet their marginals: fewer than T iterations, P
+// within the tolerance of the marginals and of the fixed-T solution; tolerance 0 runs T (the paper).
+TEST(MatcherSinkhorn, TheToleranceEndsTheIterationWhenConverged) {
+  const Eigen::MatrixXf s = random_scores(300, 280, 2.f, 3);
+  SinkhornConfig cfg;
+  ASSERT_DOUBLE_EQ(cfg.tolerance, 1e-4);
+  Eigen::MatrixXf early, fixed;
+  const SinkhornStats e = Sinkhorn(cfg).solve(s, 1.f, early);
+  cfg.tolerance = 0;
+  const SinkhornStats f = Sinkhorn(cfg).solve(s, 1.f, fixed);
+  EXPECT_EQ(f.iterations, cfg.iterations);
+  EXPECT_GT(e.iterations, 1);
+  EXPECT_LT(e.iterations, cfg.iterations);
+  expect_marginals(early, 2e-4);
+  EXPECT_LT((early.array().exp() - fixed.array().exp()).abs().maxCoeff(), 1e-3);
+}
+
 TEST(MatcherSinkhorn, WideScoreRangeFallsBackToLogDomain) {
   const Eigen::MatrixXf s = random_scores(60, 70, 12.f, 2);  // range ~ 90: exp(Z - max) would underflow
   Eigen::MatrixXf log_p;
