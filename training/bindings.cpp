@@ -108,6 +108,7 @@ RowMatrixXf log_assignment(const std::string& weights, const RowMatrixXf& kp_a, 
              scores);
   SinkhornConfig sc;
   sc.iterations = iterations;
+  sc.tolerance = 0;  // exactly `iterations`, as the PyTorch twin runs them
   sc.force_log_domain = log_domain;
   Sinkhorn(sc).solve(scores, net.bin_score(), log_p);
   return log_p;
