@@ -12,7 +12,7 @@ stickypillars:
   max_prediction_gap_deg: 10
   mapping_plane_leaf: 0.8  # m; replaces mapping.plane_leaf with this front-end (the paper: 1.0; 0.8 measured better)
   mapping_rounds_per_skip: 1  # mapping.rounds + this per skipped frame (delta 5: 2 + 4 rounds)
-  second_guess: true       # pose far from the constant-velocity prediction: the map refines both, keeps the better
+  second_guess: true       # pose far from the constant-velocity prediction: the map scores both, refines the better
   second_guess_gap_m: 0.1  # "far": more than this translation ...
   second_guess_gap_deg: 0.3  # ... or this rotation apart
   matcher:                 # the matcher's own parameters: configs/matcher.yaml lists and explains them all

@@ -186,8 +186,8 @@ std::array<std::size_t, 2> CubeMap::select(const Eigen::Vector3d& sensor_positio
 // The cells that the query's bounding box q +- r overlaps, nearest first, in each cube of the selected
 // neighbourhood that the box overlaps; the k best kept by insertion into a short sorted list. Once k points
 // are found, a cell whose box is no nearer than the k-th point cannot improve the list and the search ends:
-// the same k points as visiting every cell, with a fraction of the distances (A-LOAM's fine radius against
-// 2 m cells: mostly the query's own cell and the nearest of its neighbours).
+// the same k points as visiting every cell (up to the order of equal distances), with fewer distances
+// (A-LOAM's fine radius against 2 m cells: 3.7 cells and 41 points a query on simulated 21).
 std::size_t CubeMap::knn_within(Layer layer, const Eigen::Vector3f& q, std::size_t k, double max_squared_distance,
                                 Eigen::Vector3f* points, float* squared_distances) const {
   k = std::min(k, kMaxK);

@@ -33,9 +33,9 @@ struct StickyPillarsFrontEndConfig {
   // simulated 08 / 10 at delta 5: 1.42 / 1.45 % t_rel with 2 rounds, 0.19 / 1.08 % with 6.
   int mapping_rounds_per_skip = 1;
   // Beyond the paper: when the front-end's pose and the constant-velocity prediction differ by more than
-  // these, the scan-to-map refinement runs from both and keeps the one with the lower truncated cost (the
-  // map decides). Measured on simulated 07 at delta 1: without it, a few frames of matcher error the
-  // mapping did not undo made 3.78 % t_rel.
+  // these, the map scores both by their truncated cost and refines the better (the map decides; with
+  // mapping.preselect_guesses false it refines both and keeps the better refinement). Measured on simulated
+  // 07 at delta 1: without it, a few frames of matcher error the mapping did not undo made 3.78 % t_rel.
   bool second_guess = true;
   double second_guess_gap_m = 0.1;
   double second_guess_gap_deg = 0.3;

@@ -34,14 +34,21 @@ Eigen::Matrix<double, N, 1> residual(const F& f, const Pose7& x) {
   return r;
 }
 
-// Autodiff Jacobians (ambient: 4 for q, 3 for t) against central differences of the functor itself.
+// Ceres' autodiff Jacobians of the functor at x (ambient: 4 for q, 3 for t), row-major.
 template <int N, class F>
-void expect_jacobians_match(const F& f, const Pose7& x) {
+bool autodiff_jacobians(const F& f, const Pose7& x, double* jq, double* jt) {
   ceres::AutoDiffCostFunction<F, N, 4, 3> cost(new F(f));
-  double r[N], jq[N * 4], jt[N * 3];
+  double r[N];
   const double* params[2] = {x.q, x.t};
   double* jac[2] = {jq, jt};
-  ASSERT_TRUE(cost.Evaluate(params, r, jac));
+  return cost.Evaluate(params, r, jac);
+}
+
+// Autodiff Jacobians against central differences of the functor itself.
+template <int N, class F>
+void expect_jacobians_match(const F& f, const Pose7& x) {
+  double jq[N * 4], jt[N * 3];
+  ASSERT_TRUE(autodiff_jacobians<N>(f, x, jq, jt));
   constexpr double h = 1e-6;
   for (int block = 0; block < 2; ++block) {
     const int size = block == 0 ? 4 : 3;
@@ -95,11 +102,8 @@ TEST(LoamFactors, JacobiansMatchCentralDifferences) {
 // in t) against automatic differentiation of the same functor, at poses and points away from the identity.
 template <int N, class F>
 void expect_closed_form_equals_autodiff(const F& f, const Pose7& x) {
-  ceres::AutoDiffCostFunction<F, N, 4, 3> cost(new F(f));
-  double r[N], jq[N * 4], jt[N * 3];
-  const double* params[2] = {x.q, x.t};
-  double* jac[2] = {jq, jt};
-  ASSERT_TRUE(cost.Evaluate(params, r, jac));
+  double jq[N * 4], jt[N * 3];
+  ASSERT_TRUE(autodiff_jacobians<N>(f, x, jq, jt));
   const Eigen::Matrix<double, N, 3> g = f.gradient_at(sp::transform_point(x.q, x.t, f.p));
   const Eigen::Matrix<double, N, 4> closed_q = g * sp::point_jacobian_in_q(x.q, f.p);
   for (int i = 0; i < N; ++i) {
