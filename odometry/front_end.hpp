@@ -67,6 +67,9 @@ class FrontEnd {
   // whole step), which the pipeline runs ahead, beside the previous scan's mapping (frame pipelining); the
   // next estimate(), of the same scan, then only decides with the prior. Without it estimate() does it all.
   virtual void match(const Scan& /*scan*/) {}
+  // Whether prepare() or match() read the scan's ring split (StickyPillars' key-points): without such a
+  // front-end and with A-LOAM's vertical-angle rings the pipeline does not split the scan by azimuth.
+  virtual bool reads_rings() const { return false; }
   // Drops the reference scan (e.g. after a degenerate scan).
   virtual void reset() = 0;
 };

@@ -21,6 +21,10 @@ namespace sp {
 
 class Worker;  // common/worker.hpp
 
+// Whether a scan is split into rings by azimuth: for A-LOAM's features with ring_method azimuth, and for a
+// front-end that reads the rings; otherwise the split (1.4 % of a frame) would go unused.
+bool needs_azimuth_split(const FeatureConfig& features, const FrontEnd& front_end);
+
 struct FrameResult {
   Pose T_w_curr = Pose::Identity();     // refined (mapping) pose, world = first scan's frame
   Pose T_wodom_curr = Pose::Identity(); // front-end (odometry) pose
@@ -91,7 +95,8 @@ class OdometryPipeline {
   struct ScanWork {
     ScanId id;
     PointCloud points;  // the scan, its elevation corrected (PipelineConfig::elevation_correction_deg)
-    RingSplit rings;    // of points, split once for the features and the key-points
+    RingSplit rings;    // of points, split once for the features and the key-points (needs_azimuth_split)
+    bool split = false; // rings holds the split
     Features features;
     bool degenerate = false;
     double ms_features = 0, ms_match = 0;

@@ -6,6 +6,7 @@
 
 #include "common/error.hpp"
 #include "pipeline/front_end_factory.hpp"
+#include "pipeline/odometry_pipeline.hpp"
 #include "pipeline/gating.hpp"
 #include "pipeline/motion_model.hpp"
 
@@ -166,4 +167,25 @@ TEST(PipelineFrontEndFactory, EachFrontEndGetsItsMappingAndGating) {
 
   cfg.frontend = "icp";
   EXPECT_THROW(sp::make_front_end(cfg, 1), sp::Error);
+}
+
+// The scan is split by azimuth for A-LOAM's azimuth rings or a front-end that reads the rings (StickyPillars'
+// key-points), and not for the vertical-angle rings with a front-end that does not.
+TEST(PipelineFrontEndFactory, TheScanIsSplitByAzimuthOnlyWhenSomethingReadsTheRings) {
+  sp::PipelineConfig cfg;
+  cfg.frontend = "loam";
+  const sp::FrontEndSetup loam = sp::make_front_end(cfg, 1);
+  cfg.frontend = "cv";
+  const sp::FrontEndSetup cv = sp::make_front_end(cfg, 1);
+  cfg.frontend = "stickypillars";
+  cfg.stickypillars.weights = std::string(SP_SOURCE_DIR) + "/models/stickypillars.safetensors";
+  const sp::FrontEndSetup sticky = sp::make_front_end(cfg, 1);
+  sp::FeatureConfig azimuth, vertical;
+  vertical.ring_method = "vertical_angle";
+  ASSERT_EQ(azimuth.ring_method, "azimuth");
+  EXPECT_TRUE(sp::needs_azimuth_split(azimuth, *loam.front_end));
+  EXPECT_FALSE(sp::needs_azimuth_split(vertical, *loam.front_end));
+  EXPECT_FALSE(sp::needs_azimuth_split(vertical, *cv.front_end));
+  EXPECT_TRUE(sp::needs_azimuth_split(vertical, *sticky.front_end));
+  EXPECT_TRUE(sp::needs_azimuth_split(azimuth, *sticky.front_end));
 }
