@@ -267,6 +267,27 @@ void StickyPillarsNet::scores(const Eigen::Matrix3Xf& kp_a, const Eigen::MatrixX
   // The two graphs are independent within a step: one thread each when two are allowed.
 #pragma omp parallel for num_threads(threads) schedule(static, 1)
   for (int g = 0; g < 2; ++g) encode(*kp[g], *pillars[g], ws_[g]);
+  propagate(scores);
+}
+
+void StickyPillarsNet::encode_scan(const Eigen::Matrix3Xf& kp, const Eigen::MatrixXf& pillars,
+                                   Eigen::MatrixXf& state) const {
+  encode(kp, pillars, ws_[1]);
+  state = ws_[1].state;
+}
+
+void StickyPillarsNet::scores_from(const Eigen::MatrixXf& state_a, const Eigen::MatrixXf& state_b,
+                                   Eigen::MatrixXf& scores) const {
+  if (state_a.rows() != dims_.feature_dim || state_b.rows() != dims_.feature_dim)
+    throw Error("StickyPillarsNet: encoded states of " + std::to_string(state_a.rows()) + " and " +
+                std::to_string(state_b.rows()) + " channels, the model has " + std::to_string(dims_.feature_dim));
+  ws_[0].state = state_a;
+  ws_[1].state = state_b;
+  propagate(scores);
+}
+
+void StickyPillarsNet::propagate(Eigen::MatrixXf& scores) const {
+  const int threads = threads_ > 0 ? std::min(threads_, 2) : 2;
   for (const AttentionLayer& layer : layers_) {
     // Both deltas from the previous states, then both updates (Eq. 8).
 #pragma omp parallel for num_threads(threads) schedule(static, 1)

@@ -79,6 +79,11 @@ class StickyPillarsNet {
   // Reuses internal buffers: one instance must not run two calls at the same time.
   void scores(const Eigen::Matrix3Xf& kp_a, const Eigen::MatrixXf& pillars_a, const Eigen::Matrix3Xf& kp_b,
               const Eigen::MatrixXf& pillars_b, Eigen::MatrixXf& scores) const;
+  // The same in two steps: a scan's initial node states (pillar and positional encoders, Eq. 4-6; D' x n),
+  // then the scores from two of them. A scan in odometry is the target of one pair and the source of the
+  // next: encoded once, it serves both (the same scores as scores()).
+  void encode_scan(const Eigen::Matrix3Xf& kp, const Eigen::MatrixXf& pillars, Eigen::MatrixXf& state) const;
+  void scores_from(const Eigen::MatrixXf& state_a, const Eigen::MatrixXf& state_b, Eigen::MatrixXf& scores) const;
 
  private:
   struct AttentionLayer {
@@ -92,6 +97,7 @@ class StickyPillarsNet {
   };
 
   void encode(const Eigen::Matrix3Xf& kp, const Eigen::MatrixXf& pillars, Workspace& ws) const;
+  void propagate(Eigen::MatrixXf& scores) const;  // the layers and scores from ws_[0 / 1].state (Eq. 8-13)
   void attention_delta(const AttentionLayer& layer, const Eigen::MatrixXf& x, const Eigen::MatrixXf& source,
                        Workspace& ws) const;
 

@@ -53,6 +53,11 @@ MatchResult StickyPillarsMatcher::match(const PointCloud& scan_a, const PointClo
   return r;
 }
 
+void StickyPillarsMatcher::encode(ScanFeatures& f) const {
+  if (f.encoded.size() > 0 || f.keypoints.size() < cfg_.pose.min_matches) return;
+  net_.encode_scan(f.keypoints.xyz, f.pillars, f.encoded);
+}
+
 MatchResult StickyPillarsMatcher::match(const ScanFeatures& a, const ScanFeatures& b) {
   Stopwatch total;
   MatchResult r;
@@ -66,7 +71,9 @@ MatchResult StickyPillarsMatcher::match(const ScanFeatures& a, const ScanFeature
     return r;
   }
   Stopwatch sw;
-  net_.scores(a.keypoints.xyz, a.pillars, b.keypoints.xyz, b.pillars, scores_);
+  const auto encoded = [](const ScanFeatures& f) { return f.encoded.cols() == f.keypoints.xyz.cols() && f.encoded.size() > 0; };
+  if (encoded(a) && encoded(b)) net_.scores_from(a.encoded, b.encoded, scores_);
+  else net_.scores(a.keypoints.xyz, a.pillars, b.keypoints.xyz, b.pillars, scores_);
   r.timings.network = sw.elapsed_ms();
   sw.reset();
   r.sinkhorn_log_domain = sinkhorn_.solve(scores_, net_.bin_score(), log_p_).log_domain;

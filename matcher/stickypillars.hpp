@@ -18,6 +18,9 @@ namespace sp {
 struct ScanFeatures {
   Keypoints keypoints;
   Eigen::MatrixXf pillars;  // D x n (matcher/pillars.hpp)
+  // The network's initial node states (StickyPillarsMatcher::encode; D' x n), empty until encoded: a scan
+  // encoded once serves as the target of one pair and the source of the next.
+  Eigen::MatrixXf encoded;
   double keypoints_ms = 0, pillars_ms = 0;
 };
 
@@ -51,7 +54,10 @@ class StickyPillarsMatcher {
   ScanFeatures describe(const PointCloud& scan, const RingSplit& rings) const;  // the scan's rings split already
   // Not reentrant (buffers are reused): one instance a thread.
   MatchResult match(const PointCloud& scan_a, const PointCloud& scan_b);
+  // With both scans encoded (encode()) the network starts from their states; the same result.
   MatchResult match(const ScanFeatures& a, const ScanFeatures& b);
+  // Fills f.encoded when empty (a scan with fewer key-points than a match needs is left as it is).
+  void encode(ScanFeatures& f) const;
 
  private:
   MatcherConfig cfg_;

@@ -31,6 +31,7 @@ void StickyPillarsFrontEnd::match(const Scan& scan) {
                                             : matcher_.describe(scan.points);
   has_prepared_ = false;
   had_last_ = has_last_;
+  matcher_.encode(described);  // kept with the scan: it is also the next pair's source
   last_match_ = had_last_ ? matcher_.match(last_, described) : MatchResult{};
   last_ = std::move(described);  // this scan is the next pair's source
   has_last_ = true;

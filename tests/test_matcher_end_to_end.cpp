@@ -63,6 +63,36 @@ TEST(MatcherEndToEnd, RandomWeightsGiveAStatus) {
   EXPECT_EQ(m.match(tiny, p.b).status, PoseStatus::too_few_keypoints);
 }
 
+// Scans encoded once (encode(), as the odometry keeps its last scan) give the match of the raw features to
+// the last bit, in either role; an encoded scan is not encoded again, and a scan too small is left alone.
+TEST(MatcherEndToEnd, EncodedScansGiveTheSameMatch) {
+  const Pair p = simulated_pair();
+  StickyPillarsMatcher m(MatcherConfig{}, StickyPillarsNet(random_model(test_dims(), 4)));
+  ScanFeatures a = m.describe(p.a), b = m.describe(p.b);
+  const MatchResult raw = m.match(a, b), raw_ba = m.match(b, a);
+  ASSERT_FALSE(raw.matches.empty());  // something to compare
+  m.encode(a);
+  m.encode(b);
+  ASSERT_EQ(a.encoded.rows(), test_dims().feature_dim);
+  ASSERT_EQ(a.encoded.cols(), a.keypoints.xyz.cols());
+  const Eigen::MatrixXf a_state = a.encoded;
+  m.encode(a);
+  EXPECT_TRUE(a.encoded == a_state);
+  for (const auto& [encoded, plain] : {std::pair{m.match(a, b), raw}, std::pair{m.match(b, a), raw_ba}}) {
+    EXPECT_EQ(encoded.status, plain.status);
+    ASSERT_EQ(encoded.matches.size(), plain.matches.size());
+    for (std::size_t k = 0; k < plain.matches.size(); ++k) {
+      EXPECT_EQ(encoded.matches[k].a, plain.matches[k].a);
+      EXPECT_EQ(encoded.matches[k].b, plain.matches[k].b);
+      EXPECT_EQ(encoded.matches[k].confidence, plain.matches[k].confidence);
+    }
+    EXPECT_TRUE(encoded.T_a_b.matrix() == plain.T_a_b.matrix());
+  }
+  ScanFeatures tiny = m.describe(PointCloud(std::size_t(5), PointXYZI{5.f, 1.f, 0.f, 0.f}));
+  m.encode(tiny);
+  EXPECT_EQ(tiny.encoded.size(), 0);
+}
+
 TEST(MatcherEndToEnd, ShippedConfigIsTheDefaults) {
   const std::string path = std::string(SP_SOURCE_DIR) + "/configs/matcher.yaml";
   const MatcherConfig loaded = load_config<MatcherConfig>(path);
