@@ -263,7 +263,7 @@ void StickyPillarsNet::scores(const Eigen::Matrix3Xf& kp_a, const Eigen::MatrixX
                               Eigen::MatrixXf& scores) const {
   const Eigen::Matrix3Xf* kp[2] = {&kp_a, &kp_b};
   const Eigen::MatrixXf* pillars[2] = {&pillars_a, &pillars_b};
-  const int threads = threads_ > 0 ? std::min(threads_, 2) : 2;
+  const int threads = graph_threads();
   // The two graphs are independent within a step: one thread each when two are allowed.
 #pragma omp parallel for num_threads(threads) schedule(static, 1)
   for (int g = 0; g < 2; ++g) encode(*kp[g], *pillars[g], ws_[g]);
@@ -287,7 +287,7 @@ void StickyPillarsNet::scores_from(const Eigen::MatrixXf& state_a, const Eigen::
 }
 
 void StickyPillarsNet::propagate(Eigen::MatrixXf& scores) const {
-  const int threads = threads_ > 0 ? std::min(threads_, 2) : 2;
+  const int threads = graph_threads();
   for (const AttentionLayer& layer : layers_) {
     // Both deltas from the previous states, then both updates (Eq. 8).
 #pragma omp parallel for num_threads(threads) schedule(static, 1)

@@ -31,6 +31,7 @@
 //   bin_score (shape [] or [1]; the dustbin scalar, SuperGlue initialises it to 1.0)
 // Metadata (strings): see ModelDims::to_metadata.
 #include <Eigen/Core>
+#include <algorithm>
 #include <map>
 #include <string>
 #include <vector>
@@ -98,6 +99,7 @@ class StickyPillarsNet {
 
   void encode(const Eigen::Matrix3Xf& kp, const Eigen::MatrixXf& pillars, Workspace& ws) const;
   void propagate(Eigen::MatrixXf& scores) const;  // the layers and scores from ws_[0 / 1].state (Eq. 8-13)
+  int graph_threads() const { return threads_ > 0 ? std::min(threads_, 2) : 2; }  // one a graph, at most
   void attention_delta(const AttentionLayer& layer, const Eigen::MatrixXf& x, const Eigen::MatrixXf& source,
                        Workspace& ws) const;
 

@@ -15,16 +15,21 @@ Eigen::Matrix<T, 3, 1> transform_point(const T* q, const T* t, const Eigen::Vect
   return rotation * p.cast<T>() + Eigen::Matrix<T, 3, 1>(t[0], t[1], t[2]);
 }
 
+// [v]x: the matrix of v x (.), so that v x w = cross_matrix(v) w.
+inline Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return m;
+}
+
 // The Jacobian of R(q) p (+ t) in the quaternion's four coefficients (x, y, z, w), differentiating the
 // formula Eigen's rotation applies, p + 2 w (u x p) + 2 u x (u x p) with u = (x, y, z): the derivatives
 // that automatic differentiation of transform_point gives, in closed form. Its Jacobian in t is the identity.
 inline Eigen::Matrix<double, 3, 4> point_jacobian_in_q(const double* q, const Eigen::Vector3d& p) {
   const Eigen::Vector3d u(q[0], q[1], q[2]);
   const double w = q[3];
-  Eigen::Matrix3d p_cross;
-  p_cross << 0, -p.z(), p.y(), p.z(), 0, -p.x(), -p.y(), p.x(), 0;
   Eigen::Matrix<double, 3, 4> J;
-  J.leftCols<3>() = -2.0 * w * p_cross +
+  J.leftCols<3>() = -2.0 * w * cross_matrix(p) +
                     2.0 * (u.dot(p) * Eigen::Matrix3d::Identity() + u * p.transpose() - 2.0 * p * u.transpose());
   J.col(3) = 2.0 * u.cross(p);
   return J;
@@ -47,12 +52,7 @@ struct PointToLineFactor {
     return true;
   }
   // d((x - a) x (x - b)) = (b - a) x dx: the same at every x.
-  Eigen::Matrix3d gradient_at(const Eigen::Vector3d& /*x*/) const {
-    const Eigen::Vector3d v = (b - a) / (a - b).norm();
-    Eigen::Matrix3d g;
-    g << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-    return g;
-  }
+  Eigen::Matrix3d gradient_at(const Eigen::Vector3d& /*x*/) const { return cross_matrix((b - a) / (a - b).norm()); }
 };
 
 // Odometry plane: the plane through j, l, m; residual ((Rp+t) - j) . n with n the unit normal of

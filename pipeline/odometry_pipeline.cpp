@@ -21,6 +21,7 @@ OdometryPipeline::OdometryPipeline(const PipelineConfig& cfg, std::size_t frame_
 OdometryPipeline::OdometryPipeline(const PipelineConfig& cfg, FrontEndSetup setup)
     : cfg_(cfg), front_end_(std::move(setup.front_end)), gating_(setup.gating), mapping_(setup.mapping) {
   validate(cfg.features);
+  split_rings_ = needs_azimuth_split(cfg_.features, *front_end_);
 }
 
 OdometryPipeline::~OdometryPipeline() = default;
@@ -49,8 +50,7 @@ OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud) {
   correct_elevation(w.points, cfg_.elevation_correction_deg);
   // One ring split for the features and the key-points (both need the rings; their curvatures differ:
   // A-LOAM's and the paper's Eq. 1), when either reads it.
-  w.split = needs_azimuth_split(cfg_.features, *front_end_);
-  if (w.split) w.rings = split_rings_by_azimuth(w.points);
+  if (split_rings_) w.rings = split_rings_by_azimuth(w.points);
   // Two independent parts of the scan's work side by side; an exception of either is rethrown here, never
   // lost inside the parallel region.
   std::exception_ptr failure[2];
@@ -80,7 +80,7 @@ OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud) {
   // Degenerate scan (empty, tiny, or blinded): the front-end restarts its reference on the next good scan.
   w.degenerate = w.features.less_sharp.size() + w.features.less_flat.size() < std::size_t(cfg_.min_feature_points);
   if (w.degenerate) front_end_->reset();
-  else front_end_->match(Scan{w.points, w.features, w.split ? &w.rings : nullptr});
+  else front_end_->match(Scan{w.points, w.features, split_rings_ ? &w.rings : nullptr});
   w.ms_match = stage.elapsed_ms();
   return w;
 }
@@ -110,7 +110,7 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
   FrontEndResult fe;
   if (!work.degenerate) {
     stage.reset();
-    fe = front_end_->estimate(Scan{work.points, features, work.split ? &work.rings : nullptr}, motion_.prior());  // matched already: decides with the prior
+    fe = front_end_->estimate(Scan{work.points, features, split_rings_ ? &work.rings : nullptr}, motion_.prior());  // matched already: decides with the prior
     r.ms_front_end = work.ms_match + stage.elapsed_ms();
   }
   // The next scan's own work beside this one's mapping; the front-end has decided on this scan, so the next

@@ -95,8 +95,7 @@ class OdometryPipeline {
   struct ScanWork {
     ScanId id;
     PointCloud points;  // the scan, its elevation corrected (PipelineConfig::elevation_correction_deg)
-    RingSplit rings;    // of points, split once for the features and the key-points (needs_azimuth_split)
-    bool split = false; // rings holds the split
+    RingSplit rings;    // of points, split once for the features and the key-points (when split_rings_)
     Features features;
     bool degenerate = false;
     double ms_features = 0, ms_match = 0;
@@ -107,6 +106,7 @@ class OdometryPipeline {
 
   PipelineConfig cfg_;
   std::unique_ptr<FrontEnd> front_end_;
+  bool split_rings_ = true;  // needs_azimuth_split: fixed by the config and the front-end
   GatingPolicy gating_;
   LaserMapping mapping_;
   MotionModel motion_;
