@@ -44,15 +44,23 @@ sinkhorn:                    # optimal transport (paper Sec. 3.3)
 matching:
   min_confidence: 0.1        # mutual argmax matches kept at P >= this (paper: 0.6; 0.1 suits the shipped weights)
 
-pose:                        # weighted Kabsch inside RANSAC (beyond the paper)
-  min_matches: 8             # fewer kept matches: status too_few_matches
-  min_inliers: 8             # fewer inliers: status too_few_inliers
-  min_inlier_ratio: 0.3      # inliers / kept matches below this: too_few_inliers
+pose:                        # weighted Kabsch inside a robust estimator (beyond the paper)
+  estimator: consensus       # consensus: compatibility graph over each key-point's best candidates (matcher/consensus.hpp)
+                             # ransac: RANSAC over the mutual matches; ransac_then_consensus: consensus where RANSAC refuses
+  min_matches: 8             # fewer kept matches (ransac) or candidates (consensus): status too_few_matches
+  min_inliers: 8             # fewer inliers (consensus: supporting key-points of A): status too_few_inliers
+  min_inlier_ratio: 0.3      # ransac: inliers / kept matches below this: too_few_inliers
   inlier_distance: 0.5       # m
   ransac_iterations: 200
   refinement_steps: 3        # weighted refits on the inliers
   min_spread: 0.5            # m; inliers (nearly) on a line: status degenerate
   seed: 1
+  consensus:
+    candidates: 3            # best partners a key-point in log P, from each side
+    compatibility: 0.3       # m; two candidates agree when their distances in A and B differ by less
+    seeds: 40                # cliques grown, from the best-connected candidates (second order) not yet explained
+    overlap_distance: 0.3    # m; a hypothesis is verified by the share of B's key-points within this of A's
+    min_overlap: 0.25        # below: status too_little_overlap
 
 svg:                         # sp_match --svg
   correct_distance: 0.5      # m; green (correct) / red (wrong) under --gt-pose

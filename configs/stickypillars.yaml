@@ -24,3 +24,5 @@ stickypillars:
       min_confidence: 0.1   # paper: 0.6 (see configs/matcher.yaml)
     sinkhorn:
       iterations: 100
+    pose:
+      estimator: ransac_then_consensus  # RANSAC over the mutual matches; the consensus (matcher/consensus.hpp) where it refuses

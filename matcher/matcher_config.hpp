@@ -141,8 +141,37 @@ struct MatchingConfig {
   void visit(V& v) { v("min_confidence", min_confidence, {0, 1}); }
 };
 
-// Pose: weighted Kabsch on the kept matches inside RANSAC, then refits on the inliers (beyond the paper).
+// The compatibility-graph estimator (matcher/consensus.hpp), pose.estimator consensus. Measured by
+// `sp_register_bench --by-displacement` (docs/generalization.md).
+struct ConsensusConfig {
+  int candidates = 3;           // partners a key-point, from each side: the right one is among the best
+                                // three in log P for 3-5x as many key-points as the argmax at 10-16 m
+  double compatibility = 0.3;   // m; two candidates agree when their distances in A and in B differ by less.
+                                // Structure centres repeat to ~0.1 m, so two right ones differ by < 0.2-0.3 m
+  int seeds = 40;               // cliques grown, each from the best-connected candidate not yet explained by
+                                // an earlier hypothesis (walls parallel to the motion make one wrong,
+                                // well-connected cluster: the right clique can rank far below it)
+  double overlap_distance = 0.3;  // m; a hypothesis is verified by the share of B's key-points that land
+                                  // within this of one of A's (all key-points, not only the candidates)
+  double min_overlap = 0.25;  // below it, no pose. Right poses measured at >= 0.35 on kitti_raw 81 and >= 0.39
+                              // on an unseen simulated world; the wrong ones they replaced at 0.07-0.24
+
+  template <class V>
+  void visit(V& v) {
+    v("candidates", candidates, {1, 100});
+    v("overlap_distance", overlap_distance, {0.001, 100});
+    v("min_overlap", min_overlap, {0, 1});
+    v("compatibility", compatibility, {0.001, 100});
+    v("seeds", seeds, {1, 100000});
+  }
+};
+
+// Pose: weighted Kabsch inside a robust estimator, then refits on the inliers (beyond the paper).
 struct PoseConfig {
+  // "consensus": a compatibility graph over every key-point's best candidates (ConsensusConfig).
+  // "ransac": RANSAC over the mutual matches kept at matching.min_confidence.
+  // "ransac_then_consensus": RANSAC, and the consensus only where RANSAC refuses (the cheap path first).
+  std::string estimator = "consensus";
   int min_matches = 8;           // fewer kept matches: no pose ("too_few_matches")
   int min_inliers = 8;           // fewer inliers: no pose ("too_few_inliers")
   double min_inlier_ratio = 0.3;  // inliers / kept matches below this: no pose
@@ -152,9 +181,11 @@ struct PoseConfig {
   int refinement_steps = 3;      // weighted refits on the inlier set
   double min_spread = 0.5;       // m; second singular value of the inliers' spread below this: degenerate
   int seed = 1;                  // RANSAC sampling is deterministic
+  ConsensusConfig consensus;
 
   template <class V>
   void visit(V& v) {
+    v("estimator", estimator);
     v("min_matches", min_matches, {3, 100000});
     v("min_inliers", min_inliers, {3, 100000});
     v("min_inlier_ratio", min_inlier_ratio, {0, 1});
@@ -163,6 +194,7 @@ struct PoseConfig {
     v("refinement_steps", refinement_steps, {0, 100});
     v("min_spread", min_spread, {0, 1000});
     v("seed", seed, {0, 1 << 30});
+    v.section("consensus", consensus);
   }
 };
 

@@ -43,6 +43,7 @@ std::string to_string(PoseStatus s) {
     case PoseStatus::too_few_matches: return "too_few_matches";
     case PoseStatus::too_few_inliers: return "too_few_inliers";
     case PoseStatus::degenerate: return "degenerate";
+    case PoseStatus::too_little_overlap: return "too_little_overlap";
   }
   return "unknown";
 }
@@ -62,6 +63,14 @@ bool weighted_kabsch(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const
   T_a_b.topLeftCorner<3, 3>() = R;
   T_a_b.topRightCorner<3, 1>() = ca - R * cb;
   return true;
+}
+
+bool along_a_line(const Eigen::Matrix3Xd& points, double min_spread) {
+  if (points.cols() < 3) return true;
+  const Eigen::Matrix3Xd centred = points.colwise() - points.rowwise().mean();
+  const Eigen::Vector3d sv =
+      Eigen::JacobiSVD<Eigen::Matrix3Xd>(centred).singularValues() / std::sqrt(double(points.cols()));
+  return sv(1) < min_spread;
 }
 
 RobustPose robust_pose(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const Eigen::VectorXd& w,
@@ -119,11 +128,8 @@ RobustPose robust_pose(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, con
     out.status = PoseStatus::too_few_inliers;
     return out;
   }
-  // Inliers along a line (a wall edge, one pole row) leave the rotation about it unconstrained.
   select(a, b, w, in, sa, sb, sw);
-  const Eigen::Matrix3Xd centred = sa.colwise() - sa.rowwise().mean();
-  const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3Xd>(centred).singularValues() / std::sqrt(double(count));
-  if (sv(1) < cfg.min_spread) {
+  if (along_a_line(sa, cfg.min_spread)) {
     out.status = PoseStatus::degenerate;
     return out;
   }

@@ -16,7 +16,8 @@ namespace sp {
 bool weighted_kabsch(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const Eigen::VectorXd& w,
                      Eigen::Matrix4d& T_a_b);
 
-enum class PoseStatus { ok, too_few_keypoints, too_few_matches, too_few_inliers, degenerate };
+// too_little_overlap: the consensus pose lays too few of B's key-points on A's (ConsensusConfig::min_overlap).
+enum class PoseStatus { ok, too_few_keypoints, too_few_matches, too_few_inliers, degenerate, too_little_overlap };
 std::string to_string(PoseStatus s);
 
 struct RobustPose {
@@ -25,7 +26,13 @@ struct RobustPose {
   std::vector<bool> inlier;       // a flag a correspondence
   int inliers = 0;
   double rmse = 0;  // of the inliers after the last refit, m
+  double overlap = -1;  // pose.estimator consensus: share of B's key-points within overlap_distance of one
+                        // of A's under the pose (matcher/consensus.hpp); -1 when not measured
 };
+
+// Inliers along a line (a wall edge, one pole row) leave the rotation about it unconstrained: true when
+// the points' second singular value of spread (RMS, m) is below min_spread.
+bool along_a_line(const Eigen::Matrix3Xd& points, double min_spread);
 
 // a_k <-> b_k with confidences w_k (all 3 x K, K).
 RobustPose robust_pose(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const Eigen::VectorXd& w,

@@ -5,6 +5,7 @@
 #include "common/error.hpp"
 #include "common/log.hpp"
 #include "common/timing.hpp"
+#include "matcher/consensus.hpp"
 #include "matcher/pillars.hpp"
 
 namespace sp {
@@ -15,6 +16,9 @@ StickyPillarsMatcher::StickyPillarsMatcher(MatcherConfig cfg, const std::string&
 StickyPillarsMatcher::StickyPillarsMatcher(MatcherConfig cfg, StickyPillarsNet net)
     : cfg_(cfg), net_(std::move(net)), sinkhorn_(cfg.sinkhorn) {
   validate_keypoint_config(cfg_.keypoints);  // a misspelt selector fails at start-up, not on the first scan
+  const std::string& estimator = cfg_.pose.estimator;
+  if (estimator != "consensus" && estimator != "ransac" && estimator != "ransac_then_consensus")
+    throw Error("pose.estimator: '" + estimator + "' is not an estimator (expected consensus, ransac or ransac_then_consensus)");
   std::string& selector = cfg_.keypoints.selector;
   if (selector == "auto") {
     selector = net_.keypoint_selector();
@@ -82,21 +86,41 @@ MatchResult StickyPillarsMatcher::match(const ScanFeatures& a, const ScanFeature
   r.matches = extract_matches(log_p_, cfg_.matching);
   r.timings.matching = sw.elapsed_ms();
   sw.reset();
-  const Eigen::Index K = Eigen::Index(r.matches.size());
-  Eigen::Matrix3Xd pa(3, K), pb(3, K);
-  Eigen::VectorXd w(K);
-  for (Eigen::Index k = 0; k < K; ++k) {
-    const Match& m = r.matches[std::size_t(k)];
-    pa.col(k) = a.keypoints.xyz.col(m.a).cast<double>();
-    pb.col(k) = b.keypoints.xyz.col(m.b).cast<double>();
-    w(k) = m.confidence;
+  const std::string& estimator = cfg_.pose.estimator;
+  Eigen::Matrix3Xd pa, pb;
+  Eigen::VectorXd w;
+  const auto gather = [&](const std::vector<Match>& ms) {
+    const Eigen::Index K = Eigen::Index(ms.size());
+    pa.resize(3, K), pb.resize(3, K), w.resize(K);
+    for (Eigen::Index k = 0; k < K; ++k) {
+      const Match& m = ms[std::size_t(k)];
+      pa.col(k) = a.keypoints.xyz.col(m.a).cast<double>();
+      pb.col(k) = b.keypoints.xyz.col(m.b).cast<double>();
+      w(k) = m.confidence;
+    }
+  };
+  RobustPose pose;
+  if (estimator != "consensus") {
+    gather(r.matches);
+    pose = robust_pose(pa, pb, w, cfg_.pose);
   }
-  const RobustPose pose = robust_pose(pa, pb, w, cfg_.pose);
+  if (estimator == "consensus" || (estimator == "ransac_then_consensus" && pose.status != PoseStatus::ok)) {
+    pose = consensus_pose(a.keypoints.xyz, b.keypoints.xyz,
+                          candidate_matches(log_p_, cfg_.pose.consensus.candidates), cfg_.pose);
+    // The mutual matches stay the reported matches; each is flagged by whether it agrees with the pose.
+    gather(r.matches);
+    const double d2 = cfg_.pose.inlier_distance * cfg_.pose.inlier_distance;
+    pose.inlier.assign(r.matches.size(), false);
+    if (pose.status == PoseStatus::ok)
+      for (std::size_t k = 0; k < r.matches.size(); ++k)
+        pose.inlier[k] = (pa.col(long(k)) - pose.T_a_b * Eigen::Vector3d(pb.col(long(k)))).squaredNorm() < d2;
+  }
   r.status = pose.status;
   r.T_a_b = pose.T_a_b;
   r.inlier = pose.inlier;
   r.inliers = pose.inliers;
   r.inlier_rmse = pose.rmse;
+  r.overlap = pose.overlap;
   r.timings.pose = sw.elapsed_ms();
   r.timings.total = total.elapsed_ms() + r.timings.keypoints + r.timings.pillars;
   return r;

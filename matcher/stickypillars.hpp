@@ -33,9 +33,12 @@ struct MatchResult {
   std::vector<Match> matches;  // mutual, confidence >= matching.min_confidence
   PoseStatus status = PoseStatus::too_few_keypoints;
   Pose T_a_b = Pose::Identity();  // valid only when status == ok
-  std::vector<bool> inlier;  // one flag a match
+  std::vector<bool> inlier;  // one flag a match: it agrees with the pose (within pose.inlier_distance)
+  // Correspondences supporting the pose: RANSAC's inlier matches, or with pose.estimator consensus the
+  // key-points of A whose candidates agree with it (so it may exceed matches.size()).
   int inliers = 0;
   double inlier_rmse = 0;
+  double overlap = -1;  // RobustPose::overlap
   bool sinkhorn_log_domain = false;
   MatchTimings timings;
   bool ok() const { return status == PoseStatus::ok; }

@@ -39,7 +39,19 @@ struct StickyPillarsFrontEndConfig {
   bool second_guess = true;
   double second_guess_gap_m = 0.1;
   double second_guess_gap_deg = 0.3;
-  MatcherConfig matcher;
+  // The matcher, with RANSAC first and the consensus only where RANSAC refuses
+  // (pose.estimator ransac_then_consensus). The consensus costs ~11 ms a pair against ~0.3 ms, and
+  // consecutive scans rarely need it.
+  //
+  // Measured on simulated 22, t_rel at delta 1 / 5 / 10:
+  //   consensus everywhere: 0.12 / 0.35 / 0.34 %
+  //   ransac then consensus: 0.11 / 0.36 / 0.34 %
+  //   ransac alone: 0.10 / 0.35 / 45.6 % (lost)
+  MatcherConfig matcher = [] {
+    MatcherConfig m;
+    m.pose.estimator = "ransac_then_consensus";
+    return m;
+  }();
 
   template <class V>
   void visit(V& v) {

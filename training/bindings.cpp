@@ -138,6 +138,7 @@ py::dict match_result_to_dict(const MatchResult& r) {
   d["matches"] = idx;
   d["confidence"] = conf;
   d["inliers"] = r.inliers;
+  d["overlap"] = r.overlap;
   d["keypoints_a"] = RowMatrixXf(r.keypoints_a.xyz.transpose());
   d["keypoints_b"] = RowMatrixXf(r.keypoints_b.xyz.transpose());
   d["network_ms"] = r.timings.network;

@@ -1,0 +1,367 @@
+#include "matcher/consensus.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+
+// The graph's inner loops dispatch on the CPU (GCC function multi-versioning): hardware popcount for the
+// bit rows (the x86-64 baseline has none: libgcc's software popcount took a third of the estimator), AVX2
+// for the distance loop.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define SP_POPCNT_CLONES __attribute__((target_clones("popcnt", "default")))
+#define SP_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define SP_POPCNT_CLONES
+#define SP_AVX2_CLONES
+#endif
+
+namespace sp {
+
+namespace {
+
+// The k best entries of one row or column of log P (ties by index, so the result is deterministic).
+template <class Vec>
+void best_of(const Vec& v, int k, std::vector<int>& order) {
+  order.resize(std::size_t(v.size()));
+  std::iota(order.begin(), order.end(), 0);
+  const auto kk = std::min<std::ptrdiff_t>(k, std::ptrdiff_t(order.size()));
+  std::partial_sort(order.begin(), order.begin() + kk, order.end(),
+                    [&](int x, int y) { return v(x) > v(y) || (v(x) == v(y) && x < y); });
+  order.resize(std::size_t(kk));
+}
+
+// Symmetric compatibility as bit rows: row i has bit j set when candidates i and j keep their distance
+// (within `tolerance`) and share no key-point.
+class CompatibilityGraph {
+ public:
+  CompatibilityGraph(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const std::vector<Match>& ids,
+                     double tolerance)
+      : n_(int(a.cols())), words_((n_ + 63) / 64), bits_(std::size_t(n_) * std::size_t(words_), 0) {
+    // Structure of arrays so that the distance loop over j vectorises.
+    const std::size_t N = std::size_t(n_);
+    std::vector<float> ax(N), ay(N), az(N), bx(N), by(N), bz(N), gap(N);
+    for (std::size_t k = 0; k < N; ++k) {
+      const long c = long(k);
+      ax[k] = float(a(0, c)), ay[k] = float(a(1, c)), az[k] = float(a(2, c));
+      bx[k] = float(b(0, c)), by[k] = float(b(1, c)), bz[k] = float(b(2, c));
+    }
+    fill(ax, ay, az, bx, by, bz, gap, ids, float(tolerance));
+  }
+
+  SP_AVX2_CLONES void fill(const std::vector<float>& ax, const std::vector<float>& ay, const std::vector<float>& az,
+                           const std::vector<float>& bx, const std::vector<float>& by, const std::vector<float>& bz,
+                           std::vector<float>& gap, const std::vector<Match>& ids, float tol) {
+    for (int i = 0; i < n_; ++i) {
+      const float xi = ax[std::size_t(i)], yi = ay[std::size_t(i)], zi = az[std::size_t(i)];
+      const float ui = bx[std::size_t(i)], vi = by[std::size_t(i)], wi = bz[std::size_t(i)];
+      for (int j = i + 1; j < n_; ++j) {
+        const float dx = ax[std::size_t(j)] - xi, dy = ay[std::size_t(j)] - yi, dz = az[std::size_t(j)] - zi;
+        const float du = bx[std::size_t(j)] - ui, dv = by[std::size_t(j)] - vi, dw = bz[std::size_t(j)] - wi;
+        gap[std::size_t(j)] = std::abs(std::sqrt(dx * dx + dy * dy + dz * dz) - std::sqrt(du * du + dv * dv + dw * dw));
+      }
+      for (int j = i + 1; j < n_; ++j)
+        if (gap[std::size_t(j)] < tol && ids[std::size_t(i)].a != ids[std::size_t(j)].a &&
+            ids[std::size_t(i)].b != ids[std::size_t(j)].b)
+          set(i, j), set(j, i);
+    }
+  }
+
+  int size() const { return n_; }
+  int words() const { return words_; }
+  const std::uint64_t* row(int i) const { return bits_.data() + std::size_t(i) * std::size_t(words_); }
+  static bool test(const std::uint64_t* row, int j) { return (row[j >> 6] >> (j & 63)) & 1u; }
+  // Common neighbours of two bit rows (inlined into the popcount-dispatched callers).
+  int common(const std::uint64_t* x, const std::uint64_t* y) const {
+    int c = 0;
+    for (int w = 0; w < words_; ++w) c += std::popcount(x[w] & y[w]);
+    return c;
+  }
+
+ private:
+  void set(int i, int j) { bits_[std::size_t(i) * std::size_t(words_) + std::size_t(j >> 6)] |= std::uint64_t(1) << (j & 63); }
+  int n_, words_;
+  std::vector<std::uint64_t> bits_;
+};
+
+// Second-order compatibility (SC^2-PCR) of every candidate: the common neighbours summed over its
+// neighbours.
+SP_POPCNT_CLONES std::vector<int> second_order(const CompatibilityGraph& g) {
+  std::vector<int> out(std::size_t(g.size()), 0);
+  for (int i = 0; i < g.size(); ++i) {
+    const std::uint64_t* r = g.row(i);
+    int sum = 0;
+    for (int w = 0; w < g.words(); ++w)
+      for (std::uint64_t bits = r[w]; bits; bits &= bits - 1) sum += g.common(r, g.row(w * 64 + std::countr_zero(bits)));
+    out[std::size_t(i)] = sum;
+  }
+  return out;
+}
+
+// A greedy clique from `seed`: its neighbours by second-order support (common neighbours with the seed,
+// SC^2-PCR's measure: right candidates share many), each taken when compatible with all taken so far.
+SP_POPCNT_CLONES std::vector<int> grow_clique(const CompatibilityGraph& g, int seed) {
+  const std::uint64_t* s = g.row(seed);
+  std::vector<std::pair<int, int>> order;  // (-support, candidate)
+  for (int j = 0; j < g.size(); ++j)
+    if (CompatibilityGraph::test(s, j)) order.emplace_back(-g.common(s, g.row(j)), j);
+  std::sort(order.begin(), order.end());
+  std::vector<std::uint64_t> all(s, s + g.words());  // candidates compatible with every member so far
+  std::vector<int> clique{seed};
+  for (const auto& [support, j] : order) {
+    if (!CompatibilityGraph::test(all.data(), j)) continue;
+    clique.push_back(j);
+    const std::uint64_t* r = g.row(j);
+    for (int w = 0; w < g.words(); ++w) all[std::size_t(w)] &= r[w];
+  }
+  return clique;
+}
+
+struct Hypothesis {
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  double score = -1;
+};
+
+class Scorer {
+ public:
+  Scorer(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const std::vector<Match>& ids, double inlier_distance)
+      : a_(a), b_(b), ids_(ids), d2_(inlier_distance * inlier_distance) {
+    int n_a = 0;
+    for (const Match& m : ids) n_a = std::max(n_a, m.a + 1);
+    best_.resize(std::size_t(n_a));
+  }
+
+  // Squared residuals |a - T b|^2 of every candidate.
+  Eigen::VectorXd residuals(const Eigen::Matrix4d& T) const {
+    return (a_ - ((T.topLeftCorner<3, 3>() * b_).colwise() + T.topRightCorner<3, 1>())).colwise().squaredNorm().transpose();
+  }
+  std::vector<bool> inliers(const Eigen::VectorXd& r2) const {
+    std::vector<bool> in(std::size_t(r2.size()));
+    for (Eigen::Index k = 0; k < r2.size(); ++k) in[std::size_t(k)] = r2(k) < d2_;
+    return in;
+  }
+  // Truncated quadratic (MSAC), one vote a key-point of A: a key-point whose k candidates all lie on one
+  // edge near the truth votes once, not k times.
+  double score(const Eigen::VectorXd& r2) {
+    std::fill(best_.begin(), best_.end(), 0.0);
+    for (Eigen::Index k = 0; k < r2.size(); ++k)
+      if (r2(k) < d2_) {
+        double& v = best_[std::size_t(ids_[std::size_t(k)].a)];
+        v = std::max(v, 1.0 - r2(k) / d2_);
+      }
+    return std::accumulate(best_.begin(), best_.end(), 0.0);
+  }
+  int supporting_keypoints(const std::vector<bool>& in) {
+    std::fill(best_.begin(), best_.end(), 0.0);
+    for (std::size_t k = 0; k < in.size(); ++k)
+      if (in[k]) best_[std::size_t(ids_[k].a)] = 1;
+    return int(std::accumulate(best_.begin(), best_.end(), 0.0));
+  }
+  // Weighted Kabsch on the flagged candidates.
+  bool fit(const std::vector<bool>& in, const Eigen::VectorXd& w, Eigen::Matrix4d& T) const {
+    const long K = long(std::count(in.begin(), in.end(), true));
+    Eigen::Matrix3Xd sa(3, K), sb(3, K);
+    Eigen::VectorXd sw(K);
+    long k = 0;
+    for (std::size_t i = 0; i < in.size(); ++i)
+      if (in[i]) sa.col(k) = a_.col(long(i)), sb.col(k) = b_.col(long(i)), sw(k) = w(long(i)), ++k;
+    return weighted_kabsch(sa, sb, sw, T);
+  }
+
+ private:
+  const Eigen::Matrix3Xd &a_, &b_;
+  const std::vector<Match>& ids_;
+  double d2_;
+  std::vector<double> best_;
+};
+
+// Verification against all key-points, not only the candidates: the share of B's key-points with one of
+// A's within `distance` under T. The candidates' own score is biased towards what the network found
+// similar: on a real drive, walls parallel to the motion put mean-shift modes at the foot of the sensor's
+// perpendicular in every scan, dozens of look-alike key-points that all agree with no motion at all (14-16 m
+// pairs of kitti_raw 81: 28-36 candidate votes for the identity, 21-25 for the truth). Overlap tells them
+// apart (0.15-0.23 for the identity, 0.35-0.38 for the truth).
+class Overlap {
+ public:
+  // A's key-points binned in an x-y grid of cell `distance` (compressed rows), so that each of B's looks at
+  // 3 x 3 cells.
+  Overlap(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& kp_b, double distance)
+      : a_(kp_a), b_(kp_b.cast<double>()), cell_(float(distance)), d2_(float(distance * distance)) {
+    if (a_.cols() == 0) return;
+    lo_ = a_.topRows<2>().rowwise().minCoeff();
+    const Eigen::Vector2f extent = a_.topRows<2>().rowwise().maxCoeff() - lo_;
+    nx_ = int(extent.x() / cell_) + 1, ny_ = int(extent.y() / cell_) + 1;
+    start_.assign(std::size_t(nx_) * std::size_t(ny_) + 1, 0);
+    std::vector<int> cell_of(std::size_t(a_.cols()));
+    for (Eigen::Index i = 0; i < a_.cols(); ++i) {
+      cell_of[std::size_t(i)] = cell_index(int((a_(0, i) - lo_.x()) / cell_), int((a_(1, i) - lo_.y()) / cell_));
+      ++start_[std::size_t(cell_of[std::size_t(i)]) + 1];
+    }
+    std::partial_sum(start_.begin(), start_.end(), start_.begin());
+    order_.resize(std::size_t(a_.cols()));
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (Eigen::Index i = 0; i < a_.cols(); ++i) order_[std::size_t(fill[std::size_t(cell_of[std::size_t(i)])]++)] = int(i);
+  }
+
+  double operator()(const Eigen::Matrix4d& T) const {
+    if (a_.cols() == 0 || b_.cols() == 0) return 0.0;
+    const Eigen::Matrix3Xf bt = ((T.topLeftCorner<3, 3>() * b_).colwise() + T.topRightCorner<3, 1>()).cast<float>();
+    int hits = 0;
+    for (Eigen::Index j = 0; j < bt.cols(); ++j) hits += near_a(bt.col(j));
+    return double(hits) / double(bt.cols());
+  }
+
+ private:
+  int cell_index(int x, int y) const { return y * nx_ + x; }
+  bool near_a(const Eigen::Vector3f& p) const {
+    const int cx = int(std::floor((p.x() - lo_.x()) / cell_)), cy = int(std::floor((p.y() - lo_.y()) / cell_));
+    for (int y = std::max(0, cy - 1); y <= std::min(ny_ - 1, cy + 1); ++y)
+      for (int x = std::max(0, cx - 1); x <= std::min(nx_ - 1, cx + 1); ++x) {
+        const int c = cell_index(x, y);
+        for (int k = start_[std::size_t(c)]; k < start_[std::size_t(c) + 1]; ++k)
+          if ((a_.col(order_[std::size_t(k)]) - p).squaredNorm() < d2_) return true;
+      }
+    return false;
+  }
+
+  const Eigen::Matrix3Xf& a_;
+  Eigen::Matrix3Xd b_;
+  float cell_, d2_;
+  Eigen::Vector2f lo_ = Eigen::Vector2f::Zero();
+  int nx_ = 0, ny_ = 0;
+  std::vector<int> start_, order_;  // cell c holds order_[start_[c] .. start_[c + 1])
+};
+
+constexpr int kHypothesisRefits = 2;  // unweighted refits of a clique's fit on its inliers before scoring
+
+}  // namespace
+
+std::vector<Match> candidate_matches(const Eigen::MatrixXf& log_p, int per_keypoint) {
+  const Eigen::Index n = log_p.rows() - 1, m = log_p.cols() - 1;
+  if (n <= 0 || m <= 0) return {};
+  const auto inner = log_p.topLeftCorner(n, m);
+  std::vector<std::int64_t> keys;
+  std::vector<int> order;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    best_of(inner.row(i), per_keypoint, order);
+    for (int j : order) keys.push_back(std::int64_t(i) * m + j);
+  }
+  for (Eigen::Index j = 0; j < m; ++j) {
+    best_of(inner.col(j), per_keypoint, order);
+    for (int i : order) keys.push_back(std::int64_t(i) * m + j);
+  }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::vector<Match> out;
+  out.reserve(keys.size());
+  for (std::int64_t key : keys) {
+    const int i = int(key / m), j = int(key % m);
+    out.push_back({i, j, std::exp(inner(i, j))});
+  }
+  return out;
+}
+
+RobustPose consensus_pose(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& kp_b,
+                          const std::vector<Match>& candidates, const PoseConfig& cfg) {
+  RobustPose out;
+  const int K = int(candidates.size());
+  out.inlier.assign(std::size_t(K), false);
+  if (K < cfg.min_matches || K < 3) {
+    out.status = PoseStatus::too_few_matches;
+    return out;
+  }
+  Eigen::Matrix3Xd a(3, K), b(3, K);
+  Eigen::VectorXd w(K);
+  for (int k = 0; k < K; ++k) {
+    const Match& m = candidates[std::size_t(k)];
+    a.col(k) = kp_a.col(m.a).cast<double>(), b.col(k) = kp_b.col(m.b).cast<double>(), w(k) = m.confidence;
+  }
+  const std::vector<Match>& ids = candidates;
+  const Overlap overlap(kp_a, kp_b, cfg.consensus.overlap_distance);
+  const CompatibilityGraph graph(a, b, ids, cfg.consensus.compatibility);
+  Scorer scorer(a, b, ids, cfg.inlier_distance);
+
+  // Seeds by second-order compatibility: first-order degree is mostly chance (tolerance 0.3 m among
+  // thousands of candidates: ~5 % of all pairs agree at random, more than the right ones), while two right
+  // candidates share all the other right ones.
+  const std::vector<int> degree = second_order(graph);
+  std::vector<int> seeds(degree.size());
+  std::iota(seeds.begin(), seeds.end(), 0);
+  std::stable_sort(seeds.begin(), seeds.end(), [&](int x, int y) { return degree[std::size_t(x)] > degree[std::size_t(y)]; });
+
+  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(K);
+  std::vector<bool> explained(std::size_t(K), false);
+  Hypothesis best;
+  int tried = 0;
+  for (int seed : seeds) {
+    if (tried >= cfg.consensus.seeds || degree[std::size_t(seed)] < 2) break;
+    if (explained[std::size_t(seed)]) continue;  // an earlier hypothesis covers it: grow elsewhere
+    ++tried;
+    const std::vector<int> clique = grow_clique(graph, seed);
+    if (clique.size() < 3) continue;
+    std::vector<bool> in(std::size_t(K), false);
+    for (int k : clique) in[std::size_t(k)] = true;
+    Eigen::Matrix4d T;
+    if (!scorer.fit(in, ones, T)) continue;
+    Eigen::VectorXd r2 = scorer.residuals(T);
+    for (int step = 0; step < kHypothesisRefits; ++step) {
+      Eigen::Matrix4d refit;
+      const std::vector<bool> support = scorer.inliers(r2);
+      if (!scorer.fit(support, ones, refit)) break;
+      T = refit, r2 = scorer.residuals(T);
+    }
+    const std::vector<bool> support = scorer.inliers(r2);
+    for (int k = 0; k < K; ++k) explained[std::size_t(k)] = explained[std::size_t(k)] || support[std::size_t(k)];
+    if (scorer.score(r2) < cfg.min_inliers) continue;  // too little support to be the pose anyway
+    const double s = overlap(T);
+    if (s > best.score) best.score = s, best.T = T;
+  }
+  if (best.score < 0) {
+    out.status = PoseStatus::too_few_inliers;
+    return out;
+  }
+  // Weighted refits (confidences as weights) on the winner's inliers; a refit that loses support is not taken.
+  Eigen::Matrix4d T = best.T;
+  Eigen::VectorXd r2 = scorer.residuals(T);
+  std::vector<bool> in = scorer.inliers(r2);
+  int support = scorer.supporting_keypoints(in);
+  for (int step = 0; step < cfg.refinement_steps; ++step) {
+    Eigen::Matrix4d refit;
+    if (!scorer.fit(in, w, refit)) break;
+    const Eigen::VectorXd r2_next = scorer.residuals(refit);
+    std::vector<bool> in_next = scorer.inliers(r2_next);
+    const int support_next = scorer.supporting_keypoints(in_next);
+    if (support_next < support) break;
+    T = refit, r2 = r2_next, in = std::move(in_next), support = support_next;
+  }
+  double sq = 0;
+  int count = 0;
+  for (int k = 0; k < K; ++k)
+    if (in[std::size_t(k)]) sq += r2(k), ++count;
+  out.inlier = in;
+  out.inliers = support;
+  out.overlap = overlap(T);
+  out.rmse = count > 0 ? std::sqrt(sq / count) : 0.0;
+  if (support < cfg.min_inliers) {
+    out.status = PoseStatus::too_few_inliers;
+    return out;
+  }
+  Eigen::Matrix3Xd inlier_points(3, count);
+  for (int k = 0, c = 0; k < K; ++k)
+    if (in[std::size_t(k)]) inlier_points.col(c++) = a.col(k);
+  if (along_a_line(inlier_points, cfg.min_spread)) {
+    out.status = PoseStatus::degenerate;
+    return out;
+  }
+  if (out.overlap < cfg.consensus.min_overlap) {
+    out.status = PoseStatus::too_little_overlap;
+    return out;
+  }
+  out.T_a_b.matrix() = T;
+  out.status = PoseStatus::ok;
+  return out;
+}
+
+}  // namespace sp

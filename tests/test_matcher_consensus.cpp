@@ -1,0 +1,166 @@
+// The compatibility-graph pose (matcher/consensus.hpp): candidates from log P, the pose among 90 % wrong
+// candidates (where RANSAC over three-point samples rarely draws a clean one), the refusals, and the
+// decoy that motivated the overlap check: a rigid cluster that agrees with "no motion" (walls parallel to
+// the drive on kitti_raw 81), with more candidate votes than the truth but little overlap.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+#include <set>
+
+#include "common/error.hpp"
+#include "matcher/consensus.hpp"
+#include "matcher/stickypillars.hpp"
+
+namespace sp {
+namespace {
+
+Eigen::Matrix4d motion() {  // T_a_b: B's points into A's frame; 12 m ahead, turning 8 deg
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.topLeftCorner<3, 3>() =
+      (Eigen::AngleAxisd(0.14, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitY())).matrix();
+  T.topRightCorner<3, 1>() << 12.0, 0.8, 0.1;
+  return T;
+}
+
+// Structure-like key-points: spread over 40 m in x-y, 0-3 m in z.
+Eigen::Matrix3Xf scene(int n, std::mt19937& rng) {
+  std::uniform_real_distribution<float> xy(-40, 40), z(-1, 2);
+  Eigen::Matrix3Xf p(3, n);
+  for (int i = 0; i < n; ++i) p.col(i) << xy(rng), xy(rng), z(rng);
+  return p;
+}
+
+// B's view of A's key-points (b = T^-1 a) with noise of `sigma` m.
+Eigen::Matrix3Xf seen_from_b(const Eigen::Matrix3Xf& a, const Eigen::Matrix4d& T, float sigma, std::mt19937& rng) {
+  std::normal_distribution<float> noise(0, sigma);
+  const Eigen::Matrix4f inv = T.inverse().cast<float>();
+  Eigen::Matrix3Xf b = (inv.topLeftCorner<3, 3>() * a).colwise() + inv.topRightCorner<3, 1>();
+  for (Eigen::Index i = 0; i < b.size(); ++i) b.data()[i] += noise(rng);
+  return b;
+}
+
+double rotation_error_deg(const Eigen::Matrix4d& est, const Eigen::Matrix4d& truth) {
+  const Eigen::AngleAxisd d(Eigen::Matrix3d(est.topLeftCorner<3, 3>().transpose() * truth.topLeftCorner<3, 3>()));
+  return d.angle() * 180.0 / M_PI;
+}
+
+double translation_error(const Eigen::Matrix4d& est, const Eigen::Matrix4d& truth) {
+  return (est.topRightCorner<3, 1>() - truth.topRightCorner<3, 1>()).norm();
+}
+
+TEST(MatcherConsensus, CandidatesAreEachKeypointsBestPartnersFromBothSides) {
+  // 3 x 4 inner block; dustbins last.
+  Eigen::MatrixXf log_p = Eigen::MatrixXf::Constant(4, 5, -10.f);
+  log_p.row(0).head(4) << -0.1f, -2.f, -3.f, -4.f;  // A0: best B0, then B1
+  log_p.row(1).head(4) << -5.f, -0.2f, -1.f, -6.f;  // A1: best B1, then B2
+  log_p.row(2).head(4) << -7.f, -8.f, -9.f, -0.3f;  // A2: best B3, then B0
+  const std::vector<Match> one = candidate_matches(log_p, 1);
+  std::set<std::pair<int, int>> got;
+  for (const Match& m : one) got.insert({m.a, m.b});
+  // Rows give (0,0) (1,1) (2,3); columns add B2's best, A1.
+  const std::set<std::pair<int, int>> want{{0, 0}, {1, 1}, {1, 2}, {2, 3}};
+  EXPECT_EQ(got, want);
+  for (const Match& m : one)
+    if (m.a == 0 && m.b == 0) EXPECT_NEAR(m.confidence, std::exp(-0.1f), 1e-6);
+  // Two a side: every row's two best and every column's two best, no duplicates.
+  const std::vector<Match> two = candidate_matches(log_p, 2);
+  std::set<std::pair<int, int>> got2;
+  for (const Match& m : two) got2.insert({m.a, m.b});
+  EXPECT_EQ(got2.size(), two.size());
+  EXPECT_TRUE(got2.count({0, 1}) && got2.count({1, 2}) && got2.count({2, 0}));
+  EXPECT_TRUE(candidate_matches(Eigen::MatrixXf::Zero(1, 1), 3).empty());
+}
+
+TEST(MatcherConsensus, FindsThePoseAmongNinetyPercentWrongCandidates) {
+  std::mt19937 rng(4);
+  const Eigen::Matrix4d T = motion();
+  const int n = 300;
+  const Eigen::Matrix3Xf a = scene(n, rng);
+  const Eigen::Matrix3Xf b = seen_from_b(a, T, 0.03f, rng);
+  // 60 key-points with their right partner among nine wrong ones; the other 240 with ten wrong ones.
+  std::uniform_int_distribution<int> any(0, n - 1);
+  std::vector<Match> candidates;
+  for (int i = 0; i < n; ++i) {
+    if (i % 5 == 0) candidates.push_back({i, i, 0.3f});
+    for (int k = 0; k < (i % 5 == 0 ? 9 : 10); ++k) {
+      const int j = any(rng);
+      if (j != i) candidates.push_back({i, j, 0.3f});
+    }
+  }
+  const RobustPose p = consensus_pose(a, b, candidates, PoseConfig{});
+  ASSERT_EQ(p.status, PoseStatus::ok) << to_string(p.status);
+  EXPECT_LT(translation_error(p.T_a_b.matrix(), T), 0.05);
+  EXPECT_LT(rotation_error_deg(p.T_a_b.matrix(), T), 0.1);
+  EXPECT_GE(p.inliers, 60);   // every key-point with its right partner,
+  EXPECT_LT(p.inliers, 75);   // and few others by chance
+  EXPECT_GT(p.overlap, 0.95);  // B's key-points are all A's
+}
+
+TEST(MatcherConsensus, RefusesWhenNothingAgrees) {
+  std::mt19937 rng(5);
+  const int n = 300;
+  const Eigen::Matrix3Xf a = scene(n, rng), b = scene(n, rng);  // two unrelated scenes
+  std::uniform_int_distribution<int> any(0, n - 1);
+  std::vector<Match> candidates;
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 6; ++k) candidates.push_back({i, any(rng), 0.3f});
+  const RobustPose p = consensus_pose(a, b, candidates, PoseConfig{});
+  EXPECT_NE(p.status, PoseStatus::ok);
+  EXPECT_TRUE(p.status == PoseStatus::too_few_inliers || p.status == PoseStatus::too_little_overlap)
+      << to_string(p.status);
+  // Fewer candidates than pose.min_matches: no attempt.
+  EXPECT_EQ(consensus_pose(a, b, {{0, 0, 1.f}, {1, 1, 1.f}}, PoseConfig{}).status, PoseStatus::too_few_matches);
+}
+
+TEST(MatcherConsensus, ARigidDecoyWithMoreVotesButLittleOverlapLoses) {
+  std::mt19937 rng(6);
+  const Eigen::Matrix4d T = motion();
+  const int n = 300, decoys = 40;
+  // A's scene seen from B, plus 40 key-points that move with the sensor (the same coordinates in both
+  // scans, as mean-shift modes at the foot of the perpendicular to a wall parallel to the drive).
+  Eigen::Matrix3Xf a(3, n + decoys), b(3, n + decoys);
+  const Eigen::Matrix3Xf world = scene(n, rng);
+  a.leftCols(n) = world;
+  b.leftCols(n) = seen_from_b(world, T, 0.03f, rng);
+  std::uniform_real_distribution<float> along(-20, 20);
+  for (int k = 0; k < decoys; ++k) {
+    const Eigen::Vector3f wall(along(rng), k % 2 ? 7.f : -4.f, 0.f);
+    a.col(n + k) = wall, b.col(n + k) = wall + Eigen::Vector3f(0.02f, -0.02f, 0.f);
+  }
+  // The network found the right partner of only 25 scene key-points, but matched every decoy to itself.
+  std::uniform_int_distribution<int> any(0, n + decoys - 1);
+  std::vector<Match> candidates;
+  for (int i = 0; i < n + decoys; ++i) {
+    if (i < 25 || i >= n) candidates.push_back({i, i, 0.3f});
+    for (int k = 0; k < 5; ++k) candidates.push_back({i, any(rng), 0.1f});
+  }
+  const RobustPose p = consensus_pose(a, b, candidates, PoseConfig{});
+  ASSERT_EQ(p.status, PoseStatus::ok) << to_string(p.status);
+  EXPECT_LT(translation_error(p.T_a_b.matrix(), T), 0.05);
+  EXPECT_GT(p.overlap, 0.8);
+
+  // Without the scene's right candidates the decoy is all there is: refused for its overlap
+  // (40 of 340 of B's key-points), not returned as "no motion".
+  std::vector<Match> decoy_only;
+  for (const Match& m : candidates)
+    if (!(m.a == m.b && m.a < 25)) decoy_only.push_back(m);
+  const RobustPose q = consensus_pose(a, b, decoy_only, PoseConfig{});
+  EXPECT_EQ(q.status, PoseStatus::too_little_overlap) << to_string(q.status);
+  EXPECT_LT(q.overlap, 0.25);
+}
+
+TEST(MatcherConsensus, AnUnknownEstimatorIsNamedInTheError) {
+  MatcherConfig cfg;
+  cfg.pose.estimator = "lmeds";
+  try {
+    StickyPillarsMatcher m(cfg, StickyPillarsNet(random_model(ModelDims{}, 1)));
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'lmeds'"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace sp
