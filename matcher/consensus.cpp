@@ -48,24 +48,37 @@ class CompatibilityGraph {
       ax[k] = float(a(0, c)), ay[k] = float(a(1, c)), az[k] = float(a(2, c));
       bx[k] = float(b(0, c)), by[k] = float(b(1, c)), bz[k] = float(b(2, c));
     }
-    fill(ax, ay, az, bx, by, bz, gap, ids, float(tolerance));
+    std::vector<int> ia(N), ib(N);
+    for (std::size_t k = 0; k < N; ++k) ia[k] = ids[k].a, ib[k] = ids[k].b;
+    fill(ax, ay, az, bx, by, bz, ia, ib, gap, float(tolerance));
   }
 
   SP_AVX2_CLONES void fill(const std::vector<float>& ax, const std::vector<float>& ay, const std::vector<float>& az,
                            const std::vector<float>& bx, const std::vector<float>& by, const std::vector<float>& bz,
-                           std::vector<float>& gap, const std::vector<Match>& ids, float tol) {
+                           const std::vector<int>& ia, const std::vector<int>& ib, std::vector<float>& gap, float tol) {
+    constexpr float kNever = std::numeric_limits<float>::infinity();  // two candidates sharing a key-point
     for (int i = 0; i < n_; ++i) {
-      const float xi = ax[std::size_t(i)], yi = ay[std::size_t(i)], zi = az[std::size_t(i)];
-      const float ui = bx[std::size_t(i)], vi = by[std::size_t(i)], wi = bz[std::size_t(i)];
-      for (int j = i + 1; j < n_; ++j) {
-        const float dx = ax[std::size_t(j)] - xi, dy = ay[std::size_t(j)] - yi, dz = az[std::size_t(j)] - zi;
-        const float du = bx[std::size_t(j)] - ui, dv = by[std::size_t(j)] - vi, dw = bz[std::size_t(j)] - wi;
-        gap[std::size_t(j)] = std::abs(std::sqrt(dx * dx + dy * dy + dz * dz) - std::sqrt(du * du + dv * dv + dw * dw));
+      const std::size_t u = std::size_t(i);
+      const float xi = ax[u], yi = ay[u], zi = az[u], ui = bx[u], vi = by[u], wi = bz[u];
+      const int ai = ia[u], bi = ib[u];
+      for (int j = i + 1; j < n_; ++j) {  // vectorised (no branches, no errno)
+        const std::size_t v = std::size_t(j);
+        const float dx = ax[v] - xi, dy = ay[v] - yi, dz = az[v] - zi;
+        const float du = bx[v] - ui, dv = by[v] - vi, dw = bz[v] - wi;
+        const float d = std::abs(std::sqrt(dx * dx + dy * dy + dz * dz) - std::sqrt(du * du + dv * dv + dw * dw));
+        gap[v] = (ia[v] == ai || ib[v] == bi) ? kNever : d;
       }
-      for (int j = i + 1; j < n_; ++j)
-        if (gap[std::size_t(j)] < tol && ids[std::size_t(i)].a != ids[std::size_t(j)].a &&
-            ids[std::size_t(i)].b != ids[std::size_t(j)].b)
-          set(i, j), set(j, i);
+      std::uint64_t* row = bits_.data() + u * std::size_t(words_);
+      for (int j = i + 1; j < n_; ++j) row[j >> 6] |= std::uint64_t(gap[std::size_t(j)] < tol) << (j & 63);
+    }
+    // Mirror the upper triangle.
+    for (int i = 0; i < n_; ++i) {
+      const std::uint64_t* r = row(i);
+      for (int w = (i + 1) >> 6; w < words_; ++w)
+        for (std::uint64_t b = r[w]; b; b &= b - 1) {
+          const int j = w * 64 + std::countr_zero(b);
+          if (j > i) set(j, i);
+        }
     }
   }
 
@@ -87,15 +100,25 @@ class CompatibilityGraph {
 };
 
 // Second-order compatibility (SC^2-PCR) of every candidate: the common neighbours summed over its
-// neighbours.
+// neighbours. A candidate with more than `kSecondOrderSamples` neighbours gets the sum estimated from that
+// many of them, evenly spaced (its degree times their mean): the exact sum costs degree x words popcounts
+// a candidate, ~50 M on a pair one frame apart whose right candidates form a 600-strong clique.
+constexpr int kSecondOrderSamples = 64;
+
 SP_POPCNT_CLONES std::vector<int> second_order(const CompatibilityGraph& g) {
   std::vector<int> out(std::size_t(g.size()), 0);
+  std::vector<int> neighbours;
   for (int i = 0; i < g.size(); ++i) {
     const std::uint64_t* r = g.row(i);
-    int sum = 0;
+    neighbours.clear();
     for (int w = 0; w < g.words(); ++w)
-      for (std::uint64_t bits = r[w]; bits; bits &= bits - 1) sum += g.common(r, g.row(w * 64 + std::countr_zero(bits)));
-    out[std::size_t(i)] = sum;
+      for (std::uint64_t bits = r[w]; bits; bits &= bits - 1) neighbours.push_back(w * 64 + std::countr_zero(bits));
+    const std::size_t d = neighbours.size();
+    if (d == 0) continue;
+    const std::size_t step = std::max<std::size_t>(1, d / kSecondOrderSamples);
+    long long sum = 0, used = 0;
+    for (std::size_t k = 0; k < d; k += step, ++used) sum += g.common(r, g.row(neighbours[k]));
+    out[std::size_t(i)] = int(sum * (long long)d / used);
   }
   return out;
 }

@@ -36,6 +36,8 @@ struct StructureKeypointConfig {
   double height = 1.0;           // m above the fitted ground: the key-point's z. A structure taller than
                                  // min_height_span spans it, and a fixed height does not depend on which
                                  // rings reached the structure from this viewpoint
+  bool local_ground = false;      // z above the local ground (the 3 x 3 ground cells' lowest points) instead
+                                 // of above the plane (structure_keypoints.cpp, step 5)
   int azimuth_sectors = 16;      // when more modes than n: first up to n / sectors from each sector, so that
                                  // a near cluttered side does not take all n (strongest support first)
   bool fill_with_smoothness = true;  // the rest of the n from the paper's selector (Eq. 1), away from the
@@ -53,6 +55,7 @@ struct StructureKeypointConfig {
     v("min_support", min_support, {1, 1e6});
     v("suppression", suppression, {0, 100});
     v("height", height, {-10, 10});
+    v("local_ground", local_ground);
     v("azimuth_sectors", azimuth_sectors, {1, 3600});
     v("fill_with_smoothness", fill_with_smoothness);
   }

@@ -16,9 +16,7 @@ StickyPillarsMatcher::StickyPillarsMatcher(MatcherConfig cfg, const std::string&
 StickyPillarsMatcher::StickyPillarsMatcher(MatcherConfig cfg, StickyPillarsNet net)
     : cfg_(cfg), net_(std::move(net)), sinkhorn_(cfg.sinkhorn) {
   validate_keypoint_config(cfg_.keypoints);  // a misspelt selector fails at start-up, not on the first scan
-  const std::string& estimator = cfg_.pose.estimator;
-  if (estimator != "consensus" && estimator != "ransac" && estimator != "ransac_then_consensus")
-    throw Error("pose.estimator: '" + estimator + "' is not an estimator (expected consensus, ransac or ransac_then_consensus)");
+  validate_pose_config(cfg_.pose);
   std::string& selector = cfg_.keypoints.selector;
   if (selector == "auto") {
     selector = net_.keypoint_selector();
@@ -86,35 +84,7 @@ MatchResult StickyPillarsMatcher::match(const ScanFeatures& a, const ScanFeature
   r.matches = extract_matches(log_p_, cfg_.matching);
   r.timings.matching = sw.elapsed_ms();
   sw.reset();
-  const std::string& estimator = cfg_.pose.estimator;
-  Eigen::Matrix3Xd pa, pb;
-  Eigen::VectorXd w;
-  const auto gather = [&](const std::vector<Match>& ms) {
-    const Eigen::Index K = Eigen::Index(ms.size());
-    pa.resize(3, K), pb.resize(3, K), w.resize(K);
-    for (Eigen::Index k = 0; k < K; ++k) {
-      const Match& m = ms[std::size_t(k)];
-      pa.col(k) = a.keypoints.xyz.col(m.a).cast<double>();
-      pb.col(k) = b.keypoints.xyz.col(m.b).cast<double>();
-      w(k) = m.confidence;
-    }
-  };
-  RobustPose pose;
-  if (estimator != "consensus") {
-    gather(r.matches);
-    pose = robust_pose(pa, pb, w, cfg_.pose);
-  }
-  if (estimator == "consensus" || (estimator == "ransac_then_consensus" && pose.status != PoseStatus::ok)) {
-    pose = consensus_pose(a.keypoints.xyz, b.keypoints.xyz,
-                          candidate_matches(log_p_, cfg_.pose.consensus.candidates), cfg_.pose);
-    // The mutual matches stay the reported matches; each is flagged by whether it agrees with the pose.
-    gather(r.matches);
-    const double d2 = cfg_.pose.inlier_distance * cfg_.pose.inlier_distance;
-    pose.inlier.assign(r.matches.size(), false);
-    if (pose.status == PoseStatus::ok)
-      for (std::size_t k = 0; k < r.matches.size(); ++k)
-        pose.inlier[k] = (pa.col(long(k)) - pose.T_a_b * Eigen::Vector3d(pb.col(long(k)))).squaredNorm() < d2;
-  }
+  const RobustPose pose = pose_from_assignment(a.keypoints.xyz, b.keypoints.xyz, log_p_, r.matches, cfg_.pose);
   r.status = pose.status;
   r.T_a_b = pose.T_a_b;
   r.inlier = pose.inlier;
@@ -124,6 +94,44 @@ MatchResult StickyPillarsMatcher::match(const ScanFeatures& a, const ScanFeature
   r.timings.pose = sw.elapsed_ms();
   r.timings.total = total.elapsed_ms() + r.timings.keypoints + r.timings.pillars;
   return r;
+}
+
+RobustPose pose_from_assignment(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& kp_b,
+                                const Eigen::MatrixXf& log_p, const std::vector<Match>& matches,
+                                const PoseConfig& cfg) {
+  Eigen::Matrix3Xd pa, pb;
+  Eigen::VectorXd w;
+  const auto gather = [&](const std::vector<Match>& ms) {
+    const Eigen::Index K = Eigen::Index(ms.size());
+    pa.resize(3, K), pb.resize(3, K), w.resize(K);
+    for (Eigen::Index k = 0; k < K; ++k) {
+      const Match& m = ms[std::size_t(k)];
+      pa.col(k) = kp_a.col(m.a).cast<double>();
+      pb.col(k) = kp_b.col(m.b).cast<double>();
+      w(k) = m.confidence;
+    }
+  };
+  RobustPose pose;
+  if (cfg.estimator != "consensus") {
+    gather(matches);
+    pose = robust_pose(pa, pb, w, cfg);
+    if (cfg.estimator == "ransac" || pose.status == PoseStatus::ok) return pose;
+  }
+  pose = consensus_pose(kp_a, kp_b, candidate_matches(log_p, cfg.consensus.candidates), cfg);
+  // The mutual matches stay the reported matches; each is flagged by whether it agrees with the pose.
+  gather(matches);
+  const double d2 = cfg.inlier_distance * cfg.inlier_distance;
+  pose.inlier.assign(matches.size(), false);
+  if (pose.status == PoseStatus::ok)
+    for (std::size_t k = 0; k < matches.size(); ++k)
+      pose.inlier[k] = (pa.col(long(k)) - pose.T_a_b * Eigen::Vector3d(pb.col(long(k)))).squaredNorm() < d2;
+  return pose;
+}
+
+void validate_pose_config(const PoseConfig& cfg) {
+  const std::string& e = cfg.estimator;
+  if (e != "consensus" && e != "ransac" && e != "ransac_then_consensus")
+    throw Error("pose.estimator: '" + e + "' is not an estimator (expected consensus, ransac or ransac_then_consensus)");
 }
 
 std::string default_weights_path() {

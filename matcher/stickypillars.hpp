@@ -69,6 +69,15 @@ class StickyPillarsMatcher {
   Eigen::MatrixXf scores_, log_p_;
 };
 
+// The pose of a pair from its assignment, by cfg.estimator: RANSAC over `matches` (the mutual ones), the
+// consensus over log P's candidates (matcher/consensus.hpp), or RANSAC and the consensus where it refuses.
+// With the consensus, RobustPose::inlier flags `matches` by their agreement with the pose.
+RobustPose pose_from_assignment(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& kp_b,
+                                const Eigen::MatrixXf& log_p, const std::vector<Match>& matches,
+                                const PoseConfig& cfg);
+// sp::Error naming the value when pose.estimator is none of the three.
+void validate_pose_config(const PoseConfig& cfg);
+
 // models/stickypillars.safetensors of the source tree when it exists (the shipped weights), else "".
 std::string default_weights_path();
 // `path` when given, else the shipped weights; sp::Error naming `config_key` (where a user sets a file) when

@@ -54,10 +54,11 @@ class XySuppression {
 };
 
 // z = g0 x + g1 y + g2 through the lowest point of each ground cell, refitted on the cells near the plane.
-Eigen::Vector3f fit_ground(const PointCloud& cloud, const KeypointConfig& cfg) {
+// `low` receives each ground cell's lowest point (infinite z where the cell is empty).
+Eigen::Vector3f fit_ground(const PointCloud& cloud, const KeypointConfig& cfg, const Grid2& g,
+                           std::vector<Eigen::Vector3f>& low) {
   const StructureKeypointConfig& s = cfg.structure;
-  const Grid2 g(float(s.ground_cell), float(cfg.max_range));
-  std::vector<Eigen::Vector3f> low(g.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()));
+  low.assign(g.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()));
   const float r0 = float(cfg.min_range * cfg.min_range), r1 = float(cfg.max_range * cfg.max_range);
   for (const auto& p : cloud) {
     const float r2 = p.x * p.x + p.y * p.y;
@@ -96,9 +97,32 @@ Eigen::Vector3f fit_ground(const PointCloud& cloud, const KeypointConfig& cfg) {
 StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig& cfg) {
   const StructureKeypointConfig& s = cfg.structure;
   StructureCentres out;
-  out.ground = fit_ground(cloud, cfg);
+  const Grid2 ground_grid(float(s.ground_cell), float(cfg.max_range));
+  std::vector<Eigen::Vector3f> low;
+  out.ground = fit_ground(cloud, cfg, ground_grid, low);
   const Eigen::Vector3f gp = out.ground;
   auto ground_z = [&](float x, float y) { return gp.x() * x + gp.y() * y + gp.z(); };
+  // The key-point's height reference (step 5). The plane, or with local_ground the median of the lowest
+  // points of the 3 x 3 ground cells around it that lie within 2 x ground_inlier of the plane (ground, not
+  // car roofs): a crowned road or a verge tilts one plane differently from scan to scan, and the key-points
+  // at a fixed height above it carry that tilt into the pose's roll.
+  auto reference_z = [&](float x, float y) {
+    const float plane = ground_z(x, y);
+    if (!s.local_ground) return plane;
+    float zs[9];
+    int k = 0;
+    const int ci = ground_grid.ix(x), cj = ground_grid.ix(y);
+    for (int j = cj - 1; j <= cj + 1; ++j)
+      for (int i = ci - 1; i <= ci + 1; ++i) {
+        if (i < 0 || j < 0 || i >= ground_grid.n || j >= ground_grid.n) continue;
+        const Eigen::Vector3f& q = low[std::size_t(j * ground_grid.n + i)];
+        if (std::isfinite(q.z()) && std::abs(q.z() - ground_z(q.x(), q.y())) < 2 * float(s.ground_inlier))
+          zs[k++] = q.z() - ground_z(q.x(), q.y());  // the ground's offset from the plane there
+      }
+    if (k == 0) return plane;
+    std::nth_element(zs, zs + k / 2, zs + k);
+    return plane + zs[k / 2];
+  };
 
   // Column statistics of the off-ground points a fine cell.
   const Grid2 g(float(s.cell), float(cfg.max_range));
@@ -203,7 +227,7 @@ StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig
   out.xyz.resize(3, long(chosen.size()));
   for (std::size_t i = 0; i < chosen.size(); ++i) {
     const Eigen::Vector2f& p = chosen[i].xy;
-    out.xyz.col(long(i)) << p.x(), p.y(), ground_z(p.x(), p.y()) + float(s.height);
+    out.xyz.col(long(i)) << p.x(), p.y(), reference_z(p.x(), p.y()) + float(s.height);
     out.support.push_back(chosen[i].support);
   }
   return out;

@@ -114,15 +114,32 @@ RowMatrixXf log_assignment(const std::string& weights, const RowMatrixXf& kp_a, 
   return log_p;
 }
 
-py::dict robust_pose_py(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const Eigen::VectorXd& w,
-                        const std::string& config) {
-  const RobustPose p = robust_pose(a, b, w, matcher_config(config).pose);
+py::dict pose_to_dict(const RobustPose& p) {
   py::dict d;
   d["status"] = to_string(p.status);
   d["T_a_b"] = Eigen::Matrix4d(p.T_a_b.matrix());
   d["inliers"] = p.inliers;
   d["rmse"] = p.rmse;
+  d["overlap"] = p.overlap;
   return d;
+}
+
+py::dict robust_pose_py(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const Eigen::VectorXd& w,
+                        const std::string& config) {
+  return pose_to_dict(robust_pose(a, b, w, matcher_config(config).pose));
+}
+
+// The matcher's pose from one assignment (StickyPillars pose_from_assignment): mutual matches of log P at
+// matching.min_confidence (min_confidence >= 0 overrides it), then pose.estimator of the config.
+py::dict pose_from_log_p(const RowMatrixXf& kp_a, const RowMatrixXf& kp_b, const RowMatrixXf& log_p,
+                         double min_confidence, const std::string& config) {
+  MatcherConfig cfg = matcher_config(config);
+  if (min_confidence >= 0) cfg.matching.min_confidence = min_confidence;
+  validate_pose_config(cfg.pose);
+  const Eigen::MatrixXf lp = log_p;
+  const std::vector<Match> matches = extract_matches(lp, cfg.matching);
+  return pose_to_dict(
+      pose_from_assignment(keypoints_from_numpy(kp_a), keypoints_from_numpy(kp_b), lp, matches, cfg.pose));
 }
 
 py::dict match_result_to_dict(const MatchResult& r) {
@@ -211,6 +228,9 @@ PYBIND11_MODULE(_spcore, m) {
         py::arg("kp_b"), py::arg("pillars_b"), py::arg("iterations") = 100, py::arg("log_domain") = false);
   m.def("robust_pose", &robust_pose_py, py::arg("a"), py::arg("b"), py::arg("w"), py::arg("config") = "",
         "RANSAC + weighted Kabsch on correspondences a_k <-> b_k (3 x K each).");
+  m.def("pose_from_log_p", &pose_from_log_p, py::arg("kp_a"), py::arg("kp_b"), py::arg("log_p"),
+        py::arg("min_confidence") = -1.0, py::arg("config") = "",
+        "The matcher's pose from log P ((n+1) x (m+1), dustbins last): mutual matches, then pose.estimator.");
   m.def("write_random_model", [](const std::string& path, int points_per_pillar, int feature_dim, int layers,
                                  int heads, unsigned seed) {
     ModelDims d;

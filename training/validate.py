@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Validation of trained weights with the C++ matcher (the product's path: key-points, pillars, network,
-Sinkhorn, mutual matches at the matcher's P >= 0.1, RANSAC + weighted Kabsch; no ICP), per frame delta on held-out simulated
-sequences, and on the real KITTI scans of ../shared/kitti when present.
+Sinkhorn, mutual matches at the matcher's P >= 0.1, the pose by pose.estimator, consensus by default; no
+ICP), per frame delta on held-out simulated sequences, and on the real KITTI scans of ../shared/kitti when
+present.
 
     /usr/bin/python3 training/validate.py --weights models/stickypillars.safetensors \
         --root build/sim_kitti --seqs 07,08,09,10 --pairs 10 --json results/validation.json
@@ -49,6 +50,8 @@ def main():
     ap.add_argument("--pairs", type=int, default=10, help="pairs a sequence and delta")
     ap.add_argument("--sinkhorn-iterations", type=int, default=0, help="0: the config's (100)")
     ap.add_argument("--min-confidence", type=float, default=-1, help="matching.min_confidence (-1: the config's)")
+    ap.add_argument("--estimator", default="", help="pose.estimator: consensus, ransac or ransac_then_consensus "
+                    "(empty: the config's, consensus)")
     ap.add_argument("--kitti", default=os.path.join(os.path.dirname(__file__), "..", "..", "shared", "kitti"))
     ap.add_argument("--json", default="")
     ap.add_argument("--seed", type=int, default=7)
@@ -57,6 +60,8 @@ def main():
     text = "threads: 1\n"
     if a.sinkhorn_iterations:
         text += f"sinkhorn:\n  iterations: {a.sinkhorn_iterations}\n"
+    if a.estimator:
+        text += f"pose:\n  estimator: {a.estimator}\n"
     if a.min_confidence >= 0:
         text += f"matching:\n  min_confidence: {a.min_confidence}\n"
     fd, config = tempfile.mkstemp(suffix=".yaml")

@@ -122,4 +122,35 @@ BENCHMARK(BM_MatchPair)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealT
 
 }  // namespace
 
+// The pose from one pair's assignment: arg 0 RANSAC over the mutual matches, 1 the consensus over the
+// candidates (matcher/consensus.hpp; ~2300 candidates). A real pair 1 frame apart when ../shared is present,
+// else a simulated pair 5 frames (~4 m) apart; the shipped weights when present, so that the candidates are
+// those of a trained network.
+void BM_Pose(benchmark::State& state) {
+  static const std::pair<sp::PointCloud, sp::PointCloud> pair = [] {
+    const std::string dir = std::string(SP_SHARED_DIR) + "/kitti/sequences/00/velodyne/";
+    if (std::filesystem::exists(dir + "000001.bin"))
+      return std::make_pair(sp::read_velodyne_bin(dir + "000000.bin"), sp::read_velodyne_bin(dir + "000001.bin"));
+    sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
+    cfg.frames = 7;
+    const auto sim = sp::ScanSimulator::procedural(cfg);
+    return std::make_pair(sim->render(1), sim->render(6));
+  }();
+  const std::string weights = sp::default_weights_path();
+  sp::MatcherConfig cfg = config(1, 1);
+  const sp::StickyPillarsMatcher m = weights.empty()
+      ? sp::StickyPillarsMatcher(cfg, sp::StickyPillarsNet(sp::random_model(sp::ModelDims{}, 1)))
+      : sp::StickyPillarsMatcher(cfg, weights);
+  const sp::ScanFeatures a = m.describe(pair.first), b = m.describe(pair.second);
+  Eigen::MatrixXf s, log_p;
+  m.network().scores(a.keypoints.xyz, a.pillars, b.keypoints.xyz, b.pillars, s);
+  sp::Sinkhorn(cfg.sinkhorn).solve(s, m.network().bin_score(), log_p);
+  const std::vector<sp::Match> matches = sp::extract_matches(log_p, cfg.matching);
+  cfg.pose.estimator = state.range(0) == 1 ? "consensus" : "ransac";
+  for (auto _ : state)
+    benchmark::DoNotOptimize(sp::pose_from_assignment(a.keypoints.xyz, b.keypoints.xyz, log_p, matches, cfg.pose));
+  state.SetLabel(cfg.pose.estimator + (weights.empty() ? ", random weights" : ""));
+}
+BENCHMARK(BM_Pose)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 BENCHMARK_MAIN();

@@ -1,5 +1,5 @@
-"""Validation figures of the issue: match precision / recall, kept matches, registration from the matches
-alone (the C++ RANSAC + weighted Kabsch, no ICP), success at (2 m, 5 deg)."""
+"""Validation figures of the issue: match precision / recall, kept matches, registration from the
+assignment alone (the C++ matcher's pose.estimator, no ICP), success at (2 m, 5 deg)."""
 import math
 
 import numpy as np
@@ -33,16 +33,15 @@ def pose_fields(status, T_est, T_gt):
 
 def pair_metrics(c, log_p, pair, min_confidence=0.1, correct_distance=0.5, config=""):
     """log_p: (n+1, m+1) torch tensor of one pair; pair: from data.PairSource.pair."""
-    idx, conf = mutual_matches(log_p, min_confidence)
-    idx, conf = idx.numpy(), conf.numpy().astype(np.float64)
+    idx = mutual_matches(log_p, min_confidence)[0].numpy()
     T = pair["T_a_b"]
-    a = pair["kp_a"][idx[:, 0]].astype(np.float64)
-    b = pair["kp_b"][idx[:, 1]].astype(np.float64)
     correct = correct_matches(pair["kp_a"], pair["kp_b"], idx, T, correct_distance)
     gt = {tuple(m) for m in np.asarray(pair["gt"]["matches"]).reshape(-1, 2).tolist()}
     found = sum(1 for m in idx.tolist() if tuple(m) in gt)
     out = {"kept": len(idx), "correct": int(correct.sum()), "gt_matches": len(gt), "gt_found": found}
-    pose = c.robust_pose(a.T.copy(), b.T.copy(), conf, config) if len(idx) else {"status": "too_few_matches"}
+    # The matcher's own pose (pose.estimator of the config: consensus by default) from the same log P.
+    pose = c.pose_from_log_p(pair["kp_a"], pair["kp_b"], log_p.detach().cpu().numpy().astype(np.float32),
+                             min_confidence, config)
     out.update(pose_fields(pose["status"], pose.get("T_a_b"), T))
     if "displacement_m" in pair:
         out["displacement_m"] = pair["displacement_m"]

@@ -48,3 +48,28 @@ def test_simulated_pairs(c, sim_root, matcher, delta, min_precision):
     assert kept / 2 >= 30
     print(f"delta {delta}: precision {correct / kept:.3f}, {kept / 2:.0f} kept a pair")
     assert correct / kept >= min_precision
+
+
+def test_pose_from_log_p_is_the_matchers_pose(c, sim_root, matcher, tmp_path):
+    """In-training validation (metrics.pair_metrics) takes its pose from pose_from_log_p: the same
+    estimator as the matcher, on the same log P."""
+    s = c.Sequence(sim_root, "07")
+    T = np.linalg.inv(s.gt_lidar(0)) @ s.gt_lidar(5)
+    keypoints = os.path.join(REPO, "configs", "matcher_structure.yaml")  # the key-points the weights were trained on
+    a = c.describe(s.cloud(0), config=keypoints)
+    b = c.describe(s.cloud(5), config=keypoints)
+    log_p = c.log_assignment(WEIGHTS, a["keypoints"], a["pillars"], b["keypoints"], b["pillars"], 100)
+    p = c.pose_from_log_p(a["keypoints"], b["keypoints"], log_p)
+    r = matcher.match(s.cloud(0), s.cloud(5))
+    assert p["status"] == r["status"] == "ok"
+    assert p["overlap"] > 0.25 and r["overlap"] > 0.25  # the consensus ran (RANSAC leaves it at -1)
+    assert np.linalg.norm(p["T_a_b"][:3, 3] - T[:3, 3]) < 0.1
+    assert np.linalg.norm(p["T_a_b"][:3, 3] - r["T_a_b"][:3, 3]) < 0.02
+    ransac = tmp_path / "ransac.yaml"
+    ransac.write_text("pose:\n  estimator: ransac\n")
+    q = c.pose_from_log_p(a["keypoints"], b["keypoints"], log_p, config=str(ransac))
+    assert q["status"] == "ok" and q["overlap"] == -1
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("pose:\n  estimator: lmeds\n")
+    with pytest.raises(ValueError, match="lmeds"):
+        c.pose_from_log_p(a["keypoints"], b["keypoints"], log_p, config=str(bad))
