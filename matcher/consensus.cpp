@@ -340,6 +340,7 @@ RobustPose consensus_pose(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& 
     if (scorer.score(r2) < cfg.min_inliers) continue;  // too little support to be the pose anyway
     const double s = overlap(T);
     if (s > best.score) best.score = s, best.T = T;
+    if (best.score >= cfg.consensus.stop_overlap) break;  // no wrong hypothesis measured near it
   }
   if (best.score < 0) {
     out.status = PoseStatus::too_few_inliers;

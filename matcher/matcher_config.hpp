@@ -151,11 +151,16 @@ struct ConsensusConfig {
                                 // three in log P for 3-5x as many key-points as the argmax at 10-16 m
   double compatibility = 0.3;   // m; two candidates agree when their distances in A and in B differ by less.
                                 // Structure centres repeat to ~0.1 m, so two right ones differ by < 0.2-0.3 m
-  int seeds = 40;               // cliques grown, each from the best-connected candidate not yet explained by
+  int seeds = 80;               // cliques grown, each from the best-connected candidate not yet explained by
                                 // an earlier hypothesis (walls parallel to the motion make one wrong,
-                                // well-connected cluster: the right clique can rank far below it)
+                                // well-connected cluster: the right clique can rank far below it). Measured
+                                // on all 231 pairs of kitti_raw 81: 40 seeds 222 registered, 80 seeds 227
+                                // (14-16 m: 2 -> 6 of 6 a bin), none wrong either way
   double overlap_distance = 0.3;  // m; a hypothesis is verified by the share of B's key-points that land
                                   // within this of one of A's (all key-points, not only the candidates)
+  double stop_overlap = 0.5;   // the seeds stop once a hypothesis overlays this share: pairs close enough for
+                               // it (0.5-0.7 at 0-10 m) need no second look; no wrong pose measured above 0.24
+                               // where the key-points' heights are sound
   double min_overlap = 0.25;  // below it, no pose. Right poses measured at >= 0.35 on kitti_raw 81 and >= 0.39
                               // on an unseen simulated world; the wrong ones they replaced at 0.07-0.24
 
@@ -163,6 +168,7 @@ struct ConsensusConfig {
   void visit(V& v) {
     v("candidates", candidates, {1, 100});
     v("overlap_distance", overlap_distance, {0.001, 100});
+    v("stop_overlap", stop_overlap, {0, 1});
     v("min_overlap", min_overlap, {0, 1});
     v("compatibility", compatibility, {0.001, 100});
     v("seeds", seeds, {1, 100000});
