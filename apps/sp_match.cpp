@@ -85,6 +85,8 @@ int main(int argc, char** argv) {
       j["inliers"] = r.inliers;
       j["T_a_b"] = row_major(r.T_a_b.matrix());
       j["inlier_rmse"] = r.inlier_rmse;
+      j["estimator"] = cfg.pose.estimator;
+      j["overlap"] = r.overlap;  // consensus: share of B's key-points on A's under the pose; -1 with RANSAC
       j["keypoints_a"] = r.keypoints_a.size();
       j["keypoints_b"] = r.keypoints_b.size();
       j["sinkhorn_log_domain"] = r.sinkhorn_log_domain;

@@ -60,6 +60,7 @@ pose:                        # weighted Kabsch inside a robust estimator (beyond
     compatibility: 0.3       # m; two candidates agree when their distances in A and B differ by less
     seeds: 80                # cliques grown, from the best-connected candidates (second order) not yet explained
     overlap_distance: 0.3    # m; a hypothesis is verified by the share of B's key-points within this of A's
+    max_candidates: 6000     # the most confident this many at most (the graph takes max_candidates^2 / 8 bytes)
     stop_overlap: 0.5        # no more seeds once a hypothesis overlays this share (1: always all seeds)
     min_overlap: 0.25        # below: status too_little_overlap
 

@@ -287,8 +287,15 @@ std::vector<Match> candidate_matches(const Eigen::MatrixXf& log_p, int per_keypo
 }
 
 RobustPose consensus_pose(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& kp_b,
-                          const std::vector<Match>& candidates, const PoseConfig& cfg) {
+                          std::vector<Match> candidates, const PoseConfig& cfg) {
   RobustPose out;
+  // The graph takes K^2 / 8 bytes: beyond max_candidates only the most confident are kept (a config with
+  // tens of thousands of key-points would otherwise ask for gigabytes).
+  if (int(candidates.size()) > cfg.consensus.max_candidates) {
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [](const Match& x, const Match& y) { return x.confidence > y.confidence; });
+    candidates.resize(std::size_t(cfg.consensus.max_candidates));
+  }
   const int K = int(candidates.size());
   out.inlier.assign(std::size_t(K), false);
   if (K < cfg.min_matches || K < 3) {
@@ -301,25 +308,24 @@ RobustPose consensus_pose(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& 
     const Match& m = candidates[std::size_t(k)];
     a.col(k) = kp_a.col(m.a).cast<double>(), b.col(k) = kp_b.col(m.b).cast<double>(), w(k) = m.confidence;
   }
-  const std::vector<Match>& ids = candidates;
   const Overlap overlap(kp_a, kp_b, cfg.consensus.overlap_distance);
-  const CompatibilityGraph graph(a, b, ids, cfg.consensus.compatibility);
-  Scorer scorer(a, b, ids, cfg.inlier_distance);
+  const CompatibilityGraph graph(a, b, candidates, cfg.consensus.compatibility);
+  Scorer scorer(a, b, candidates, cfg.inlier_distance);
 
   // Seeds by second-order compatibility: first-order degree is mostly chance (tolerance 0.3 m among
   // thousands of candidates: ~5 % of all pairs agree at random, more than the right ones), while two right
   // candidates share all the other right ones.
-  const std::vector<int> degree = second_order(graph);
-  std::vector<int> seeds(degree.size());
+  const std::vector<int> second = second_order(graph);
+  std::vector<int> seeds(second.size());
   std::iota(seeds.begin(), seeds.end(), 0);
-  std::stable_sort(seeds.begin(), seeds.end(), [&](int x, int y) { return degree[std::size_t(x)] > degree[std::size_t(y)]; });
+  std::stable_sort(seeds.begin(), seeds.end(), [&](int x, int y) { return second[std::size_t(x)] > second[std::size_t(y)]; });
 
   const Eigen::VectorXd ones = Eigen::VectorXd::Ones(K);
   std::vector<bool> explained(std::size_t(K), false);
   Hypothesis best;
   int tried = 0;
   for (int seed : seeds) {
-    if (tried >= cfg.consensus.seeds || degree[std::size_t(seed)] < 2) break;
+    if (tried >= cfg.consensus.seeds || second[std::size_t(seed)] < 2) break;
     if (explained[std::size_t(seed)]) continue;  // an earlier hypothesis covers it: grow elsewhere
     ++tried;
     const std::vector<int> clique = grow_clique(graph, seed);

@@ -36,7 +36,8 @@ std::vector<Match> candidate_matches(const Eigen::MatrixXf& log_p, int per_keypo
 // key-points land on one of A's (consensus.overlap_distance) wins. RobustPose::inliers counts the
 // key-points of A that support the pose (one with several supporting candidates counts once);
 // RobustPose::inlier flags the candidates.
+// Beyond consensus.max_candidates only the most confident candidates are used.
 RobustPose consensus_pose(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& kp_b,
-                          const std::vector<Match>& candidates, const PoseConfig& cfg);
+                          std::vector<Match> candidates, const PoseConfig& cfg);
 
 }  // namespace sp

@@ -158,6 +158,8 @@ struct ConsensusConfig {
                                 // (14-16 m: 2 -> 6 of 6 a bin), none wrong either way
   double overlap_distance = 0.3;  // m; a hypothesis is verified by the share of B's key-points that land
                                   // within this of one of A's (all key-points, not only the candidates)
+  int max_candidates = 6000;    // the most confident this many at most (n = m = 500 and 3 a side give ~2300;
+                                // the graph takes max_candidates^2 / 8 bytes: 4.5 MB)
   double stop_overlap = 0.5;   // the seeds stop once a hypothesis overlays this share: pairs close enough for
                                // it (0.5-0.7 at 0-10 m) need no second look; no wrong pose measured above 0.24
                                // where the key-points' heights are sound
@@ -168,6 +170,7 @@ struct ConsensusConfig {
   void visit(V& v) {
     v("candidates", candidates, {1, 100});
     v("overlap_distance", overlap_distance, {0.001, 100});
+    v("max_candidates", max_candidates, {3, 100000});
     v("stop_overlap", stop_overlap, {0, 1});
     v("min_overlap", min_overlap, {0, 1});
     v("compatibility", compatibility, {0.001, 100});

@@ -98,6 +98,26 @@ TEST(MatcherConsensus, FindsThePoseAmongNinetyPercentWrongCandidates) {
   EXPECT_GT(p.overlap, 0.95);  // B's key-points are all A's
 }
 
+TEST(MatcherConsensus, BeyondMaxCandidatesTheMostConfidentAreKept) {
+  std::mt19937 rng(7);
+  const Eigen::Matrix4d T = motion();
+  const int n = 300;
+  const Eigen::Matrix3Xf a = scene(n, rng);
+  const Eigen::Matrix3Xf b = seen_from_b(a, T, 0.03f, rng);
+  std::uniform_int_distribution<int> any(0, n - 1);
+  std::vector<Match> candidates;  // 300 x 10 wrong ones at P = 0.1, then 100 right ones at P = 0.9
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 10; ++k) candidates.push_back({i, any(rng), 0.1f});
+  for (int i = 0; i < 100; ++i) candidates.push_back({i, i, 0.9f});
+  PoseConfig cfg;
+  cfg.consensus.max_candidates = 100;
+  const RobustPose p = consensus_pose(a, b, candidates, cfg);
+  ASSERT_EQ(p.status, PoseStatus::ok) << to_string(p.status);
+  EXPECT_EQ(p.inlier.size(), 100u);  // one flag a kept candidate
+  EXPECT_EQ(p.inliers, 100);
+  EXPECT_LT(translation_error(p.T_a_b.matrix(), T), 0.05);
+}
+
 TEST(MatcherConsensus, RefusesWhenNothingAgrees) {
   std::mt19937 rng(5);
   const int n = 300;
