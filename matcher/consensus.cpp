@@ -378,19 +378,14 @@ RobustPose consensus_pose(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& 
     out.status = PoseStatus::too_few_inliers;
     return out;
   }
-  Eigen::Matrix3Xd inlier_points(3, count);
-  for (int k = 0, c = 0; k < K; ++k)
-    if (in[std::size_t(k)]) inlier_points.col(c++) = a.col(k);
-  if (along_a_line(inlier_points, cfg.min_spread)) {
-    out.status = PoseStatus::degenerate;
-    return out;
-  }
   if (out.overlap < cfg.consensus.min_overlap) {
     out.status = PoseStatus::too_little_overlap;
     return out;
   }
-  out.T_a_b.matrix() = T;
-  out.status = PoseStatus::ok;
+  Eigen::Matrix3Xd inlier_points(3, count);
+  for (int k = 0, c = 0; k < K; ++k)
+    if (in[std::size_t(k)]) inlier_points.col(c++) = a.col(k);
+  accept_unless_along_a_line(out, inlier_points, T, cfg.min_spread);
   return out;
 }
 

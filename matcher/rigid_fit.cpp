@@ -73,6 +73,16 @@ bool along_a_line(const Eigen::Matrix3Xd& points, double min_spread) {
   return sv(1) < min_spread;
 }
 
+void accept_unless_along_a_line(RobustPose& out, const Eigen::Matrix3Xd& inlier_points, const Eigen::Matrix4d& T,
+                                double min_spread) {
+  if (along_a_line(inlier_points, min_spread)) {
+    out.status = PoseStatus::degenerate;
+    return;
+  }
+  out.T_a_b.matrix() = T;
+  out.status = PoseStatus::ok;
+}
+
 RobustPose robust_pose(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const Eigen::VectorXd& w,
                        const PoseConfig& cfg) {
   RobustPose out;
@@ -129,12 +139,7 @@ RobustPose robust_pose(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, con
     return out;
   }
   select(a, b, w, in, sa, sb, sw);
-  if (along_a_line(sa, cfg.min_spread)) {
-    out.status = PoseStatus::degenerate;
-    return out;
-  }
-  out.T_a_b.matrix() = T;
-  out.status = PoseStatus::ok;
+  accept_unless_along_a_line(out, sa, T, cfg.min_spread);
   return out;
 }
 

@@ -34,6 +34,11 @@ struct RobustPose {
 // the points' second singular value of spread (RMS, m) is below min_spread.
 bool along_a_line(const Eigen::Matrix3Xd& points, double min_spread);
 
+// The last step of a robust estimator: `out` gets T and status ok, or status degenerate when its inlier
+// points lie along a line.
+void accept_unless_along_a_line(RobustPose& out, const Eigen::Matrix3Xd& inlier_points, const Eigen::Matrix4d& T,
+                                double min_spread);
+
 // a_k <-> b_k with confidences w_k (all 3 x K, K).
 RobustPose robust_pose(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const Eigen::VectorXd& w,
                        const PoseConfig& cfg);

@@ -41,6 +41,17 @@ Eigen::Matrix3Xf seen_from_b(const Eigen::Matrix3Xf& a, const Eigen::Matrix4d& T
   return b;
 }
 
+// n scene key-points seen from A (a) and, with 3 cm noise, from B after motion() (b).
+struct ScenePair {
+  Eigen::Matrix3Xf a, b;
+};
+ScenePair scene_pair(int n, std::mt19937& rng) {
+  ScenePair p;
+  p.a = scene(n, rng);
+  p.b = seen_from_b(p.a, motion(), 0.03f, rng);
+  return p;
+}
+
 double rotation_error_deg(const Eigen::Matrix4d& est, const Eigen::Matrix4d& truth) {
   const Eigen::AngleAxisd d(Eigen::Matrix3d(est.topLeftCorner<3, 3>().transpose() * truth.topLeftCorner<3, 3>()));
   return d.angle() * 180.0 / M_PI;
@@ -77,8 +88,7 @@ TEST(MatcherConsensus, FindsThePoseAmongNinetyPercentWrongCandidates) {
   std::mt19937 rng(4);
   const Eigen::Matrix4d T = motion();
   const int n = 300;
-  const Eigen::Matrix3Xf a = scene(n, rng);
-  const Eigen::Matrix3Xf b = seen_from_b(a, T, 0.03f, rng);
+  const auto [a, b] = scene_pair(n, rng);
   // 60 key-points with their right partner among nine wrong ones; the other 240 with ten wrong ones.
   std::uniform_int_distribution<int> any(0, n - 1);
   std::vector<Match> candidates;
@@ -102,8 +112,7 @@ TEST(MatcherConsensus, BeyondMaxCandidatesTheMostConfidentAreKept) {
   std::mt19937 rng(7);
   const Eigen::Matrix4d T = motion();
   const int n = 300;
-  const Eigen::Matrix3Xf a = scene(n, rng);
-  const Eigen::Matrix3Xf b = seen_from_b(a, T, 0.03f, rng);
+  const auto [a, b] = scene_pair(n, rng);
   std::uniform_int_distribution<int> any(0, n - 1);
   std::vector<Match> candidates;  // 300 x 10 wrong ones at P = 0.1, then 100 right ones at P = 0.9
   for (int i = 0; i < n; ++i)
