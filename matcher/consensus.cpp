@@ -7,6 +7,8 @@
 #include <limits>
 #include <numeric>
 
+#include "common/kdtree.hpp"
+
 // The graph's inner loops dispatch on the CPU (GCC function multi-versioning): hardware popcount for the
 // bit rows (the x86-64 baseline has none: libgcc's software popcount took a third of the estimator), AVX2
 // for the distance loop.
@@ -184,12 +186,9 @@ class Scorer {
   }
   // Weighted Kabsch on the flagged candidates.
   bool fit(const std::vector<bool>& in, const Eigen::VectorXd& w, Eigen::Matrix4d& T) const {
-    const long K = long(std::count(in.begin(), in.end(), true));
-    Eigen::Matrix3Xd sa(3, K), sb(3, K);
-    Eigen::VectorXd sw(K);
-    long k = 0;
-    for (std::size_t i = 0; i < in.size(); ++i)
-      if (in[i]) sa.col(k) = a_.col(long(i)), sb.col(k) = b_.col(long(i)), sw(k) = w(long(i)), ++k;
+    Eigen::Matrix3Xd sa, sb;
+    Eigen::VectorXd sw;
+    select_flagged(a_, b_, w, in, sa, sb, sw);
     return weighted_kabsch(sa, sb, sw, T);
   }
 
@@ -208,53 +207,25 @@ class Scorer {
 // apart (0.15-0.23 for the identity, 0.35-0.38 for the truth).
 class Overlap {
  public:
-  // A's key-points binned in an x-y grid of cell `distance` (compressed rows), so that each of B's looks at
-  // 3 x 3 cells.
   Overlap(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& kp_b, double distance)
-      : a_(kp_a), b_(kp_b.cast<double>()), cell_(float(distance)), d2_(float(distance * distance)) {
-    if (a_.cols() == 0) return;
-    lo_ = a_.topRows<2>().rowwise().minCoeff();
-    const Eigen::Vector2f extent = a_.topRows<2>().rowwise().maxCoeff() - lo_;
-    nx_ = int(extent.x() / cell_) + 1, ny_ = int(extent.y() / cell_) + 1;
-    start_.assign(std::size_t(nx_) * std::size_t(ny_) + 1, 0);
-    std::vector<int> cell_of(std::size_t(a_.cols()));
-    for (Eigen::Index i = 0; i < a_.cols(); ++i) {
-      cell_of[std::size_t(i)] = cell_index(int((a_(0, i) - lo_.x()) / cell_), int((a_(1, i) - lo_.y()) / cell_));
-      ++start_[std::size_t(cell_of[std::size_t(i)]) + 1];
-    }
-    std::partial_sum(start_.begin(), start_.end(), start_.begin());
-    order_.resize(std::size_t(a_.cols()));
-    std::vector<int> fill(start_.begin(), start_.end() - 1);
-    for (Eigen::Index i = 0; i < a_.cols(); ++i) order_[std::size_t(fill[std::size_t(cell_of[std::size_t(i)])]++)] = int(i);
+      : b_(kp_b.cast<double>()), d2_(distance * distance) {
+    a_.build(kp_a);
   }
 
   double operator()(const Eigen::Matrix4d& T) const {
-    if (a_.cols() == 0 || b_.cols() == 0) return 0.0;
+    if (a_.size() == 0 || b_.cols() == 0) return 0.0;
     const Eigen::Matrix3Xf bt = ((T.topLeftCorner<3, 3>() * b_).colwise() + T.topRightCorner<3, 1>()).cast<float>();
     int hits = 0;
-    for (Eigen::Index j = 0; j < bt.cols(); ++j) hits += near_a(bt.col(j));
+    std::size_t index;
+    float d2;
+    for (Eigen::Index j = 0; j < bt.cols(); ++j) hits += a_.knn_within(bt.col(j), 1, d2_, &index, &d2) > 0;
     return double(hits) / double(bt.cols());
   }
 
  private:
-  int cell_index(int x, int y) const { return y * nx_ + x; }
-  bool near_a(const Eigen::Vector3f& p) const {
-    const int cx = int(std::floor((p.x() - lo_.x()) / cell_)), cy = int(std::floor((p.y() - lo_.y()) / cell_));
-    for (int y = std::max(0, cy - 1); y <= std::min(ny_ - 1, cy + 1); ++y)
-      for (int x = std::max(0, cx - 1); x <= std::min(nx_ - 1, cx + 1); ++x) {
-        const int c = cell_index(x, y);
-        for (int k = start_[std::size_t(c)]; k < start_[std::size_t(c) + 1]; ++k)
-          if ((a_.col(order_[std::size_t(k)]) - p).squaredNorm() < d2_) return true;
-      }
-    return false;
-  }
-
-  const Eigen::Matrix3Xf& a_;
+  KdTree a_;  // A's key-points
   Eigen::Matrix3Xd b_;
-  float cell_, d2_;
-  Eigen::Vector2f lo_ = Eigen::Vector2f::Zero();
-  int nx_ = 0, ny_ = 0;
-  std::vector<int> start_, order_;  // cell c holds order_[start_[c] .. start_[c + 1])
+  double d2_;
 };
 
 constexpr int kHypothesisRefits = 2;  // unweighted refits of a clique's fit on its inliers before scoring
@@ -382,9 +353,9 @@ RobustPose consensus_pose(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& 
     out.status = PoseStatus::too_little_overlap;
     return out;
   }
-  Eigen::Matrix3Xd inlier_points(3, count);
-  for (int k = 0, c = 0; k < K; ++k)
-    if (in[std::size_t(k)]) inlier_points.col(c++) = a.col(k);
+  Eigen::Matrix3Xd inlier_points, inlier_b;
+  Eigen::VectorXd inlier_w;
+  select_flagged(a, b, w, in, inlier_points, inlier_b, inlier_w);
   accept_unless_along_a_line(out, inlier_points, T, cfg.min_spread);
   return out;
 }

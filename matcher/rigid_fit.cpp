@@ -23,8 +23,10 @@ std::vector<bool> inliers_of(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& 
   return in;
 }
 
+}  // namespace
+
 // Columns (and weights) of the flagged correspondences.
-void select(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const Eigen::VectorXd& w, const std::vector<bool>& f,
+void select_flagged(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const Eigen::VectorXd& w, const std::vector<bool>& f,
             Eigen::Matrix3Xd& sa, Eigen::Matrix3Xd& sb, Eigen::VectorXd& sw) {
   Eigen::Index k = 0;
   for (bool x : f) k += x;
@@ -33,8 +35,6 @@ void select(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const Eigen::V
   for (std::size_t i = 0; i < f.size(); ++i)
     if (f[i]) sa.col(k) = a.col(long(i)), sb.col(k) = b.col(long(i)), sw(k) = w(long(i)), ++k;
 }
-
-}  // namespace
 
 std::string to_string(PoseStatus s) {
   switch (s) {
@@ -122,7 +122,7 @@ RobustPose robust_pose(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, con
   Eigen::Matrix4d T = best_T;
   Eigen::VectorXd sw;
   for (int step = 0; step < cfg.refinement_steps; ++step) {
-    select(a, b, w, in, sa, sb, sw);
+    select_flagged(a, b, w, in, sa, sb, sw);
     Eigen::Matrix4d refit;
     if (!weighted_kabsch(sa, sb, sw, refit)) break;
     int c2;
@@ -138,7 +138,7 @@ RobustPose robust_pose(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, con
     out.status = PoseStatus::too_few_inliers;
     return out;
   }
-  select(a, b, w, in, sa, sb, sw);
+  select_flagged(a, b, w, in, sa, sb, sw);
   accept_unless_along_a_line(out, sa, T, cfg.min_spread);
   return out;
 }

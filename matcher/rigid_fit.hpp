@@ -30,6 +30,10 @@ struct RobustPose {
                         // of A's under the pose (matcher/consensus.hpp); -1 when not measured
 };
 
+// The columns (and weights) of a, b, w whose flag is set: sa, sb, sw.
+void select_flagged(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const Eigen::VectorXd& w,
+                    const std::vector<bool>& flags, Eigen::Matrix3Xd& sa, Eigen::Matrix3Xd& sb, Eigen::VectorXd& sw);
+
 // Inliers along a line (a wall edge, one pole row) leave the rotation about it unconstrained: true when
 // the points' second singular value of spread (RMS, m) is below min_spread.
 bool along_a_line(const Eigen::Matrix3Xd& points, double min_spread);

@@ -99,27 +99,23 @@ MatchResult StickyPillarsMatcher::match(const ScanFeatures& a, const ScanFeature
 RobustPose pose_from_assignment(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& kp_b,
                                 const Eigen::MatrixXf& log_p, const std::vector<Match>& matches,
                                 const PoseConfig& cfg) {
-  Eigen::Matrix3Xd pa, pb;
-  Eigen::VectorXd w;
-  const auto gather = [&](const std::vector<Match>& ms) {
-    const Eigen::Index K = Eigen::Index(ms.size());
-    pa.resize(3, K), pb.resize(3, K), w.resize(K);
-    for (Eigen::Index k = 0; k < K; ++k) {
-      const Match& m = ms[std::size_t(k)];
-      pa.col(k) = kp_a.col(m.a).cast<double>();
-      pb.col(k) = kp_b.col(m.b).cast<double>();
-      w(k) = m.confidence;
-    }
-  };
+  // The mutual matches' key-points, for RANSAC and for flagging them against a consensus pose.
+  const Eigen::Index K = Eigen::Index(matches.size());
+  Eigen::Matrix3Xd pa(3, K), pb(3, K);
+  Eigen::VectorXd w(K);
+  for (Eigen::Index k = 0; k < K; ++k) {
+    const Match& m = matches[std::size_t(k)];
+    pa.col(k) = kp_a.col(m.a).cast<double>();
+    pb.col(k) = kp_b.col(m.b).cast<double>();
+    w(k) = m.confidence;
+  }
   RobustPose pose;
   if (cfg.estimator != "consensus") {
-    gather(matches);
     pose = robust_pose(pa, pb, w, cfg);
     if (cfg.estimator == "ransac" || pose.status == PoseStatus::ok) return pose;
   }
   pose = consensus_pose(kp_a, kp_b, candidate_matches(log_p, cfg.consensus.candidates), cfg);
   // The mutual matches stay the reported matches; each is flagged by whether it agrees with the pose.
-  gather(matches);
   const double d2 = cfg.inlier_distance * cfg.inlier_distance;
   pose.inlier.assign(matches.size(), false);
   if (pose.status == PoseStatus::ok)
