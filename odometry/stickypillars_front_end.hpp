@@ -40,7 +40,7 @@ struct StickyPillarsFrontEndConfig {
   double second_guess_gap_m = 0.1;
   double second_guess_gap_deg = 0.3;
   // The matcher, with RANSAC first and the consensus only where RANSAC refuses
-  // (pose.estimator ransac_then_consensus). The consensus costs ~9 ms a pair against ~0.3 ms, and
+  // (pose.estimator ransac_then_consensus). The consensus costs ~11 ms a pair against ~0.3 ms, and
   // consecutive scans rarely need it.
   //
   // Measured on simulated 22, t_rel at delta 1 / 5 / 10:
