@@ -87,6 +87,8 @@ int main(int argc, char** argv) {
       j["inlier_rmse"] = r.inlier_rmse;
       j["estimator"] = cfg.pose.estimator;
       j["overlap"] = r.overlap;  // consensus: share of B's key-points on A's under the pose; -1 with RANSAC
+      j["ground_applied"] = r.ground_applied;  // the pose's roll, pitch and z from the ground (pose.ground)
+      j["ground_cells"] = r.ground_cells;
       j["keypoints_a"] = r.keypoints_a.size();
       j["keypoints_b"] = r.keypoints_b.size();
       j["sinkhorn_log_domain"] = r.sinkhorn_log_domain;

@@ -63,6 +63,19 @@ pose:                        # weighted Kabsch inside a robust estimator (beyond
     max_candidates: 6000     # the most confident this many at most (the graph takes max_candidates^2 / 8 bytes)
     stop_overlap: 0.5        # no more seeds once a hypothesis overlays this share (1: always all seeds)
     min_overlap: 0.25        # below: status too_little_overlap
+  ground:                    # after the estimator: roll, pitch and z from the two scans' ground (matcher/ground.hpp)
+    enabled: true
+    cell: 1.0                # m; a ground height is the median z of a cell's ground points
+    max_range: 40.0          # m
+    plane_cell: 2.0          # m; the scan's plane through the lowest point of cells this size
+    plane_inlier: 0.25       # m; its refit band
+    band: 0.2                # m about the plane: ground points
+    min_points: 3            # a cell's, for a height
+    inlier: 0.1              # m about the residuals' median: cells that are one surface in both scans
+    iterations: 3
+    min_cells: 30            # fewer overlapped cells: the key-point pose is kept
+    max_correction_deg: 2.0  # larger roll / pitch corrections are refused (not the same ground)
+    max_correction_z: 0.5    # m
 
 svg:                         # sp_match --svg
   correct_distance: 0.5      # m; green (correct) / red (wrong) under --gt-pose

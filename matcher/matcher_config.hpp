@@ -179,6 +179,39 @@ struct ConsensusConfig {
 };
 
 // Pose: weighted Kabsch inside a robust estimator, then refits on the inliers (beyond the paper).
+// The ground step of the pose (matcher/ground.hpp): roll, pitch and z from the two scans' ground heights,
+// after the key-point estimator; x, y and yaw stay the key-points'.
+struct GroundAlignConfig {
+  bool enabled = true;
+  double cell = 1.0;               // m, x-y cell of a ground height (the median of its points)
+  double max_range = 40.0;         // m; farther ground is sparse (ring spacing > cell)
+  double plane_cell = 2.0;         // m, cells whose lowest point samples the scan's plane
+  double plane_inlier = 0.25;      // m, the plane fit's refit band (as keypoints.structure.ground_inlier)
+  double band = 0.2;               // m about the plane: ground points (curbs in, car bodies and walls out)
+  int min_points = 3;              // a cell's ground points for a height
+  double inlier = 0.1;             // m about the residuals' median: cells that are one surface in both scans
+  int iterations = 3;              // rounds of the 3-parameter fit (it is linearised about the last pose)
+  int min_cells = 30;              // overlapped cells needed; fewer: the key-point pose is kept
+  double max_correction_deg = 2.0; // a larger roll / pitch correction is not the same ground: not applied
+  double max_correction_z = 0.5;   // m, likewise
+
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled);
+    v("cell", cell, {0.05, 20});
+    v("max_range", max_range, {1, 1000});
+    v("plane_cell", plane_cell, {0.1, 50});
+    v("plane_inlier", plane_inlier, {0.01, 10});
+    v("band", band, {0.01, 10});
+    v("min_points", min_points, {1, 100000});
+    v("inlier", inlier, {0.001, 10});
+    v("iterations", iterations, {1, 100});
+    v("min_cells", min_cells, {3, 1000000});
+    v("max_correction_deg", max_correction_deg, {0, 90});
+    v("max_correction_z", max_correction_z, {0, 100});
+  }
+};
+
 struct PoseConfig {
   // "consensus": a compatibility graph over every key-point's best candidates (ConsensusConfig).
   // "ransac": RANSAC over the mutual matches kept at matching.min_confidence.
@@ -194,6 +227,7 @@ struct PoseConfig {
   double min_spread = 0.5;       // m; second singular value of the inliers' spread below this: degenerate
   int seed = 1;                  // RANSAC sampling is deterministic
   ConsensusConfig consensus;
+  GroundAlignConfig ground;
 
   template <class V>
   void visit(V& v) {
@@ -207,6 +241,7 @@ struct PoseConfig {
     v("min_spread", min_spread, {0, 1000});
     v("seed", seed, {0, 1 << 30});
     v.section("consensus", consensus);
+    v.section("ground", ground);
   }
 };
 

@@ -40,6 +40,11 @@ ScanFeatures StickyPillarsMatcher::describe(const PointCloud& scan, const RingSp
   sw.reset();
   f.pillars = pillar_features(scan, f.keypoints.xyz, net_.dims().points_per_pillar, cfg_.pillars, cfg_.threads);
   f.pillars_ms = sw.elapsed_ms();
+  if (cfg_.pose.ground.enabled) {
+    sw.reset();
+    f.ground = ground_heights(scan, cfg_.pose.ground);
+    f.keypoints_ms += sw.elapsed_ms();
+  }
   return f;
 }
 
@@ -91,6 +96,12 @@ MatchResult StickyPillarsMatcher::match(const ScanFeatures& a, const ScanFeature
   r.inliers = pose.inliers;
   r.inlier_rmse = pose.rmse;
   r.overlap = pose.overlap;
+  if (r.ok() && cfg_.pose.ground.enabled) {
+    // The key-points fix x, y and yaw; roll, pitch and z from the ground (matcher/ground.hpp).
+    const GroundAlignment g = align_ground(a.ground, b.ground, r.T_a_b, cfg_.pose.ground);
+    r.T_a_b = g.T_a_b;
+    r.ground_applied = g.applied, r.ground_cells = g.cells, r.ground_correction_deg = g.correction_deg;
+  }
   r.timings.pose = sw.elapsed_ms();
   r.timings.total = total.elapsed_ms() + r.timings.keypoints + r.timings.pillars;
   return r;

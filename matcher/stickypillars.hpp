@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "common/point_cloud.hpp"
+#include "matcher/ground.hpp"
 #include "matcher/keypoints.hpp"
 #include "matcher/matcher_config.hpp"
 #include "matcher/matches.hpp"
@@ -21,6 +22,7 @@ struct ScanFeatures {
   // The network's initial node states (StickyPillarsMatcher::encode; D' x n), empty until encoded: a scan
   // encoded once serves as the target of one pair and the source of the next.
   Eigen::MatrixXf encoded;
+  GroundHeights ground;  // for the pose's ground step (pose.ground); empty when it is off
   double keypoints_ms = 0, pillars_ms = 0;
 };
 
@@ -39,6 +41,11 @@ struct MatchResult {
   int inliers = 0;
   double inlier_rmse = 0;
   double overlap = -1;  // RobustPose::overlap
+  // The ground step (pose.ground): whether it set the pose's roll, pitch and z, on how many ground cells, and
+  // by how much it turned the key-points' pose.
+  bool ground_applied = false;
+  int ground_cells = 0;
+  double ground_correction_deg = 0;
   bool sinkhorn_log_domain = false;
   MatchTimings timings;
   bool ok() const { return status == PoseStatus::ok; }

@@ -1,6 +1,7 @@
 #include "matcher/structure_keypoints.hpp"
 
-#include <Eigen/Dense>  // LDLT of the ground fit
+#include "matcher/ground.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -8,21 +9,6 @@
 
 namespace sp {
 namespace {
-
-// A dense x-y grid over [-extent, extent]^2.
-struct Grid2 {
-  float cell = 1, extent = 0;
-  int n = 0;
-  Grid2(float cell_size, float half_width) : cell(cell_size), extent(half_width) {
-    n = std::max(1, int(std::ceil(2 * half_width / cell_size)));
-  }
-  int ix(float v) const { return int(std::floor((v + extent) / cell)); }
-  int at(float x, float y) const {
-    const int i = ix(x), j = ix(y);
-    return i < 0 || j < 0 || i >= n || j >= n ? -1 : j * n + i;
-  }
-  std::size_t size() const { return std::size_t(n) * std::size_t(n); }
-};
 
 // x-y positions on a grid of cell = radius: is a new one at least `radius` from all added so far?
 class XySuppression {
@@ -53,45 +39,6 @@ class XySuppression {
   std::vector<std::vector<Eigen::Vector2f>> cells_;
 };
 
-// z = g0 x + g1 y + g2 through the lowest point of each ground cell, refitted on the cells near the plane.
-// `low` receives each ground cell's lowest point (infinite z where the cell is empty).
-Eigen::Vector3f fit_ground(const PointCloud& cloud, const KeypointConfig& cfg, const Grid2& g,
-                           std::vector<Eigen::Vector3f>& low) {
-  const StructureKeypointConfig& s = cfg.structure;
-  low.assign(g.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()));
-  const float r0 = float(cfg.min_range * cfg.min_range), r1 = float(cfg.max_range * cfg.max_range);
-  for (const auto& p : cloud) {
-    const float r2 = p.x * p.x + p.y * p.y;
-    if (!(r2 >= r0 && r2 <= r1) || !std::isfinite(p.z)) continue;
-    const int c = g.at(p.x, p.y);
-    if (c >= 0 && p.z < low[std::size_t(c)].z()) low[std::size_t(c)] = p.xyz();
-  }
-  std::vector<Eigen::Vector3f> cells;
-  for (const auto& v : low)
-    if (std::isfinite(v.z())) cells.push_back(v);
-  Eigen::Vector3f plane(0, 0, 0);
-  if (cells.size() < 3) return plane;
-  // Start: level, at the 20th percentile of the cell minima (most cells of a street are ground; the lowest
-  // ones can be noise below it).
-  std::vector<float> zs;
-  for (const auto& v : cells) zs.push_back(v.z());
-  std::nth_element(zs.begin(), zs.begin() + long(zs.size() / 5), zs.end());
-  plane.z() = zs[zs.size() / 5];
-  for (const float tol : {2.f * float(s.ground_inlier), float(s.ground_inlier), float(s.ground_inlier)}) {
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d b = Eigen::Vector3d::Zero();
-    int used = 0;
-    for (const auto& v : cells) {
-      if (std::abs(v.z() - (plane.x() * v.x() + plane.y() * v.y() + plane.z())) > tol) continue;
-      const Eigen::Vector3d q(v.x(), v.y(), 1.0);
-      A += q * q.transpose(), b += q * double(v.z()), ++used;
-    }
-    if (used < 3) break;
-    plane = A.ldlt().solve(b).cast<float>();
-  }
-  return plane;
-}
-
 }  // namespace
 
 StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig& cfg) {
@@ -99,7 +46,8 @@ StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig
   StructureCentres out;
   const Grid2 ground_grid(float(s.ground_cell), float(cfg.max_range));
   std::vector<Eigen::Vector3f> low;
-  out.ground = fit_ground(cloud, cfg, ground_grid, low);
+  out.ground = fit_ground_plane(cloud, ground_grid, float(s.ground_inlier), float(cfg.min_range),
+                                float(cfg.max_range), &low);
   const Eigen::Vector3f gp = out.ground;
   auto ground_z = [&](float x, float y) { return gp.x() * x + gp.y() * y + gp.z(); };
   // The key-point's height reference (step 5). The plane, or with local_ground the median of the lowest

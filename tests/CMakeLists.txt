@@ -62,6 +62,7 @@ sp_test(test_matcher_keypoints sp_matcher sp_odometry sp_simulator)
 sp_test(test_matcher_sinkhorn sp_matcher)
 sp_test(test_matcher_pose sp_matcher)
 sp_test(test_matcher_consensus sp_matcher)
+sp_test(test_matcher_ground sp_matcher)
 sp_test(test_matcher_model sp_matcher)
 sp_test(test_matcher_end_to_end sp_matcher sp_simulator nlohmann_json::nlohmann_json)
 target_compile_definitions(test_matcher_end_to_end PRIVATE SP_MATCH_BIN="$<TARGET_FILE:sp_match>"

@@ -127,6 +127,8 @@ TEST(MatcherEndToEnd, CommandLineContract) {
   EXPECT_EQ(j["T_a_b"][3][3].get<double>(), 1.0);
   EXPECT_EQ(j["estimator"].get<std::string>(), "consensus");  // the default pose.estimator
   EXPECT_TRUE(j["overlap"].is_number());
+  EXPECT_TRUE(j["ground_applied"].is_boolean());
+  EXPECT_TRUE(j["ground_cells"].is_number_integer());
   EXPECT_TRUE(std::filesystem::file_size(svg) > 1000);
   // Errors: a broken weight file, no weights, a missing scan.
   std::ofstream(dir / "broken.safetensors") << "not a model";

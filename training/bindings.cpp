@@ -156,6 +156,8 @@ py::dict match_result_to_dict(const MatchResult& r) {
   d["confidence"] = conf;
   d["inliers"] = r.inliers;
   d["overlap"] = r.overlap;
+  d["ground_applied"] = r.ground_applied;
+  d["ground_cells"] = r.ground_cells;
   d["keypoints_a"] = RowMatrixXf(r.keypoints_a.xyz.transpose());
   d["keypoints_b"] = RowMatrixXf(r.keypoints_b.xyz.transpose());
   d["network_ms"] = r.timings.network;

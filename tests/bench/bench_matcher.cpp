@@ -7,6 +7,7 @@
 #include <random>
 
 #include "data/kitti_io.hpp"
+#include "matcher/ground.hpp"
 #include "matcher/keypoints.hpp"
 #include "matcher/pillars.hpp"
 #include "matcher/stickypillars.hpp"
@@ -152,5 +153,18 @@ void BM_Pose(benchmark::State& state) {
   state.SetLabel(cfg.pose.estimator + (weights.empty() ? ", random weights" : ""));
 }
 BENCHMARK(BM_Pose)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The pose's ground step (matcher/ground.hpp): arg 0 one scan's ground heights (in describe), 1 laying one
+// scan's heights on another's (after the estimator), the real and the simulated scan from identity.
+void BM_Ground(benchmark::State& state) {
+  const sp::GroundAlignConfig cfg;
+  if (state.range(0) == 0) {
+    for (auto _ : state) benchmark::DoNotOptimize(sp::ground_heights(scan(0), cfg));
+    return;
+  }
+  const sp::GroundHeights a = sp::ground_heights(scan(0), cfg), b = sp::ground_heights(scan(1), cfg);
+  for (auto _ : state) benchmark::DoNotOptimize(sp::align_ground(a, b, sp::Pose::Identity(), cfg));
+}
+BENCHMARK(BM_Ground)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -1,0 +1,137 @@
+#include "matcher/ground.hpp"
+
+#include <Eigen/Dense>  // LDLT of the fits
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <limits>
+
+namespace sp {
+
+Eigen::Vector3f fit_ground_plane(const PointCloud& cloud, const Grid2& g, float inlier, float min_range,
+                                 float max_range, std::vector<Eigen::Vector3f>* low_out) {
+  std::vector<Eigen::Vector3f> own;
+  std::vector<Eigen::Vector3f>& low = low_out ? *low_out : own;
+  low.assign(g.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()));
+  const float r0 = min_range * min_range, r1 = max_range * max_range;
+  for (const auto& p : cloud) {
+    const float r2 = p.x * p.x + p.y * p.y;
+    if (!(r2 >= r0 && r2 <= r1) || !std::isfinite(p.z)) continue;
+    const int c = g.at(p.x, p.y);
+    if (c >= 0 && p.z < low[std::size_t(c)].z()) low[std::size_t(c)] = p.xyz();
+  }
+  std::vector<Eigen::Vector3f> cells;
+  for (const auto& v : low)
+    if (std::isfinite(v.z())) cells.push_back(v);
+  Eigen::Vector3f plane(0, 0, 0);
+  if (cells.size() < 3) return plane;
+  // Start: level, at the 20th percentile of the cell minima (most cells of a street are ground; the lowest
+  // ones can be noise below it).
+  std::vector<float> zs;
+  for (const auto& v : cells) zs.push_back(v.z());
+  std::nth_element(zs.begin(), zs.begin() + long(zs.size() / 5), zs.end());
+  plane.z() = zs[zs.size() / 5];
+  for (const float tol : {2.f * inlier, inlier, inlier}) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    int used = 0;
+    for (const auto& v : cells) {
+      if (std::abs(v.z() - (plane.x() * v.x() + plane.y() * v.y() + plane.z())) > tol) continue;
+      const Eigen::Vector3d q(v.x(), v.y(), 1.0);
+      A += q * q.transpose(), b += q * double(v.z()), ++used;
+    }
+    if (used < 3) break;
+    plane = A.ldlt().solve(b).cast<float>();
+  }
+  return plane;
+}
+
+GroundHeights ground_heights(const PointCloud& cloud, const GroundAlignConfig& cfg) {
+  GroundHeights out;
+  const float range = float(cfg.max_range);
+  const Eigen::Vector3f plane =
+      fit_ground_plane(cloud, Grid2(float(cfg.plane_cell), range), float(cfg.plane_inlier), 0.f, range);
+  out.grid = Grid2(float(cfg.cell), range);
+  const std::size_t nc = out.grid.size();
+  // The band's points a cell by a counting sort, then each cell's median.
+  std::vector<int> cell_of;
+  std::vector<float> zs;
+  cell_of.reserve(cloud.size()), zs.reserve(cloud.size());
+  std::vector<int> start(nc + 1, 0);
+  const float band = float(cfg.band), r1 = range * range;
+  for (const auto& p : cloud) {
+    if (!std::isfinite(p.z) || p.x * p.x + p.y * p.y > r1) continue;
+    if (std::abs(p.z - (plane.x() * p.x + plane.y() * p.y + plane.z())) > band) continue;
+    const int c = out.grid.at(p.x, p.y);
+    if (c < 0) continue;
+    cell_of.push_back(c), zs.push_back(p.z), ++start[std::size_t(c) + 1];
+  }
+  for (std::size_t c = 0; c < nc; ++c) start[c + 1] += start[c];
+  std::vector<float> sorted(zs.size());
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (std::size_t k = 0; k < zs.size(); ++k) sorted[std::size_t(fill[std::size_t(cell_of[k])]++)] = zs[k];
+  out.z.assign(nc, std::numeric_limits<float>::quiet_NaN());
+  for (std::size_t c = 0; c < nc; ++c) {
+    const int n = start[c + 1] - start[c];
+    if (n < cfg.min_points) continue;
+    float* first = sorted.data() + start[c];
+    std::nth_element(first, first + n / 2, first + n);
+    out.z[c] = first[n / 2];
+  }
+  return out;
+}
+
+GroundAlignment align_ground(const GroundHeights& a, const GroundHeights& b, const Pose& T_a_b,
+                             const GroundAlignConfig& cfg) {
+  GroundAlignment out;
+  out.T_a_b = T_a_b;
+  if (a.empty() || b.empty()) return out;
+  // B's ground as points at its cells' centres.
+  std::vector<Eigen::Vector3d> pb;
+  for (int j = 0; j < b.grid.n; ++j)
+    for (int i = 0; i < b.grid.n; ++i) {
+      const float z = b.z[std::size_t(j * b.grid.n + i)];
+      if (std::isfinite(z)) pb.emplace_back(b.grid.centre(i), b.grid.centre(j), z);
+    }
+  Pose T = T_a_b;
+  std::vector<Eigen::Vector3d> res;  // x, y in A, residual
+  std::vector<double> rs;
+  for (int it = 0; it < cfg.iterations; ++it) {
+    res.clear(), rs.clear();
+    for (const Eigen::Vector3d& p : pb) {
+      const Eigen::Vector3d q = T * p;
+      const int c = a.grid.at(float(q.x()), float(q.y()));
+      if (c < 0 || !std::isfinite(a.z[std::size_t(c)])) continue;
+      res.emplace_back(q.x(), q.y(), double(a.z[std::size_t(c)]) - q.z());
+      rs.push_back(res.back().z());
+    }
+    if (int(rs.size()) < cfg.min_cells) return out;
+    std::nth_element(rs.begin(), rs.begin() + long(rs.size() / 2), rs.end());
+    const double median = rs[rs.size() / 2];
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+    int used = 0;
+    for (const Eigen::Vector3d& r : res) {
+      if (std::abs(r.z() - median) > cfg.inlier) continue;
+      const Eigen::Vector3d row(r.y(), -r.x(), 1.0);  // dz = w_x y - w_y x + t_z
+      A += row * row.transpose(), rhs += row * r.z(), ++used;
+    }
+    if (used < cfg.min_cells) return out;
+    const Eigen::Vector3d x = A.ldlt().solve(rhs);
+    if (!x.allFinite()) return out;
+    const Eigen::Vector3d w(x(0), x(1), 0.0);
+    Pose C = Pose::Identity();
+    if (w.norm() > 0) C.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+    C.translation() = Eigen::Vector3d(0, 0, x(2));
+    T = C * T;
+    out.cells = used;
+  }
+  const Pose D = T * T_a_b.inverse();
+  out.correction_deg = Eigen::AngleAxisd(D.linear()).angle() * 180.0 / M_PI;
+  out.correction_z = D.translation().z();
+  if (out.correction_deg > cfg.max_correction_deg || std::abs(out.correction_z) > cfg.max_correction_z) return out;
+  out.T_a_b = T;
+  out.applied = true;
+  return out;
+}
+
+}  // namespace sp

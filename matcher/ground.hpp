@@ -1,0 +1,72 @@
+#pragma once
+// The ground of a scan, for two uses:
+// - the plane z = g0 x + g1 y + g2 that the structure key-points stand on (matcher/structure_keypoints.hpp);
+// - the ground step of the pose (pose.ground, GroundAlignConfig): a key-point pose gets its roll, pitch and z
+//   from laying B's ground heights onto A's, the split of LeGO-LOAM's two-step optimisation (ground for
+//   [t_z, roll, pitch], structure for [t_x, t_y, yaw]).
+//
+// Why the second: a structure key-point's z is a fixed height above its scan's fitted plane, and a crowned
+// road or a verge tilts that plane differently from every viewpoint. On the real drive kitti_raw 81 the two
+// scans' key-point heights disagree by a tilt of 0.2-1.0 deg under the pseudo ground truth, while their
+// ground surfaces agree within 0.14 deg (docs/matcher.md, "The ground step").
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "common/point_cloud.hpp"
+#include "common/pose.hpp"
+#include "matcher/matcher_config.hpp"
+
+namespace sp {
+
+// A dense x-y grid over [-extent, extent]^2.
+struct Grid2 {
+  float cell = 1, extent = 0;
+  int n = 0;
+  Grid2() = default;
+  Grid2(float cell_size, float half_width) : cell(cell_size), extent(half_width) {
+    n = std::max(1, int(std::ceil(2 * half_width / cell_size)));
+  }
+  int ix(float v) const { return int(std::floor((v + extent) / cell)); }
+  int at(float x, float y) const {
+    const int i = ix(x), j = ix(y);
+    return i < 0 || j < 0 || i >= n || j >= n ? -1 : j * n + i;
+  }
+  float centre(int i) const { return (float(i) + 0.5f) * cell - extent; }
+  std::size_t size() const { return std::size_t(n) * std::size_t(n); }
+};
+
+// z = g0 x + g1 y + g2 through the lowest point of each cell of g (points at min_range-max_range in x-y),
+// refitted twice on the cells within `inlier` of it (the first round 2 x inlier): cars and walls fill whole
+// cells and have no ground in them. `low`, when given, receives each cell's lowest point (infinite z where
+// the cell is empty). Level through the origin when fewer than 3 cells have points.
+Eigen::Vector3f fit_ground_plane(const PointCloud& cloud, const Grid2& g, float inlier, float min_range,
+                                 float max_range, std::vector<Eigen::Vector3f>* low = nullptr);
+
+// Ground heights: the median z of the points within cfg.band of the scan's plane, a cell of cfg.cell up to
+// cfg.max_range; NaN where a cell has fewer than cfg.min_points.
+struct GroundHeights {
+  Grid2 grid;
+  std::vector<float> z;
+  bool empty() const { return z.empty(); }
+};
+GroundHeights ground_heights(const PointCloud& cloud, const GroundAlignConfig& cfg);
+
+struct GroundAlignment {
+  Pose T_a_b = Pose::Identity();  // the input pose when not applied
+  bool applied = false;
+  int cells = 0;                  // cells of B laid on A's in the last round (0: too few overlapped)
+  double correction_deg = 0;      // rotation of the correction (roll and pitch about A's origin)
+  double correction_z = 0;        // m
+};
+
+// The pose's roll, pitch and z from the ground: B's cell heights under T_a_b against A's at the same x-y,
+// residual r = z_a - z_b' fitted as r = w_x y - w_y x + t_z (rotation (w_x, w_y, 0) about A's origin, then
+// t_z), cfg.iterations rounds on the residuals within cfg.inlier of their median. x, y and yaw stay the key-points'.
+// Not applied (the input pose returned) with fewer than cfg.min_cells overlapped cells, or a correction larger
+// than cfg.max_correction_deg / cfg.max_correction_z (then the ground is not one surface: a ramp, a bridge).
+GroundAlignment align_ground(const GroundHeights& a, const GroundHeights& b, const Pose& T_a_b,
+                             const GroundAlignConfig& cfg);
+
+}  // namespace sp

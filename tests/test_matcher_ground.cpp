@@ -1,0 +1,133 @@
+// The ground of a scan (matcher/ground.hpp): the plane under the sensor, cell heights, and the pose's ground
+// step (roll, pitch and z from the two scans' ground heights).
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+
+#include "matcher/ground.hpp"
+
+using namespace sp;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180;
+
+// A crowned road (3 % down to both sides of y = 0) rising 1 % along x, with a wall along y = 9 (0-4 m high),
+// sampled at random (a different sampling for every scan), seen from the sensor at T_w_s: points within 40 m
+// in the sensor frame.
+double road_z(double x, double y) { return -0.03 * std::abs(y) + 0.01 * x; }
+
+PointCloud crowned_street(const Pose& T_w_s, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Eigen::Vector3d at = T_w_s.translation();
+  const Pose T_s_w = T_w_s.inverse();
+  PointCloud c;
+  for (int k = 0; k < 60000; ++k) {  // ground
+    const double x = at.x() + 40 * u(rng), y = 8.9 * u(rng);
+    const Eigen::Vector3d p = T_s_w * Eigen::Vector3d(x, y, road_z(x, y));
+    if (p.head<2>().norm() < 40) c.push_back({float(p.x()), float(p.y()), float(p.z()), 0.f});
+  }
+  for (int k = 0; k < 20000; ++k) {  // wall
+    const double x = at.x() + 40 * u(rng), z = road_z(x, 9) + 2 + 2 * u(rng);
+    const Eigen::Vector3d p = T_s_w * Eigen::Vector3d(x, 9, z);
+    if (p.head<2>().norm() < 40) c.push_back({float(p.x()), float(p.y()), float(p.z()), 0.f});
+  }
+  return c;
+}
+
+Pose sensor_pose(double x, double y, double yaw_deg, double roll_deg, double pitch_deg) {
+  Pose T = Pose::Identity();
+  T.linear() = (Eigen::AngleAxisd(yaw_deg * kDeg, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(pitch_deg * kDeg, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(roll_deg * kDeg, Eigen::Vector3d::UnitX()))
+                  .toRotationMatrix();
+  T.translation() = Eigen::Vector3d(x, y, road_z(x, y) + 1.73);
+  return T;
+}
+
+double angle_deg(const Pose& A, const Pose& B) {
+  return Eigen::AngleAxisd(A.linear().transpose() * B.linear()).angle() / kDeg;
+}
+
+}  // namespace
+
+// Cell heights are the road's, not the wall's: within the tilt of a cell's width of the surface.
+TEST(GroundHeights, AreTheRoadUnderTheWall) {
+  const Pose T_w_s = sensor_pose(0, 1, 0, 0, 0);
+  const PointCloud scan = crowned_street(T_w_s, 1);
+  GroundAlignConfig cfg;
+  const GroundHeights h = ground_heights(scan, cfg);
+  ASSERT_FALSE(h.empty());
+  int cells = 0;
+  double worst = 0;
+  for (int j = 0; j < h.grid.n; ++j)
+    for (int i = 0; i < h.grid.n; ++i) {
+      const float z = h.z[std::size_t(j * h.grid.n + i)];
+      if (!std::isfinite(z)) continue;
+      const Eigen::Vector3d w = T_w_s * Eigen::Vector3d(h.grid.centre(i), h.grid.centre(j), z);
+      if (std::abs(w.y()) > 8.4) continue;  // cells cut by the road's edge
+      worst = std::max(worst, std::abs(w.z() - road_z(w.x(), w.y())));
+      ++cells;
+    }
+  EXPECT_GT(cells, 900);  // 80 m x 17 m of road in 1 m cells
+  EXPECT_LT(worst, 0.03);
+}
+
+// The key-point estimators leave roll, pitch and z off by the scans' plane fits (here 0.5 / 0.4 deg and 8 cm);
+// the ground step sets them from the crowned road, leaving x, y and yaw.
+TEST(AlignGround, RecoversRollPitchAndZ) {
+  const Pose T_w_a = sensor_pose(0, 1, 0, 0.3, -0.2), T_w_b = sensor_pose(9, -0.5, 6, -0.4, 0.5);
+  const GroundAlignConfig cfg;
+  const GroundHeights ha = ground_heights(crowned_street(T_w_a, 1), cfg);
+  const GroundHeights hb = ground_heights(crowned_street(T_w_b, 2), cfg);
+  const Pose T_true = T_w_a.inverse() * T_w_b;
+  Pose T_in = T_true;
+  T_in.linear() = (Eigen::AngleAxisd(0.5 * kDeg, Eigen::Vector3d::UnitX()) *
+                   Eigen::AngleAxisd(-0.4 * kDeg, Eigen::Vector3d::UnitY())).toRotationMatrix() * T_true.linear();
+  T_in.translation().z() += 0.08;
+  const GroundAlignment g = align_ground(ha, hb, T_in, cfg);
+  std::printf("ground step: %d cells, correction %.3f deg / %.3f m; error %.4f deg, %.4f m (input %.3f deg)\n",
+              g.cells, g.correction_deg, g.correction_z, angle_deg(g.T_a_b, T_true),
+              (g.T_a_b.translation() - T_true.translation()).norm(), angle_deg(T_in, T_true));
+  ASSERT_TRUE(g.applied);
+  EXPECT_GT(g.cells, 500);
+  EXPECT_LT(angle_deg(g.T_a_b, T_true), 0.03);
+  EXPECT_LT(std::abs(g.T_a_b.translation().z() - T_true.translation().z()), 0.01);
+  EXPECT_LT((g.T_a_b.translation() - T_true.translation()).head<2>().norm(), 0.02);  // x, y stay
+  // Yaw stays the input's: the step turns about horizontal axes only.
+  const Eigen::Vector3d fwd_in = T_in.linear().col(0), fwd_out = g.T_a_b.linear().col(0);
+  EXPECT_NEAR(std::atan2(fwd_out.y(), fwd_out.x()), std::atan2(fwd_in.y(), fwd_in.x()), 0.01 * kDeg);
+}
+
+// Nothing to lay on, or a correction larger than a plane fit's error: the key-point pose is kept.
+TEST(AlignGround, KeepsThePoseWithoutOverlapOrWhenTheGroundDisagrees) {
+  const Pose T_w_a = sensor_pose(0, 1, 0, 0, 0), T_w_b = sensor_pose(9, -0.5, 6, 0, 0);
+  const GroundAlignConfig cfg;
+  const GroundHeights ha = ground_heights(crowned_street(T_w_a, 1), cfg);
+  const GroundHeights hb = ground_heights(crowned_street(T_w_b, 2), cfg);
+  const Pose T_true = T_w_a.inverse() * T_w_b;
+
+  Pose far = T_true;  // B laid 200 m away: no cell overlaps
+  far.translation().x() += 200;
+  GroundAlignment g = align_ground(ha, hb, far, cfg);
+  EXPECT_FALSE(g.applied);
+  EXPECT_EQ(g.cells, 0);
+  EXPECT_TRUE(g.T_a_b.isApprox(far));
+
+  Pose tilted = T_true;  // 4 deg of roll: above max_correction_deg (2)
+  tilted.linear() = Eigen::AngleAxisd(4 * kDeg, Eigen::Vector3d::UnitX()).toRotationMatrix() * T_true.linear();
+  g = align_ground(ha, hb, tilted, cfg);
+  EXPECT_FALSE(g.applied);
+  EXPECT_TRUE(g.T_a_b.isApprox(tilted));
+  GroundAlignConfig wide = cfg;  // allowed a larger correction, the same rounds bring it back
+  wide.max_correction_deg = 10, wide.inlier = 1.0, wide.iterations = 5;
+  g = align_ground(ha, hb, tilted, wide);
+  EXPECT_TRUE(g.applied);
+  EXPECT_LT(angle_deg(g.T_a_b, T_true), 0.05);
+
+  g = align_ground(ha, GroundHeights{}, T_true, cfg);
+  EXPECT_FALSE(g.applied);
+}
