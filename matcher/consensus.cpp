@@ -296,7 +296,10 @@ RobustPose consensus_pose(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& 
   Hypothesis best;
   int tried = 0;
   for (int seed : seeds) {
-    if (tried >= cfg.consensus.seeds || second[std::size_t(seed)] < 2) break;
+    if (second[std::size_t(seed)] < 2) break;
+    // After `seeds`, go on only while no hypothesis is good enough to be returned (a pair about to be refused).
+    if (tried >= cfg.consensus.seeds && (best.score >= cfg.consensus.min_overlap || tried >= cfg.consensus.max_seeds))
+      break;
     if (explained[std::size_t(seed)]) continue;  // an earlier hypothesis covers it: grow elsewhere
     ++tried;
     const std::vector<int> clique = grow_clique(graph, seed);

@@ -156,6 +156,9 @@ struct ConsensusConfig {
                                 // well-connected cluster: the right clique can rank far below it). Measured
                                 // on all 231 pairs of kitti_raw 81: 40 seeds 222 registered, 80 seeds 227
                                 // (14-16 m: 2 -> 6 of 6 a bin), none wrong either way
+  int max_seeds = 1000;         // while no hypothesis reaches min_overlap after `seeds`, more seeds up to this
+                                // many in all: only pairs about to be refused pay for them (kitti_raw 81's
+                                // four 15.3-16.8 m pairs need 300-1000)
   double overlap_distance = 0.3;  // m; a hypothesis is verified by the share of B's key-points that land
                                   // within this of one of A's (all key-points, not only the candidates)
   int max_candidates = 6000;    // the most confident this many at most (n = m = 500 and 3 a side give ~2300;
@@ -175,6 +178,7 @@ struct ConsensusConfig {
     v("min_overlap", min_overlap, {0, 1});
     v("compatibility", compatibility, {0.001, 100});
     v("seeds", seeds, {1, 100000});
+    v("max_seeds", max_seeds, {1, 1000000});
   }
 };
 

@@ -1,0 +1,126 @@
+#!/usr/bin/python3
+"""Registration from identity over many pairs of sequences with (pseudo) ground truth, through the C++
+matcher (`_spcore.Matcher`, the same as sp_match): right (< 2 m, < 5 deg), wrong, refused, the overlap of
+each, and the mean errors over the right ones.
+
+  /usr/bin/python3 scripts/pair_sweep.py [SPEC ...] [--config C] [--weights W] [--out rows.jsonl] [--seed 11]
+
+SPEC is ROOT,SEQ[,POSES][,N]: N pairs drawn uniformly over 0-16 m of displacement, or every pair when N is
+absent; POSES a KITTI pose file (camera frame; the sequence's own poses/SEQ.txt when absent). Without a SPEC:
+every pair of ../shared/kitti_raw 81 against build/ref/pgt/poses/81.txt (sp_pseudo_gt), and 96 draws each of
+the unseen world build/data/unseen 20 and the held-out build/heldout 22 (models/README.md makes them).
+Rows are appended to --out as they are produced (JSON lines).
+"""
+import argparse
+import json
+import os
+import random
+import sys
+
+import numpy as np
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(REPO, "training"))
+from sptrain import core  # noqa: E402
+from sptrain.data import displacement_partner  # noqa: E402
+from sptrain.metrics import rotation_error_deg  # noqa: E402
+
+DEFAULT_SPECS = [
+    os.path.join(REPO, "..", "shared", "kitti_raw") + ",81," + os.path.join(REPO, "build", "ref", "pgt", "poses", "81.txt"),
+    os.path.join(REPO, "build", "data", "unseen") + ",20,,96",
+    os.path.join(REPO, "build", "heldout") + ",22,,96",
+]
+
+
+def parse_spec(spec):
+    parts = spec.split(",")
+    if len(parts) < 2 or len(parts) > 4:
+        raise SystemExit(f"pair_sweep: '{spec}': expected ROOT,SEQ[,POSES][,N]")
+    root, seq = parts[0], parts[1]
+    poses = parts[2] if len(parts) > 2 and parts[2] else None
+    n = None
+    if len(parts) > 3 and parts[3]:
+        try:
+            n = int(parts[3])
+        except ValueError:
+            raise SystemExit(f"pair_sweep: '{spec}': N '{parts[3]}' is not an integer")
+    return root, seq, poses, n
+
+
+def lidar_poses(c, root, seq, poses):
+    try:
+        s = c.Sequence(root, seq)
+    except c.Error as e:
+        raise SystemExit(f"pair_sweep: {e}")
+    if poses is None:
+        if not s.has_ground_truth():
+            raise SystemExit(f"pair_sweep: {root} {seq}: no poses/{seq}.txt; give POSES")
+        return s, np.array([s.gt_lidar(i) for i in range(len(s))])
+    if not os.path.exists(poses):
+        raise SystemExit(f"pair_sweep: {poses}: no such pose file")
+    Tr = c.read_calib_tr(os.path.join(root, "sequences", seq, "calib.txt"))
+    P = np.array([np.linalg.inv(Tr) @ p @ Tr for p in c.read_poses(poses)])
+    if len(P) < len(s):
+        raise SystemExit(f"pair_sweep: {poses}: {len(P)} poses for {len(s)} scans")
+    return s, P
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("specs", nargs="*")
+    ap.add_argument("--config", default="", help="matcher YAML (configs/matcher.yaml's keys)")
+    ap.add_argument("--weights", default=os.path.join(REPO, "models", "stickypillars.safetensors"))
+    ap.add_argument("--out", default="", help="append one JSON line a pair here")
+    ap.add_argument("--seed", type=int, default=11, help="of the drawn pairs")
+    args = ap.parse_args()
+    c = core()
+    matcher = c.Matcher(args.weights, args.config)
+    rng = random.Random(args.seed)
+    out = open(args.out, "a") if args.out else None
+    summary = []
+    for spec in args.specs or DEFAULT_SPECS:
+        root, seq, poses, n = parse_spec(spec)
+        s, P = lidar_poses(c, root, seq, poses)
+        if n is None:
+            pairs = [(i, j) for i in range(len(s)) for j in range(i + 1, len(s))]
+        else:
+            pairs = []
+            for _ in range(n):
+                d = rng.uniform(0, 16)
+                i = rng.randrange(len(s))
+                j = displacement_partner(P[:, :3, 3], i, d, rng.choice((1, -1)))
+                if j is not None:
+                    pairs.append((i, j))
+        rows = []
+        for i, j in pairs:
+            T = np.linalg.inv(P[i]) @ P[j]
+            r = matcher.match(s.cloud(i), s.cloud(j))
+            te = float(np.linalg.norm(r["T_a_b"][:3, 3] - T[:3, 3]))
+            re = float(rotation_error_deg(r["T_a_b"], T))
+            ok = r["status"] == "ok"
+            row = dict(sequence=seq, source=i, target=j, displacement_m=float(np.linalg.norm(T[:3, 3])),
+                       status=r["status"], right=bool(ok and te < 2 and re < 5), rot_err_deg=re, trans_err_m=te,
+                       overlap=r["overlap"], inliers=r["inliers"], ground_applied=r["ground_applied"])
+            rows.append(row)
+            if out:
+                out.write(json.dumps(row) + "\n")
+                out.flush()
+        right = [r for r in rows if r["right"]]
+        wrong = [r for r in rows if r["status"] == "ok" and not r["right"]]
+        refused = [r for r in rows if r["status"] != "ok"]
+        line = (f"{seq}: {len(rows)} pairs, right {len(right)}, wrong {len(wrong)}, refused {len(refused)}")
+        if right:
+            line += (f"; right: {np.mean([r['rot_err_deg'] for r in right]):.3f} deg / "
+                     f"{np.mean([r['trans_err_m'] for r in right]):.3f} m, overlap >= "
+                     f"{min(r['overlap'] for r in right):.2f}")
+        if wrong:
+            line += "; wrong overlaps " + ", ".join(f"{r['overlap']:.2f}" for r in wrong)
+        if refused:
+            line += f"; refused at {min(r['displacement_m'] for r in refused):.1f}-{max(r['displacement_m'] for r in refused):.1f} m"
+        print(line, flush=True)
+        summary.append(line)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
