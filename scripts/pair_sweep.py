@@ -5,7 +5,7 @@ each, and the mean errors over the right ones.
 
   /usr/bin/python3 scripts/pair_sweep.py [SPEC ...] [--config C] [--weights W] [--out rows.jsonl] [--seed 11]
 
-SPEC is ROOT,SEQ[,POSES][,N]: N pairs drawn uniformly over 0-16 m of displacement, or every pair when N is
+SPEC is ROOT,SEQ[,POSES][,N]: N pairs drawn uniformly over 0-16 m of displacement (--max-displacement), or every pair when N is
 absent; POSES a KITTI pose file (camera frame; the sequence's own poses/SEQ.txt when absent). Without a SPEC:
 every pair of ../shared/kitti_raw 81 against build/ref/pgt/poses/81.txt (sp_pseudo_gt), and 96 draws each of
 the unseen world build/data/unseen 20 and the held-out build/heldout 22 (models/README.md makes them).
@@ -72,6 +72,7 @@ def main():
     ap.add_argument("--weights", default=os.path.join(REPO, "models", "stickypillars.safetensors"))
     ap.add_argument("--out", default="", help="append one JSON line a pair here")
     ap.add_argument("--seed", type=int, default=11, help="of the drawn pairs")
+    ap.add_argument("--max-displacement", type=float, default=16.0, help="m; drawn pairs are 0 to this apart")
     args = ap.parse_args()
     c = core()
     matcher = c.Matcher(args.weights, args.config)
@@ -86,7 +87,7 @@ def main():
         else:
             pairs = []
             for _ in range(n):
-                d = rng.uniform(0, 16)
+                d = rng.uniform(0, args.max_displacement)
                 i = rng.randrange(len(s))
                 j = displacement_partner(P[:, :3, 3], i, d, rng.choice((1, -1)))
                 if j is not None:

@@ -73,3 +73,42 @@ def test_pose_from_log_p_is_the_matchers_pose(c, sim_root, matcher, tmp_path):
     bad.write_text("pose:\n  estimator: lmeds\n")
     with pytest.raises(ValueError, match="lmeds"):
         c.pose_from_log_p(a["keypoints"], b["keypoints"], log_p, config=str(bad))
+
+
+def test_ground_step_sets_roll_on_real_scans(c, shared_kitti, matcher, tmp_path):
+    """The pose's ground step (pose.ground) on the real KITTI 00 pair 0-2 (SemanticKITTI poses): the
+    key-point pose's rotation error (0.14 deg, measured) falls below 0.1 deg (0.05 measured), and the
+    translation stays within the 0.1 m target."""
+    from sptrain.metrics import rotation_error_deg
+    Tr = c.read_calib_tr(os.path.join(shared_kitti, "sequences", "00", "calib.txt"))
+    P = [np.linalg.inv(Tr) @ p @ Tr for p in c.read_poses(os.path.join(shared_kitti, "semantic_kitti_poses", "00.txt"))]
+    T = np.linalg.inv(P[0]) @ P[2]
+    a = c.read_bin(f"{shared_kitti}/sequences/00/velodyne/000000.bin")
+    b = c.read_bin(f"{shared_kitti}/sequences/00/velodyne/000002.bin")
+    off = tmp_path / "no_ground.yaml"
+    off.write_text("pose:\n  ground:\n    enabled: false\n")
+    r = matcher.match(a, b)
+    q = c.Matcher(WEIGHTS, str(off)).match(a, b)
+    assert r["status"] == q["status"] == "ok"
+    assert r["ground_applied"] and r["ground_cells"] > 500 and not q["ground_applied"]
+    rot, rot_off = rotation_error_deg(r["T_a_b"], T), rotation_error_deg(q["T_a_b"], T)
+    print(f"KITTI 00 0-2: rotation error {rot_off:.3f} deg without the ground step, {rot:.3f} with it")
+    assert rot < 0.1 and rot < rot_off
+    assert np.linalg.norm(r["T_a_b"][:3, 3] - T[:3, 3]) < 0.1
+
+
+def test_pair_sweep_script(sim_root, tmp_path):
+    """scripts/pair_sweep.py: drawn pairs through the C++ matcher, one JSON line a pair, errors named."""
+    import json
+    import subprocess
+    import sys
+    script = os.path.join(REPO, "scripts", "pair_sweep.py")
+    rows = tmp_path / "rows.jsonl"
+    out = subprocess.run([sys.executable, script, f"{sim_root},07,,4", "--max-displacement", "2", "--out", str(rows)], check=True,
+                         capture_output=True, text=True).stdout
+    assert out.startswith("07: ")
+    got = [json.loads(line) for line in rows.read_text().splitlines()]
+    assert 3 <= len(got) <= 4 and f"{len(got)} pairs" in out
+    assert all(r["right"] and r["ground_applied"] and r["rot_err_deg"] < 0.5 for r in got)
+    bad = subprocess.run([sys.executable, script, f"{sim_root},07,nowhere.txt"], capture_output=True, text=True)
+    assert bad.returncode != 0 and "nowhere.txt" in bad.stderr
