@@ -29,6 +29,10 @@ keypoints:                   # selection by the smoothness term c (paper Eq. 1) 
     min_support: 8           # column points within shift_radius of a mode; fewer: noise
     suppression: 0.25        # m, x-y; modes closer than this are one structure
     height: 1.0              # m above the ground plane: the key-point's z
+    local_ground: false      # true: above the local ground (1 m ground heights' median offset from the plane)
+    local_ground_reach: 3    # cells a side of that median (7 x 7 m)
+    local_ground_cell: 1.0   # m
+    local_ground_band: 0.2   # m about the plane: ground points
     azimuth_sectors: 16      # more modes than count: a quota of count / sectors from each sector first
     fill_with_smoothness: true  # the rest of count from the paper's selector, away from the structures
 

@@ -8,10 +8,8 @@
 namespace sp {
 
 Eigen::Vector3f fit_ground_plane(const PointCloud& cloud, const Grid2& g, float inlier, float min_range,
-                                 float max_range, std::vector<Eigen::Vector3f>* low_out) {
-  std::vector<Eigen::Vector3f> own;
-  std::vector<Eigen::Vector3f>& low = low_out ? *low_out : own;
-  low.assign(g.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()));
+                                 float max_range) {
+  std::vector<Eigen::Vector3f> low(g.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()));
   const float r0 = min_range * min_range, r1 = max_range * max_range;
   for (const auto& p : cloud) {
     const float r2 = p.x * p.x + p.y * p.y;
@@ -46,18 +44,23 @@ Eigen::Vector3f fit_ground_plane(const PointCloud& cloud, const Grid2& g, float 
 }
 
 GroundHeights ground_heights(const PointCloud& cloud, const GroundAlignConfig& cfg) {
-  GroundHeights out;
   const float range = float(cfg.max_range);
   const Eigen::Vector3f plane =
       fit_ground_plane(cloud, Grid2(float(cfg.plane_cell), range), float(cfg.plane_inlier), 0.f, range);
-  out.grid = Grid2(float(cfg.cell), range);
+  return ground_heights(cloud, plane, float(cfg.cell), float(cfg.band), range, cfg.min_points);
+}
+
+GroundHeights ground_heights(const PointCloud& cloud, const Eigen::Vector3f& plane, float cell, float band,
+                             float max_range, int min_points) {
+  GroundHeights out;
+  out.grid = Grid2(cell, max_range);
   const std::size_t nc = out.grid.size();
   // The band's points a cell by a counting sort, then each cell's median.
   std::vector<int> cell_of;
   std::vector<float> zs;
   cell_of.reserve(cloud.size()), zs.reserve(cloud.size());
   std::vector<int> start(nc + 1, 0);
-  const float band = float(cfg.band), r1 = range * range;
+  const float r1 = max_range * max_range;
   for (const auto& p : cloud) {
     if (!std::isfinite(p.z) || p.x * p.x + p.y * p.y > r1) continue;
     if (std::abs(p.z - (plane.x() * p.x + plane.y() * p.y + plane.z())) > band) continue;
@@ -72,12 +75,28 @@ GroundHeights ground_heights(const PointCloud& cloud, const GroundAlignConfig& c
   out.z.assign(nc, std::numeric_limits<float>::quiet_NaN());
   for (std::size_t c = 0; c < nc; ++c) {
     const int n = start[c + 1] - start[c];
-    if (n < cfg.min_points) continue;
+    if (n < min_points) continue;
     float* first = sorted.data() + start[c];
     std::nth_element(first, first + n / 2, first + n);
     out.z[c] = first[n / 2];
   }
   return out;
+}
+
+float GroundHeights::local_ground(float x, float y, const Eigen::Vector3f& plane, int reach) const {
+  const float at = plane.x() * x + plane.y() * y + plane.z();
+  if (empty()) return at;
+  std::vector<float> offsets;
+  const int ci = grid.ix(x), cj = grid.ix(y);
+  for (int j = cj - reach; j <= cj + reach; ++j)
+    for (int i = ci - reach; i <= ci + reach; ++i) {
+      if (i < 0 || j < 0 || i >= grid.n || j >= grid.n) continue;
+      const float h = z[std::size_t(j * grid.n + i)];
+      if (std::isfinite(h)) offsets.push_back(h - (plane.x() * grid.centre(i) + plane.y() * grid.centre(j) + plane.z()));
+    }
+  if (offsets.empty()) return at;
+  std::nth_element(offsets.begin(), offsets.begin() + long(offsets.size() / 2), offsets.end());
+  return at + offsets[offsets.size() / 2];
 }
 
 GroundAlignment align_ground(const GroundHeights& a, const GroundHeights& b, const Pose& T_a_b,

@@ -1,6 +1,7 @@
 #pragma once
 // The ground of a scan, for two uses:
-// - the plane z = g0 x + g1 y + g2 that the structure key-points stand on (matcher/structure_keypoints.hpp);
+// - the plane z = g0 x + g1 y + g2 that the structure key-points stand on (matcher/structure_keypoints.hpp),
+//   or with keypoints.structure.local_ground the local ground from the cell heights below;
 // - the ground step of the pose (pose.ground, GroundAlignConfig): a key-point pose gets its roll, pitch and z
 //   from laying B's ground heights onto A's, the split of LeGO-LOAM's two-step optimisation (ground for
 //   [t_z, roll, pitch], structure for [t_x, t_y, yaw]).
@@ -8,7 +9,7 @@
 // Why the second: a structure key-point's z is a fixed height above its scan's fitted plane, and a crowned
 // road or a verge tilts that plane differently from every viewpoint. On the real drive kitti_raw 81 the two
 // scans' key-point heights disagree by a tilt of 0.2-1.0 deg under the pseudo ground truth, while their
-// ground surfaces agree within 0.14 deg (docs/matcher.md, "The ground step").
+// ground surfaces agree within 0.14 deg (docs/matcher.md, "The pose's ground step").
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -39,10 +40,9 @@ struct Grid2 {
 
 // z = g0 x + g1 y + g2 through the lowest point of each cell of g (points at min_range-max_range in x-y),
 // refitted twice on the cells within `inlier` of it (the first round 2 x inlier): cars and walls fill whole
-// cells and have no ground in them. `low`, when given, receives each cell's lowest point (infinite z where
-// the cell is empty). Level through the origin when fewer than 3 cells have points.
+// cells and have no ground in them. Level through the origin when fewer than 3 cells have points.
 Eigen::Vector3f fit_ground_plane(const PointCloud& cloud, const Grid2& g, float inlier, float min_range,
-                                 float max_range, std::vector<Eigen::Vector3f>* low = nullptr);
+                                 float max_range);
 
 // Ground heights: the median z of the points within cfg.band of the scan's plane, a cell of cfg.cell up to
 // cfg.max_range; NaN where a cell has fewer than cfg.min_points.
@@ -50,8 +50,15 @@ struct GroundHeights {
   Grid2 grid;
   std::vector<float> z;
   bool empty() const { return z.empty(); }
+  // The median of (height - plane) over the cells within `reach` cells of (x, y) (a square of 2 reach + 1),
+  // added to the plane at (x, y): the local ground there, with the plane's slope across the window taken
+  // out. The plane itself where no cell has a height.
+  float local_ground(float x, float y, const Eigen::Vector3f& plane, int reach) const;
 };
 GroundHeights ground_heights(const PointCloud& cloud, const GroundAlignConfig& cfg);
+// The same about a given plane: cells of `cell` up to max_range, points within `band` of the plane.
+GroundHeights ground_heights(const PointCloud& cloud, const Eigen::Vector3f& plane, float cell, float band,
+                             float max_range, int min_points);
 
 struct GroundAlignment {
   Pose T_a_b = Pose::Identity();  // the input pose when not applied

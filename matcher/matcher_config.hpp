@@ -36,8 +36,12 @@ struct StructureKeypointConfig {
   double height = 1.0;           // m above the fitted ground: the key-point's z. A structure taller than
                                  // min_height_span spans it, and a fixed height does not depend on which
                                  // rings reached the structure from this viewpoint
-  bool local_ground = false;      // z above the local ground (the 3 x 3 ground cells' lowest points) instead
-                                 // of above the plane (structure_keypoints.cpp, step 5)
+  bool local_ground = false;     // z above the local ground instead of above the plane: the median offset
+                                 // from the plane of the 1 m ground heights (matcher/ground.hpp) within
+                                 // local_ground_reach cells (structure_keypoints.cpp, step 5)
+  int local_ground_reach = 3;    // cells a side (7 x 7 m)
+  double local_ground_cell = 1.0;   // m
+  double local_ground_band = 0.2;   // m about the plane: ground points
   int azimuth_sectors = 16;      // when more modes than n: first up to n / sectors from each sector, so that
                                  // a near cluttered side does not take all n (strongest support first)
   bool fill_with_smoothness = true;  // the rest of the n from the paper's selector (Eq. 1), away from the
@@ -56,6 +60,9 @@ struct StructureKeypointConfig {
     v("suppression", suppression, {0, 100});
     v("height", height, {-10, 10});
     v("local_ground", local_ground);
+    v("local_ground_reach", local_ground_reach, {0, 100});
+    v("local_ground_cell", local_ground_cell, {0.05, 20});
+    v("local_ground_band", local_ground_band, {0.01, 10});
     v("azimuth_sectors", azimuth_sectors, {1, 3600});
     v("fill_with_smoothness", fill_with_smoothness);
   }

@@ -45,31 +45,19 @@ StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig
   const StructureKeypointConfig& s = cfg.structure;
   StructureCentres out;
   const Grid2 ground_grid(float(s.ground_cell), float(cfg.max_range));
-  std::vector<Eigen::Vector3f> low;
   out.ground = fit_ground_plane(cloud, ground_grid, float(s.ground_inlier), float(cfg.min_range),
-                                float(cfg.max_range), &low);
+                                float(cfg.max_range));
   const Eigen::Vector3f gp = out.ground;
   auto ground_z = [&](float x, float y) { return gp.x() * x + gp.y() * y + gp.z(); };
-  // The key-point's height reference (step 5). The plane, or with local_ground the median of the lowest
-  // points of the 3 x 3 ground cells around it that lie within 2 x ground_inlier of the plane (ground, not
-  // car roofs): a crowned road or a verge tilts one plane differently from scan to scan, and the key-points
-  // at a fixed height above it carry that tilt into the pose's roll.
+  // The key-point's height reference (step 5). The plane, or with local_ground the local ground from the
+  // scan's ground heights (matcher/ground.hpp: 1 m cells' medians of the points near the plane, their median
+  // offset from it within local_ground_reach cells): a crowned road or a verge tilts one plane differently
+  // from scan to scan, and key-points at a fixed height above it carry that tilt.
+  GroundHeights heights;
+  if (s.local_ground)
+    heights = ground_heights(cloud, gp, float(s.local_ground_cell), float(s.local_ground_band), float(cfg.max_range), 3);
   auto reference_z = [&](float x, float y) {
-    const float plane = ground_z(x, y);
-    if (!s.local_ground) return plane;
-    float zs[9];
-    int k = 0;
-    const int ci = ground_grid.ix(x), cj = ground_grid.ix(y);
-    for (int j = cj - 1; j <= cj + 1; ++j)
-      for (int i = ci - 1; i <= ci + 1; ++i) {
-        if (i < 0 || j < 0 || i >= ground_grid.n || j >= ground_grid.n) continue;
-        const Eigen::Vector3f& q = low[std::size_t(j * ground_grid.n + i)];
-        if (std::isfinite(q.z()) && std::abs(q.z() - ground_z(q.x(), q.y())) < 2 * float(s.ground_inlier))
-          zs[k++] = q.z() - ground_z(q.x(), q.y());  // the ground's offset from the plane there
-      }
-    if (k == 0) return plane;
-    std::nth_element(zs, zs + k / 2, zs + k);
-    return plane + zs[k / 2];
+    return s.local_ground ? heights.local_ground(x, y, gp, s.local_ground_reach) : ground_z(x, y);
   };
 
   // Column statistics of the off-ground points a fine cell.

@@ -131,3 +131,32 @@ TEST(AlignGround, KeepsThePoseWithoutOverlapOrWhenTheGroundDisagrees) {
   g = align_ground(ha, GroundHeights{}, T_true, cfg);
   EXPECT_FALSE(g.applied);
 }
+
+// The local ground at a spot (the structure key-points' height reference with keypoints.structure.local_ground):
+// the road's from two viewpoints 9 m apart on a crowned road, where the scans' planes are off by the crown.
+TEST(GroundHeights, LocalGroundIsTheSameSpotFromTwoViewpoints) {
+  const Pose T_w_a = sensor_pose(0, 1, 0, 0.3, -0.2), T_w_b = sensor_pose(9, -0.5, 6, -0.4, 0.5);
+  const GroundAlignConfig cfg;
+  double worst_local = 0, worst_plane = 0;
+  for (const Eigen::Vector2d spot : {Eigen::Vector2d(10, 8.3), Eigen::Vector2d(5, -8.3), Eigen::Vector2d(20, 0.2)}) {
+    double local[2], plane[2];
+    int s = 0;
+    for (const Pose& T_w_s : {T_w_a, T_w_b}) {
+      const PointCloud scan = crowned_street(T_w_s, unsigned(s + 1));
+      const Eigen::Vector3f p = fit_ground_plane(scan, Grid2(2.f, 40.f), 0.25f, 0.f, 40.f);
+      const GroundHeights h = ground_heights(scan, p, 1.f, 0.2f, 40.f, 3);
+      // The spot in the sensor frame (its z on the road does not matter: only x, y are looked up).
+      const Eigen::Vector3d q = T_w_s.inverse() * Eigen::Vector3d(spot.x(), spot.y(), road_z(spot.x(), spot.y()));
+      const auto world_z = [&](float z) { return (T_w_s * Eigen::Vector3d(q.x(), q.y(), z)).z(); };
+      local[s] = world_z(h.local_ground(float(q.x()), float(q.y()), p, 1));
+      plane[s] = world_z(p.x() * float(q.x()) + p.y() * float(q.y()) + p.z());
+      worst_local = std::max(worst_local, std::abs(local[s] - road_z(spot.x(), spot.y())));
+      worst_plane = std::max(worst_plane, std::abs(plane[s] - road_z(spot.x(), spot.y())));
+      ++s;
+    }
+    EXPECT_LT(std::abs(local[0] - local[1]), 0.03);
+  }
+  std::printf("local ground within %.3f m of the road; the planes up to %.3f m off there\n", worst_local, worst_plane);
+  EXPECT_LT(worst_local, 0.04);
+  EXPECT_GT(worst_plane, 0.08);  // what the local ground is for
+}
