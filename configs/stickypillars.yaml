@@ -26,3 +26,5 @@ stickypillars:
       iterations: 100
     pose:
       estimator: ransac_then_consensus  # RANSAC over the mutual matches; the consensus (matcher/consensus.hpp) where it refuses
+      ground:
+        enabled: false      # the pose's ground step: the map sets roll, pitch and z after the front-end anyway

@@ -47,9 +47,13 @@ struct StickyPillarsFrontEndConfig {
   //   consensus everywhere: 0.12 / 0.35 / 0.34 %
   //   ransac then consensus: 0.11 / 0.36 / 0.34 %
   //   ransac alone: 0.10 / 0.35 / 45.6 % (lost)
+  // And without the pose's ground step (pose.ground, matcher/ground.hpp): the scan-to-map refinement sets
+  // roll, pitch and z after the front-end anyway. Measured with it on 21 / 22 (delta 1-10) and the real
+  // drives 81 / 82: t_rel the same within 0.01 %, the largest steps within 1 cm; it costs ~2.4 ms a scan.
   MatcherConfig matcher = [] {
     MatcherConfig m;
     m.pose.estimator = "ransac_then_consensus";
+    m.pose.ground.enabled = false;
     return m;
   }();
 
