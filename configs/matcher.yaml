@@ -33,6 +33,7 @@ keypoints:                   # selection by the smoothness term c (paper Eq. 1) 
     local_ground_reach: 3    # cells a side of that median (7 x 7 m)
     local_ground_cell: 1.0   # m
     local_ground_band: 0.2   # m about the plane: ground points
+    local_ground_min_points: 3  # a cell's ground points for a height
     azimuth_sectors: 16      # more modes than count: a quota of count / sectors from each sector first
     fill_with_smoothness: true  # the rest of count from the paper's selector, away from the structures
 

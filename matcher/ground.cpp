@@ -33,7 +33,7 @@ Eigen::Vector3f fit_ground_plane(const PointCloud& cloud, const Grid2& g, float 
     Eigen::Vector3d b = Eigen::Vector3d::Zero();
     int used = 0;
     for (const auto& v : cells) {
-      if (std::abs(v.z() - (plane.x() * v.x() + plane.y() * v.y() + plane.z())) > tol) continue;
+      if (std::abs(v.z() - plane_z(plane, v.x(), v.y())) > tol) continue;
       const Eigen::Vector3d q(v.x(), v.y(), 1.0);
       A += q * q.transpose(), b += q * double(v.z()), ++used;
     }
@@ -63,7 +63,7 @@ GroundHeights ground_heights(const PointCloud& cloud, const Eigen::Vector3f& pla
   const float r1 = max_range * max_range;
   for (const auto& p : cloud) {
     if (!std::isfinite(p.z) || p.x * p.x + p.y * p.y > r1) continue;
-    if (std::abs(p.z - (plane.x() * p.x + plane.y() * p.y + plane.z())) > band) continue;
+    if (std::abs(p.z - plane_z(plane, p.x, p.y)) > band) continue;
     const int c = out.grid.at(p.x, p.y);
     if (c < 0) continue;
     cell_of.push_back(c), zs.push_back(p.z), ++start[std::size_t(c) + 1];
@@ -84,7 +84,7 @@ GroundHeights ground_heights(const PointCloud& cloud, const Eigen::Vector3f& pla
 }
 
 float GroundHeights::local_ground(float x, float y, const Eigen::Vector3f& plane, int reach) const {
-  const float at = plane.x() * x + plane.y() * y + plane.z();
+  const float at = plane_z(plane, x, y);
   if (empty()) return at;
   std::vector<float> offsets;
   const int ci = grid.ix(x), cj = grid.ix(y);
@@ -92,7 +92,7 @@ float GroundHeights::local_ground(float x, float y, const Eigen::Vector3f& plane
     for (int i = ci - reach; i <= ci + reach; ++i) {
       if (i < 0 || j < 0 || i >= grid.n || j >= grid.n) continue;
       const float h = z[std::size_t(j * grid.n + i)];
-      if (std::isfinite(h)) offsets.push_back(h - (plane.x() * grid.centre(i) + plane.y() * grid.centre(j) + plane.z()));
+      if (std::isfinite(h)) offsets.push_back(h - plane_z(plane, grid.centre(i), grid.centre(j)));
     }
   if (offsets.empty()) return at;
   std::nth_element(offsets.begin(), offsets.begin() + long(offsets.size() / 2), offsets.end());

@@ -38,6 +38,9 @@ struct Grid2 {
   std::size_t size() const { return std::size_t(n) * std::size_t(n); }
 };
 
+// The plane z = g0 x + g1 y + g2 at (x, y).
+inline float plane_z(const Eigen::Vector3f& g, float x, float y) { return g.x() * x + g.y() * y + g.z(); }
+
 // z = g0 x + g1 y + g2 through the lowest point of each cell of g (points at min_range-max_range in x-y),
 // refitted twice on the cells within `inlier` of it (the first round 2 x inlier): cars and walls fill whole
 // cells and have no ground in them. Level through the origin when fewer than 3 cells have points.

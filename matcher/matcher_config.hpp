@@ -42,6 +42,7 @@ struct StructureKeypointConfig {
   int local_ground_reach = 3;    // cells a side (7 x 7 m)
   double local_ground_cell = 1.0;   // m
   double local_ground_band = 0.2;   // m about the plane: ground points
+  int local_ground_min_points = 3;  // a cell's ground points for a height (as pose.ground.min_points)
   int azimuth_sectors = 16;      // when more modes than n: first up to n / sectors from each sector, so that
                                  // a near cluttered side does not take all n (strongest support first)
   bool fill_with_smoothness = true;  // the rest of the n from the paper's selector (Eq. 1), away from the
@@ -63,6 +64,7 @@ struct StructureKeypointConfig {
     v("local_ground_reach", local_ground_reach, {0, 100});
     v("local_ground_cell", local_ground_cell, {0.05, 20});
     v("local_ground_band", local_ground_band, {0.01, 10});
+    v("local_ground_min_points", local_ground_min_points, {1, 100000});
     v("azimuth_sectors", azimuth_sectors, {1, 3600});
     v("fill_with_smoothness", fill_with_smoothness);
   }

@@ -48,16 +48,16 @@ StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig
   out.ground = fit_ground_plane(cloud, ground_grid, float(s.ground_inlier), float(cfg.min_range),
                                 float(cfg.max_range));
   const Eigen::Vector3f gp = out.ground;
-  auto ground_z = [&](float x, float y) { return gp.x() * x + gp.y() * y + gp.z(); };
   // The key-point's height reference (step 5). The plane, or with local_ground the local ground from the
   // scan's ground heights (matcher/ground.hpp: 1 m cells' medians of the points near the plane, their median
   // offset from it within local_ground_reach cells): a crowned road or a verge tilts one plane differently
   // from scan to scan, and key-points at a fixed height above it carry that tilt.
   GroundHeights heights;
   if (s.local_ground)
-    heights = ground_heights(cloud, gp, float(s.local_ground_cell), float(s.local_ground_band), float(cfg.max_range), 3);
+    heights = ground_heights(cloud, gp, float(s.local_ground_cell), float(s.local_ground_band), float(cfg.max_range),
+                             s.local_ground_min_points);
   auto reference_z = [&](float x, float y) {
-    return s.local_ground ? heights.local_ground(x, y, gp, s.local_ground_reach) : ground_z(x, y);
+    return s.local_ground ? heights.local_ground(x, y, gp, s.local_ground_reach) : plane_z(gp, x, y);
   };
 
   // Column statistics of the off-ground points a fine cell.
@@ -69,7 +69,7 @@ StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig
   for (const auto& p : cloud) {
     const float r2 = p.x * p.x + p.y * p.y;
     if (!(r2 >= r0 && r2 <= r1) || !std::isfinite(p.z)) continue;
-    if (p.z < ground_z(p.x, p.y) + float(s.ground_clearance)) continue;
+    if (p.z < plane_z(gp, p.x, p.y) + float(s.ground_clearance)) continue;
     const int c = g.at(p.x, p.y);
     if (c < 0) continue;
     const std::size_t k = std::size_t(c);
