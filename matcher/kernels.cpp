@@ -47,47 +47,112 @@ SP_BODY void exp_body(float* x, int n) {
   for (int i = 0; i < n; ++i) x[i] = fast_exp(x[i]);
 }
 
+// 2^x for x in [-126, 126] (clamped below, not above: callers bound x): 2^k * p(f), f = x - round(x) in
+// [-0.5, 0.5], p a degree-5 minimax polynomial of 2^f (relative error 1.9e-7 in float, about 2 ulp). The
+// rounding's magic number leaves k + 127 in the float's low bits, which the shift moves into the exponent.
+__attribute__((always_inline)) inline float fast_exp2(float x) {
+  constexpr float kRound = 12582912.f + 127.f;  // 1.5 * 2^23: rounds to an integer; 127: the exponent's bias
+  x = x < -126.f ? -126.f : x;
+  const float t = x + kRound;
+  const float f = x - (t - kRound);
+  float p = 1.326473313383758e-3f;
+  p = p * f + 9.671513922512531e-3f;
+  p = p * f + 5.550733581185341e-2f;
+  p = p * f + 2.402224242687225e-1f;
+  p = p * f + 6.931470036506653e-1f;
+  p = p * f + 1.f;
+  return p * std::bit_cast<float>(std::bit_cast<std::int32_t>(t) << 23);
+}
+
+// A bound of the base-2 logits below which the softmax needs no maximum: with |logit| <= 60 the
+// exponentials lie in 2^-60 ... 2^60 and their sums over any m < 2^60 stay normal floats, as precise as
+// after subtracting the maximum.
+constexpr float kNoMaxBound = 60.f;
+
 // Passes over the keys a query: logits and their maximum, exp and sum, then one weighted sum a channel.
+// The logits are in base 2 (q scaled by scale * log2 e), so that the exponentials are fast_exp2. Where
+// |q_i| * max_j |k_j| (Cauchy-Schwarz) bounds every logit by kNoMaxBound, the maximum's pass is skipped:
+// for D == 4 the logits, exponentials and value sums are then one pass.
 // D > 0 fixes the head width at compile time (the inner channel loops unroll); D == 0 reads it from d.
 template <int D>
 SP_BODY void attention_body(const float* q, int q_stride, const float* kt, const float* vt, int d, int n, int m,
                             float scale, float* out, int out_stride, float* s) {
-  constexpr int kMaxWidth = 64;  // generic path: widths up to this (checked by the dispatcher)
+  constexpr float kLog2e = 1.44269504088896341f;
   const int w = D > 0 ? D : d;
+  float key_norm2 = 0.f;  // max_j |k_j|^2
+  for (int j = 0; j < m; ++j) {
+    float k2 = 0.f;
+    for (int c = 0; c < w; ++c) k2 += kt[std::ptrdiff_t(c) * m + j] * kt[std::ptrdiff_t(c) * m + j];
+    key_norm2 = k2 > key_norm2 ? k2 : key_norm2;
+  }
   for (int i = 0; i < n; ++i) {
     const float* qi = q + std::ptrdiff_t(i) * q_stride;
-    float qs[kMaxWidth];
-    for (int c = 0; c < w; ++c) qs[c] = qi[c] * scale;
-    float mx = -3.4e38f;
-#pragma omp simd reduction(max : mx)
-    for (int j = 0; j < m; ++j) {
-      float acc = 0.f;
-      for (int c = 0; c < w; ++c) acc += qs[c] * kt[std::ptrdiff_t(c) * m + j];
-      s[j] = acc;
-      mx = acc > mx ? acc : mx;
+    float qs[kMaxHeadWidth];  // the loader refuses wider heads (ModelDims::from_metadata)
+    float q_norm2 = 0.f;
+    for (int c = 0; c < w; ++c) {
+      qs[c] = qi[c] * scale * kLog2e;
+      q_norm2 += qs[c] * qs[c];
     }
-    // softmax over the keys (max subtracted: exp never overflows)
+    const bool bounded = q_norm2 * key_norm2 <= kNoMaxBound * kNoMaxBound;
     float* o = out + std::ptrdiff_t(i) * out_stride;
     if constexpr (D == 4) {
       // exp, its sum and the four value sums in one pass (the common head width D' / h = 32 / 8)
+      const float *k0 = kt, *k1 = kt + m, *k2 = kt + 2 * std::ptrdiff_t(m), *k3 = kt + 3 * std::ptrdiff_t(m);
       const float *v0 = vt, *v1 = vt + m, *v2 = vt + 2 * std::ptrdiff_t(m), *v3 = vt + 3 * std::ptrdiff_t(m);
       float sum = 0.f, a0 = 0.f, a1 = 0.f, a2 = 0.f, a3 = 0.f;
+      if (bounded) {
 #pragma omp simd reduction(+ : sum, a0, a1, a2, a3)
-      for (int j = 0; j < m; ++j) {
-        const float e = fast_exp(s[j] - mx);
-        sum += e;
-        a0 += e * v0[j];
-        a1 += e * v1[j];
-        a2 += e * v2[j];
-        a3 += e * v3[j];
+        for (int j = 0; j < m; ++j) {
+          const float e = fast_exp2(qs[0] * k0[j] + qs[1] * k1[j] + qs[2] * k2[j] + qs[3] * k3[j]);
+          sum += e;
+          a0 += e * v0[j];
+          a1 += e * v1[j];
+          a2 += e * v2[j];
+          a3 += e * v3[j];
+        }
+      } else {
+        float mx = -3.4e38f;
+#pragma omp simd reduction(max : mx)
+        for (int j = 0; j < m; ++j) {
+          const float acc = qs[0] * k0[j] + qs[1] * k1[j] + qs[2] * k2[j] + qs[3] * k3[j];
+          s[j] = acc;
+          mx = acc > mx ? acc : mx;
+        }
+#pragma omp simd reduction(+ : sum, a0, a1, a2, a3)
+        for (int j = 0; j < m; ++j) {
+          const float e = fast_exp2(s[j] - mx);
+          sum += e;
+          a0 += e * v0[j];
+          a1 += e * v1[j];
+          a2 += e * v2[j];
+          a3 += e * v3[j];
+        }
       }
       const float inv = 1.f / sum;
       o[0] = a0 * inv, o[1] = a1 * inv, o[2] = a2 * inv, o[3] = a3 * inv;
     } else {
+      float mx = 0.f;  // no maximum needed within the bound
+      if (bounded) {
+#pragma omp simd
+        for (int j = 0; j < m; ++j) {
+          float acc = 0.f;
+          for (int c = 0; c < w; ++c) acc += qs[c] * kt[std::ptrdiff_t(c) * m + j];
+          s[j] = acc;
+        }
+      } else {
+        mx = -3.4e38f;
+#pragma omp simd reduction(max : mx)
+        for (int j = 0; j < m; ++j) {
+          float acc = 0.f;
+          for (int c = 0; c < w; ++c) acc += qs[c] * kt[std::ptrdiff_t(c) * m + j];
+          s[j] = acc;
+          mx = acc > mx ? acc : mx;
+        }
+      }
       float sum = 0.f;
 #pragma omp simd reduction(+ : sum)
       for (int j = 0; j < m; ++j) {
-        const float e = fast_exp(s[j] - mx);
+        const float e = fast_exp2(s[j] - mx);
         s[j] = e;
         sum += e;
       }

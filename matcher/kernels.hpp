@@ -7,6 +7,8 @@ namespace sp::kernels {
 // One attention head (paper Eq. 7, per-head scaling as in SuperGlue) for n queries over m keys, head
 // width d. q: column i at q + i * q_stride (d contiguous values); kt, vt: the head's d channels, channel c
 // at kt + c * m (all m nodes contiguous); out: column i at out + i * out_stride. scratch: m floats.
+// d <= kMaxHeadWidth.
+inline constexpr int kMaxHeadWidth = 64;
 void attention_head(const float* q, int q_stride, const float* kt, const float* vt, int d, int n, int m,
                     float scale, float* out, int out_stride, float* scratch);
 

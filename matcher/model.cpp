@@ -99,6 +99,9 @@ ModelDims ModelDims::from_metadata(const SafeTensors& st) {
   if (d.pointnet_pillars && d.feature_dim > kernels::kLinearMaxRows)
     throw Error("weights: a PointNet pillar encoder of " + std::to_string(d.feature_dim) + " channels (at most " +
                 std::to_string(kernels::kLinearMaxRows) + ")");
+  if (d.head_dim() > kernels::kMaxHeadWidth)
+    throw Error("weights: heads of " + std::to_string(d.head_dim()) + " channels (feature_dim / heads; at most " +
+                std::to_string(kernels::kMaxHeadWidth) + ")");
   if (d.position_scale <= 0 || d.bn_eps < 0) throw Error("weights: position_scale must be > 0 and bn_eps >= 0");
   for (int w : d.positional_widths)
     if (w < 1) throw Error("weights: positional_widths must be positive");

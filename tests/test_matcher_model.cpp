@@ -3,12 +3,14 @@
 // rejections (truncated file, wrong shape, missing tensor) naming what is wrong.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
 
 #include "common/error.hpp"
+#include "matcher/kernels.hpp"
 #include "matcher/model.hpp"
 #include "matcher/sinkhorn.hpp"
 #include "matcher/stickypillars.hpp"
@@ -166,6 +168,48 @@ TEST(MatcherModel, HeadsSplitAsSpecified) {
   }
 }
 
+// The fused attention head against softmax in double with the maximum subtracted, for logits within the
+// bound that skips the maximum's pass (|q| |k| small) and far beyond it (up to +-2000, where exp without the
+// maximum overflows), for the fused width 4 and the generic widths.
+TEST(MatcherModel, AttentionHeadIsTheSoftmaxWithAndWithoutTheMaximumPass) {
+  std::mt19937 rng(3);
+  std::normal_distribution<float> g(0.f, 1.f);
+  for (const int d : {4, 8, 3}) {
+    for (const float magnitude : {0.5f, 30.f}) {
+      const int n = 5, m = 37;
+      std::vector<float> q(std::size_t(n * d)), kt(std::size_t(m * d)), vt(std::size_t(m * d));
+      for (float& v : q) v = g(rng) * magnitude;
+      for (float& v : kt) v = g(rng) * magnitude;
+      for (float& v : vt) v = g(rng);
+      const float scale = 1.f / std::sqrt(float(d));
+      std::vector<float> out(std::size_t(n * d)), scratch(static_cast<std::size_t>(m));
+      kernels::attention_head(q.data(), d, kt.data(), vt.data(), d, n, m, scale, out.data(), d, scratch.data());
+      double max_logit = 0;
+      for (int i = 0; i < n; ++i) {
+        std::vector<double> logit(static_cast<std::size_t>(m));
+        for (int j = 0; j < m; ++j) {
+          double acc = 0;
+          for (int c = 0; c < d; ++c) acc += double(q[std::size_t(i * d + c)]) * kt[std::size_t(c * m + j)];
+          logit[std::size_t(j)] = acc * scale;
+          max_logit = std::max(max_logit, std::abs(acc * scale));
+        }
+        const double mx = *std::max_element(logit.begin(), logit.end());
+        double sum = 0;
+        for (double& l : logit) sum += (l = std::exp(l - mx));
+        for (int c = 0; c < d; ++c) {
+          double ref = 0;
+          for (int j = 0; j < m; ++j) ref += logit[std::size_t(j)] / sum * vt[std::size_t(c * m + j)];
+          const float got = out[std::size_t(i * d + c)];
+          ASSERT_TRUE(std::isfinite(got)) << "d " << d << ", query " << i;
+          EXPECT_NEAR(got, ref, 2e-5 * std::max(1.0, std::abs(ref))) << "d " << d << ", magnitude " << magnitude;
+        }
+      }
+      if (magnitude > 1.f) EXPECT_GT(max_logit, 500.0) << "the large case must leave the bound";
+      else EXPECT_LT(max_logit, 10.0);
+    }
+  }
+}
+
 TEST(MatcherModel, PermutingOneScanPermutesP) {
   const ModelDims d = small_dims();
   const StickyPillarsNet net(random_model(d, 6));
@@ -280,6 +324,10 @@ TEST(MatcherWeights, RoundTripAndRejections) {
   meta.metadata.erase("heads");
   write_safetensors(missing_path, meta);
   expect_error_naming(missing_path, "heads");
+  meta.metadata["heads"] = "1";  // heads of 16 channels load; wider than the kernel's limit are refused
+  meta.metadata["feature_dim"] = std::to_string(2 * kernels::kMaxHeadWidth);
+  write_safetensors(missing_path, meta);
+  expect_error_naming(missing_path, "heads of 128 channels");
   expect_error_naming((dir / "absent.safetensors").string(), "absent.safetensors");
 
   // a dtype other than F32 (hand-written file: our writer only writes F32)
