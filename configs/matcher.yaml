@@ -72,15 +72,17 @@ pose:                        # weighted Kabsch inside a robust estimator (beyond
     enabled: true
     cell: 1.0                # m; a ground height is the median z of a cell's ground points
     max_range: 40.0          # m
-    plane_cell: 2.0          # m; the scan's plane through the lowest point of cells this size
+    surface: lowest          # a cell's ground points: within band above its lowest surface (lowest), or of the scan's plane (plane)
+    plane_cell: 2.0          # m; surface plane: the scan's plane through the lowest point of cells this size
     plane_inlier: 0.25       # m; its refit band
-    band: 0.2                # m about the plane: ground points
+    band: 0.2                # m: ground points
     min_points: 3            # a cell's, for a height
-    inlier: 0.1              # m about the residuals' median: cells that are one surface in both scans
-    iterations: 3
+    inlier: 0.1              # m about the residuals' median in the last round: cells that are one surface in both scans
+    initial_inlier: 1.0      # m, the first round's band, narrowing to inlier (a pose a few degrees off)
+    iterations: 4
     min_cells: 30            # fewer overlapped cells: the key-point pose is kept
-    max_correction_deg: 2.0  # larger roll / pitch corrections are refused (not the same ground)
-    max_correction_z: 0.5    # m
+    max_correction_deg: 5.0  # larger roll / pitch corrections are refused (not the same ground)
+    max_correction_z: 2.0    # m
 
 svg:                         # sp_match --svg
   correct_distance: 0.5      # m; green (correct) / red (wrong) under --gt-pose

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>  // LDLT of the fits
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace sp {
@@ -45,6 +46,7 @@ Eigen::Vector3f fit_ground_plane(const PointCloud& cloud, const Grid2& g, float 
 
 GroundHeights ground_heights(const PointCloud& cloud, const GroundAlignConfig& cfg) {
   const float range = float(cfg.max_range);
+  if (cfg.surface == "lowest") return lowest_surface_heights(cloud, float(cfg.cell), float(cfg.band), range, cfg.min_points);
   const Eigen::Vector3f plane =
       fit_ground_plane(cloud, Grid2(float(cfg.plane_cell), range), float(cfg.plane_inlier), 0.f, range);
   return ground_heights(cloud, plane, float(cfg.cell), float(cfg.band), range, cfg.min_points);
@@ -83,6 +85,45 @@ GroundHeights ground_heights(const PointCloud& cloud, const Eigen::Vector3f& pla
   return out;
 }
 
+GroundHeights lowest_surface_heights(const PointCloud& cloud, float cell, float band, float max_range,
+                                     int min_points) {
+  GroundHeights out;
+  out.grid = Grid2(cell, max_range);
+  const std::size_t nc = out.grid.size();
+  // Every point a cell by a counting sort; then per cell the floor (second-lowest z: one stray point below
+  // the ground is common, two rarely) and the median of the points within `band` above it.
+  std::vector<int> cell_of(cloud.size(), -1);
+  std::vector<int> start(nc + 1, 0);
+  const float r1 = max_range * max_range;
+  for (std::size_t k = 0; k < cloud.size(); ++k) {
+    const auto& p = cloud[k];
+    if (!std::isfinite(p.z) || p.x * p.x + p.y * p.y > r1) continue;
+    const int c = out.grid.at(p.x, p.y);
+    if (c < 0) continue;
+    cell_of[k] = c, ++start[std::size_t(c) + 1];
+  }
+  for (std::size_t c = 0; c < nc; ++c) start[c + 1] += start[c];
+  std::vector<float> zs(static_cast<std::size_t>(start[nc]));
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (std::size_t k = 0; k < cloud.size(); ++k)
+    if (cell_of[k] >= 0) zs[std::size_t(fill[std::size_t(cell_of[k])]++)] = cloud[k].z;
+  out.z.assign(nc, std::numeric_limits<float>::quiet_NaN());
+  const int floor_rank = min_points > 1 ? 1 : 0;
+  for (std::size_t c = 0; c < nc; ++c) {
+    const int n = start[c + 1] - start[c];
+    if (n < min_points) continue;
+    float* first = zs.data() + start[c];
+    std::nth_element(first, first + floor_rank, first + n);
+    const float top = first[floor_rank] + band;
+    float* end = std::partition(first, first + n, [top](float z) { return z <= top; });
+    const int m = int(end - first);
+    if (m < min_points) continue;
+    std::nth_element(first, first + m / 2, end);
+    out.z[c] = first[m / 2];
+  }
+  return out;
+}
+
 float GroundHeights::local_ground(float x, float y, const Eigen::Vector3f& plane, int reach) const {
   const float at = plane_z(plane, x, y);
   if (empty()) return at;
@@ -114,7 +155,10 @@ GroundAlignment align_ground(const GroundHeights& a, const GroundHeights& b, con
   Pose T = T_a_b;
   std::vector<Eigen::Vector3d> res;  // x, y in A, residual
   std::vector<double> rs;
+  const double first_band = std::max(cfg.initial_inlier, cfg.inlier);
   for (int it = 0; it < cfg.iterations; ++it) {
+    const double band = cfg.iterations > 1 ? first_band * std::pow(cfg.inlier / first_band, double(it) / (cfg.iterations - 1))
+                                           : cfg.inlier;
     res.clear(), rs.clear();
     for (const Eigen::Vector3d& p : pb) {
       const Eigen::Vector3d q = T * p;
@@ -130,7 +174,7 @@ GroundAlignment align_ground(const GroundHeights& a, const GroundHeights& b, con
     Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
     int used = 0;
     for (const Eigen::Vector3d& r : res) {
-      if (std::abs(r.z() - median) > cfg.inlier) continue;
+      if (std::abs(r.z() - median) > band) continue;
       const Eigen::Vector3d row(r.y(), -r.x(), 1.0);  // dz = w_x y - w_y x + t_z
       A += row * row.transpose(), rhs += row * r.z(), ++used;
     }

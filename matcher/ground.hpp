@@ -63,6 +63,11 @@ GroundHeights ground_heights(const PointCloud& cloud, const GroundAlignConfig& c
 GroundHeights ground_heights(const PointCloud& cloud, const Eigen::Vector3f& plane, float cell, float band,
                              float max_range, int min_points);
 
+// Plane-free heights (GroundAlignConfig::surface "lowest"): per cell the median z of the points within `band`
+// above its second-lowest point; NaN where fewer than min_points.
+GroundHeights lowest_surface_heights(const PointCloud& cloud, float cell, float band, float max_range,
+                                     int min_points);
+
 struct GroundAlignment {
   Pose T_a_b = Pose::Identity();  // the input pose when not applied
   bool applied = false;
@@ -73,7 +78,8 @@ struct GroundAlignment {
 
 // The pose's roll, pitch and z from the ground: B's cell heights under T_a_b against A's at the same x-y,
 // residual r = z_a - z_b' fitted as r = w_x y - w_y x + t_z (rotation (w_x, w_y, 0) about A's origin, then
-// t_z), cfg.iterations rounds on the residuals within cfg.inlier of their median. x, y and yaw stay the key-points'.
+// t_z), cfg.iterations rounds on the residuals within a band of their median (cfg.initial_inlier narrowing
+// to cfg.inlier). x, y and yaw stay the key-points'.
 // Not applied (the input pose returned) with fewer than cfg.min_cells overlapped cells, or a correction larger
 // than cfg.max_correction_deg / cfg.max_correction_z (then the ground is not one surface: a ramp, a bridge).
 GroundAlignment align_ground(const GroundHeights& a, const GroundHeights& b, const Pose& T_a_b,

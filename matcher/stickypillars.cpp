@@ -139,6 +139,8 @@ void validate_pose_config(const PoseConfig& cfg) {
   const std::string& e = cfg.estimator;
   if (e != "consensus" && e != "ransac" && e != "ransac_then_consensus")
     throw Error("pose.estimator: '" + e + "' is not an estimator (expected consensus, ransac or ransac_then_consensus)");
+  const std::string& g = cfg.ground.surface;
+  if (g != "plane" && g != "lowest") throw Error("pose.ground.surface: '" + g + "' is not a surface (expected plane or lowest)");
 }
 
 std::string default_weights_path() {

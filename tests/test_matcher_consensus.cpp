@@ -74,7 +74,9 @@ TEST(MatcherConsensus, CandidatesAreEachKeypointsBestPartnersFromBothSides) {
   const std::set<std::pair<int, int>> want{{0, 0}, {1, 1}, {1, 2}, {2, 3}};
   EXPECT_EQ(got, want);
   for (const Match& m : one)
-    if (m.a == 0 && m.b == 0) EXPECT_NEAR(m.confidence, std::exp(-0.1f), 1e-6);
+    if (m.a == 0 && m.b == 0) {
+      EXPECT_NEAR(m.confidence, std::exp(-0.1f), 1e-6);
+    }
   // Two a side: every row's two best and every column's two best, no duplicates.
   const std::vector<Match> two = candidate_matches(log_p, 2);
   std::set<std::pair<int, int>> got2;

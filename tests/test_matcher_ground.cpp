@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -33,6 +34,27 @@ PointCloud crowned_street(const Pose& T_w_s, unsigned seed) {
   for (int k = 0; k < 20000; ++k) {  // wall
     const double x = at.x() + 40 * u(rng), z = road_z(x, 9) + 2 + 2 * u(rng);
     const Eigen::Vector3d p = T_s_w * Eigen::Vector3d(x, 9, z);
+    if (p.head<2>().norm() < 40) c.push_back({float(p.x()), float(p.y()), float(p.z()), 0.f});
+  }
+  return c;
+}
+
+// A road on an embankment: level across |y| < 6 (rising 1 % along x), down a 2.5 m bank to the terrain at
+// |y| > 9; random points over 80 m x 80 m about the sensor.
+double embankment_z(double x, double y) {
+  const double bank = std::clamp((std::abs(y) - 6) / 3, 0.0, 1.0);
+  return 0.01 * x - 2.5 * bank;
+}
+
+PointCloud embankment(const Pose& T_w_s, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Eigen::Vector3d at = T_w_s.translation();
+  const Pose T_s_w = T_w_s.inverse();
+  PointCloud c;
+  for (int k = 0; k < 120000; ++k) {
+    const double x = at.x() + 40 * u(rng), y = 40 * u(rng);
+    const Eigen::Vector3d p = T_s_w * Eigen::Vector3d(x, y, embankment_z(x, y));
     if (p.head<2>().norm() < 40) c.push_back({float(p.x()), float(p.y()), float(p.z()), 0.f});
   }
   return c;
@@ -117,13 +139,13 @@ TEST(AlignGround, KeepsThePoseWithoutOverlapOrWhenTheGroundDisagrees) {
   EXPECT_EQ(g.cells, 0);
   EXPECT_TRUE(g.T_a_b.isApprox(far));
 
-  Pose tilted = T_true;  // 4 deg of roll: above max_correction_deg (2)
-  tilted.linear() = Eigen::AngleAxisd(4 * kDeg, Eigen::Vector3d::UnitX()).toRotationMatrix() * T_true.linear();
+  Pose tilted = T_true;  // 7 deg of roll: above max_correction_deg (5)
+  tilted.linear() = Eigen::AngleAxisd(7 * kDeg, Eigen::Vector3d::UnitX()).toRotationMatrix() * T_true.linear();
   g = align_ground(ha, hb, tilted, cfg);
   EXPECT_FALSE(g.applied);
   EXPECT_TRUE(g.T_a_b.isApprox(tilted));
   GroundAlignConfig wide = cfg;  // allowed a larger correction, the same rounds bring it back
-  wide.max_correction_deg = 10, wide.inlier = 1.0, wide.iterations = 5;
+  wide.max_correction_deg = 10, wide.initial_inlier = 3.0, wide.iterations = 6;
   g = align_ground(ha, hb, tilted, wide);
   EXPECT_TRUE(g.applied);
   EXPECT_LT(angle_deg(g.T_a_b, T_true), 0.05);
@@ -138,7 +160,7 @@ TEST(GroundHeights, LocalGroundIsTheSameSpotFromTwoViewpoints) {
   const Pose T_w_a = sensor_pose(0, 1, 0, 0.3, -0.2), T_w_b = sensor_pose(9, -0.5, 6, -0.4, 0.5);
   const GroundAlignConfig cfg;
   double worst_local = 0, worst_plane = 0;
-  for (const Eigen::Vector2d spot : {Eigen::Vector2d(10, 8.3), Eigen::Vector2d(5, -8.3), Eigen::Vector2d(20, 0.2)}) {
+  for (const Eigen::Vector2d& spot : {Eigen::Vector2d(10, 8.3), Eigen::Vector2d(5, -8.3), Eigen::Vector2d(20, 0.2)}) {
     double local[2], plane[2];
     int s = 0;
     for (const Pose& T_w_s : {T_w_a, T_w_b}) {
@@ -159,4 +181,57 @@ TEST(GroundHeights, LocalGroundIsTheSameSpotFromTwoViewpoints) {
   std::printf("local ground within %.3f m of the road; the planes up to %.3f m off there\n", worst_local, worst_plane);
   EXPECT_LT(worst_local, 0.04);
   EXPECT_GT(worst_plane, 0.08);  // what the local ground is for
+}
+
+// Plane-free heights (surface "lowest", the default): every cell's own surface, the road on the embankment
+// and the terrain below it alike; a plane's band holds one of the two.
+TEST(GroundHeights, TheLowestSurfaceCoversAnEmbankmentAndTheTerrainBelow) {
+  const Pose T_w_s = sensor_pose(0, 0, 0, 0, 0);
+  const PointCloud scan = embankment(T_w_s, 1);
+  GroundAlignConfig cfg;
+  ASSERT_EQ(cfg.surface, "lowest");
+  const GroundHeights h = ground_heights(scan, cfg);
+  int road = 0, terrain = 0;
+  double worst = 0;
+  for (int j = 0; j < h.grid.n; ++j)
+    for (int i = 0; i < h.grid.n; ++i) {
+      const float z = h.z[std::size_t(j * h.grid.n + i)];
+      if (!std::isfinite(z)) continue;
+      const Eigen::Vector3d w = T_w_s * Eigen::Vector3d(h.grid.centre(i), h.grid.centre(j), z);
+      if (std::abs(w.y()) > 5.5 && std::abs(w.y()) < 9.5) continue;  // cells on the bank
+      worst = std::max(worst, std::abs(w.z() - embankment_z(w.x(), w.y())));
+      ++(std::abs(w.y()) < 6 ? road : terrain);
+    }
+  EXPECT_GT(road, 700);      // 80 m x 11 m
+  EXPECT_GT(terrain, 2500);  // most of the rest of the 40 m disc
+  EXPECT_LT(worst, 0.12);    // the points within 0.2 m above the cell's second-lowest: their median
+  cfg.surface = "plane";
+  const GroundHeights hp = ground_heights(scan, cfg);
+  int plane_cells = 0;
+  for (const float z : hp.z) plane_cells += std::isfinite(z) ? 1 : 0;
+  EXPECT_LT(plane_cells, terrain + road / 2) << "the plane's band holds the terrain or the road, not both";
+}
+
+// A key-point pose 3 deg and 1.4 m off in roll and z (what the structure key-points' heights above two
+// different planes gave on the held-out embankment world 22): the first round's wide band finds the ground,
+// the narrowing rounds fit it. With one narrow band and the earlier 2 deg / 0.5 m bounds it was kept.
+TEST(AlignGround, BringsBackAPoseDegreesOffOnAnEmbankment) {
+  const Pose T_w_a = sensor_pose(0, 0, 0, 0.3, -0.2), T_w_b = sensor_pose(9, 0.5, 4, -0.4, 0.5);
+  const GroundAlignConfig cfg;
+  const GroundHeights ha = ground_heights(embankment(T_w_a, 1), cfg);
+  const GroundHeights hb = ground_heights(embankment(T_w_b, 2), cfg);
+  const Pose T_true = T_w_a.inverse() * T_w_b;
+  Pose C = Pose::Identity();  // the error: the inverse of a correction of the step's form (roll about A's origin, z)
+  C.linear() = Eigen::AngleAxisd(-3 * kDeg, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  C.translation() = Eigen::Vector3d(0, 0, 1.4);
+  const Pose T_in = C.inverse() * T_true;
+  const GroundAlignment g = align_ground(ha, hb, T_in, cfg);
+  ASSERT_TRUE(g.applied) << g.cells << " cells, correction " << g.correction_deg << " deg";
+  EXPECT_LT(angle_deg(g.T_a_b, T_true), 0.05);
+  EXPECT_LT(std::abs(g.T_a_b.translation().z() - T_true.translation().z()), 0.02);
+  EXPECT_LT((g.T_a_b.translation() - T_true.translation()).head<2>().norm(), 0.05);
+
+  GroundAlignConfig narrow = cfg;
+  narrow.initial_inlier = 0, narrow.iterations = 3, narrow.max_correction_deg = 2, narrow.max_correction_z = 0.5;
+  EXPECT_FALSE(align_ground(ha, hb, T_in, narrow).applied);
 }

@@ -134,7 +134,9 @@ TEST(MatcherPillars, GridSearchEqualsBruteForce) {
     full += count == z;
     for (int o = 0; o < count; ++o)
       ASSERT_EQ(f(o * kPillarPointFeatures + 1, i), scan[std::size_t(all[std::size_t(o)].second)].y) << i << " " << o;
-    if (count < z) EXPECT_EQ(f(count * kPillarPointFeatures + 7, i), 0.f);  // padding after the last point
+    if (count < z) {
+      EXPECT_EQ(f(count * kPillarPointFeatures + 7, i), 0.f);  // padding after the last point
+    }
   }
   EXPECT_GT(full, 0);  // some pillars are full (the nearest 128 of more)
   // Non-finite key-points get empty pillars instead of undefined behaviour.
