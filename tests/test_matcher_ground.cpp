@@ -15,27 +15,33 @@ namespace {
 
 constexpr double kDeg = M_PI / 180;
 
+// `count` world points point(x, rng) at random x within 40 m of the sensor at T_w_s, seen from it: those
+// within 40 m in the sensor frame.
+template <class Point>
+void sample_world(PointCloud& c, const Pose& T_w_s, std::mt19937& rng, int count, Point point) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Pose T_s_w = T_w_s.inverse();
+  for (int k = 0; k < count; ++k) {
+    const Eigen::Vector3d p = T_s_w * point(T_w_s.translation().x() + 40 * u(rng), rng);
+    if (p.head<2>().norm() < 40) c.push_back({float(p.x()), float(p.y()), float(p.z()), 0.f});
+  }
+}
+
 // A crowned road (3 % down to both sides of y = 0) rising 1 % along x, with a wall along y = 9 (0-4 m high),
-// sampled at random (a different sampling for every scan), seen from the sensor at T_w_s: points within 40 m
-// in the sensor frame.
+// sampled at random (a different sampling for every scan).
 double road_z(double x, double y) { return -0.03 * std::abs(y) + 0.01 * x; }
 
 PointCloud crowned_street(const Pose& T_w_s, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
-  const Eigen::Vector3d at = T_w_s.translation();
-  const Pose T_s_w = T_w_s.inverse();
   PointCloud c;
-  for (int k = 0; k < 60000; ++k) {  // ground
-    const double x = at.x() + 40 * u(rng), y = 8.9 * u(rng);
-    const Eigen::Vector3d p = T_s_w * Eigen::Vector3d(x, y, road_z(x, y));
-    if (p.head<2>().norm() < 40) c.push_back({float(p.x()), float(p.y()), float(p.z()), 0.f});
-  }
-  for (int k = 0; k < 20000; ++k) {  // wall
-    const double x = at.x() + 40 * u(rng), z = road_z(x, 9) + 2 + 2 * u(rng);
-    const Eigen::Vector3d p = T_s_w * Eigen::Vector3d(x, 9, z);
-    if (p.head<2>().norm() < 40) c.push_back({float(p.x()), float(p.y()), float(p.z()), 0.f});
-  }
+  sample_world(c, T_w_s, rng, 60000, [&u](double x, std::mt19937& r) {
+    const double y = 8.9 * u(r);
+    return Eigen::Vector3d(x, y, road_z(x, y));
+  });
+  sample_world(c, T_w_s, rng, 20000, [&u](double x, std::mt19937& r) {
+    return Eigen::Vector3d(x, 9, road_z(x, 9) + 2 + 2 * u(r));
+  });
   return c;
 }
 
@@ -48,15 +54,12 @@ double embankment_z(double x, double y) {
 
 PointCloud embankment(const Pose& T_w_s, unsigned seed) {
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1, 1);
-  const Eigen::Vector3d at = T_w_s.translation();
-  const Pose T_s_w = T_w_s.inverse();
   PointCloud c;
-  for (int k = 0; k < 120000; ++k) {
-    const double x = at.x() + 40 * u(rng), y = 40 * u(rng);
-    const Eigen::Vector3d p = T_s_w * Eigen::Vector3d(x, y, embankment_z(x, y));
-    if (p.head<2>().norm() < 40) c.push_back({float(p.x()), float(p.y()), float(p.z()), 0.f});
-  }
+  std::uniform_real_distribution<double> u(-1, 1);
+  sample_world(c, T_w_s, rng, 120000, [&u](double x, std::mt19937& r) {
+    const double y = 40 * u(r);
+    return Eigen::Vector3d(x, y, embankment_z(x, y));
+  });
   return c;
 }
 
@@ -68,6 +71,17 @@ Pose sensor_pose(double x, double y, double yaw_deg, double roll_deg, double pit
                   .toRotationMatrix();
   T.translation() = Eigen::Vector3d(x, y, road_z(x, y) + 1.73);
   return T;
+}
+
+// The cells with a height, as world points (centre, height) through the sensor's pose.
+std::vector<Eigen::Vector3d> world_cells(const GroundHeights& h, const Pose& T_w_s) {
+  std::vector<Eigen::Vector3d> out;
+  for (int j = 0; j < h.grid.n; ++j)
+    for (int i = 0; i < h.grid.n; ++i) {
+      const float z = h.z[std::size_t(j * h.grid.n + i)];
+      if (std::isfinite(z)) out.push_back(T_w_s * Eigen::Vector3d(h.grid.centre(i), h.grid.centre(j), z));
+    }
+  return out;
 }
 
 double angle_deg(const Pose& A, const Pose& B) {
@@ -85,15 +99,11 @@ TEST(GroundHeights, AreTheRoadUnderTheWall) {
   ASSERT_FALSE(h.empty());
   int cells = 0;
   double worst = 0;
-  for (int j = 0; j < h.grid.n; ++j)
-    for (int i = 0; i < h.grid.n; ++i) {
-      const float z = h.z[std::size_t(j * h.grid.n + i)];
-      if (!std::isfinite(z)) continue;
-      const Eigen::Vector3d w = T_w_s * Eigen::Vector3d(h.grid.centre(i), h.grid.centre(j), z);
-      if (std::abs(w.y()) > 8.4) continue;  // cells cut by the road's edge
-      worst = std::max(worst, std::abs(w.z() - road_z(w.x(), w.y())));
-      ++cells;
-    }
+  for (const Eigen::Vector3d& w : world_cells(h, T_w_s)) {
+    if (std::abs(w.y()) > 8.4) continue;  // cells cut by the road's edge
+    worst = std::max(worst, std::abs(w.z() - road_z(w.x(), w.y())));
+    ++cells;
+  }
   EXPECT_GT(cells, 900);  // 80 m x 17 m of road in 1 m cells
   EXPECT_LT(worst, 0.03);
 }
@@ -193,15 +203,11 @@ TEST(GroundHeights, TheLowestSurfaceCoversAnEmbankmentAndTheTerrainBelow) {
   const GroundHeights h = ground_heights(scan, cfg);
   int road = 0, terrain = 0;
   double worst = 0;
-  for (int j = 0; j < h.grid.n; ++j)
-    for (int i = 0; i < h.grid.n; ++i) {
-      const float z = h.z[std::size_t(j * h.grid.n + i)];
-      if (!std::isfinite(z)) continue;
-      const Eigen::Vector3d w = T_w_s * Eigen::Vector3d(h.grid.centre(i), h.grid.centre(j), z);
-      if (std::abs(w.y()) > 5.5 && std::abs(w.y()) < 9.5) continue;  // cells on the bank
-      worst = std::max(worst, std::abs(w.z() - embankment_z(w.x(), w.y())));
-      ++(std::abs(w.y()) < 6 ? road : terrain);
-    }
+  for (const Eigen::Vector3d& w : world_cells(h, T_w_s)) {
+    if (std::abs(w.y()) > 5.5 && std::abs(w.y()) < 9.5) continue;  // cells on the bank
+    worst = std::max(worst, std::abs(w.z() - embankment_z(w.x(), w.y())));
+    ++(std::abs(w.y()) < 6 ? road : terrain);
+  }
   EXPECT_GT(road, 700);      // 80 m x 11 m
   EXPECT_GT(terrain, 2500);  // most of the rest of the 40 m disc
   EXPECT_LT(worst, 0.12);    // the points within 0.2 m above the cell's second-lowest: their median
