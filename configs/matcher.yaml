@@ -83,6 +83,7 @@ pose:                        # weighted Kabsch inside a robust estimator (beyond
     min_cells: 30            # fewer overlapped cells: the key-point pose is kept
     max_correction_deg: 5.0  # larger roll / pitch corrections are refused (not the same ground)
     max_correction_z: 2.0    # m
+    refuse_disagreement: true  # a pose whose ground disagrees (beyond the bounds, or not one surface) is refused
 
 svg:                         # sp_match --svg
   correct_distance: 0.5      # m; green (correct) / red (wrong) under --gt-pose

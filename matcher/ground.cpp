@@ -178,7 +178,10 @@ GroundAlignment align_ground(const GroundHeights& a, const GroundHeights& b, con
       const Eigen::Vector3d row(r.y(), -r.x(), 1.0);  // dz = w_x y - w_y x + t_z
       A += row * row.transpose(), rhs += row * r.z(), ++used;
     }
-    if (used < cfg.min_cells) return out;
+    if (used < cfg.min_cells) {
+      out.disagrees = true;
+      return out;
+    }
     const Eigen::Vector3d x = A.ldlt().solve(rhs);
     if (!x.allFinite()) return out;
     const Eigen::Vector3d w(x(0), x(1), 0.0);
@@ -191,7 +194,10 @@ GroundAlignment align_ground(const GroundHeights& a, const GroundHeights& b, con
   const Pose D = T * T_a_b.inverse();
   out.correction_deg = Eigen::AngleAxisd(D.linear()).angle() * 180.0 / M_PI;
   out.correction_z = D.translation().z();
-  if (out.correction_deg > cfg.max_correction_deg || std::abs(out.correction_z) > cfg.max_correction_z) return out;
+  if (out.correction_deg > cfg.max_correction_deg || std::abs(out.correction_z) > cfg.max_correction_z) {
+    out.disagrees = true;
+    return out;
+  }
   out.T_a_b = T;
   out.applied = true;
   return out;

@@ -72,6 +72,9 @@ struct GroundAlignment {
   Pose T_a_b = Pose::Identity();  // the input pose when not applied
   bool applied = false;
   int cells = 0;                  // cells of B laid on A's in the last round (0: too few overlapped)
+  // Enough overlapped cells, but they do not fit as one surface (fewer than min_cells within a round's
+  // band) or need a correction beyond the bounds: the pose does not lay B's ground on A's.
+  bool disagrees = false;
   double correction_deg = 0;      // rotation of the correction (roll and pitch about A's origin)
   double correction_z = 0;        // m
 };

@@ -216,6 +216,10 @@ struct GroundAlignConfig {
   // pairs needed up to 3 deg / 1.4 m (structure key-point heights above two different planes).
   double max_correction_deg = 5.0;
   double max_correction_z = 2.0;   // m, likewise
+  // A pose whose ground needs a larger correction, or whose overlapped cells (>= min_cells) do not fit as
+  // one surface, is refused (PoseStatus::ground_disagrees) rather than kept. Over pair_sweep.py's 417 pairs
+  // every right pose had its ground laid, and each of the 4 wrong ones (world 22, 3-10 deg off) disagreed.
+  bool refuse_disagreement = true;
 
   template <class V>
   void visit(V& v) {
@@ -233,6 +237,7 @@ struct GroundAlignConfig {
     v("min_cells", min_cells, {3, 1000000});
     v("max_correction_deg", max_correction_deg, {0, 90});
     v("max_correction_z", max_correction_z, {0, 100});
+    v("refuse_disagreement", refuse_disagreement);
   }
 };
 

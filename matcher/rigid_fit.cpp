@@ -44,6 +44,7 @@ std::string to_string(PoseStatus s) {
     case PoseStatus::too_few_inliers: return "too_few_inliers";
     case PoseStatus::degenerate: return "degenerate";
     case PoseStatus::too_little_overlap: return "too_little_overlap";
+    case PoseStatus::ground_disagrees: return "ground_disagrees";
   }
   return "unknown";
 }

@@ -17,7 +17,10 @@ bool weighted_kabsch(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const
                      Eigen::Matrix4d& T_a_b);
 
 // too_little_overlap: the consensus pose lays too few of B's key-points on A's (ConsensusConfig::min_overlap).
-enum class PoseStatus { ok, too_few_keypoints, too_few_matches, too_few_inliers, degenerate, too_little_overlap };
+// ground_disagrees: the two scans' ground, laid on each other through the pose, needs a correction beyond
+// pose.ground's bounds (GroundAlignConfig::refuse_disagreement): the pose is not the scans' motion.
+enum class PoseStatus { ok, too_few_keypoints, too_few_matches, too_few_inliers, degenerate, too_little_overlap,
+                        ground_disagrees };
 std::string to_string(PoseStatus s);
 
 struct RobustPose {

@@ -101,6 +101,7 @@ MatchResult StickyPillarsMatcher::match(const ScanFeatures& a, const ScanFeature
     const GroundAlignment g = align_ground(a.ground, b.ground, r.T_a_b, cfg_.pose.ground);
     r.T_a_b = g.T_a_b;
     r.ground_applied = g.applied, r.ground_cells = g.cells, r.ground_correction_deg = g.correction_deg;
+    if (g.disagrees && cfg_.pose.ground.refuse_disagreement) r.status = PoseStatus::ground_disagrees;
   }
   r.timings.pose = sw.elapsed_ms();
   r.timings.total = total.elapsed_ms() + r.timings.keypoints + r.timings.pillars;

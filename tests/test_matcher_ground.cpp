@@ -134,7 +134,8 @@ TEST(AlignGround, RecoversRollPitchAndZ) {
   EXPECT_NEAR(std::atan2(fwd_out.y(), fwd_out.x()), std::atan2(fwd_in.y(), fwd_in.x()), 0.01 * kDeg);
 }
 
-// Nothing to lay on, or a correction larger than a plane fit's error: the key-point pose is kept.
+// Nothing to lay on, or a correction larger than a plane fit's error: the key-point pose is kept; the
+// second disagrees (the matcher then refuses the pose).
 TEST(AlignGround, KeepsThePoseWithoutOverlapOrWhenTheGroundDisagrees) {
   const Pose T_w_a = sensor_pose(0, 1, 0, 0, 0), T_w_b = sensor_pose(9, -0.5, 6, 0, 0);
   const GroundAlignConfig cfg;
@@ -146,6 +147,7 @@ TEST(AlignGround, KeepsThePoseWithoutOverlapOrWhenTheGroundDisagrees) {
   far.translation().x() += 200;
   GroundAlignment g = align_ground(ha, hb, far, cfg);
   EXPECT_FALSE(g.applied);
+  EXPECT_FALSE(g.disagrees);  // nothing to compare: the matcher keeps the key-point pose
   EXPECT_EQ(g.cells, 0);
   EXPECT_TRUE(g.T_a_b.isApprox(far));
 
@@ -153,6 +155,7 @@ TEST(AlignGround, KeepsThePoseWithoutOverlapOrWhenTheGroundDisagrees) {
   tilted.linear() = Eigen::AngleAxisd(7 * kDeg, Eigen::Vector3d::UnitX()).toRotationMatrix() * T_true.linear();
   g = align_ground(ha, hb, tilted, cfg);
   EXPECT_FALSE(g.applied);
+  EXPECT_TRUE(g.disagrees);  // the matcher refuses such a pose (PoseStatus::ground_disagrees)
   EXPECT_TRUE(g.T_a_b.isApprox(tilted));
   GroundAlignConfig wide = cfg;  // allowed a larger correction, the same rounds bring it back
   wide.max_correction_deg = 10, wide.initial_inlier = 3.0, wide.iterations = 6;
@@ -162,6 +165,8 @@ TEST(AlignGround, KeepsThePoseWithoutOverlapOrWhenTheGroundDisagrees) {
 
   g = align_ground(ha, GroundHeights{}, T_true, cfg);
   EXPECT_FALSE(g.applied);
+  EXPECT_FALSE(g.disagrees);
+  EXPECT_FALSE(align_ground(ha, hb, T_true, cfg).disagrees);
 }
 
 // The local ground at a spot (the structure key-points' height reference with keypoints.structure.local_ground):
