@@ -182,14 +182,19 @@ TEST(MatcherConsensus, ARigidDecoyWithMoreVotesButLittleOverlapLoses) {
   EXPECT_LT(q.overlap, 0.25);
 }
 
-TEST(MatcherConsensus, AnUnknownEstimatorIsNamedInTheError) {
-  MatcherConfig cfg;
-  cfg.pose.estimator = "lmeds";
-  try {
-    StickyPillarsMatcher m(cfg, StickyPillarsNet(random_model(ModelDims{}, 1)));
-    FAIL() << "no error";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("'lmeds'"), std::string::npos) << e.what();
+// An unknown estimator, or ground surface of the ground step, is an error naming the key and the value.
+TEST(MatcherConsensus, AnUnknownEstimatorOrGroundSurfaceIsNamedInTheError) {
+  MatcherConfig estimator, surface;
+  estimator.pose.estimator = "lmeds";
+  surface.pose.ground.surface = "median";
+  for (const auto& [cfg, named] : {std::pair{estimator, "pose.estimator: 'lmeds'"},
+                                   std::pair{surface, "pose.ground.surface: 'median'"}}) {
+    try {
+      StickyPillarsMatcher m(cfg, StickyPillarsNet(random_model(ModelDims{}, 1)));
+      ADD_FAILURE() << "no error for " << named;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(named), std::string::npos) << e.what();
+    }
   }
 }
 
