@@ -52,33 +52,51 @@ GroundHeights ground_heights(const PointCloud& cloud, const GroundAlignConfig& c
   return ground_heights(cloud, plane, float(cfg.cell), float(cfg.band), range, cfg.min_points);
 }
 
+namespace {
+
+// The z of the points within max_range in x-y that `keep` accepts, grouped by cell of `grid` (a counting
+// sort): cell c's values are z[start[c] .. start[c + 1]).
+struct CellValues {
+  std::vector<int> start;
+  std::vector<float> z;
+};
+
+template <class Keep>
+CellValues cell_values(const PointCloud& cloud, const Grid2& grid, float max_range, Keep keep) {
+  const std::size_t nc = grid.size();
+  std::vector<int> cell_of;
+  std::vector<float> zs;
+  cell_of.reserve(cloud.size()), zs.reserve(cloud.size());
+  CellValues out;
+  out.start.assign(nc + 1, 0);
+  const float r1 = max_range * max_range;
+  for (const auto& p : cloud) {
+    if (!std::isfinite(p.z) || p.x * p.x + p.y * p.y > r1 || !keep(p)) continue;
+    const int c = grid.at(p.x, p.y);
+    if (c < 0) continue;
+    cell_of.push_back(c), zs.push_back(p.z), ++out.start[std::size_t(c) + 1];
+  }
+  for (std::size_t c = 0; c < nc; ++c) out.start[c + 1] += out.start[c];
+  out.z.resize(zs.size());
+  std::vector<int> fill(out.start.begin(), out.start.end() - 1);
+  for (std::size_t k = 0; k < zs.size(); ++k) out.z[std::size_t(fill[std::size_t(cell_of[k])]++)] = zs[k];
+  return out;
+}
+
+}  // namespace
+
 GroundHeights ground_heights(const PointCloud& cloud, const Eigen::Vector3f& plane, float cell, float band,
                              float max_range, int min_points) {
   GroundHeights out;
   out.grid = Grid2(cell, max_range);
-  const std::size_t nc = out.grid.size();
-  // The band's points a cell by a counting sort, then each cell's median.
-  std::vector<int> cell_of;
-  std::vector<float> zs;
-  cell_of.reserve(cloud.size()), zs.reserve(cloud.size());
-  std::vector<int> start(nc + 1, 0);
-  const float r1 = max_range * max_range;
-  for (const auto& p : cloud) {
-    if (!std::isfinite(p.z) || p.x * p.x + p.y * p.y > r1) continue;
-    if (std::abs(p.z - plane_z(plane, p.x, p.y)) > band) continue;
-    const int c = out.grid.at(p.x, p.y);
-    if (c < 0) continue;
-    cell_of.push_back(c), zs.push_back(p.z), ++start[std::size_t(c) + 1];
-  }
-  for (std::size_t c = 0; c < nc; ++c) start[c + 1] += start[c];
-  std::vector<float> sorted(zs.size());
-  std::vector<int> fill(start.begin(), start.end() - 1);
-  for (std::size_t k = 0; k < zs.size(); ++k) sorted[std::size_t(fill[std::size_t(cell_of[k])]++)] = zs[k];
-  out.z.assign(nc, std::numeric_limits<float>::quiet_NaN());
-  for (std::size_t c = 0; c < nc; ++c) {
-    const int n = start[c + 1] - start[c];
+  // The band's points a cell, then each cell's median.
+  CellValues v = cell_values(cloud, out.grid, max_range,
+                             [&](const auto& p) { return std::abs(p.z - plane_z(plane, p.x, p.y)) <= band; });
+  out.z.assign(out.grid.size(), std::numeric_limits<float>::quiet_NaN());
+  for (std::size_t c = 0; c < out.grid.size(); ++c) {
+    const int n = v.start[c + 1] - v.start[c];
     if (n < min_points) continue;
-    float* first = sorted.data() + start[c];
+    float* first = v.z.data() + v.start[c];
     std::nth_element(first, first + n / 2, first + n);
     out.z[c] = first[n / 2];
   }
@@ -89,30 +107,15 @@ GroundHeights lowest_surface_heights(const PointCloud& cloud, float cell, float 
                                      int min_points) {
   GroundHeights out;
   out.grid = Grid2(cell, max_range);
-  const std::size_t nc = out.grid.size();
-  // Every point a cell by a counting sort; then per cell the floor (second-lowest z: one stray point below
-  // the ground is common, two rarely) and the median of the points within `band` above it.
-  std::vector<int> cell_of(cloud.size(), -1);
-  std::vector<int> start(nc + 1, 0);
-  const float r1 = max_range * max_range;
-  for (std::size_t k = 0; k < cloud.size(); ++k) {
-    const auto& p = cloud[k];
-    if (!std::isfinite(p.z) || p.x * p.x + p.y * p.y > r1) continue;
-    const int c = out.grid.at(p.x, p.y);
-    if (c < 0) continue;
-    cell_of[k] = c, ++start[std::size_t(c) + 1];
-  }
-  for (std::size_t c = 0; c < nc; ++c) start[c + 1] += start[c];
-  std::vector<float> zs(static_cast<std::size_t>(start[nc]));
-  std::vector<int> fill(start.begin(), start.end() - 1);
-  for (std::size_t k = 0; k < cloud.size(); ++k)
-    if (cell_of[k] >= 0) zs[std::size_t(fill[std::size_t(cell_of[k])]++)] = cloud[k].z;
-  out.z.assign(nc, std::numeric_limits<float>::quiet_NaN());
+  // Every point a cell; then per cell the floor (second-lowest z: one stray point below the ground is
+  // common, two rarely) and the median of the points within `band` above it.
+  CellValues v = cell_values(cloud, out.grid, max_range, [](const auto&) { return true; });
+  out.z.assign(out.grid.size(), std::numeric_limits<float>::quiet_NaN());
   const int floor_rank = min_points > 1 ? 1 : 0;
-  for (std::size_t c = 0; c < nc; ++c) {
-    const int n = start[c + 1] - start[c];
+  for (std::size_t c = 0; c < out.grid.size(); ++c) {
+    const int n = v.start[c + 1] - v.start[c];
     if (n < min_points) continue;
-    float* first = zs.data() + start[c];
+    float* first = v.z.data() + v.start[c];
     std::nth_element(first, first + floor_rank, first + n);
     const float top = first[floor_rank] + band;
     float* end = std::partition(first, first + n, [top](float z) { return z <= top; });

@@ -71,20 +71,21 @@ constexpr float kNoMaxBound = 60.f;
 
 // Passes over the keys a query: logits and their maximum, exp and sum, then one weighted sum a channel.
 // The logits are in base 2 (q scaled by scale * log2 e), so that the exponentials are fast_exp2. Where
-// |q_i| * max_j |k_j| (Cauchy-Schwarz) bounds every logit by kNoMaxBound, the maximum's pass is skipped:
-// for D == 4 the logits, exponentials and value sums are then one pass.
+// |q_i| * max_j |k_j| (Cauchy-Schwarz) bounds every logit by kNoMaxBound, the fused width-4 path skips the
+// maximum's pass: the logits, exponentials and value sums are then one pass.
 // D > 0 fixes the head width at compile time (the inner channel loops unroll); D == 0 reads it from d.
 template <int D>
 SP_BODY void attention_body(const float* q, int q_stride, const float* kt, const float* vt, int d, int n, int m,
                             float scale, float* out, int out_stride, float* s) {
   constexpr float kLog2e = 1.44269504088896341f;
   const int w = D > 0 ? D : d;
-  float key_norm2 = 0.f;  // max_j |k_j|^2
-  for (int j = 0; j < m; ++j) {
-    float k2 = 0.f;
-    for (int c = 0; c < w; ++c) k2 += kt[std::ptrdiff_t(c) * m + j] * kt[std::ptrdiff_t(c) * m + j];
-    key_norm2 = k2 > key_norm2 ? k2 : key_norm2;
-  }
+  float key_norm2 = 0.f;  // max_j |k_j|^2, for the bound of the fused width-4 pass
+  if constexpr (D == 4)
+    for (int j = 0; j < m; ++j) {
+      float k2 = 0.f;
+      for (int c = 0; c < w; ++c) k2 += kt[std::ptrdiff_t(c) * m + j] * kt[std::ptrdiff_t(c) * m + j];
+      key_norm2 = k2 > key_norm2 ? k2 : key_norm2;
+    }
   for (int i = 0; i < n; ++i) {
     const float* qi = q + std::ptrdiff_t(i) * q_stride;
     float qs[kMaxHeadWidth];  // the loader refuses wider heads (ModelDims::from_metadata)
@@ -93,14 +94,13 @@ SP_BODY void attention_body(const float* q, int q_stride, const float* kt, const
       qs[c] = qi[c] * scale * kLog2e;
       q_norm2 += qs[c] * qs[c];
     }
-    const bool bounded = q_norm2 * key_norm2 <= kNoMaxBound * kNoMaxBound;
     float* o = out + std::ptrdiff_t(i) * out_stride;
     if constexpr (D == 4) {
       // exp, its sum and the four value sums in one pass (the common head width D' / h = 32 / 8)
       const float *k0 = kt, *k1 = kt + m, *k2 = kt + 2 * std::ptrdiff_t(m), *k3 = kt + 3 * std::ptrdiff_t(m);
       const float *v0 = vt, *v1 = vt + m, *v2 = vt + 2 * std::ptrdiff_t(m), *v3 = vt + 3 * std::ptrdiff_t(m);
       float sum = 0.f, a0 = 0.f, a1 = 0.f, a2 = 0.f, a3 = 0.f;
-      if (bounded) {
+      if (q_norm2 * key_norm2 <= kNoMaxBound * kNoMaxBound) {
 #pragma omp simd reduction(+ : sum, a0, a1, a2, a3)
         for (int j = 0; j < m; ++j) {
           const float e = fast_exp2(qs[0] * k0[j] + qs[1] * k1[j] + qs[2] * k2[j] + qs[3] * k3[j]);
@@ -131,23 +131,14 @@ SP_BODY void attention_body(const float* q, int q_stride, const float* kt, const
       const float inv = 1.f / sum;
       o[0] = a0 * inv, o[1] = a1 * inv, o[2] = a2 * inv, o[3] = a3 * inv;
     } else {
-      float mx = 0.f;  // no maximum needed within the bound
-      if (bounded) {
-#pragma omp simd
-        for (int j = 0; j < m; ++j) {
-          float acc = 0.f;
-          for (int c = 0; c < w; ++c) acc += qs[c] * kt[std::ptrdiff_t(c) * m + j];
-          s[j] = acc;
-        }
-      } else {
-        mx = -3.4e38f;
+      // The logits are stored either way here, so their maximum costs next to nothing: always subtracted.
+      float mx = -3.4e38f;
 #pragma omp simd reduction(max : mx)
-        for (int j = 0; j < m; ++j) {
-          float acc = 0.f;
-          for (int c = 0; c < w; ++c) acc += qs[c] * kt[std::ptrdiff_t(c) * m + j];
-          s[j] = acc;
-          mx = acc > mx ? acc : mx;
-        }
+      for (int j = 0; j < m; ++j) {
+        float acc = 0.f;
+        for (int c = 0; c < w; ++c) acc += qs[c] * kt[std::ptrdiff_t(c) * m + j];
+        s[j] = acc;
+        mx = acc > mx ? acc : mx;
       }
       float sum = 0.f;
 #pragma omp simd reduction(+ : sum)

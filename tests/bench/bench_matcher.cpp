@@ -90,19 +90,18 @@ void BM_Inference(benchmark::State& state) {
 BENCHMARK(BM_Inference)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The same with the shipped weights (PointNet pillars, message MLP) on the key-points they were trained on
-// (structure, about 300 a scan), two real KITTI frames 0 and 1 apart when ../shared is present: the 20 ms
-// target as sp_match and sp_odom run it. Arg: threads.
+// (structure, 500 a scan), two real KITTI frames 0 and 1 apart when ../shared is present: the 20 ms target
+// as sp_match and sp_odom run it. Arg: threads.
 void BM_InferenceShipped(benchmark::State& state) {
   const std::string weights = sp::default_weights_path();
   if (weights.empty()) {
     state.SkipWithError("no models/stickypillars.safetensors");
     return;
   }
-  sp::StickyPillarsNet net = sp::StickyPillarsNet::from_file(weights);
-  net.set_threads(int(state.range(0)));
   sp::MatcherConfig cfg;
-  cfg.threads = 1;
+  cfg.threads = int(state.range(0));
   const sp::StickyPillarsMatcher m(cfg, weights);
+  const sp::StickyPillarsNet& net = m.network();
   const std::string second = std::string(SP_SHARED_DIR) + "/kitti/sequences/00/velodyne/000001.bin";
   const sp::PointCloud scan_b = std::filesystem::exists(second) ? sp::read_velodyne_bin(second) : scan(1);
   const sp::ScanFeatures a = m.describe(scan(0)), b = m.describe(scan_b);
