@@ -10,6 +10,10 @@ stickypillars:
   fallback: cv             # when the matcher refuses or disagrees: cv (constant velocity) | loam (A-LOAM step)
   max_prediction_gap_m: 2  # matcher motion farther than this from the constant-velocity prediction: fallback
   max_prediction_gap_deg: 10
+  max_acceleration: 8.0    # m/s^2; the kinematic gate: a matcher motion whose translation differs from the last
+                           # refined motion by more than max(min_step_change_m, max_acceleration x dt^2) is
+                           # refused for constant velocity (0.3 m at delta 1, 2 m at delta 5); 0: off
+  min_step_change_m: 0.3   # m, the gate's floor
   mapping_plane_leaf: 0.8  # m; replaces mapping.plane_leaf with this front-end (the paper: 1.0; 0.8 measured better)
   mapping_rounds_per_skip: 1  # mapping.rounds + this per skipped frame (delta 5: 2 + 4 rounds)
   second_guess: true       # pose far from the constant-velocity prediction: the map scores both, refines the better

@@ -24,6 +24,14 @@ struct StickyPillarsFrontEndConfig {
   // this (once the motion model knows a motion; a KITTI car changes its per-frame motion by centimetres).
   double max_prediction_gap_m = 2.0;
   double max_prediction_gap_deg = 10.0;
+  // Beyond the paper: the kinematic gate (pipeline/gating.hpp). A matcher motion whose translation differs
+  // from the last refined motion by more than max(min_step_change_m, max_acceleration x dt^2), dt the time
+  // of one processed step, is refused: at 10 Hz 0.3 m at delta 1, 0.72 m at delta 3, 2 m at delta 5. On a highway the
+  // guard rails and the median barrier run with the car, and structure centres and ring points on them sit
+  // at the same place in the sensor frame from scan to scan: the matcher's motion came out near zero while
+  // the car drove 2.4 m a frame (a simulated KITTI 01-shaped highway, frames 125-167). 0: off.
+  double max_acceleration = 8.0;   // m/s^2, an emergency stop (as hypotheses.max_deceleration)
+  double min_step_change_m = 0.3;  // m
   // m; the scan-to-map plane leaf with StickyPillars. The paper uses 1.0; with the first-point map
   // (mapping.grid.voxel_update) A-LOAM's 0.8 measured better: simulated 21 at delta 1 t_rel 0.097 -> 0.068 %,
   // 08 at delta 3 0.50 -> 0.25 %, for about 10 % of the rate.
@@ -63,6 +71,8 @@ struct StickyPillarsFrontEndConfig {
     v("fallback", fallback);
     v("max_prediction_gap_m", max_prediction_gap_m, {0, 1e6});
     v("max_prediction_gap_deg", max_prediction_gap_deg, {0, 360});
+    v("max_acceleration", max_acceleration, {0, 1e6});
+    v("min_step_change_m", min_step_change_m, {0, 1e6});
     v("mapping_plane_leaf", mapping_plane_leaf, {0, 10});
     v("mapping_rounds_per_skip", mapping_rounds_per_skip, {0, 100});
     v("second_guess", second_guess);

@@ -30,6 +30,7 @@ FrontEndSetup make_front_end(const PipelineConfig& cfg, std::size_t frame_skip) 
     const std::size_t extra = std::size_t(spc.mapping_rounds_per_skip) * (skip - 1);
     s.mapping.rounds = int(std::min<std::size_t>(MappingConfig::kMaxRounds, std::size_t(s.mapping.rounds) + extra));
     s.gating.second_guess = {spc.second_guess, spc.second_guess_gap_m, spc.second_guess_gap_deg};
+    s.gating.kinematics = {spc.max_acceleration > 0, spc.max_acceleration, spc.min_step_change_m};
   }
   return s;
 }

@@ -1,5 +1,8 @@
 #include "pipeline/gating.hpp"
 
+#include <algorithm>
+#include <string>
+
 namespace sp {
 
 namespace {
@@ -46,6 +49,34 @@ MappingGuesses hypotheses(const HypothesisConfig& cfg, std::size_t frame_skip, c
 }
 
 }  // namespace
+
+double max_step_change(const GatingPolicy& policy) {
+  const double dt = policy.hypotheses.frame_period_s * double(std::max<std::size_t>(policy.frame_skip, 1));
+  return std::max(policy.kinematics.min_change_m, policy.kinematics.max_acceleration * dt * dt);
+}
+
+FrontEndResult gate_kinematics(const GatingPolicy& policy, const FrontEndResult& fe, const Pose& T_last_curr,
+                               bool last_poor_fit) {
+  if (!policy.kinematics.enabled || fe.status != FrontEndStatus::tracked) return fe;
+  const double bound = max_step_change(policy);
+  auto change = [&](const Pose& T) { return (T.translation() - T_last_curr.translation()).norm(); };
+  FrontEndResult out = fe;
+  if (!fe.fallback && change(fe.T_last_curr()) > bound) {
+    out = FrontEndResult::from_motion(T_last_curr);
+    out.status = FrontEndStatus::tracked;
+    out.fallback = true;
+    out.fallback_reason = "motion changes by " + std::to_string(change(fe.T_last_curr())) + " m in one step (at most " +
+                          std::to_string(bound) + " m)";
+    out.matches = fe.matches, out.inliers = fe.inliers;
+    out.alternatives = fe.alternatives;
+    out.alternatives.push_back(fe.T_last_curr());
+  }
+  if (!last_poor_fit)
+    out.alternatives.erase(std::remove_if(out.alternatives.begin(), out.alternatives.end(),
+                                          [&](const Pose& T) { return change(T) > bound; }),
+                           out.alternatives.end());
+  return out;
+}
 
 MappingGuesses choose_guesses(const GatingPolicy& policy, const GuessInputs& in) {
   if (in.mapped_frames == 0) return {};  // the first scan starts the map

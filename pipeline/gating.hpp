@@ -63,11 +63,33 @@ struct SecondGuessPolicy {
   double gap_m = 0, gap_deg = 0;
 };
 
+// The kinematic gate: a front-end motion whose translation differs from the last refined motion by more
+// than a car can change it within one processed step is refused, and the constant-velocity prediction
+// stands in. Resolved by the front-end factory (StickyPillarsFrontEndConfig::max_acceleration).
+struct KinematicPolicy {
+  bool enabled = false;
+  double max_acceleration = 0;  // m/s^2
+  double min_change_m = 0;      // the bound's floor (the estimates' own noise)
+};
+
 struct GatingPolicy {
   HypothesisConfig hypotheses;
   SecondGuessPolicy second_guess;
+  KinematicPolicy kinematics;
   std::size_t frame_skip = 1;  // frames between two processed scans (sp_odom --skip)
 };
+
+// How far a car's motion over one processed step can change from one step to the next, in metres:
+// max(min_change_m, max_acceleration x (frame_period_s x frame_skip)^2).
+double max_step_change(const GatingPolicy& policy);
+
+// The kinematic gate on a front-end's result, given the last refined motion (the constant-velocity
+// prediction). A tracked pose beyond max_step_change of it is refused: the prediction replaces it as a
+// fallback. A refused motion (the front-end's own, or its alternatives) beyond the bound is offered to the
+// map only when the last scan fit poorly, where the last motion itself may be wrong: in a corridor the map
+// cannot tell an along-track shift, and a motion that puts the scan onto the last one wins there.
+FrontEndResult gate_kinematics(const GatingPolicy& policy, const FrontEndResult& fe, const Pose& T_last_curr,
+                               bool last_poor_fit);
 
 // What the pipeline knows when a scan is to be mapped (world poses; T_last_curr: the last refined motion).
 struct GuessInputs {

@@ -108,9 +108,18 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
   r.less_flat = features.less_flat.size();
 
   FrontEndResult fe;
+  bool held_to_prediction = false;  // a trusted prediction replaced a front-end pose that disagreed with it
   if (!work.degenerate) {
     stage.reset();
-    fe = front_end_->estimate(Scan{work.points, features, split_rings_ ? &work.rings : nullptr}, motion_.prior());  // matched already: decides with the prior
+    const MotionPrior prior = motion_.prior();
+    fe = front_end_->estimate(Scan{work.points, features, split_rings_ ? &work.rings : nullptr}, prior);  // matched already: decides with the prior
+    // Refused for disagreeing with the prediction: the front-end's own gate offers its motion as an alternative.
+    const bool disagreed = fe.fallback && !fe.alternatives.empty();
+    if (prior.known && motion_trusted_) {
+      const bool refused = fe.fallback;
+      fe = gate_kinematics(gating_, fe, prior.T_last_curr, last_poor_fit_);
+      held_to_prediction = disagreed || (fe.fallback && !refused);
+    }
     r.ms_front_end = work.ms_match + stage.elapsed_ms();
   }
   // The next scan's own work beside this one's mapping; the front-end has decided on this scan, so the next
@@ -141,6 +150,7 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
     // Degenerate scan (empty, tiny, or blinded): keep the constant-velocity prediction from the refined
     // motion, and restart the front-end's reference on the next good scan.
     r.degenerate = true;
+    motion_trusted_ = false;
     warn("degenerate scan (" + std::to_string(cloud.size()) + " points, " +
          std::to_string(r.less_sharp + r.less_flat) + " feature points): pose predicted");
     r.T_w_curr = motion_.predict(T_w_last_);
@@ -169,6 +179,7 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
     widened_ += r.widened ? 1 : 0;
     rescued_ += r.rescued ? 1 : 0;
     last_poor_fit_ = m.poor_fit;
+    motion_trusted_ = (!fe.fallback || held_to_prediction) && !m.poor_fit;
     r.ms_mapping = stage.elapsed_ms();
     timings_.map_gather.add(m.ms_gather);
     timings_.map_refine.add(m.ms_refine);

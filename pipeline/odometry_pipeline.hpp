@@ -56,6 +56,9 @@ class OdometryPipeline {
   // Throws sp::Error for an unknown or unavailable front-end or an unusable feature config. frame_skip: the
   // frame delta between processed scans (sp_odom --skip; StickyPillars maps with more rounds when > 1).
   explicit OdometryPipeline(const PipelineConfig& cfg, std::size_t frame_skip = 1);
+  // With a front-end of the caller's own (setup from make_front_end, its front_end replaced), for pipelines
+  // that embed another registration.
+  OdometryPipeline(const PipelineConfig& cfg, FrontEndSetup setup);
   ~OdometryPipeline();
 
   // The pose of `cloud`, the scan after the last one processed. With `next` (the scan the following call will
@@ -82,7 +85,6 @@ class OdometryPipeline {
   const LaserMapping& mapping() const { return mapping_; }
 
  private:
-  OdometryPipeline(const PipelineConfig& cfg, FrontEndSetup setup);
   // A scan's identity, checked when it was worked ahead: its size and first and last points.
   struct ScanId {
     std::size_t size = 0;
@@ -114,6 +116,11 @@ class OdometryPipeline {
   std::size_t frames_ = 0, warnings_ = 0, fallbacks_ = 0, geometry_degenerate_ = 0, poor_fits_ = 0;
   std::size_t second_guesses_ = 0, second_guesses_kept_ = 0, widened_ = 0, rescued_ = 0;
   bool last_poor_fit_ = false;  // the last mapped scan fit poorly: the next guess is uncertain
+  // The last refined motion is one the kinematic gate may hold the front-end to: that scan was tracked by
+  // the front-end, or its pose disagreed with a trusted prediction that stood in, and it fit the map. After
+  // the front-end found no pose (the matcher refused), a degenerate scan or a poor fit the motion may be
+  // wrong (a scan after a featureless one), and the gate waits for the front-end's next accepted pose.
+  bool motion_trusted_ = false;
   std::size_t mapped_frames_ = 0;  // scans added to the map
   std::optional<ScanWork> ahead_;  // the next scan's work, done beside this one's mapping
   std::unique_ptr<Worker> worker_;  // the thread that does it (started with the first scan worked ahead)

@@ -6,12 +6,14 @@
 
 #include <cmath>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "apps/odom_config.hpp"
 #include "common/config.hpp"
 #include "common/error.hpp"
 #include "common/log.hpp"
+#include "pipeline/front_end_factory.hpp"
 #include "pipeline/odometry_pipeline.hpp"
 #include "simulator/simulator.hpp"
 #include "test_helpers.hpp"
@@ -135,6 +137,69 @@ TEST(StickyPillarsPipeline, FallbackOnAFeaturelessScan) {
   EXPECT_GE(pipeline.fallbacks(), 1u);
   EXPECT_LE(pipeline.fallbacks(), 4u);
   EXPECT_FALSE(fell_back[20]);  // back on the matcher
+  sp::set_log_level(sp::LogLevel::info);
+}
+
+// A front-end that reports the simulator's true motion, except where its script says otherwise: 'z' zero
+// motion (the matcher on a highway whose guard rails run with the car), 'r' a refusal (no pose).
+class ScriptedFrontEnd : public sp::FrontEnd {
+ public:
+  ScriptedFrontEnd(const sp::ScanSimulator& sim, std::string script) : sim_(sim), script_(std::move(script)) {}
+  std::string name() const override { return "scripted"; }
+  sp::FrontEndResult estimate(const sp::Scan&, const sp::MotionPrior& prior) override {
+    const std::size_t i = frame_++;
+    const auto& T = sim_.route().T_w_lidar;
+    sp::FrontEndResult r = sp::FrontEndResult::from_motion(i == 0 ? sp::Pose::Identity() : T[i - 1].inverse() * T[i]);
+    if (i == 0) return r;  // initialising
+    r.status = sp::FrontEndStatus::tracked;
+    const char c = i < script_.size() ? script_[i] : '.';
+    if (c == 'z') r = sp::FrontEndResult::from_motion(sp::Pose::Identity()), r.status = sp::FrontEndStatus::tracked;
+    if (c == 'r') {
+      r = sp::FrontEndResult::from_motion(prior.T_last_curr);
+      r.status = sp::FrontEndStatus::tracked;
+      r.fallback = true;
+      r.fallback_reason = "scripted refusal";
+    }
+    return r;
+  }
+  void reset() override {}
+
+ private:
+  const sp::ScanSimulator& sim_;
+  std::string script_;
+  std::size_t frame_ = 0;
+};
+
+// The kinematic gate (pipeline/gating.hpp) with StickyPillars' settings: a front-end that reports zero motion
+// while the car drives ~0.5 m a frame is refused for the prediction, frame after frame, and the poses stay on
+// the ground truth; after a refusal (no pose) the gate waits for the front-end's next pose.
+TEST(StickyPillarsPipeline, TheKinematicGateRefusesAStalledFrontEnd) {
+  sp::set_log_level(sp::LogLevel::error);
+  auto sim = urban_simulator(24);
+  const std::string script = "........rz...zzzzzz.....";
+  //                          frame 8 refused, 9 zero (accepted: the gate waits), 13-18 zero (refused)
+  sp::PipelineConfig cfg;
+  cfg.frontend = "stickypillars";
+  cfg.stickypillars.weights = std::string(SP_SOURCE_DIR) + "/models/stickypillars.safetensors";
+  sp::FrontEndSetup setup = sp::make_front_end(cfg, 1);
+  ASSERT_TRUE(setup.gating.kinematics.enabled);
+  setup.front_end = std::make_unique<ScriptedFrontEnd>(*sim, script);
+  sp::OdometryPipeline pipeline(cfg, std::move(setup));
+  const auto& T = sim->route().T_w_lidar;
+  std::vector<bool> fell_back;
+  double worst = 0;
+  for (std::size_t i = 0; i < script.size(); ++i) {
+    const sp::FrameResult r = pipeline.process(sim->render(i));
+    fell_back.push_back(r.fallback);
+    const sp::Pose truth = T[0].inverse() * T[i];
+    if (i >= 13) worst = std::max(worst, (r.T_w_curr.translation() - truth.translation()).norm());
+  }
+  EXPECT_TRUE(fell_back[8]);    // the scripted refusal
+  EXPECT_FALSE(fell_back[9]);   // right after it the gate does not hold the front-end to the prediction
+  for (std::size_t i = 13; i <= 18; ++i) EXPECT_TRUE(fell_back[i]) << "frame " << i;
+  EXPECT_FALSE(fell_back[20]);
+  EXPECT_EQ(pipeline.fallbacks(), 7u);
+  EXPECT_LT(worst, 0.3) << "the poses follow the prediction and the map through the stall";
   sp::set_log_level(sp::LogLevel::info);
 }
 

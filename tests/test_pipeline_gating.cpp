@@ -132,6 +132,72 @@ TEST(PipelineGating, ZeroMotionOnlyWhenTheCarCanStopWithinAStep) {
   EXPECT_FALSE(holds(sp::choose_guesses(delta1, s.inputs(s.predicted(), &fe)).others, s.T_w_last));
 }
 
+// The kinematic gate at 10 Hz with 8 m/s^2 and a 0.3 m floor: 0.3 m at delta 1, 0.72 m at delta 3, 2 m at
+// delta 5.
+namespace {
+sp::GatingPolicy kinematic_policy(std::size_t skip) {
+  sp::GatingPolicy p;
+  p.frame_skip = skip;
+  p.kinematics = {true, 8.0, 0.3};
+  return p;
+}
+sp::FrontEndResult tracked(const sp::Pose& T) {
+  sp::FrontEndResult fe = sp::FrontEndResult::from_motion(T);
+  fe.status = sp::FrontEndStatus::tracked;
+  return fe;
+}
+}  // namespace
+
+TEST(PipelineGating, TheKinematicBoundGrowsWithTheSquareOfTheStepTime) {
+  EXPECT_NEAR(sp::max_step_change(kinematic_policy(1)), 0.3, 1e-12);  // 8 x 0.1^2 = 0.08 < the floor
+  EXPECT_NEAR(sp::max_step_change(kinematic_policy(3)), 0.72, 1e-12);
+  EXPECT_NEAR(sp::max_step_change(kinematic_policy(5)), 2.0, 1e-12);
+}
+
+TEST(PipelineGating, AMotionACarCannotReachIsRefusedForThePrediction) {
+  // A highway: 2.4 m a frame; the matcher says 0.2 m (guard rails that run with the car).
+  const sp::Pose last = motion(2.4, 0.1);
+  const sp::FrontEndResult fe = tracked(motion(0.2, 0.1));
+  const sp::FrontEndResult gated = sp::gate_kinematics(kinematic_policy(1), fe, last, false);
+  EXPECT_TRUE(gated.fallback);
+  EXPECT_EQ(gated.status, sp::FrontEndStatus::tracked);
+  EXPECT_LT(sp::pose_gap(gated.T_last_curr(), last).metres, 1e-12);
+  EXPECT_TRUE(gated.alternatives.empty());  // the map is not offered it: it cannot tell in a corridor
+  EXPECT_NE(gated.fallback_reason.find("2.2"), std::string::npos);
+  // After a poor fit the last motion may be the wrong one: the map decides with the refused motion.
+  const sp::FrontEndResult poor = sp::gate_kinematics(kinematic_policy(1), fe, last, true);
+  EXPECT_TRUE(poor.fallback);
+  ASSERT_EQ(poor.alternatives.size(), 1u);
+  EXPECT_TRUE(holds(poor.alternatives, fe.T_last_curr()));
+  // At delta 5 (2 m): a step 2.2 m longer than the last is refused, one 1.2 m longer kept.
+  EXPECT_TRUE(sp::gate_kinematics(kinematic_policy(5), tracked(motion(12.0, 1)), motion(9.8, 1), false).fallback);
+  const sp::FrontEndResult reachable = sp::gate_kinematics(kinematic_policy(5), tracked(motion(11.0, 1)), motion(9.8, 1), false);
+  EXPECT_FALSE(reachable.fallback);
+  EXPECT_LT(sp::pose_gap(reachable.T_last_curr(), motion(11.0, 1)).metres, 1e-12);
+}
+
+TEST(PipelineGating, TheKinematicGateKeepsReachableMotionsAndDropsUnreachableAlternatives) {
+  const sp::Pose last = motion(1.0, 0);
+  // 0.25 m off: kept, rotation free (the gate is on translation).
+  const sp::FrontEndResult near = sp::gate_kinematics(kinematic_policy(1), tracked(motion(1.25, 3)), last, false);
+  EXPECT_FALSE(near.fallback);
+  EXPECT_LT(sp::pose_gap(near.T_last_curr(), motion(1.25, 3)).metres, 1e-12);
+  // A front-end fallback keeps its pose; of its refused motions only the reachable one stays.
+  sp::FrontEndResult fb = tracked(last);
+  fb.fallback = true;
+  fb.alternatives = {motion(1.2, 0), motion(3.0, 0)};
+  const sp::FrontEndResult gated = sp::gate_kinematics(kinematic_policy(1), fb, last, false);
+  EXPECT_TRUE(gated.fallback);
+  ASSERT_EQ(gated.alternatives.size(), 1u);
+  EXPECT_TRUE(holds(gated.alternatives, motion(1.2, 0)));
+  // Off, or initialising: unchanged.
+  sp::GatingPolicy off = kinematic_policy(1);
+  off.kinematics.enabled = false;
+  EXPECT_FALSE(sp::gate_kinematics(off, tracked(motion(0.2, 0)), motion(2.4, 0), false).fallback);
+  sp::FrontEndResult init = sp::FrontEndResult::from_motion(motion(0.2, 0));
+  EXPECT_FALSE(sp::gate_kinematics(kinematic_policy(1), init, motion(2.4, 0), false).fallback);
+}
+
 TEST(PipelineMotionModel, PriorIsTheLastRefinedMotion) {
   sp::MotionModel model;
   EXPECT_FALSE(model.prior().known);
@@ -164,6 +230,11 @@ TEST(PipelineFrontEndFactory, EachFrontEndGetsItsMappingAndGating) {
   EXPECT_EQ(sp::make_front_end(cfg, 1).mapping.rounds, 2);
   EXPECT_TRUE(sticky.gating.second_guess.enabled);
   EXPECT_DOUBLE_EQ(sticky.gating.second_guess.gap_m, cfg.stickypillars.second_guess_gap_m);
+  EXPECT_TRUE(sticky.gating.kinematics.enabled);
+  EXPECT_DOUBLE_EQ(sticky.gating.kinematics.max_acceleration, cfg.stickypillars.max_acceleration);
+  EXPECT_FALSE(loam.gating.kinematics.enabled);
+  cfg.stickypillars.max_acceleration = 0;
+  EXPECT_FALSE(sp::make_front_end(cfg, 5).gating.kinematics.enabled);
 
   cfg.frontend = "icp";
   EXPECT_THROW(sp::make_front_end(cfg, 1), sp::Error);
