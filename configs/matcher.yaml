@@ -68,6 +68,11 @@ pose:                        # weighted Kabsch inside a robust estimator (beyond
     max_candidates: 6000     # the most confident this many at most (the graph takes max_candidates^2 / 8 bytes)
     stop_overlap: 0.5        # no more seeds once a hypothesis overlays this share (1: always all seeds)
     min_overlap: 0.25        # below: status too_little_overlap
+    ambiguity_ratio: 0.85    # the pose shifted along A's x (the road) by 1.5-16 m, at a local maximum of the
+                             # overlap, lays this share of the pose's own overlap: status ambiguous (0: no test)
+    ambiguity_min_shift: 1.5 # m
+    ambiguity_reach: 16.0    # m
+    ambiguity_step: 0.25     # m
   ground:                    # after the estimator: roll, pitch and z from the two scans' ground (matcher/ground.hpp)
     enabled: true
     cell: 1.0                # m; a ground height is the median z of a cell's ground points

@@ -177,6 +177,19 @@ struct ConsensusConfig {
                                // where the key-points' heights are sound
   double min_overlap = 0.25;  // below it, no pose. Right poses measured at >= 0.35 on kitti_raw 81 and >= 0.39
                               // on an unseen simulated world; the wrong ones they replaced at 0.07-0.24
+  // Along-road ambiguity (beyond the paper): the pose shifted along A's x by ambiguity_min_shift to
+  // ambiguity_reach (steps of ambiguity_step), at a local maximum of the overlap laying at least
+  // ambiguity_ratio of the pose's own overlap, makes the pose ambiguous (status ambiguous; 0: no test).
+  // On a highway, guard rails with a post every 2 m and a barrier run along the road, and ring points and
+  // structure centres on them sit at the same place in the sensor frame scan after scan: on 94 pairs of a
+  // simulated KITTI 01-shaped highway the pose came out near zero motion on 73 (wrong, at overlaps of
+  // 0.3-0.85), and their 2 m shifts overlaid 0.87-1.03 as much. With 0.85: 8 wrong, 71 ambiguous, 10 right
+  // (0.9: 22 wrong); every pose of kitti_raw 81 (231 pairs) and of four held-out worlds (373) unchanged
+  // (scripts/pair_sweep.py, docs/generalization.md).
+  double ambiguity_ratio = 0.85;
+  double ambiguity_min_shift = 1.5;  // m
+  double ambiguity_reach = 16.0;     // m, the farthest shift (pairs up to ~16 m apart)
+  double ambiguity_step = 0.25;      // m (below the overlap distance)
 
   template <class V>
   void visit(V& v) {
@@ -185,6 +198,10 @@ struct ConsensusConfig {
     v("max_candidates", max_candidates, {3, 100000});
     v("stop_overlap", stop_overlap, {0, 1});
     v("min_overlap", min_overlap, {0, 1});
+    v("ambiguity_ratio", ambiguity_ratio, {0, 10});
+    v("ambiguity_min_shift", ambiguity_min_shift, {0, 1000});
+    v("ambiguity_reach", ambiguity_reach, {0, 1000});
+    v("ambiguity_step", ambiguity_step, {0.01, 100});
     v("compatibility", compatibility, {0.001, 100});
     v("seeds", seeds, {1, 100000});
     v("max_seeds", max_seeds, {1, 1000000});

@@ -45,6 +45,7 @@ std::string to_string(PoseStatus s) {
     case PoseStatus::degenerate: return "degenerate";
     case PoseStatus::too_little_overlap: return "too_little_overlap";
     case PoseStatus::ground_disagrees: return "ground_disagrees";
+    case PoseStatus::ambiguous: return "ambiguous";
   }
   return "unknown";
 }

@@ -19,8 +19,10 @@ bool weighted_kabsch(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const
 // too_little_overlap: the consensus pose lays too few of B's key-points on A's (ConsensusConfig::min_overlap).
 // ground_disagrees: the two scans' ground, laid on each other through the pose, needs a correction beyond
 // pose.ground's bounds (GroundAlignConfig::refuse_disagreement): the pose is not the scans' motion.
+// ambiguous: the consensus pose shifted along A's x (the road) by metres lays almost as many key-points
+// (ConsensusConfig::ambiguity_ratio): the scans do not fix the motion along the road.
 enum class PoseStatus { ok, too_few_keypoints, too_few_matches, too_few_inliers, degenerate, too_little_overlap,
-                        ground_disagrees };
+                        ground_disagrees, ambiguous };
 std::string to_string(PoseStatus s);
 
 struct RobustPose {

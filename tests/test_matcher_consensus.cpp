@@ -182,6 +182,43 @@ TEST(MatcherConsensus, ARigidDecoyWithMoreVotesButLittleOverlapLoses) {
   EXPECT_LT(q.overlap, 0.25);
 }
 
+// A highway: guard-rail posts every 2 m along both sides of the road. With nothing else the pose is right
+// (2.4 m ahead) but a 2 m shift along the road lays as many posts: refused as ambiguous, not returned. With
+// 40 trees beside the road the shifted pose lays only the posts, and the pose stands.
+TEST(MatcherConsensus, APoseThatAShiftAlongTheRoadLaysAsWellIsAmbiguous) {
+  std::mt19937 rng(5);
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T(0, 3) = 2.4;
+  auto run = [&](int trees, const PoseConfig& cfg) {
+    std::vector<Eigen::Vector3f> world;
+    for (int k = -20; k <= 20; ++k)
+      for (float side : {-8.f, 4.f}) world.emplace_back(2.f * float(k), side, 0.5f);
+    const Eigen::Matrix3Xf extra = scene(trees, rng);
+    for (int i = 0; i < trees; ++i) world.push_back(extra.col(i));
+    Eigen::Matrix3Xf a(3, long(world.size()));
+    for (std::size_t i = 0; i < world.size(); ++i) a.col(long(i)) = world[i];
+    const Eigen::Matrix3Xf b = seen_from_b(a, T, 0.02f, rng);
+    std::uniform_int_distribution<int> any(0, int(world.size()) - 1);
+    std::vector<Match> candidates;
+    for (int i = 0; i < int(world.size()); ++i) {
+      candidates.push_back({i, i, 0.5f});
+      for (int k = 0; k < 2; ++k) candidates.push_back({i, any(rng), 0.1f});
+    }
+    return consensus_pose(a, b, candidates, cfg);
+  };
+  const RobustPose posts = run(0, PoseConfig{});
+  EXPECT_EQ(posts.status, PoseStatus::ambiguous) << to_string(posts.status);
+  EXPECT_GT(posts.overlap, 0.9);  // the pose itself lays them all
+  const RobustPose with_trees = run(40, PoseConfig{});
+  ASSERT_EQ(with_trees.status, PoseStatus::ok) << to_string(with_trees.status);
+  EXPECT_LT(translation_error(with_trees.T_a_b.matrix(), T), 0.05);
+  PoseConfig off;  // without the test the posts alone give a pose
+  off.consensus.ambiguity_ratio = 0;
+  const RobustPose unchecked = run(0, off);
+  ASSERT_EQ(unchecked.status, PoseStatus::ok) << to_string(unchecked.status);
+  EXPECT_LT(translation_error(unchecked.T_a_b.matrix(), T), 0.05);
+}
+
 // An unknown estimator, or ground surface of the ground step, is an error naming the key and the value.
 TEST(MatcherConsensus, AnUnknownEstimatorOrGroundSurfaceIsNamedInTheError) {
   MatcherConfig estimator, surface;
