@@ -43,6 +43,9 @@ struct FrontEndResult {
   int edge_correspondences = 0, plane_correspondences = 0;
   int matches = 0, inliers = 0;      // StickyPillars: kept matches and RANSAC inliers
   bool fallback = false;             // the front-end's own estimate was refused; this is the fallback's
+  // The front-end refused because the scans do not fix the motion along one direction (the matcher's
+  // status ambiguous: a highway's guard rails): the prediction that stands in is as trusted as before.
+  bool ambiguous = false;
   std::string fallback_reason;
   // Motions (T_last_curr) the front-end found but refused (the matcher far from the prediction): with
   // the fallback's pose they are guesses for the map to decide among (pipeline/gating.hpp).

@@ -59,7 +59,11 @@ FrontEndResult StickyPillarsFrontEnd::estimate(const Scan& scan, const MotionPri
     r.status = FrontEndStatus::initialising;
     return r;
   }
-  if (!last_match_.ok()) return fall_back(predicted, "matcher: " + to_string(last_match_.status));
+  if (!last_match_.ok()) {
+    FrontEndResult r = fall_back(predicted, "matcher: " + to_string(last_match_.status));
+    r.ambiguous = last_match_.status == PoseStatus::ambiguous;
+    return r;
+  }
 
   const Pose T(last_match_.T_a_b);  // maps the current scan (B) into the last one (A): T_last_curr
   if (prior.known) {

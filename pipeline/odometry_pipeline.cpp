@@ -118,7 +118,7 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
     if (prior.known && motion_trusted_) {
       const bool refused = fe.fallback;
       fe = gate_kinematics(gating_, fe, prior.T_last_curr, last_poor_fit_);
-      held_to_prediction = disagreed || (fe.fallback && !refused);
+      held_to_prediction = disagreed || fe.ambiguous || (fe.fallback && !refused);
     }
     r.ms_front_end = work.ms_match + stage.elapsed_ms();
   }

@@ -117,9 +117,10 @@ class OdometryPipeline {
   std::size_t second_guesses_ = 0, second_guesses_kept_ = 0, widened_ = 0, rescued_ = 0;
   bool last_poor_fit_ = false;  // the last mapped scan fit poorly: the next guess is uncertain
   // The last refined motion is one the kinematic gate may hold the front-end to: that scan was tracked by
-  // the front-end, or its pose disagreed with a trusted prediction that stood in, and it fit the map. After
-  // the front-end found no pose (the matcher refused), a degenerate scan or a poor fit the motion may be
-  // wrong (a scan after a featureless one), and the gate waits for the front-end's next accepted pose.
+  // the front-end, or its pose disagreed with a trusted prediction that stood in (or it found the scans
+  // ambiguous along the road), and it fit the map. After the front-end found no pose for another reason
+  // (the matcher refused), a degenerate scan or a poor fit the motion may be wrong (a scan after a
+  // featureless one), and the gate waits for the front-end's next accepted pose.
   bool motion_trusted_ = false;
   std::size_t mapped_frames_ = 0;  // scans added to the map
   std::optional<ScanWork> ahead_;  // the next scan's work, done beside this one's mapping

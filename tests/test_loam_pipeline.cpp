@@ -141,7 +141,8 @@ TEST(StickyPillarsPipeline, FallbackOnAFeaturelessScan) {
 }
 
 // A front-end that reports the simulator's true motion, except where its script says otherwise: 'z' zero
-// motion (the matcher on a highway whose guard rails run with the car), 'r' a refusal (no pose).
+// motion (the matcher on a highway whose guard rails run with the car), 'r' a refusal (no pose), 'a' a
+// refusal as ambiguous along the road.
 class ScriptedFrontEnd : public sp::FrontEnd {
  public:
   ScriptedFrontEnd(const sp::ScanSimulator& sim, std::string script) : sim_(sim), script_(std::move(script)) {}
@@ -154,10 +155,11 @@ class ScriptedFrontEnd : public sp::FrontEnd {
     r.status = sp::FrontEndStatus::tracked;
     const char c = i < script_.size() ? script_[i] : '.';
     if (c == 'z') r = sp::FrontEndResult::from_motion(sp::Pose::Identity()), r.status = sp::FrontEndStatus::tracked;
-    if (c == 'r') {
+    if (c == 'r' || c == 'a') {
       r = sp::FrontEndResult::from_motion(prior.T_last_curr);
       r.status = sp::FrontEndStatus::tracked;
       r.fallback = true;
+      r.ambiguous = c == 'a';
       r.fallback_reason = "scripted refusal";
     }
     return r;
@@ -172,12 +174,13 @@ class ScriptedFrontEnd : public sp::FrontEnd {
 
 // The kinematic gate (pipeline/gating.hpp) with StickyPillars' settings: a front-end that reports zero motion
 // while the car drives ~0.5 m a frame is refused for the prediction, frame after frame, and the poses stay on
-// the ground truth; after a refusal (no pose) the gate waits for the front-end's next pose.
+// the ground truth; after a refusal (no pose) the gate waits for the front-end's next pose, after a refusal
+// as ambiguous it does not.
 TEST(StickyPillarsPipeline, TheKinematicGateRefusesAStalledFrontEnd) {
   sp::set_log_level(sp::LogLevel::error);
   auto sim = urban_simulator(24);
-  const std::string script = "........rz...zzzzzz.....";
-  //                          frame 8 refused, 9 zero (accepted: the gate waits), 13-18 zero (refused)
+  const std::string script = "........rz.az.zzzzz.....";
+  // frame 8 refused, 9 zero (accepted: the gate waits), 11 ambiguous, 12 zero (refused), 14-18 zero (refused)
   sp::PipelineConfig cfg;
   cfg.frontend = "stickypillars";
   cfg.stickypillars.weights = std::string(SP_SOURCE_DIR) + "/models/stickypillars.safetensors";
@@ -196,9 +199,12 @@ TEST(StickyPillarsPipeline, TheKinematicGateRefusesAStalledFrontEnd) {
   }
   EXPECT_TRUE(fell_back[8]);    // the scripted refusal
   EXPECT_FALSE(fell_back[9]);   // right after it the gate does not hold the front-end to the prediction
-  for (std::size_t i = 13; i <= 18; ++i) EXPECT_TRUE(fell_back[i]) << "frame " << i;
+  EXPECT_TRUE(fell_back[11]);   // the ambiguous refusal ...
+  EXPECT_TRUE(fell_back[12]);   // ... keeps the prediction trusted
+  EXPECT_FALSE(fell_back[13]);
+  for (std::size_t i = 14; i <= 18; ++i) EXPECT_TRUE(fell_back[i]) << "frame " << i;
   EXPECT_FALSE(fell_back[20]);
-  EXPECT_EQ(pipeline.fallbacks(), 7u);
+  EXPECT_EQ(pipeline.fallbacks(), 8u);
   EXPECT_LT(worst, 0.3) << "the poses follow the prediction and the map through the stall";
   sp::set_log_level(sp::LogLevel::info);
 }
