@@ -26,10 +26,10 @@ struct StickyPillarsFrontEndConfig {
   double max_prediction_gap_deg = 10.0;
   // Beyond the paper: the kinematic gate (pipeline/gating.hpp). A matcher motion whose translation differs
   // from the last refined motion by more than max(min_step_change_m, max_acceleration x dt^2), dt the time
-  // of one processed step, is refused: at 10 Hz 0.3 m at delta 1, 0.72 m at delta 3, 2 m at delta 5. On a highway the
-  // guard rails and the median barrier run with the car, and structure centres and ring points on them sit
-  // at the same place in the sensor frame from scan to scan: the matcher's motion came out near zero while
-  // the car drove 2.4 m a frame (a simulated KITTI 01-shaped highway, frames 125-167). 0: off.
+  // of one processed step, is refused: at 10 Hz 0.3 m at delta 1, 0.72 m at delta 3, 2 m at delta 5. On a
+  // highway the guard rails and the median barrier run with the car, and structure centres and ring points
+  // on them sit at the same place in the sensor frame from scan to scan: the matcher's motion came out near
+  // zero while the car drove 2.4 m a frame (a simulated KITTI 01-shaped highway, frames 125-167). 0: off.
   double max_acceleration = 8.0;   // m/s^2, an emergency stop (as hypotheses.max_deceleration)
   double min_step_change_m = 0.3;  // m
   // m; the scan-to-map plane leaf with StickyPillars. The paper uses 1.0; with the first-point map

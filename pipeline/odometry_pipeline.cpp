@@ -108,11 +108,14 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
   r.less_flat = features.less_flat.size();
 
   FrontEndResult fe;
-  bool held_to_prediction = false;  // a trusted prediction replaced a front-end pose that disagreed with it
+  // A trusted prediction stood in for a front-end pose that disagreed with it, or for one the front-end
+  // refused as ambiguous: the prediction stays trusted.
+  bool held_to_prediction = false;
   if (!work.degenerate) {
     stage.reset();
     const MotionPrior prior = motion_.prior();
-    fe = front_end_->estimate(Scan{work.points, features, split_rings_ ? &work.rings : nullptr}, prior);  // matched already: decides with the prior
+    // Matched already (frame pipelining): the front-end only decides with the prior.
+    fe = front_end_->estimate(Scan{work.points, features, split_rings_ ? &work.rings : nullptr}, prior);
     // Refused for disagreeing with the prediction: the front-end's own gate offers its motion as an alternative.
     const bool disagreed = fe.fallback && !fe.alternatives.empty();
     if (prior.known && motion_trusted_) {

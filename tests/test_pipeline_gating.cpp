@@ -171,7 +171,8 @@ TEST(PipelineGating, AMotionACarCannotReachIsRefusedForThePrediction) {
   EXPECT_TRUE(holds(poor.alternatives, fe.T_last_curr()));
   // At delta 5 (2 m): a step 2.2 m longer than the last is refused, one 1.2 m longer kept.
   EXPECT_TRUE(sp::gate_kinematics(kinematic_policy(5), tracked(motion(12.0, 1)), motion(9.8, 1), false).fallback);
-  const sp::FrontEndResult reachable = sp::gate_kinematics(kinematic_policy(5), tracked(motion(11.0, 1)), motion(9.8, 1), false);
+  const sp::FrontEndResult reachable =
+      sp::gate_kinematics(kinematic_policy(5), tracked(motion(11.0, 1)), motion(9.8, 1), false);
   EXPECT_FALSE(reachable.fallback);
   EXPECT_LT(sp::pose_gap(reachable.T_last_curr(), motion(11.0, 1)).metres, 1e-12);
 }
