@@ -231,14 +231,15 @@ class Overlap {
 constexpr int kHypothesisRefits = 2;  // unweighted refits of a clique's fit on its inliers before scoring
 
 // The best overlap of T shifted along A's x (T_s = Translation(s, 0, 0) T) at a local maximum of the
-// overlap over the shifts, min_shift <= |s| <= reach: a second place to lay B along the road.
-double shifted_overlap(const Overlap& overlap, const Eigen::Matrix4d& T, const ConsensusConfig& c) {
+// overlap over the shifts, min_shift <= |s| <= reach: a second place to lay B along the road. at_T is
+// T's own overlap.
+double shifted_overlap(const Overlap& overlap, const Eigen::Matrix4d& T, double at_T, const ConsensusConfig& c) {
   const int n = int(std::floor(c.ambiguity_reach / c.ambiguity_step));
   std::vector<double> o(std::size_t(2 * n + 1));
   for (int k = -n; k <= n; ++k) {
     Eigen::Matrix4d Ts = T;
     Ts(0, 3) += k * c.ambiguity_step;
-    o[std::size_t(k + n)] = overlap(Ts);
+    o[std::size_t(k + n)] = k == 0 ? at_T : overlap(Ts);
   }
   double best = 0;
   for (int k = 1; k + 1 < int(o.size()); ++k) {
@@ -376,7 +377,7 @@ RobustPose consensus_pose(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& 
     return out;
   }
   if (cfg.consensus.ambiguity_ratio > 0 &&
-      shifted_overlap(overlap, T, cfg.consensus) >= cfg.consensus.ambiguity_ratio * out.overlap) {
+      shifted_overlap(overlap, T, out.overlap, cfg.consensus) >= cfg.consensus.ambiguity_ratio * out.overlap) {
     out.status = PoseStatus::ambiguous;
     return out;
   }

@@ -61,11 +61,12 @@ FrontEndResult gate_kinematics(const GatingPolicy& policy, const FrontEndResult&
   const double bound = max_step_change(policy);
   auto change = [&](const Pose& T) { return (T.translation() - T_last_curr.translation()).norm(); };
   FrontEndResult out = fe;
-  if (!fe.fallback && change(fe.T_last_curr()) > bound) {
+  const double own_change = change(fe.T_last_curr());
+  if (!fe.fallback && own_change > bound) {
     out = FrontEndResult::from_motion(T_last_curr);
     out.status = FrontEndStatus::tracked;
     out.fallback = true;
-    out.fallback_reason = "motion changes by " + std::to_string(change(fe.T_last_curr())) + " m in one step (at most " +
+    out.fallback_reason = "motion changes by " + std::to_string(own_change) + " m in one step (at most " +
                           std::to_string(bound) + " m)";
     out.matches = fe.matches, out.inliers = fe.inliers;
     out.alternatives = fe.alternatives;

@@ -116,10 +116,10 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
     const MotionPrior prior = motion_.prior();
     // Matched already (frame pipelining): the front-end only decides with the prior.
     fe = front_end_->estimate(Scan{work.points, features, split_rings_ ? &work.rings : nullptr}, prior);
-    // Refused for disagreeing with the prediction: the front-end's own gate offers its motion as an alternative.
-    const bool disagreed = fe.fallback && !fe.alternatives.empty();
     if (prior.known && motion_trusted_) {
       const bool refused = fe.fallback;
+      // Refused for disagreeing with the prediction: the front-end's own gate offers its motion as an alternative.
+      const bool disagreed = refused && !fe.alternatives.empty();
       fe = gate_kinematics(gating_, fe, prior.T_last_curr, last_poor_fit_);
       held_to_prediction = disagreed || fe.ambiguous || (fe.fallback && !refused);
     }
