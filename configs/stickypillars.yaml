@@ -15,6 +15,7 @@ stickypillars:
                            # refused for constant velocity (0.3 m at delta 1, 2 m at delta 5); 0: off
   min_step_change_m: 0.3   # m, the gate's floor
   mapping_plane_leaf: 0.8  # m; replaces mapping.plane_leaf with this front-end (the paper: 1.0; 0.8 measured better)
+  mapping_plane_leaf_skipping: 0.4  # m; ... at frame deltas > 1 (about half the t_rel, twice the mapping time)
   mapping_rounds_per_skip: 1  # mapping.rounds + this per skipped frame (delta 5: 2 + 4 rounds)
   second_guess: true       # pose far from the constant-velocity prediction: the map scores both, refines the better
   second_guess_gap_m: 0.1  # "far": more than this translation ...

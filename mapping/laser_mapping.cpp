@@ -27,9 +27,13 @@ Pose pose_from(const Eigen::Quaterniond& q, const Eigen::Vector3d& t) {
   return T;
 }
 
+// At most kMaxK rows on the stack: the association runs for every feature point in every round, and heap
+// matrices there cost a malloc and a free each (measured: 4 % of sp_odom's CPU with 0.4 m plane leaves).
+using Neighbours = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, int(CubeMap::kMaxK), 3>;
+
 // The k nearest map points of x, when the farthest of them is within the limit.
 bool close_neighbours(const CubeMap& map, CubeMap::Layer layer, const Eigen::Vector3d& x, int k, double max_dist_sq,
-                      Eigen::MatrixXd& points) {
+                      Neighbours& points) {
   Eigen::Vector3f nearest[CubeMap::kMaxK];
   float d2[CubeMap::kMaxK];
   const std::size_t want = std::min(std::size_t(k), CubeMap::kMaxK);
@@ -54,10 +58,10 @@ LaserMapping::LaserMapping(const MappingConfig& cfg) : cfg_(cfg), map_(cfg.grid)
 // uses two points on the line around the centroid.
 bool LaserMapping::edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq,
                            Associations::Line& line) const {
-  Eigen::MatrixXd nb;
+  Neighbours nb;
   if (!close_neighbours(map_, CubeMap::Layer::edges, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) return false;
   const Eigen::Vector3d centre = nb.colwise().mean().transpose();
-  const Eigen::MatrixXd centred = nb.rowwise() - centre.transpose();
+  const Neighbours centred = nb.rowwise() - centre.transpose();
   const Eigen::Matrix3d covariance = centred.transpose() * centred / double(nb.rows());
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
   eig.computeDirect(covariance);  // closed form (3 x 3), eigenvalues ascending
@@ -72,15 +76,16 @@ bool LaserMapping::edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doubl
 // neighbours are nearly collinear (see MappingConfig::plane_min_spread).
 bool LaserMapping::plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq,
                             Associations::Plane& plane) const {
-  Eigen::MatrixXd nb;
+  Neighbours nb;
   if (!close_neighbours(map_, CubeMap::Layer::planes, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) return false;
   if (cfg_.plane_min_spread > 0) {
-    const Eigen::MatrixXd centred = nb.rowwise() - nb.colwise().mean();
+    const Neighbours centred = nb.rowwise() - nb.colwise().mean();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
     eig.computeDirect(centred.transpose() * centred, Eigen::EigenvaluesOnly);
     if (eig.eigenvalues()[1] < cfg_.plane_min_spread * eig.eigenvalues()[2]) return false;  // ascending
   }
-  const Eigen::VectorXd minus_ones = -Eigen::VectorXd::Ones(nb.rows());
+  const Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, int(CubeMap::kMaxK), 1> minus_ones =
+      -Eigen::VectorXd::Ones(nb.rows());
   Eigen::Vector3d n = nb.colPivHouseholderQr().solve(minus_ones);
   const double norm = n.norm();
   if (!(norm > 0.0)) return false;

@@ -36,6 +36,13 @@ struct StickyPillarsFrontEndConfig {
   // (mapping.grid.voxel_update) A-LOAM's 0.8 measured better: simulated 21 at delta 1 t_rel 0.097 -> 0.068 %,
   // 08 at delta 3 0.50 -> 0.25 %, for about 10 % of the rate.
   double mapping_plane_leaf = 0.8;
+  // m; the plane leaf at frame deltas > 1, which leave the mapping delta x 0.1 s a scan. Half the leaf, in
+  // the scan and the map, about halves t_rel at every delta (simulated 21-26, docs/pipeline_robustness.md:
+  // delta 5 0.07-0.64 -> 0.04-0.17 %, delta 1 0.04-0.31 -> 0.02-0.10 %) for twice the mapping's time: at
+  // delta 1 that is 16.5 Hz against 26.6 (KISS-ICP 34.6 in the same run), below the 0.7 x KISS-ICP rate
+  // target, so delta 1 keeps mapping_plane_leaf. Either half alone (the scan's or the map's leaf) gives
+  // about half the gain; 0.3 m a little more for 1.4 x the time again.
+  double mapping_plane_leaf_skipping = 0.4;
   // Beyond the paper: mapping.rounds plus this many association rounds per skipped frame (delta 5: 2 + 4).
   // A skipped frame leaves the mapping that much more time and a guess farther from the truth; measured on
   // simulated 08 / 10 at delta 5: 1.42 / 1.45 % t_rel with 2 rounds, 0.19 / 1.08 % with 6.
@@ -74,6 +81,7 @@ struct StickyPillarsFrontEndConfig {
     v("max_acceleration", max_acceleration, {0, 1e6});
     v("min_step_change_m", min_step_change_m, {0, 1e6});
     v("mapping_plane_leaf", mapping_plane_leaf, {0, 10});
+    v("mapping_plane_leaf_skipping", mapping_plane_leaf_skipping, {0, 10});
     v("mapping_rounds_per_skip", mapping_rounds_per_skip, {0, 100});
     v("second_guess", second_guess);
     v("second_guess_gap_m", second_guess_gap_m, {0, 1e6});

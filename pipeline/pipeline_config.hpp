@@ -27,9 +27,9 @@ struct PipelineConfig {
   LaserOdometryConfig odometry;
   MappingConfig mapping;
   HypothesisConfig hypotheses;  // which guesses the map decides among (pipeline/gating.hpp)
-  // With frontend stickypillars; its mapping_plane_leaf replaces mapping.plane_leaf (the paper's setting),
-  // its mapping_rounds_per_skip adds rounds at frame deltas > 1 and its second_guess* set the gating's
-  // second guess (pipeline/front_end_factory.hpp).
+  // With frontend stickypillars; its mapping_plane_leaf (delta 1) or mapping_plane_leaf_skipping (deltas > 1)
+  // replaces mapping.plane_leaf (the paper's setting), its mapping_rounds_per_skip adds rounds at frame
+  // deltas > 1 and its second_guess* set the gating's second guess (pipeline/front_end_factory.hpp).
   StickyPillarsFrontEndConfig stickypillars;
 
   template <class V>

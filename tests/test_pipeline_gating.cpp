@@ -111,7 +111,31 @@ TEST(PipelineGating, APoorFitOrADisagreementMakesTheGuessUncertain) {
   EXPECT_FALSE(sp::choose_guesses(Scene::policy(), in).wide);
   in.last_poor_fit = true;
   EXPECT_TRUE(sp::choose_guesses(Scene::policy(), in).wide);
-  EXPECT_TRUE(sp::choose_guesses(Scene::policy(), s.inputs(s.predicted() * motion(0, 2.0), &fe)).wide);
+  EXPECT_TRUE(sp::choose_guesses(Scene::policy(), s.inputs(s.predicted() * motion(0, 4.0), &fe)).wide);
+}
+
+// The uncertain gap is at least what the motion changes by in one processed step at the configured
+// accelerations: at delta 5 (0.5 s) 4 m/s^2 x 0.25 s^2 = 1 m and 12 deg/s^2 x 0.25 s^2 = 3 deg; at delta 1
+// the configured 0.3 m / 1.5 deg.
+TEST(PipelineGating, TheUncertainGapGrowsWithTheStepTime) {
+  const Scene s;
+  const sp::FrontEndResult fe;
+  sp::GatingPolicy delta1 = Scene::policy(), delta5 = Scene::policy();
+  delta1.frame_skip = 1;
+  auto wide = [&](const sp::GatingPolicy& p, const sp::Pose& off) {
+    return sp::choose_guesses(p, s.inputs(s.predicted() * off, &fe)).wide;
+  };
+  for (const sp::Pose& off : {motion(0.6, 0), motion(0, 2.0)}) {
+    EXPECT_TRUE(wide(delta1, off));
+    EXPECT_FALSE(wide(delta5, off));
+  }
+  EXPECT_FALSE(wide(delta1, motion(0.25, 1.0)));
+  EXPECT_TRUE(wide(delta5, motion(1.1, 0)));
+  EXPECT_TRUE(wide(delta5, motion(0, 3.5)));
+  delta5.hypotheses.uncertain_acceleration = 0;  // the delta-1 gaps at every delta
+  delta5.hypotheses.uncertain_angular_acceleration = 0;
+  EXPECT_TRUE(wide(delta5, motion(0.6, 0)));
+  EXPECT_TRUE(wide(delta5, motion(0, 2.0)));
 }
 
 TEST(PipelineGating, ZeroMotionOnlyWhenTheCarCanStopWithinAStep) {
@@ -226,7 +250,9 @@ TEST(PipelineFrontEndFactory, EachFrontEndGetsItsMappingAndGating) {
   cfg.stickypillars.weights = std::string(SP_SOURCE_DIR) + "/models/stickypillars.safetensors";
   sp::FrontEndSetup sticky = sp::make_front_end(cfg, 5);
   EXPECT_EQ(sticky.front_end->name(), "stickypillars");
-  EXPECT_DOUBLE_EQ(sticky.mapping.plane_leaf, cfg.stickypillars.mapping_plane_leaf);
+  EXPECT_DOUBLE_EQ(sticky.mapping.plane_leaf, cfg.stickypillars.mapping_plane_leaf_skipping);  // delta 5
+  EXPECT_DOUBLE_EQ(sp::make_front_end(cfg, 1).mapping.plane_leaf, cfg.stickypillars.mapping_plane_leaf);
+  EXPECT_NE(cfg.stickypillars.mapping_plane_leaf, cfg.stickypillars.mapping_plane_leaf_skipping);
   EXPECT_EQ(sticky.mapping.rounds, 2 + 4 * cfg.stickypillars.mapping_rounds_per_skip);  // delta 5: 4 skipped
   EXPECT_EQ(sp::make_front_end(cfg, 1).mapping.rounds, 2);
   EXPECT_TRUE(sticky.gating.second_guess.enabled);
