@@ -13,4 +13,4 @@ target_link_libraries(sp_plot_trajectories PRIVATE sp_evaluation CLI11::CLI11 sp
 add_executable(sp_match sp_match.cpp)
 target_link_libraries(sp_match PRIVATE sp_matcher_analysis CLI11::CLI11 nlohmann_json::nlohmann_json sp_warnings)
 add_executable(sp_pseudo_gt sp_pseudo_gt.cpp)
-target_link_libraries(sp_pseudo_gt PRIVATE sp_registration CLI11::CLI11 sp_warnings)
+target_link_libraries(sp_pseudo_gt PRIVATE sp_registration sp_pipeline CLI11::CLI11 sp_warnings)

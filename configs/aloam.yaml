@@ -92,6 +92,7 @@ hypotheses:            # the guesses the map decides among (beyond A-LOAM; pipel
   uncertain_gap_deg: 1.5     # (also uncertain: a fallback, a refused matcher motion, the last scan's poor fit)
   uncertain_acceleration: 4.0           # m/s^2: the gap is at least this x (period x skip)^2 (1 m at delta 5)
   uncertain_angular_acceleration: 12.0  # deg/s^2: ... and this x (period x skip)^2 (3 deg at delta 5)
+  uncertain_growth_until_s: 0.5         # s: (period x skip) at most this (the delta-5 gaps beyond)
   constant_translation: true # guess: the last translation without its rotation (a turn's end)
   zero_motion: true          # guess: the last pose (a stop) ...
   max_deceleration: 8.0      # m/s^2: ... when a car can stop within one step (last step <= a (period x skip)^2)

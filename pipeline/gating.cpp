@@ -36,7 +36,8 @@ MappingGuesses hypotheses(const HypothesisConfig& cfg, std::size_t frame_skip, c
   }
   if (cfg.zero_motion && can_stop(cfg, frame_skip, in.T_last_curr.translation().norm()))
     add_distinct(cfg, in.T_w_guess, all, in.T_w_last);
-  const double dt = cfg.frame_period_s * double(std::max<std::size_t>(frame_skip, 1));
+  const double dt =
+      std::min(cfg.frame_period_s * double(std::max<std::size_t>(frame_skip, 1)), cfg.uncertain_growth_until_s);
   const double gap_m = std::max(cfg.uncertain_gap_m, cfg.uncertain_acceleration * dt * dt);
   const double gap_deg = std::max(cfg.uncertain_gap_deg, cfg.uncertain_angular_acceleration * dt * dt);
   const bool uncertain = (in.front_end != nullptr && (in.front_end->fallback || !in.front_end->alternatives.empty())) ||

@@ -27,14 +27,16 @@ struct HypothesisConfig {
   double uncertain_gap_m = 0.3;
   double uncertain_gap_deg = 1.5;
   // ... at least what a car's motion changes by in one processed step at these accelerations (x dt^2, dt
-  // = frame_period_s x frame skip): 0.36 m / 1.5 deg at delta 3, 1 m / 3 deg at delta 5, 0.3 m / 1.5 deg
-  // at delta 1. With the delta-1 gaps at delta 5 half the frames of a drive were "uncertain" only because
-  // the car sped up or slowed down, and each took the wider basin, 6-8 times a plain frame's mapping.
-  // Measured at delta 5 (simulated 21-24, 26; docs/pipeline_robustness.md): widened frames 64 -> 20 of
-  // 120 on 21, mapping 307 -> 155 ms a frame, t_rel unchanged (0.074 -> 0.075 %, 22 0.373 -> 0.353, 24
-  // 0.635 -> 0.307).
+  // = frame_period_s x frame skip, at most uncertain_growth_until_s): 0.3 m / 1.5 deg at delta 1, 0.36 m /
+  // 1.5 deg at delta 3, 1 m / 3 deg at delta 5 and beyond. With the delta-1 gaps at delta 5 half the frames
+  // of a drive were "uncertain" only because the car sped up or slowed down, and each took the wider
+  // basin, 6-8 times a plain frame's mapping. Measured at delta 5 (simulated 21-24, 26;
+  // docs/pipeline_robustness.md): widened frames 64 -> 20 of 120 on 21, mapping 307 -> 155 ms a frame,
+  // t_rel unchanged (0.074 -> 0.075 %, 22 0.373 -> 0.353, 24 0.635 -> 0.307). Growing on to delta 10 (4 m
+  // / 12 deg) let a wrong pose through unwidened: 23 at delta 10 0.12 -> 4.8 %.
   double uncertain_acceleration = 4.0;           // m/s^2
   double uncertain_angular_acceleration = 12.0;  // deg/s^2
+  double uncertain_growth_until_s = 0.5;         // s: delta 5 at 10 Hz
   // The last motion's translation without its rotation: at the end of a turn constant velocity keeps
   // turning, this guess stops.
   bool constant_translation = true;
@@ -58,6 +60,7 @@ struct HypothesisConfig {
     v("uncertain_gap_deg", uncertain_gap_deg, {0, 360});
     v("uncertain_acceleration", uncertain_acceleration, {0, 1e6});
     v("uncertain_angular_acceleration", uncertain_angular_acceleration, {0, 1e6});
+    v("uncertain_growth_until_s", uncertain_growth_until_s, {0, 1e6});
     v("constant_translation", constant_translation);
     v("zero_motion", zero_motion);
     v("max_deceleration", max_deceleration, {0, 1e6});

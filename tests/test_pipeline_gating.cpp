@@ -132,6 +132,11 @@ TEST(PipelineGating, TheUncertainGapGrowsWithTheStepTime) {
   EXPECT_FALSE(wide(delta1, motion(0.25, 1.0)));
   EXPECT_TRUE(wide(delta5, motion(1.1, 0)));
   EXPECT_TRUE(wide(delta5, motion(0, 3.5)));
+  sp::GatingPolicy delta10 = delta5;  // the gaps stop growing at 0.5 s: delta 10 keeps delta 5's
+  delta10.frame_skip = 10;
+  EXPECT_FALSE(wide(delta10, motion(0.9, 2.5)));
+  EXPECT_TRUE(wide(delta10, motion(1.1, 0)));
+  EXPECT_TRUE(wide(delta10, motion(0, 3.5)));
   delta5.hypotheses.uncertain_acceleration = 0;  // the delta-1 gaps at every delta
   delta5.hypotheses.uncertain_angular_acceleration = 0;
   EXPECT_TRUE(wide(delta5, motion(0.6, 0)));

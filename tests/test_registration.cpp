@@ -187,8 +187,10 @@ TEST(PseudoGroundTruth, TracksASimulatedSequence) {
   auto sim = ScanSimulator::procedural(cfg);
   const auto& T = sim->route().T_w_lidar;
   std::size_t loads = 0;
+  PseudoGroundTruthConfig refined;
+  refined.refine_pairs = true;
   const PseudoGroundTruth pg = pseudo_ground_truth(
-      T.size(), [&](std::size_t i) { return ++loads, sim->render(i); }, PseudoGroundTruthConfig{});
+      T.size(), [&](std::size_t i) { return ++loads, sim->render(i); }, refined);
   ASSERT_EQ(pg.poses.size(), T.size());
   EXPECT_EQ(loads, 2 * T.size());
   EXPECT_EQ(pg.refined + pg.kept_chained, int(T.size()) - 1);
@@ -203,6 +205,32 @@ TEST(PseudoGroundTruth, TracksASimulatedSequence) {
   EXPECT_LT(worst_step, 0.05);
   EXPECT_LT(end.translation().norm(), 0.15);
   EXPECT_THROW(pseudo_ground_truth(0, [&](std::size_t i) { return sim->render(i); }, PseudoGroundTruthConfig{}), Error);
+}
+
+// A chain from elsewhere (an odometry's LiDAR poses, here the simulator's own offset by a pose) replaces the
+// GICP chaining: without the refinement no scan is read and the poses are the chain's, relative to its first.
+TEST(PseudoGroundTruth, TakesAChainFromAnOdometry) {
+  SimulatorConfig cfg = load_simulator_config("", "urban");
+  cfg.frames = 6;
+  auto sim = ScanSimulator::procedural(cfg);
+  Pose offset = Pose::Identity();
+  offset.translation() = Eigen::Vector3d(3, -2, 1);
+  offset.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  std::vector<Pose> chain;
+  for (const Pose& T : sim->route().T_w_lidar) chain.push_back(offset * T);
+  std::size_t loads = 0;
+  auto scan = [&](std::size_t i) { return ++loads, sim->render(i); };
+  const PseudoGroundTruth pg = pseudo_ground_truth(chain.size(), scan, PseudoGroundTruthConfig{}, {}, &chain);
+  EXPECT_EQ(loads, 0u);
+  EXPECT_EQ(pg.refined + pg.kept_chained, 0);
+  ASSERT_EQ(pg.poses.size(), chain.size());
+  for (std::size_t i = 0; i < chain.size(); ++i) {
+    const Pose e = relative_pose(chain.front(), chain[i]).inverse() * pg.poses[i];
+    EXPECT_LT(e.translation().norm(), 1e-9) << i;
+    EXPECT_LT(Eigen::AngleAxisd(e.linear()).angle(), 1e-9) << i;
+  }
+  chain.pop_back();
+  EXPECT_THROW(pseudo_ground_truth(6, scan, PseudoGroundTruthConfig{}, {}, &chain), Error);
 }
 
 // StickyPillars behind the same interface: with a (random-weight) model file it runs on a pair and either

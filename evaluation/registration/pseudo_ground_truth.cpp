@@ -5,14 +5,25 @@
 namespace sp {
 
 PseudoGroundTruth pseudo_ground_truth(std::size_t frames, const std::function<PointCloud(std::size_t)>& scan,
-                                      const PseudoGroundTruthConfig& cfg, const std::function<void(std::size_t)>& progress) {
+                                      const PseudoGroundTruthConfig& cfg, const std::function<void(std::size_t)>& progress,
+                                      const std::vector<Pose>* chain) {
   if (frames == 0) throw Error("pseudo ground truth of an empty sequence");
+  if (chain != nullptr && chain->size() != frames)
+    throw Error("pseudo ground truth: the chain has " + std::to_string(chain->size()) + " poses for " +
+                std::to_string(frames) + " frames");
   PseudoGroundTruth out;
   out.poses.assign(frames, Pose::Identity());
   out.chained.assign(frames, Pose::Identity());
   std::vector<Pose> step(frames, Pose::Identity());  // step[i]: T_{i-1, i}
-  PointCloud prev = scan(0);
-  for (std::size_t i = 1; i < frames; ++i) {
+  if (chain != nullptr) {
+    for (std::size_t i = 1; i < frames; ++i) {
+      step[i] = (*chain)[i - 1].inverse() * (*chain)[i];
+      out.chained[i] = out.chained[i - 1] * step[i];
+      if (progress) progress(i);
+    }
+  }
+  PointCloud prev = chain != nullptr ? PointCloud{} : scan(0);
+  for (std::size_t i = 1; i < frames && chain == nullptr; ++i) {
     PointCloud cur = scan(i);
     // Constant velocity: the last step is the guess of this one (identity from rest).
     const Pose guess = i >= 2 ? step[i - 1] : Pose::Identity();
@@ -24,6 +35,8 @@ PseudoGroundTruth pseudo_ground_truth(std::size_t frames, const std::function<Po
     prev = std::move(cur);
     if (progress) progress(i);
   }
+  out.poses = out.chained;
+  if (!cfg.refine_pairs) return out;
   prev = scan(0);  // loaded again rather than kept: a real drive of 1000 scans is 2 GB
   for (std::size_t i = 1; i < frames; ++i) {
     PointCloud cur = scan(i);

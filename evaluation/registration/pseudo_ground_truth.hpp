@@ -1,7 +1,8 @@
 #pragma once
-// Pseudo ground truth for drives without GPS/IMU: chained odometry, then every
-// consecutive pair refined directly by a precise registration (PCL GICP) from the chained guess, so that
-// users can validate and fine-tune on their own sensor. Poses of LiDAR frame i in LiDAR frame 0.
+// Pseudo ground truth for drives without GPS/IMU: chained odometry (GICP from a constant-velocity guess,
+// or poses from any odometry, e.g. sp_odom's pipeline), optionally every consecutive pair refined directly
+// by a precise registration (PCL GICP) from the chained guess, so that users can validate and fine-tune on
+// their own sensor. Poses of LiDAR frame i in LiDAR frame 0.
 #include <functional>
 #include <string>
 #include <vector>
@@ -26,14 +27,22 @@ struct PseudoGroundTruthConfig {
   // correspondences up to 2 m, which converges from a guess a frame of acceleration off (peers.md: GICP
   // from identity is < 5 cm on real KITTI pairs up to delta 5).
   BaselineConfig chain;
+  // The pair refinement: each consecutive pair registered again from the chained pose. Off by default:
+  // measured against true poses (docs/generalization.md, section 5) it cut the error of consecutive pairs
+  // (6 -> 3 mm after sp_odom's A-LOAM chain) but added a rotation bias a pair that the chain does not have
+  // (15 frames apart 0.019 -> 0.195 deg), and on a real drive creeping at 0.1-0.2 m a frame (kitti_raw 82)
+  // it shortened every step towards zero motion (7.1 -> 5.1 m in all): a voxel grid fixed to the sensor
+  // pulls two scans a fraction of a voxel apart onto each other where little else constrains the shift.
+  bool refine_pairs = false;
   BaselineConfig refine = pair_refinement_config();  // from the chained pair pose
-  std::string method = "gicp";   // PCL method of both passes (registration_method.hpp)
+  std::string method = "gicp";   // PCL method of the GICP chain and the refinement (registration_method.hpp)
   double max_refine_change = 0.3;  // m; a refinement moving the pair pose more than this is rejected (the
                                    // chained pose stays): from a good guess a precise method should not jump
 
   template <class V>
   void visit(V& v) {
     v.section("chain", chain);
+    v("refine_pairs", refine_pairs);
     v.section("refine", refine);
     v("method", method);
     v("max_refine_change", max_refine_change, {0, 100});
@@ -43,12 +52,15 @@ struct PseudoGroundTruthConfig {
 struct PseudoGroundTruth {
   std::vector<Pose> poses;          // LiDAR frame i in frame 0
   std::vector<Pose> chained;        // after the chaining pass only
-  int refined = 0, kept_chained = 0;  // pairs whose refinement was accepted / rejected
+  int refined = 0, kept_chained = 0;  // pairs whose refinement was accepted / rejected (refine_pairs)
 };
 
-// scan(i) loads scan i of `frames`. progress(i) is called after each pair (may be empty).
+// scan(i) loads scan i of `frames`. progress(i) is called after each pair (may be empty). With `chain`
+// (LiDAR poses of the same frames from any odometry, e.g. sp_odom's pipeline), its consecutive steps replace
+// the GICP chaining pass (refined as a chained GICP step would be, with refine_pairs).
 PseudoGroundTruth pseudo_ground_truth(std::size_t frames, const std::function<PointCloud(std::size_t)>& scan,
                                       const PseudoGroundTruthConfig& cfg,
-                                      const std::function<void(std::size_t)>& progress = {});
+                                      const std::function<void(std::size_t)>& progress = {},
+                                      const std::vector<Pose>* chain = nullptr);
 
 }  // namespace sp
