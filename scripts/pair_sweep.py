@@ -7,7 +7,8 @@ each, and the mean errors over the right ones.
 
 SPEC is ROOT,SEQ[,POSES][,N]: N pairs drawn uniformly over 0-16 m of displacement (--max-displacement), or every pair when N is
 absent; POSES a KITTI pose file (camera frame; the sequence's own poses/SEQ.txt when absent). Without a SPEC:
-every pair of ../shared/kitti_raw 81 against build/ref/pgt/poses/81.txt (sp_pseudo_gt), and 96 draws each of
+every pair of ../shared/kitti_raw 81 against build/ref/pgt/poses/81.txt (`sp_pseudo_gt ../shared/kitti_raw
+--seq 81 --chain gicp --refine --output build/ref/pgt`, the reference of the documented numbers), and 96 draws each of
 the unseen world build/data/unseen 20 and the held-out build/heldout 22 (models/README.md makes them).
 Rows are appended to --out as they are produced (JSON lines).
 """
