@@ -42,7 +42,7 @@ std::vector<sp::Pose> odometry_chain(const sp::KittiSequence& seq, std::size_t f
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"Pseudo ground truth: chained odometry, each consecutive pair refined by GICP"};
+  CLI::App app{"Pseudo ground truth: chained odometry (A-LOAM by default), with --refine each pair refined by GICP"};
   std::string root, seq_id, output = "results/pseudo_gt", config;
   bool quiet = false;
   int last = -1;
