@@ -14,6 +14,7 @@ min_feature_points: 100  # fewer less-sharp + less-flat points: degenerate scan,
 elevation_correction_deg: 0.205  # not A-LOAM: KITTI's HDL-64E reports points too low by this elevation (IMLS-SLAM,
                        # KISS-ICP); every scan is corrected first (data/elevation_correction.hpp). 0: another sensor
 threads: 2             # 2: the front-end's preparation (StickyPillars' key-points, pillars) beside feature extraction
+prior_known_after: 2    # refined motions before the constant-velocity prior gates the front-end (1: from the first)
 
 features:              # scan registration (section 1)
   minimum_range: 5     # m, KITTI launch value (the code default is 0.1)

@@ -9,6 +9,8 @@ namespace sp {
 
 class MotionModel {
  public:
+  // The prior is known (gates the front-end) once known_after refined motions were observed.
+  explicit MotionModel(int known_after = 1) : known_after_(known_after) {}
   // The prior of the next scan (the identity, not known, before the first refined motion).
   const MotionPrior& prior() const { return prior_; }
   const Pose& T_last_curr() const { return prior_.T_last_curr; }
@@ -19,6 +21,8 @@ class MotionModel {
 
  private:
   MotionPrior prior_;
+  int known_after_;
+  int observed_ = 0;
 };
 
 }  // namespace sp

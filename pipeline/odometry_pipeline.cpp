@@ -19,7 +19,11 @@ OdometryPipeline::OdometryPipeline(const PipelineConfig& cfg, std::size_t frame_
     : OdometryPipeline(cfg, make_front_end(cfg, frame_skip)) {}
 
 OdometryPipeline::OdometryPipeline(const PipelineConfig& cfg, FrontEndSetup setup)
-    : cfg_(cfg), front_end_(std::move(setup.front_end)), gating_(setup.gating), mapping_(setup.mapping) {
+    : cfg_(cfg),
+      front_end_(std::move(setup.front_end)),
+      gating_(setup.gating),
+      mapping_(setup.mapping),
+      motion_(cfg.prior_known_after) {
   validate(cfg.features);
   split_rings_ = needs_azimuth_split(cfg_.features, *front_end_);
 }

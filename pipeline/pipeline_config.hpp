@@ -23,6 +23,13 @@ struct PipelineConfig {
   // 2: the front-end's preparation (StickyPillars: key-points and pillars) runs beside feature extraction, on
   // a second core; 1: one after the other (the same poses).
   int threads = 2;
+  // The constant-velocity prior gates the front-end (its prediction gap, the kinematic gate) once this many
+  // motions were refined. The first motion is the front-end's alone, with nothing to check it against; a
+  // wrong one (the matcher's zero motion in a highway's corridor of guard rails, the map unable to correct
+  // it along the road) then held every later, right motion off as disagreeing with it: held-out 24 at
+  // delta 3 (3-7 m a step) was lost, 92.67 % t_rel; with 2 it is 1.54 % (KISS-ICP 7.65 %), the other
+  // held-out runs unchanged (docs/pipeline_robustness.md). 1: A-LOAM's order, the prior from the first motion.
+  int prior_known_after = 2;
   FeatureConfig features;
   LaserOdometryConfig odometry;
   MappingConfig mapping;
@@ -38,6 +45,7 @@ struct PipelineConfig {
     v("min_feature_points", min_feature_points, {0, 10000000});
     v("elevation_correction_deg", elevation_correction_deg, {-2, 2});
     v("threads", threads, {1, 2});
+    v("prior_known_after", prior_known_after, {1, 1000});
     v.section("features", features);
     v.section("odometry", odometry);
     v.section("mapping", mapping);

@@ -239,6 +239,18 @@ TEST(PipelineMotionModel, PriorIsTheLastRefinedMotion) {
   EXPECT_LT(sp::pose_gap(model.predict(T_w_last * step), T_w_last * step * step).metres, 1e-12);
 }
 
+// The pipeline's default (prior_known_after 2): the first refined motion predicts but does not gate yet.
+TEST(PipelineMotionModel, ThePriorIsKnownAfterTheConfiguredMotions) {
+  sp::MotionModel model(sp::PipelineConfig{}.prior_known_after);
+  ASSERT_EQ(sp::PipelineConfig{}.prior_known_after, 2);
+  const sp::Pose T_w0 = motion(0, 0), step = motion(3.0, 1);
+  model.observe(T_w0, T_w0 * step);
+  EXPECT_FALSE(model.prior().known);
+  EXPECT_LT(sp::pose_gap(model.T_last_curr(), step).metres, 1e-12);  // predicts with it all the same
+  model.observe(T_w0 * step, T_w0 * step * step);
+  EXPECT_TRUE(model.prior().known);
+}
+
 TEST(PipelineFrontEndFactory, EachFrontEndGetsItsMappingAndGating) {
   sp::PipelineConfig cfg;
   cfg.mapping.plane_leaf = 0.8;
