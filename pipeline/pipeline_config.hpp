@@ -28,7 +28,7 @@ struct PipelineConfig {
   // wrong one (the matcher's zero motion in a highway's corridor of guard rails, the map unable to correct
   // it along the road) then held every later, right motion off as disagreeing with it: held-out 24 at
   // delta 3 (3-7 m a step) was lost, 92.67 % t_rel; with 2 it is 1.54 % (KISS-ICP 7.65 %), the other
-  // held-out runs unchanged (docs/pipeline_robustness.md). 1: A-LOAM's order, the prior from the first motion.
+  // held-out runs unchanged (docs/pipeline_robustness.md). 1: the prior gates from the first motion on.
   int prior_known_after = 2;
   FeatureConfig features;
   LaserOdometryConfig odometry;
