@@ -15,9 +15,14 @@ void add_distinct(const HypothesisConfig& cfg, const Pose& first, std::vector<Po
   list.push_back(T);
 }
 
+// The time of one processed step (s): the sequence's frame period times the frame skip (at least 1).
+double step_time_s(const HypothesisConfig& cfg, std::size_t frame_skip) {
+  return cfg.frame_period_s * double(std::max<std::size_t>(frame_skip, 1));
+}
+
 // A car moving a whole step of `step_m` cannot stand still one step later, at `max_deceleration`.
 bool can_stop(const HypothesisConfig& cfg, std::size_t frame_skip, double step_m) {
-  const double dt = cfg.frame_period_s * double(frame_skip);
+  const double dt = step_time_s(cfg, frame_skip);
   return step_m <= cfg.max_deceleration * dt * dt;
 }
 
@@ -36,8 +41,7 @@ MappingGuesses hypotheses(const HypothesisConfig& cfg, std::size_t frame_skip, c
   }
   if (cfg.zero_motion && can_stop(cfg, frame_skip, in.T_last_curr.translation().norm()))
     add_distinct(cfg, in.T_w_guess, all, in.T_w_last);
-  const double dt =
-      std::min(cfg.frame_period_s * double(std::max<std::size_t>(frame_skip, 1)), cfg.uncertain_growth_until_s);
+  const double dt = std::min(step_time_s(cfg, frame_skip), cfg.uncertain_growth_until_s);
   const double gap_m = std::max(cfg.uncertain_gap_m, cfg.uncertain_acceleration * dt * dt);
   const double gap_deg = std::max(cfg.uncertain_gap_deg, cfg.uncertain_angular_acceleration * dt * dt);
   const bool uncertain = (in.front_end != nullptr && (in.front_end->fallback || !in.front_end->alternatives.empty())) ||
@@ -54,7 +58,7 @@ MappingGuesses hypotheses(const HypothesisConfig& cfg, std::size_t frame_skip, c
 }  // namespace
 
 double max_step_change(const GatingPolicy& policy) {
-  const double dt = policy.hypotheses.frame_period_s * double(std::max<std::size_t>(policy.frame_skip, 1));
+  const double dt = step_time_s(policy.hypotheses, policy.frame_skip);
   return std::max(policy.kinematics.min_change_m, policy.kinematics.max_acceleration * dt * dt);
 }
 

@@ -16,28 +16,26 @@ PseudoGroundTruth pseudo_ground_truth(std::size_t frames, const std::function<Po
   out.chained.assign(frames, Pose::Identity());
   std::vector<Pose> step(frames, Pose::Identity());  // step[i]: T_{i-1, i}
   if (chain != nullptr) {
+    for (std::size_t i = 1; i < frames; ++i) step[i] = (*chain)[i - 1].inverse() * (*chain)[i];
+  } else {
+    PointCloud prev = scan(0);
     for (std::size_t i = 1; i < frames; ++i) {
-      step[i] = (*chain)[i - 1].inverse() * (*chain)[i];
-      out.chained[i] = out.chained[i - 1] * step[i];
+      PointCloud cur = scan(i);
+      // Constant velocity: the last step is the guess of this one (identity from rest).
+      const Pose guess = i >= 2 ? step[i - 1] : Pose::Identity();
+      const RegistrationOutput r = pcl_align(cfg.method, cfg.chain, prev, cur, guess);
+      if (!r.ok)
+        throw Error("pseudo ground truth: " + cfg.method + " gave no pose for frames " + std::to_string(i - 1) + "-" +
+                    std::to_string(i) + " (too few points?)");
+      step[i] = r.T_source_target;
+      prev = std::move(cur);
       if (progress) progress(i);
     }
   }
-  PointCloud prev = chain != nullptr ? PointCloud{} : scan(0);
-  for (std::size_t i = 1; i < frames && chain == nullptr; ++i) {
-    PointCloud cur = scan(i);
-    // Constant velocity: the last step is the guess of this one (identity from rest).
-    const Pose guess = i >= 2 ? step[i - 1] : Pose::Identity();
-    const RegistrationOutput r = pcl_align(cfg.method, cfg.chain, prev, cur, guess);
-    if (!r.ok) throw Error("pseudo ground truth: " + cfg.method + " gave no pose for frames " + std::to_string(i - 1) + "-" +
-                           std::to_string(i) + " (too few points?)");
-    step[i] = r.T_source_target;
-    out.chained[i] = out.chained[i - 1] * step[i];
-    prev = std::move(cur);
-    if (progress) progress(i);
-  }
+  for (std::size_t i = 1; i < frames; ++i) out.chained[i] = out.chained[i - 1] * step[i];
   out.poses = out.chained;
   if (!cfg.refine_pairs) return out;
-  prev = scan(0);  // loaded again rather than kept: a real drive of 1000 scans is 2 GB
+  PointCloud prev = scan(0);  // loaded again rather than kept: a real drive of 1000 scans is 2 GB
   for (std::size_t i = 1; i < frames; ++i) {
     PointCloud cur = scan(i);
     const RegistrationOutput r = pcl_align(cfg.method, cfg.refine, prev, cur, step[i]);
