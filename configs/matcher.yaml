@@ -36,6 +36,7 @@ keypoints:                   # selection by the smoothness term c (paper Eq. 1) 
     local_ground_min_points: 3  # a cell's ground points for a height
     azimuth_sectors: 16      # more modes than count: a quota of count / sectors from each sector first
     fill_with_smoothness: true  # the rest of count from the paper's selector, away from the structures
+    fill_off_ground: true    # that fill only above plane + ground_clearance (ground rings sit still in the sensor frame)
 
 pillars:                     # paper Eq. 2-3
   radius: 0.5                # d, m, in the x-y plane (up to z nearest points; z comes from the weights)

@@ -47,6 +47,12 @@ struct StructureKeypointConfig {
                                  // a near cluttered side does not take all n (strongest support first)
   bool fill_with_smoothness = true;  // the rest of the n from the paper's selector (Eq. 1), away from the
                                      // structure key-points: the network sees n key-points as trained
+  bool fill_off_ground = true;   // the fill takes no pick below plane + ground_clearance. A ring on the ground
+                                 // is a circle about the sensor, the same in the sensor frame from every
+                                 // viewpoint, so its picks agree with no motion at all: on the held-out highway
+                                 // (few structures, ~60 % of the picks on the ground) registration from
+                                 // identity came out near zero motion (docs/generalization.md, section 6).
+                                 // Fewer than n key-points where a scan has too few off-ground picks
 
   template <class V>
   void visit(V& v) {
@@ -67,6 +73,7 @@ struct StructureKeypointConfig {
     v("local_ground_min_points", local_ground_min_points, {1, 100000});
     v("azimuth_sectors", azimuth_sectors, {1, 3600});
     v("fill_with_smoothness", fill_with_smoothness);
+    v("fill_off_ground", fill_off_ground);
   }
 };
 

@@ -183,8 +183,11 @@ Keypoints select_structure_keypoints(const PointCloud& cloud, const RingSplit& r
   kp.smoothness.assign(std::size_t(ns), -1.f);
   kp.sharp.assign(std::size_t(ns), true);
   if (cfg.structure.fill_with_smoothness && ns < cfg.count) {
-    KeypointConfig more = cfg;  // some of the paper's picks fall near a centre and are skipped
-    more.count = cfg.count + int(ns);
+    // Some of the paper's picks fall near a centre and are skipped, and with fill_off_ground those on the
+    // ground too: up to ~60 % of them on a highway scan, so three times as many are asked for then.
+    const bool off_ground = cfg.structure.fill_off_ground;
+    KeypointConfig more = cfg;
+    more.count = (off_ground ? 3 : 1) * cfg.count + int(ns);
     const Keypoints paper = select_smoothness_keypoints(cloud, rings, more);
     kp.usable_points = paper.usable_points;
     kp.c_min = paper.c_min, kp.c_max = paper.c_max;
@@ -195,6 +198,7 @@ Keypoints select_structure_keypoints(const PointCloud& cloud, const RingSplit& r
     for (int k = 0; k < paper.size() && long(pts.size()) < cfg.count; ++k) {
       const Eigen::Vector3f p = paper.xyz.col(k);
       if (!clear.free(p.head<2>())) continue;
+      if (off_ground && p.z() < plane_z(sc.ground, p.x(), p.y()) + float(cfg.structure.ground_clearance)) continue;
       pts.push_back(p);
       kp.index.push_back(paper.index[std::size_t(k)]);
       kp.smoothness.push_back(paper.smoothness[std::size_t(k)]);

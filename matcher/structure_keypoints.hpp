@@ -11,7 +11,8 @@
 // 4. Modes: at least min_support points; one a structure (suppression in x-y, strongest first); spread
 //    over azimuth sectors when there are more than n. Modes on walls are kept (measured: they repeat).
 // 5. z = ground + height (the same spot from everywhere), then the rest of the n from the paper's
-//    selector (Eq. 1) when fill_with_smoothness, so that the network still sees n key-points.
+//    selector (Eq. 1) when fill_with_smoothness, so that the network still sees n key-points; with
+//    fill_off_ground only its picks above the ground (rings on the ground sit still in the sensor frame).
 #include "matcher/keypoints.hpp"
 
 namespace sp {

@@ -65,10 +65,16 @@ struct StickyPillarsFrontEndConfig {
   // And without the pose's ground step (pose.ground, matcher/ground.hpp): the scan-to-map refinement sets
   // roll, pitch and z after the front-end anyway. Measured with it on 21 / 22 (delta 1-10) and the real
   // drives 81 / 82: t_rel the same within 0.01 %, the largest steps within 1 cm; it costs ~2.4 ms a scan.
+  // And with the paper's picks on the ground in the key-points' fill (keypoints.structure.fill_off_ground
+  // false), as the odometry was measured: with the fill off the ground, held-out t_rel at delta 1 / 5 was
+  // 21 0.06 / 0.04 %, 22 0.08 / 0.16 %, 25 0.05 % (with it on the ground 0.06 / 0.04, 0.11 / 0.16, 0.06), but
+  // the highway 24 at delta 5 lost its first step (4.09 % against 0.16 %): RANSAC's first motion came out
+  // near zero on 8 inliers, and with no prior yet nothing refused it.
   MatcherConfig matcher = [] {
     MatcherConfig m;
     m.pose.estimator = "ransac_then_consensus";
     m.pose.ground.enabled = false;
+    m.keypoints.structure.fill_off_ground = false;
     return m;
   }();
 

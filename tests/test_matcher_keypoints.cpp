@@ -10,6 +10,7 @@
 
 #include "data/frames.hpp"
 #include "data/sequence.hpp"
+#include "matcher/ground.hpp"
 #include "matcher/keypoints.hpp"
 #include "matcher/pillars.hpp"
 #include "matcher/structure_keypoints.hpp"
@@ -229,6 +230,35 @@ TEST(StructureKeypoints, ExactCountWithTheSmoothnessFillAndBadSelector) {
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("'corners'"), std::string::npos) << e.what();
   }
+}
+
+// The fill takes none of the paper's picks on the ground (fill_off_ground): a ring on the ground is a
+// circle about the sensor, so such picks sit still in the sensor frame. A simulated highway scan, where
+// they are most of the paper's picks; the structure centres are the same either way.
+TEST(StructureKeypoints, TheFillTakesNoPickOnTheGround) {
+  SimulatorConfig cfg = load_simulator_config("", "highway");
+  cfg.frames = 2;
+  const PointCloud scan = ScanSimulator::procedural(cfg)->render(1);
+  KeypointConfig kc;
+  kc.selector = "structure";
+  const Eigen::Vector3f plane = structure_centres(scan, kc).ground;
+  auto on_ground = [&](const Keypoints& kp) {
+    int n = 0;
+    for (int i = 0; i < kp.size(); ++i)
+      n += kp.xyz(2, i) < plane_z(plane, kp.xyz(0, i), kp.xyz(1, i)) + float(kc.structure.ground_clearance);
+    return n;
+  };
+  const Keypoints off = select_keypoints(scan, kc);
+  kc.structure.fill_off_ground = false;
+  const Keypoints all = select_keypoints(scan, kc);
+  const int centres = int(std::count(all.index.begin(), all.index.end(), -1));
+  std::printf("highway scan: %d centres; fill on the ground %d of %d, with fill_off_ground %d of %d\n", centres,
+              on_ground(all), all.size(), on_ground(off), off.size());
+  EXPECT_GT(on_ground(all), 50);  // 111 of its 303 fill picks
+  EXPECT_EQ(on_ground(off), 0);
+  EXPECT_GT(off.size(), all.size() / 2);  // the off-ground picks still fill most of the n
+  ASSERT_EQ(std::count(off.index.begin(), off.index.end(), -1), centres);
+  EXPECT_TRUE(off.xyz.leftCols(centres).isApprox(all.xyz.leftCols(centres), 0.f));
 }
 
 // The pipeline splits a scan into rings once and hands the split to the features and the key-points
