@@ -34,5 +34,7 @@ stickypillars:
       iterations: 100
     pose:
       estimator: ransac_then_consensus  # RANSAC over the mutual matches; the consensus (matcher/consensus.hpp) where it refuses
+      ransac_accept_inliers: 0  # RANSAC's pose as it comes (sp_match: 12) ...
+      ransac_polish: false      # ... and not refitted on the candidates (odometry/stickypillars_front_end.hpp)
       ground:
         enabled: false      # the pose's ground step: the map sets roll, pitch and z after the front-end anyway

@@ -250,6 +250,61 @@ double shifted_overlap(const Overlap& overlap, const Eigen::Matrix4d& T, double 
   return best;
 }
 
+// A hypothesis' unweighted refits on its inliers among the candidates, before it is scored; returns the
+// residuals under the refitted T.
+Eigen::VectorXd refit_unweighted(const Scorer& scorer, Eigen::Matrix4d& T, const Eigen::VectorXd& ones) {
+  Eigen::VectorXd r2 = scorer.residuals(T);
+  for (int step = 0; step < kHypothesisRefits; ++step) {
+    Eigen::Matrix4d refit;
+    if (!scorer.fit(scorer.inliers(r2), ones, refit)) break;
+    T = refit, r2 = scorer.residuals(T);
+  }
+  return r2;
+}
+
+// Steps 2-4: the compatibility graph, cliques grown from the best seeds, and the hypothesis that overlays
+// most (score -1 when none has min_inliers votes).
+Hypothesis best_clique(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, const std::vector<Match>& candidates,
+                       const PoseConfig& cfg, Scorer& scorer, const Overlap& overlap) {
+  const CompatibilityGraph graph(a, b, candidates, cfg.consensus.compatibility);
+  const int K = int(candidates.size());
+
+  // Seeds by second-order compatibility: first-order degree is mostly chance (tolerance 0.3 m among
+  // thousands of candidates: ~5 % of all pairs agree at random, more than the right ones), while two right
+  // candidates share all the other right ones.
+  const std::vector<int> second = second_order(graph);
+  std::vector<int> seeds(second.size());
+  std::iota(seeds.begin(), seeds.end(), 0);
+  std::stable_sort(seeds.begin(), seeds.end(), [&](int x, int y) { return second[std::size_t(x)] > second[std::size_t(y)]; });
+
+  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(K);
+  std::vector<bool> explained(std::size_t(K), false);
+  Hypothesis best;
+  int tried = 0;
+  for (int seed : seeds) {
+    if (second[std::size_t(seed)] < 2) break;
+    // After `seeds`, go on only while no hypothesis is good enough to be returned (a pair about to be refused).
+    if (tried >= cfg.consensus.seeds && (best.score >= cfg.consensus.min_overlap || tried >= cfg.consensus.max_seeds))
+      break;
+    if (explained[std::size_t(seed)]) continue;  // an earlier hypothesis covers it: grow elsewhere
+    ++tried;
+    const std::vector<int> clique = grow_clique(graph, seed);
+    if (clique.size() < 3) continue;
+    std::vector<bool> in(std::size_t(K), false);
+    for (int k : clique) in[std::size_t(k)] = true;
+    Eigen::Matrix4d T;
+    if (!scorer.fit(in, ones, T)) continue;
+    const Eigen::VectorXd r2 = refit_unweighted(scorer, T, ones);
+    const std::vector<bool> support = scorer.inliers(r2);
+    for (int k = 0; k < K; ++k) explained[std::size_t(k)] = explained[std::size_t(k)] || support[std::size_t(k)];
+    if (scorer.score(r2) < cfg.min_inliers) continue;  // too little support to be the pose anyway
+    const double s = overlap(T);
+    if (s > best.score) best.score = s, best.T = T;
+    if (best.score >= cfg.consensus.stop_overlap) break;  // no wrong hypothesis measured near it
+  }
+  return best;
+}
+
 }  // namespace
 
 std::vector<Match> candidate_matches(const Eigen::MatrixXf& log_p, int per_keypoint) {
@@ -278,7 +333,8 @@ std::vector<Match> candidate_matches(const Eigen::MatrixXf& log_p, int per_keypo
 }
 
 RobustPose consensus_pose(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& kp_b,
-                          std::vector<Match> candidates, const PoseConfig& cfg) {
+                          std::vector<Match> candidates, const PoseConfig& cfg,
+                          const Eigen::Matrix4d* polish) {
   RobustPose out;
   // The graph takes K^2 / 8 bytes: beyond max_candidates only the most confident are kept (a config with
   // tens of thousands of key-points would otherwise ask for gigabytes).
@@ -300,47 +356,14 @@ RobustPose consensus_pose(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& 
     a.col(k) = kp_a.col(m.a).cast<double>(), b.col(k) = kp_b.col(m.b).cast<double>(), w(k) = m.confidence;
   }
   const Overlap overlap(kp_a, kp_b, cfg.consensus.overlap_distance);
-  const CompatibilityGraph graph(a, b, candidates, cfg.consensus.compatibility);
   Scorer scorer(a, b, candidates, cfg.inlier_distance);
-
-  // Seeds by second-order compatibility: first-order degree is mostly chance (tolerance 0.3 m among
-  // thousands of candidates: ~5 % of all pairs agree at random, more than the right ones), while two right
-  // candidates share all the other right ones.
-  const std::vector<int> second = second_order(graph);
-  std::vector<int> seeds(second.size());
-  std::iota(seeds.begin(), seeds.end(), 0);
-  std::stable_sort(seeds.begin(), seeds.end(), [&](int x, int y) { return second[std::size_t(x)] > second[std::size_t(y)]; });
-
-  const Eigen::VectorXd ones = Eigen::VectorXd::Ones(K);
-  std::vector<bool> explained(std::size_t(K), false);
   Hypothesis best;
-  int tried = 0;
-  for (int seed : seeds) {
-    if (second[std::size_t(seed)] < 2) break;
-    // After `seeds`, go on only while no hypothesis is good enough to be returned (a pair about to be refused).
-    if (tried >= cfg.consensus.seeds && (best.score >= cfg.consensus.min_overlap || tried >= cfg.consensus.max_seeds))
-      break;
-    if (explained[std::size_t(seed)]) continue;  // an earlier hypothesis covers it: grow elsewhere
-    ++tried;
-    const std::vector<int> clique = grow_clique(graph, seed);
-    if (clique.size() < 3) continue;
-    std::vector<bool> in(std::size_t(K), false);
-    for (int k : clique) in[std::size_t(k)] = true;
-    Eigen::Matrix4d T;
-    if (!scorer.fit(in, ones, T)) continue;
-    Eigen::VectorXd r2 = scorer.residuals(T);
-    for (int step = 0; step < kHypothesisRefits; ++step) {
-      Eigen::Matrix4d refit;
-      const std::vector<bool> support = scorer.inliers(r2);
-      if (!scorer.fit(support, ones, refit)) break;
-      T = refit, r2 = scorer.residuals(T);
-    }
-    const std::vector<bool> support = scorer.inliers(r2);
-    for (int k = 0; k < K; ++k) explained[std::size_t(k)] = explained[std::size_t(k)] || support[std::size_t(k)];
-    if (scorer.score(r2) < cfg.min_inliers) continue;  // too little support to be the pose anyway
-    const double s = overlap(T);
-    if (s > best.score) best.score = s, best.T = T;
-    if (best.score >= cfg.consensus.stop_overlap) break;  // no wrong hypothesis measured near it
+  if (polish) {  // no cliques: the given pose, refitted as a clique's is
+    best.T = *polish;
+    refit_unweighted(scorer, best.T, Eigen::VectorXd::Ones(K));
+    best.score = overlap(best.T);
+  } else {
+    best = best_clique(a, b, candidates, cfg, scorer, overlap);
   }
   if (best.score < 0) {
     out.status = PoseStatus::too_few_inliers;
@@ -376,7 +399,7 @@ RobustPose consensus_pose(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& 
     out.status = PoseStatus::too_little_overlap;
     return out;
   }
-  if (cfg.consensus.ambiguity_ratio > 0 &&
+  if (!polish && cfg.consensus.ambiguity_ratio > 0 &&
       shifted_overlap(overlap, T, out.overlap, cfg.consensus) >= cfg.consensus.ambiguity_ratio * out.overlap) {
     out.status = PoseStatus::ambiguous;
     return out;

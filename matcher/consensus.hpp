@@ -38,6 +38,10 @@ std::vector<Match> candidate_matches(const Eigen::MatrixXf& log_p, int per_keypo
 // RobustPose::inlier flags the candidates.
 // Beyond consensus.max_candidates only the most confident candidates are used.
 RobustPose consensus_pose(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& kp_b,
-                          std::vector<Match> candidates, const PoseConfig& cfg);
+                          std::vector<Match> candidates, const PoseConfig& cfg,
+                          const Eigen::Matrix4d* polish = nullptr);
+// With `polish` (a pose found elsewhere: RANSAC's over the mutual matches) no cliques are grown: that pose
+// is refitted on the candidates as the consensus' own winner is, and checked as it is, except for the
+// along-road ambiguity (the mutual matches that found it carry the network's evidence along the road).
 
 }  // namespace sp

@@ -269,7 +269,17 @@ struct PoseConfig {
   // "consensus": a compatibility graph over every key-point's best candidates (ConsensusConfig).
   // "ransac": RANSAC over the mutual matches kept at matching.min_confidence.
   // "ransac_then_consensus": RANSAC, and the consensus only where RANSAC refuses (the cheap path first).
-  std::string estimator = "consensus";
+  // The default: on the held-out highway (guard-rail posts every 2 m, barriers along the road) the
+  // consensus' overlap prefers a pose some post periods off, while the network's mutual matches hold the
+  // right one (95 pairs over 0-16 m: consensus 37 right / 2 wrong, this 58 / 2; kitti_raw 81 and held-out
+  // worlds 20, 22, 23, 25 the same pairs registered, errors within 0.01 deg / 0.01 m; docs/matcher.md).
+  std::string estimator = "ransac_then_consensus";
+  int ransac_accept_inliers = 12;  // ransac_then_consensus: RANSAC's pose stands only with at least this many
+                                   // inliers, the consensus runs otherwise. Measured over 706 pairs of kitti_raw
+                                   // 81 and held-out worlds 20-25 (0-16 m, estimator ransac): the one wrong pose
+                                   // of 462 had 10 inliers; 5 % of the right ones have fewer than 12
+  bool ransac_polish = true;     // ransac_then_consensus: RANSAC's pose refitted on the consensus' candidates
+                                 // (matcher/consensus.hpp), as precise as the consensus' own
   int min_matches = 8;           // fewer kept matches: no pose ("too_few_matches")
   int min_inliers = 8;           // fewer inliers: no pose ("too_few_inliers")
   double min_inlier_ratio = 0.3;  // inliers / kept matches below this: no pose
@@ -287,6 +297,8 @@ struct PoseConfig {
     v("estimator", estimator);
     v("min_matches", min_matches, {3, 100000});
     v("min_inliers", min_inliers, {3, 100000});
+    v("ransac_accept_inliers", ransac_accept_inliers, {0, 100000});
+    v("ransac_polish", ransac_polish);
     v("min_inlier_ratio", min_inlier_ratio, {0, 1});
     v("inlier_distance", inlier_distance, {0.001, 100});
     v("ransac_iterations", ransac_iterations, {1, 1000000});

@@ -122,11 +122,25 @@ RobustPose pose_from_assignment(const Eigen::Matrix3Xf& kp_a, const Eigen::Matri
     w(k) = m.confidence;
   }
   RobustPose pose;
+  bool found = false;
+  std::vector<Match> candidates;
   if (cfg.estimator != "consensus") {
     pose = robust_pose(pa, pb, w, cfg);
-    if (cfg.estimator == "ransac" || pose.status == PoseStatus::ok) return pose;
+    if (cfg.estimator == "ransac") return pose;
+    // ransac_then_consensus: RANSAC's pose when it has enough inliers, refitted on the candidates
+    // (ransac_polish); the consensus where RANSAC refuses, has too few inliers, or its refit fails a check.
+    if (pose.status == PoseStatus::ok && pose.inliers >= cfg.ransac_accept_inliers) {
+      if (!cfg.ransac_polish) return pose;
+      const Eigen::Matrix4d T = pose.T_a_b.matrix();
+      candidates = candidate_matches(log_p, cfg.consensus.candidates);
+      pose = consensus_pose(kp_a, kp_b, candidates, cfg, &T);
+      found = pose.status == PoseStatus::ok;
+    }
   }
-  pose = consensus_pose(kp_a, kp_b, candidate_matches(log_p, cfg.consensus.candidates), cfg);
+  if (!found) {
+    if (candidates.empty()) candidates = candidate_matches(log_p, cfg.consensus.candidates);
+    pose = consensus_pose(kp_a, kp_b, candidates, cfg);
+  }
   // The mutual matches stay the reported matches; each is flagged by whether it agrees with the pose.
   const double d2 = cfg.inlier_distance * cfg.inlier_distance;
   pose.inlier.assign(matches.size(), false);

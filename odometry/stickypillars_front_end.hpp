@@ -75,6 +75,8 @@ struct StickyPillarsFrontEndConfig {
     m.pose.estimator = "ransac_then_consensus";
     m.pose.ground.enabled = false;
     m.keypoints.structure.fill_off_ground = false;
+    m.pose.ransac_accept_inliers = 0;  // RANSAC's pose as it comes, as measured
+    m.pose.ransac_polish = false;
     return m;
   }();
 

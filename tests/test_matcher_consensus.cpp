@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -217,6 +218,63 @@ TEST(MatcherConsensus, APoseThatAShiftAlongTheRoadLaysAsWellIsAmbiguous) {
   const RobustPose unchecked = run(0, off);
   ASSERT_EQ(unchecked.status, PoseStatus::ok) << to_string(unchecked.status);
   EXPECT_LT(translation_error(unchecked.T_a_b.matrix(), T), 0.05);
+}
+
+// ransac_then_consensus (the default): RANSAC over the network's mutual matches, refitted on the candidates.
+// Guard-rail posts every 2 m, every mutual match right, B 2.4 m ahead: the consensus' overlap cannot tell
+// the pose from a shift by a post period (ambiguous), while RANSAC's pose, found by the matches, stands.
+// With too few inliers for ransac_accept_inliers the consensus decides, as with estimator consensus.
+TEST(MatcherConsensus, RansacsPoseIsRefittedOnTheCandidatesAndNotTestedForAmbiguity) {
+  std::mt19937 rng(7);
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T(0, 3) = 2.4;
+  std::vector<Eigen::Vector3f> world;
+  for (int k = -20; k <= 20; ++k)
+    for (float side : {-8.f, 4.f}) world.emplace_back(2.f * float(k), side, 0.5f);
+  const int n = int(world.size());
+  Eigen::Matrix3Xf a(3, n);
+  for (int i = 0; i < n; ++i) a.col(i) = world[std::size_t(i)];
+  const Eigen::Matrix3Xf b = seen_from_b(a, T, 0.02f, rng);
+  Eigen::MatrixXf log_p = Eigen::MatrixXf::Constant(n + 1, n + 1, std::log(1e-4f));
+  std::uniform_int_distribution<int> any(0, n - 1);
+  std::vector<Match> matches;
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < 2; ++k) log_p(i, any(rng)) = std::log(0.1f);
+    log_p(i, i) = std::log(0.6f);
+    matches.push_back({i, i, 0.6f});
+  }
+  PoseConfig cfg;
+  ASSERT_EQ(cfg.estimator, "ransac_then_consensus");
+  const RobustPose polished = pose_from_assignment(a, b, log_p, matches, cfg);
+  ASSERT_EQ(polished.status, PoseStatus::ok) << to_string(polished.status);
+  EXPECT_LT(translation_error(polished.T_a_b.matrix(), T), 0.02);
+  EXPECT_GE(polished.inliers, n - 2);
+  EXPECT_EQ(std::count(polished.inlier.begin(), polished.inlier.end(), true), n);  // the mutual matches, flagged
+  PoseConfig unpolished = cfg;
+  unpolished.ransac_polish = false;
+  const RobustPose raw = pose_from_assignment(a, b, log_p, matches, unpolished);
+  ASSERT_EQ(raw.status, PoseStatus::ok);
+  EXPECT_LT(translation_error(raw.T_a_b.matrix(), T), 0.02);
+  PoseConfig few = cfg, consensus = cfg;
+  few.ransac_accept_inliers = n + 1;
+  consensus.estimator = "consensus";
+  for (const PoseConfig& c : {few, consensus}) {
+    const RobustPose p = pose_from_assignment(a, b, log_p, matches, c);
+    EXPECT_EQ(p.status, PoseStatus::ambiguous) << to_string(p.status);
+  }
+  // A pose given to refit is refitted (0.2 m and 0.5 deg off -> 2 cm, 0.1 deg) and still checked: one 20 m off
+  // overlays nothing and is refused.
+  const std::vector<Match> candidates = candidate_matches(log_p, cfg.consensus.candidates);
+  Eigen::Matrix4d rough = T;
+  rough.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.5 * M_PI / 180, Eigen::Vector3d::UnitZ()).matrix();
+  rough(0, 3) += 0.2;
+  const RobustPose refit = consensus_pose(a, b, candidates, cfg, &rough);
+  ASSERT_EQ(refit.status, PoseStatus::ok) << to_string(refit.status);
+  EXPECT_LT(translation_error(refit.T_a_b.matrix(), T), 0.02);
+  EXPECT_LT(rotation_error_deg(refit.T_a_b.matrix(), T), 0.1);  // 2 cm noise on one plane of posts
+  Eigen::Matrix4d far = T;
+  far(1, 3) += 20;
+  EXPECT_NE(consensus_pose(a, b, candidates, cfg, &far).status, PoseStatus::ok);
 }
 
 // An unknown estimator, or ground surface of the ground step, is an error naming the key and the value.

@@ -125,7 +125,7 @@ TEST(MatcherEndToEnd, CommandLineContract) {
   ASSERT_EQ(j["T_a_b"].size(), 4u);
   for (const auto& row : j["T_a_b"]) EXPECT_EQ(row.size(), 4u);
   EXPECT_EQ(j["T_a_b"][3][3].get<double>(), 1.0);
-  EXPECT_EQ(j["estimator"].get<std::string>(), "consensus");  // the default pose.estimator
+  EXPECT_EQ(j["estimator"].get<std::string>(), "ransac_then_consensus");  // the default pose.estimator
   EXPECT_TRUE(j["overlap"].is_number());
   EXPECT_TRUE(j["ground_applied"].is_boolean());
   EXPECT_TRUE(j["ground_cells"].is_number_integer());
