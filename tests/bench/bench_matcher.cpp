@@ -151,7 +151,8 @@ BENCHMARK(BM_MatchPair)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealT
 }  // namespace
 
 // The pose from one pair's assignment: arg 0 RANSAC over the mutual matches, 1 the consensus over the
-// candidates (matcher/consensus.hpp; ~2300 candidates). A real pair 1 frame apart when ../shared is present,
+// candidates (matcher/consensus.hpp; ~2300 candidates), 2 RANSAC refitted on the candidates
+// (ransac_then_consensus, sp_match's default). A real pair 1 frame apart when ../shared is present,
 // else a simulated pair 5 frames (~4 m) apart; the shipped weights when present, so that the candidates are
 // those of a trained network.
 void BM_Pose(benchmark::State& state) {
@@ -174,12 +175,13 @@ void BM_Pose(benchmark::State& state) {
   m.network().scores(a.keypoints.xyz, a.pillars, b.keypoints.xyz, b.pillars, s);
   sp::Sinkhorn(cfg.sinkhorn).solve(s, m.network().bin_score(), log_p);
   const std::vector<sp::Match> matches = sp::extract_matches(log_p, cfg.matching);
-  cfg.pose.estimator = state.range(0) == 1 ? "consensus" : "ransac";
+  const char* estimators[] = {"ransac", "consensus", "ransac_then_consensus"};
+  cfg.pose.estimator = estimators[state.range(0)];
   for (auto _ : state)
     benchmark::DoNotOptimize(sp::pose_from_assignment(a.keypoints.xyz, b.keypoints.xyz, log_p, matches, cfg.pose));
   state.SetLabel(cfg.pose.estimator + (weights.empty() ? ", random weights" : ""));
 }
-BENCHMARK(BM_Pose)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Pose)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The pose's ground step (matcher/ground.hpp): arg 0 one scan's ground heights (in describe), 1 laying one
 // scan's heights on another's (after the estimator), the real and the simulated scan from identity.
