@@ -3,3 +3,6 @@
 # Use: sp_match A.bin B.bin --config configs/matcher_structure.yaml; training: train.py --config this file.
 keypoints:
   selector: structure
+  structure:
+    fill_off_ground: false   # as the shipped weights were trained: the fill took the paper's picks on the
+                             # ground too. At inference the default fill is off the ground (matcher_config.hpp)

@@ -25,16 +25,13 @@ stickypillars:
     keypoints:
       count: 500
       suppression_radius: 0.1
-      structure:
-        fill_off_ground: false  # the fill keeps the paper's picks on the ground (sp_match's default is true;
-                                # odometry/stickypillars_front_end.hpp has why)
     matching:
       min_confidence: 0.1   # paper: 0.6 (see configs/matcher.yaml)
     sinkhorn:
       iterations: 100
     pose:
       estimator: ransac_then_consensus  # RANSAC over the mutual matches; the consensus (matcher/consensus.hpp) where it refuses
-      ransac_accept_inliers: 0  # RANSAC's pose as it comes (sp_match: 12) ...
-      ransac_polish: false      # ... and not refitted on the candidates (odometry/stickypillars_front_end.hpp)
+      ransac_accept_inliers: 12  # RANSAC's pose only with this many inliers (fewer: the consensus)
+      ransac_polish: false  # ... and as RANSAC found it (odometry/stickypillars_front_end.hpp has why)
       ground:
         enabled: false      # the pose's ground step: the map sets roll, pitch and z after the front-end anyway
