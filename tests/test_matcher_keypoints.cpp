@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 #include <set>
+#include <string>
 
 #include "data/frames.hpp"
 #include "data/sequence.hpp"
@@ -33,6 +34,13 @@ void expect_valid(const Keypoints& kp, const PointCloud& cloud, int expected) {
   }
 }
 
+// Frame 1 of a procedural simulated world of `profile`.
+PointCloud simulated_scan(const std::string& profile) {
+  SimulatorConfig cfg = load_simulator_config("", profile);
+  cfg.frames = 2;
+  return ScanSimulator::procedural(cfg)->render(1);
+}
+
 // A KITTI-ordered toy scan: `rings` rings of `per_ring` points on a cylinder wall, azimuth increasing.
 PointCloud toy_scan(int rings, int per_ring) {
   PointCloud c;
@@ -45,9 +53,7 @@ PointCloud toy_scan(int rings, int per_ring) {
 }
 
 TEST(MatcherKeypoints, ExactCountOnSimulatedScan) {
-  SimulatorConfig cfg = load_simulator_config("", "urban");
-  cfg.frames = 2;
-  const PointCloud scan = ScanSimulator::procedural(cfg)->render(1);
+  const PointCloud scan = simulated_scan("urban");
   const KeypointConfig kc;
   const Keypoints kp = select_keypoints(scan, kc);
   expect_valid(kp, scan, kc.count);
@@ -116,9 +122,7 @@ TEST(MatcherPillars, FeatureLayout) {
 // The grid search equals a brute-force search: every point within d in x-y, nearest first (ties by scan
 // order), on a simulated scan whose key-points include the densest ground near the car.
 TEST(MatcherPillars, GridSearchEqualsBruteForce) {
-  SimulatorConfig cfg = load_simulator_config("", "urban");
-  cfg.frames = 2;
-  const PointCloud scan = ScanSimulator::procedural(cfg)->render(1);
+  const PointCloud scan = simulated_scan("urban");
   const Keypoints kp = select_keypoints(scan, KeypointConfig{});
   const int z = 128;
   const Eigen::MatrixXf f = pillar_features(scan, kp.xyz, z, PillarConfig{}, 1);
@@ -209,9 +213,7 @@ TEST(StructureKeypoints, PoleCentreFromTwoViewpoints) {
 }
 
 TEST(StructureKeypoints, ExactCountWithTheSmoothnessFillAndBadSelector) {
-  SimulatorConfig cfg = load_simulator_config("", "urban");
-  cfg.frames = 2;
-  const PointCloud scan = ScanSimulator::procedural(cfg)->render(1);
+  const PointCloud scan = simulated_scan("urban");
   KeypointConfig kc;
   kc.selector = "structure";
   const Keypoints kp = select_keypoints(scan, kc);
@@ -234,11 +236,9 @@ TEST(StructureKeypoints, ExactCountWithTheSmoothnessFillAndBadSelector) {
 
 // The fill takes none of the paper's picks on the ground (fill_off_ground): a ring on the ground is a
 // circle about the sensor, so such picks sit still in the sensor frame. A simulated highway scan, where
-// they are most of the paper's picks; the structure centres are the same either way.
+// they are a third of the fill; the structure centres are the same either way.
 TEST(StructureKeypoints, TheFillTakesNoPickOnTheGround) {
-  SimulatorConfig cfg = load_simulator_config("", "highway");
-  cfg.frames = 2;
-  const PointCloud scan = ScanSimulator::procedural(cfg)->render(1);
+  const PointCloud scan = simulated_scan("highway");
   KeypointConfig kc;
   kc.selector = "structure";
   const Eigen::Vector3f plane = structure_centres(scan, kc).ground;
@@ -265,9 +265,7 @@ TEST(StructureKeypoints, TheFillTakesNoPickOnTheGround) {
 // (issue: one scan, one ring split): the same key-points and features as when each splits it itself, and a
 // split of another scan is refused with both sizes named.
 TEST(MatcherKeypoints, SharedRingSplitGivesTheSameKeypointsAndFeatures) {
-  SimulatorConfig cfg = load_simulator_config("", "urban");
-  cfg.frames = 2;
-  const PointCloud scan = ScanSimulator::procedural(cfg)->render(1);
+  const PointCloud scan = simulated_scan("urban");
   const RingSplit split = split_rings_by_azimuth(scan);
   ASSERT_GT(split.ring_count, 50);
   for (const char* selector : {"smoothness", "structure"}) {
