@@ -50,7 +50,7 @@ struct StructureKeypointConfig {
   bool fill_off_ground = true;   // the fill takes no pick below plane + ground_clearance. A ring on the ground
                                  // is a circle about the sensor, the same in the sensor frame from every
                                  // viewpoint, so its picks agree with no motion at all: on the held-out highway
-                                 // (few structures, ~60 % of the picks on the ground) registration from
+                                 // (few structures, about half its key-points on the ground) registration from
                                  // identity came out near zero motion (docs/generalization.md, section 6).
                                  // Fewer than n key-points where a scan has too few off-ground picks
 

@@ -184,7 +184,7 @@ Keypoints select_structure_keypoints(const PointCloud& cloud, const RingSplit& r
   kp.sharp.assign(std::size_t(ns), true);
   if (cfg.structure.fill_with_smoothness && ns < cfg.count) {
     // Some of the paper's picks fall near a centre and are skipped, and with fill_off_ground those on the
-    // ground too: up to ~60 % of them on a highway scan, so three times as many are asked for then.
+    // ground too: about half of them on a highway scan, so three times as many are asked for then.
     const bool off_ground = cfg.structure.fill_off_ground;
     KeypointConfig more = cfg;
     more.count = (off_ground ? 3 : 1) * cfg.count + int(ns);
