@@ -25,6 +25,9 @@ stickypillars:
     keypoints:
       count: 500
       suppression_radius: 0.1
+      structure:
+        fill_off_ground: false  # the fill keeps the paper's picks on the ground (sp_match's default: true;
+                                # odometry/stickypillars_front_end.hpp has why)
     matching:
       min_confidence: 0.1   # paper: 0.6 (see configs/matcher.yaml)
     sinkhorn:

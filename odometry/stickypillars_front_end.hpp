@@ -65,19 +65,24 @@ struct StickyPillarsFrontEndConfig {
   // And without the pose's ground step (pose.ground, matcher/ground.hpp): the scan-to-map refinement sets
   // roll, pitch and z after the front-end anyway. Measured with it on 21 / 22 (delta 1-10) and the real
   // drives 81 / 82: t_rel the same within 0.01 %, the largest steps within 1 cm; it costs ~2.4 ms a scan.
-  // The key-points and RANSAC's acceptance are sp_match's (the fill off the ground; RANSAC's pose only with
-  // at least pose.ransac_accept_inliers = 12 inliers, the consensus otherwise), but RANSAC's pose is not
-  // refitted on the candidates (pose.ransac_polish): on the held-out highway 24 at delta 1 the first motion
-  // came out near zero on 13 RANSAC inliers, the refit on the candidates gave it 184 (guard rails that sit
-  // still in the sensor frame), and the map did not undo it (1.69 % against 0.23 % without the refit).
-  // Held-out 24 at delta 1 / 3 / 5 / 10, t_rel: 0.31 / 1.54 / 0.16 / 63.3 % with the fill on the ground
-  // and any RANSAC pose, 0.23 / 0.18 / 0.18 / 24.0 % now; with RANSAC's pose from 8 inliers the first step
-  // at delta 3 / 5 is lost again (1.57 / 4.02 %: a zero motion on 8 inliers and no prior yet to refuse it).
+  // RANSAC's acceptance is sp_match's: its pose only with at least pose.ransac_accept_inliers = 12
+  // inliers, the consensus otherwise. With any RANSAC pose (8 inliers) the highway 24's first step at
+  // delta 3 / 5 is lost (1.57 / 4.02 %: a zero motion and no prior yet to refuse it); with 12, 24 at
+  // delta 1 / 3 / 5 is 0.31 / 0.17 / 0.18 % (before: 0.31 / 1.54 / 0.16).
+  // Two of sp_match's defaults are not taken:
+  // - RANSAC's refit on the candidates (pose.ransac_polish): on 24 at delta 1 the first motion came out near
+  //   zero on 13 RANSAC inliers, the refit gave it 184 (guard rails that sit still in the sensor frame), and
+  //   the map did not undo it (1.69 % against 0.23 %).
+  // - The key-points' fill off the ground (keypoints.structure.fill_off_ground): asking the paper's selector
+  //   for three times the picks costs ~7 % of the pipeline's rate (21 at delta 1: 22.7 against 24.3 Hz,
+  //   below the 0.7 x KISS-ICP target) for t_rel at delta 1 of 22 0.11 -> 0.08, 24 0.31 -> 0.23, 25 0.06 ->
+  //   0.05 and 26 0.08 -> 0.10 % (docs/pipeline_robustness.md).
   MatcherConfig matcher = [] {
     MatcherConfig m;
     m.pose.estimator = "ransac_then_consensus";
     m.pose.ground.enabled = false;
     m.pose.ransac_polish = false;
+    m.keypoints.structure.fill_off_ground = false;
     return m;
   }();
 

@@ -114,10 +114,7 @@ TEST(StickyPillarsPipeline, DriftAtFrameDeltaOneAndThree) {
     ASSERT_GT(d.distance, 30.0);
     EXPECT_LT(d.final_error, 0.01 * d.distance) << "delta " << skip << ": " << d.final_error << " m over " << d.distance << " m";
     EXPECT_LT(d.final_rotation_deg, 0.5) << "delta " << skip;
-    // The matcher itself tracks: measured 2 of 90 fallbacks at delta 1 and 5 of 30 at delta 3, where the
-    // kinematic gate refuses a motion that changes by 0.32-0.41 m in one step and the map refines the
-    // prediction instead (3 in all with the key-points' fill on the ground; docs/pipeline_robustness.md).
-    EXPECT_LE(d.fallbacks, skip == 1 ? 3u : 6u) << "delta " << skip;
+    EXPECT_LE(d.fallbacks, 2u) << "delta " << skip;  // the matcher itself tracks (measured: 1 / 2 at delta 1 / 3)
   }
 }
 
