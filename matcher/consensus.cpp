@@ -361,7 +361,7 @@ RobustPose consensus_pose(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& 
   if (polish) {  // no cliques: the given pose, refitted as a clique's is
     best.T = *polish;
     refit_unweighted(scorer, best.T, Eigen::VectorXd::Ones(K));
-    best.score = overlap(best.T);
+    best.score = 0;  // only its sign is read; the overlap is measured once the weighted refits are done
   } else {
     best = best_clique(a, b, candidates, cfg, scorer, overlap);
   }

@@ -1,6 +1,7 @@
 #include "matcher/stickypillars.hpp"
 
 #include <filesystem>
+#include <utility>
 
 #include "common/error.hpp"
 #include "common/log.hpp"
@@ -139,7 +140,7 @@ RobustPose pose_from_assignment(const Eigen::Matrix3Xf& kp_a, const Eigen::Matri
   }
   if (!found) {
     if (candidates.empty()) candidates = candidate_matches(log_p, cfg.consensus.candidates);
-    pose = consensus_pose(kp_a, kp_b, candidates, cfg);
+    pose = consensus_pose(kp_a, kp_b, std::move(candidates), cfg);
   }
   // The mutual matches stay the reported matches; each is flagged by whether it agrees with the pose.
   const double d2 = cfg.inlier_distance * cfg.inlier_distance;
