@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # Runs sp_odom (both front-ends) and KISS-ICP at several frame deltas on one sequence and prints one row per
 # run: t_rel / r_rel (sp_eval, devkit), the largest step error against the reference (> 1 m: lost) and the
-# front-end fallbacks.
+# front-end fallbacks. At a delta D > 1 a run's row also gives the delta-1 run's t_rel on the same segment
+# starts (the devkit starts a segment every 10 evaluated frames, so delta D has D times fewer segments, all
+# starting at frames 0, 10 D, 20 D, ...; on a short sequence that sample alone moves t_rel) and the ratio.
 # usage: scripts/heldout_table.sh ROOT SEQ OUT [--deltas "1 3 5 10"] [--last L] [--build DIR] [--kiss BIN]
 #        [--frontends "stickypillars loam"] [--no-kiss] [--config FILE]
 #   Without ROOT/poses/SEQ.txt (a real drive with no ground truth) KISS-ICP at delta 1 is the reference
 #   and no t_rel is given.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
-[ $# -ge 3 ] || { sed -n 2,9p "$0"; exit 2; }
+[ $# -ge 3 ] || { sed -n 2,10p "$0"; exit 2; }
 root=$1 seq=$2 out=$3; shift 3
 deltas="1 3 5 10" last=-1 build="$here/build" kiss=/tmp/sp-peers/kiss_kitti frontends="stickypillars loam" with_kiss=1 config=()
 while [ $# -gt 0 ]; do
@@ -29,28 +31,40 @@ if [ ! -f "$gt" ]; then
     > "$out/kiss_ref.log" 2>&1
   ref="$out/kiss_ref.txt" ref_frames="$out/kiss_ref_frames.txt"
 fi
-row() {  # name delta poses frames [summary]
-  local name=$1 d=$2 poses=$3 frames=$4 summary=${5:-} trel="-" rrel="-" fb="-"
+t_rel_of() {  # eval.json -> "t_rel r_rel"
+  python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); print("%.2f %.2f" % (j["t_rel"], j["r_rel"]))' "$1"
+}
+row() {  # name delta poses frames [summary] [delta-1 poses] [delta-1 frames]
+  local name=$1 d=$2 poses=$3 frames=$4 summary=${5:-} d1_poses=${6:-} d1_frames=${7:-} trel="-" rrel="-" fb="-" same=""
   if [ -f "$gt" ]; then
     "$build/apps/sp_eval" --gt "$gt" --result "$poses" --frames "$frames" --json "$poses.eval.json" > /dev/null
-    read -r trel rrel < <(python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); print("%.2f %.2f" % (j["t_rel"], j["r_rel"]))' "$poses.eval.json")
+    read -r trel rrel < <(t_rel_of "$poses.eval.json")
+    if [ "$d" -gt 1 ] && [ -f "$d1_poses" ]; then
+      "$build/apps/sp_eval" --gt "$gt" --result "$d1_poses" --frames "$d1_frames" --step $((10 * d)) \
+        --json "$poses.delta1_same_starts.json" > /dev/null
+      same=$(python3 -c 'import json,sys; a,b=(json.load(open(f))["t_rel"] for f in sys.argv[1:])
+print("delta1_same_starts %.2f %% ratio %s" % (b, "%.2f" % (a / b) if b > 0 else "-"))' "$poses.eval.json" "$poses.delta1_same_starts.json")
+    fi
   fi
   [ -n "$summary" ] && fb=$(python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); print("%d/%d" % (j["fallbacks"], j["frames"]))' "$summary")
   local step
   step=$(python3 "$here/scripts/step_error.py" "$poses" "$frames" "$ref" $ref_frames)
-  printf "%-14s delta %-3s t_rel %6s %%  r_rel %6s  %s  fallbacks %s\n" "$name" "$d" "$trel" "$rrel" "$step" "$fb"
+  printf "%-14s delta %-3s t_rel %6s %%  r_rel %6s  %s  fallbacks %s  %s\n" "$name" "$d" "$trel" "$rrel" "$step" "$fb" "$same"
 }
+d1=""  # the delta-1 runs of this invocation, once made (never an earlier one's)
 for d in $deltas; do
   for fe in $frontends; do
     dir="$out/$fe/d$d"
     mkdir -p "$dir"
     "$build/apps/sp_odom" --kitti-root "$root" --seq "$seq" --skip "$d" "${range[@]}" --frontend "$fe" "${config[@]}" \
       --output "$dir" --quiet > "$dir.log" 2>&1
-    row "$fe" "$d" "$dir/$seq.txt" "$dir/${seq}_frames.txt" "$dir/${seq}_summary.json"
+    row "$fe" "$d" "$dir/$seq.txt" "$dir/${seq}_frames.txt" "$dir/${seq}_summary.json" \
+      ${d1:+"$out/$fe/d1/$seq.txt" "$out/$fe/d1/${seq}_frames.txt"}
   done
   if [ "$with_kiss" = 1 ]; then
     "$kiss" --root "$root" --seq "$seq" --skip "$d" "${range[@]}" --out "$out/kiss_d$d.txt" \
       --frames "$out/kiss_d${d}_frames.txt" > "$out/kiss_d$d.log" 2>&1
-    row kiss-icp "$d" "$out/kiss_d$d.txt" "$out/kiss_d${d}_frames.txt"
+    row kiss-icp "$d" "$out/kiss_d$d.txt" "$out/kiss_d${d}_frames.txt" "" ${d1:+"$out/kiss_d1.txt" "$out/kiss_d1_frames.txt"}
   fi
+  if [ "$d" = 1 ]; then d1=yes; fi
 done
