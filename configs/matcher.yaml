@@ -54,7 +54,7 @@ pose:                        # weighted Kabsch inside a robust estimator (beyond
   estimator: ransac_then_consensus  # RANSAC over the mutual matches, refitted on the candidates; the consensus
                              # (compatibility graph over each key-point's best candidates, matcher/consensus.hpp)
                              # where RANSAC refuses or has too few inliers. Also: consensus, ransac
-  ransac_accept_inliers: 12  # ransac_then_consensus: RANSAC's pose stands only with at least this many inliers
+  ransac_accept_inliers: 8   # ransac_then_consensus: RANSAC's pose stands only with at least this many inliers
   ransac_polish: true        # ransac_then_consensus: RANSAC's pose refitted on the consensus' candidates
   min_matches: 8             # fewer kept matches (ransac) or candidates (consensus): status too_few_matches
   min_inliers: 8             # fewer inliers (consensus: supporting key-points of A): status too_few_inliers

@@ -274,10 +274,12 @@ struct PoseConfig {
   // right one (95 pairs over 0-16 m: consensus 37 right / 2 wrong, this 58 / 2; kitti_raw 81 and held-out
   // worlds 20, 22, 23, 25 the same pairs registered, errors within 0.01 deg / 0.01 m; docs/matcher.md).
   std::string estimator = "ransac_then_consensus";
-  int ransac_accept_inliers = 12;  // ransac_then_consensus: RANSAC's pose stands only with at least this many
-                                   // inliers, the consensus runs otherwise. Measured over 706 pairs of kitti_raw
-                                   // 81 and held-out worlds 20-25 (0-16 m, estimator ransac): the one wrong pose
-                                   // of 462 had 10 inliers; 5 % of the right ones have fewer than 12
+  int ransac_accept_inliers = 8;  // ransac_then_consensus: RANSAC's pose stands only with at least this many
+                                  // inliers, the consensus runs otherwise; 8 = min_inliers: any pose RANSAC
+                                  // finds, refitted and checked (ransac_polish). Measured over 706 pairs of
+                                  // kitti_raw 81 and held-out worlds 20-25 (0-16 m): 8 registers 13 more pairs
+                                  // of the highway 24 than 12 (71 against 58 of 95), the same 2 wrong, the
+                                  // other worlds the same pairs. sp_odom takes 12 (odometry/stickypillars_front_end.hpp)
   bool ransac_polish = true;     // ransac_then_consensus: RANSAC's pose refitted on the consensus' candidates
                                  // (matcher/consensus.hpp), as precise as the consensus' own
   int min_matches = 8;           // fewer kept matches: no pose ("too_few_matches")

@@ -65,11 +65,11 @@ struct StickyPillarsFrontEndConfig {
   // And without the pose's ground step (pose.ground, matcher/ground.hpp): the scan-to-map refinement sets
   // roll, pitch and z after the front-end anyway. Measured with it on 21 / 22 (delta 1-10) and the real
   // drives 81 / 82: t_rel the same within 0.01 %, the largest steps within 1 cm; it costs ~2.4 ms a scan.
-  // RANSAC's acceptance is sp_match's: its pose only with at least pose.ransac_accept_inliers = 12
-  // inliers, the consensus otherwise. With any RANSAC pose (8 inliers) the highway 24's first step at
-  // delta 3 / 5 is lost (1.57 / 4.02 %: a zero motion and no prior yet to refuse it); with 12, 24 at
-  // delta 1 / 3 / 5 is 0.31 / 0.17 / 0.18 % (before: 0.31 / 1.54 / 0.16).
-  // Two of sp_match's defaults are not taken:
+  // Three of sp_match's defaults are not taken:
+  // - RANSAC's pose from any number of inliers (pose.ransac_accept_inliers 8): here only with at least 12,
+  //   the consensus otherwise. With 8 the highway 24's first step at delta 3 / 5 is lost (1.57 / 4.02 %: a
+  //   zero motion and no prior yet to refuse it); with 12, 24 at delta 1 / 3 / 5 is 0.31 / 0.17 / 0.18 %
+  //   (before: 0.31 / 1.54 / 0.16).
   // - RANSAC's refit on the candidates (pose.ransac_polish): on 24 at delta 1 the first motion came out near
   //   zero on 13 RANSAC inliers, the refit gave it 184 (guard rails that sit still in the sensor frame), and
   //   the map did not undo it (1.69 % against 0.23 %).
@@ -82,6 +82,7 @@ struct StickyPillarsFrontEndConfig {
     m.pose.estimator = "ransac_then_consensus";
     m.pose.ground.enabled = false;
     m.pose.ransac_polish = false;
+    m.pose.ransac_accept_inliers = 12;
     m.keypoints.structure.fill_off_ground = false;
     return m;
   }();
