@@ -182,12 +182,16 @@ Keypoints select_smoothness_keypoints(const PointCloud& cloud, const KeypointCon
   return select_smoothness_keypoints(cloud, split_rings_by_azimuth(cloud), cfg);
 }
 
-Keypoints select_smoothness_keypoints(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg) {
+Keypoints select_smoothness_keypoints(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg,
+                                      const std::vector<char>& eligible) {
+  if (!eligible.empty() && eligible.size() != cloud.size())
+    throw Error("select_smoothness_keypoints: " + std::to_string(eligible.size()) + " eligibility flags for " +
+                std::to_string(cloud.size()) + " points");
   const std::vector<float> c = smoothness(cloud, rings, cfg);
   std::vector<int> usable;
   usable.reserve(cloud.size());
   for (int k = 0; k < int(c.size()); ++k)
-    if (c[k] >= 0) usable.push_back(k);
+    if (c[k] >= 0 && (eligible.empty() || eligible[std::size_t(k)])) usable.push_back(k);
 
   Keypoints kp;
   kp.usable_points = int(usable.size());

@@ -19,7 +19,7 @@ struct Keypoints {
   std::vector<float> smoothness; // c of each key-point
   std::vector<bool> sharp;       // true: sharp end, false: planar end
   float c_min = 0, c_max = 0;    // the thresholds this scan needed (planar c <= c_min, sharp c >= c_max)
-  int usable_points = 0;         // points with a valid c
+  int usable_points = 0;         // points with a valid c (that the selector was allowed to pick)
   int size() const { return int(index.size()); }
 };
 
@@ -41,9 +41,11 @@ std::string effective_selector(const KeypointConfig& cfg);
 Keypoints select_keypoints(const PointCloud& cloud, const KeypointConfig& cfg);
 Keypoints select_keypoints(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg);
 
-// The paper's selector (Eq. 1) whatever cfg.selector says.
+// The paper's selector (Eq. 1) whatever cfg.selector says; with `eligible` (one flag a point, empty: all)
+// it picks among the flagged points only (the structure selector's fill off the ground).
 Keypoints select_smoothness_keypoints(const PointCloud& cloud, const KeypointConfig& cfg);
-Keypoints select_smoothness_keypoints(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg);
+Keypoints select_smoothness_keypoints(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg,
+                                      const std::vector<char>& eligible = {});
 
 // Fraction of a's key-points with one of b's (mapped into a by T_a_b) within `radius`.
 double keypoint_repeatability(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b, const Pose& T_a_b,

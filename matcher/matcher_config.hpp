@@ -52,7 +52,8 @@ struct StructureKeypointConfig {
                                  // viewpoint, so its picks agree with no motion at all: on the held-out highway
                                  // (few structures, about half its key-points on the ground) registration from
                                  // identity came out near zero motion (docs/generalization.md, section 6).
-                                 // Fewer than n key-points where a scan has too few off-ground picks
+                                 // The paper's selector then picks among the off-ground points only; fewer
+                                 // than n key-points where a scan has too few of them
 
   template <class V>
   void visit(V& v) {

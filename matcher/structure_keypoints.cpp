@@ -183,12 +183,20 @@ Keypoints select_structure_keypoints(const PointCloud& cloud, const RingSplit& r
   kp.smoothness.assign(std::size_t(ns), -1.f);
   kp.sharp.assign(std::size_t(ns), true);
   if (cfg.structure.fill_with_smoothness && ns < cfg.count) {
-    // Some of the paper's picks fall near a centre and are skipped, and with fill_off_ground those on the
-    // ground too: about half of them on a highway scan, so three times as many are asked for then.
-    const bool off_ground = cfg.structure.fill_off_ground;
+    // Some of the paper's picks fall near a centre and are skipped, so ns more are asked for. With
+    // fill_off_ground the paper's selector picks among the points above plane + ground_clearance only.
+    std::vector<char> eligible;
+    if (cfg.structure.fill_off_ground) {
+      eligible.resize(cloud.size());
+      const float clearance = float(cfg.structure.ground_clearance);
+      for (std::size_t k = 0; k < cloud.size(); ++k) {
+        const auto& p = cloud[k];
+        eligible[k] = p.z >= plane_z(sc.ground, p.x, p.y) + clearance;
+      }
+    }
     KeypointConfig more = cfg;
-    more.count = (off_ground ? 3 : 1) * cfg.count + int(ns);
-    const Keypoints paper = select_smoothness_keypoints(cloud, rings, more);
+    more.count = cfg.count + int(ns);
+    const Keypoints paper = select_smoothness_keypoints(cloud, rings, more, eligible);
     kp.usable_points = paper.usable_points;
     kp.c_min = paper.c_min, kp.c_max = paper.c_max;
     // Away from the structure centres in x-y: a pillar is an x-y neighbourhood (Eq. 2), two pillars on one
@@ -198,7 +206,6 @@ Keypoints select_structure_keypoints(const PointCloud& cloud, const RingSplit& r
     for (int k = 0; k < paper.size() && long(pts.size()) < cfg.count; ++k) {
       const Eigen::Vector3f p = paper.xyz.col(k);
       if (!clear.free(p.head<2>())) continue;
-      if (off_ground && p.z() < plane_z(sc.ground, p.x(), p.y()) + float(cfg.structure.ground_clearance)) continue;
       pts.push_back(p);
       kp.index.push_back(paper.index[std::size_t(k)]);
       kp.smoothness.push_back(paper.smoothness[std::size_t(k)]);

@@ -73,10 +73,11 @@ struct StickyPillarsFrontEndConfig {
   // - RANSAC's refit on the candidates (pose.ransac_polish): on 24 at delta 1 the first motion came out near
   //   zero on 13 RANSAC inliers, the refit gave it 184 (guard rails that sit still in the sensor frame), and
   //   the map did not undo it (1.69 % against 0.23 %).
-  // - The key-points' fill off the ground (keypoints.structure.fill_off_ground): asking the paper's selector
-  //   for three times the picks costs ~7 % of the pipeline's rate (21 at delta 1: 22.7 against 24.3 Hz,
-  //   below the 0.7 x KISS-ICP target) for t_rel at delta 1 of 22 0.11 -> 0.08, 24 0.31 -> 0.23, 25 0.06 ->
-  //   0.05 and 26 0.08 -> 0.10 % (docs/pipeline_robustness.md).
+  // - The key-points' fill off the ground (keypoints.structure.fill_off_ground). It costs nothing (the
+  //   paper's selector picks among the off-ground points), but t_rel at delta 1 of the held-out worlds goes
+  //   24 0.315 -> 0.221, 22 0.104 -> 0.096, 25 0.056 -> 0.050, 23 0.038 -> 0.035 % and 21 0.058 -> 0.064,
+  //   26 0.081 -> 0.102 %: behind KISS-ICP's 0.059 / 0.089 % on those two, ahead without it; delta 5 within
+  //   0.01 % (docs/pipeline_robustness.md).
   MatcherConfig matcher = [] {
     MatcherConfig m;
     m.pose.estimator = "ransac_then_consensus";

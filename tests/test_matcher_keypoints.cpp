@@ -9,6 +9,7 @@
 #include <set>
 #include <string>
 
+#include "common/error.hpp"
 #include "data/frames.hpp"
 #include "data/sequence.hpp"
 #include "matcher/ground.hpp"
@@ -256,9 +257,36 @@ TEST(StructureKeypoints, TheFillTakesNoPickOnTheGround) {
               on_ground(all), all.size(), on_ground(off), off.size());
   EXPECT_GT(on_ground(all), 50);  // 111 of its 303 fill picks
   EXPECT_EQ(on_ground(off), 0);
-  EXPECT_GT(off.size(), all.size() / 2);  // the off-ground picks still fill most of the n
+  EXPECT_EQ(off.size(), all.size());  // the paper's selector picks among the off-ground points: still n
   ASSERT_EQ(std::count(off.index.begin(), off.index.end(), -1), centres);
   EXPECT_TRUE(off.xyz.leftCols(centres).isApprox(all.xyz.leftCols(centres), 0.f));
+}
+
+// The paper's selector restricted to flagged points (the structure fill off the ground): every pick is
+// flagged, the count is still exact, and a flag vector of another size is an error naming both sizes.
+TEST(MatcherKeypoints, TheSelectorPicksAmongTheEligiblePointsOnly) {
+  const PointCloud scan = simulated_scan("urban");
+  const RingSplit rings = split_rings_by_azimuth(scan);
+  KeypointConfig kc;
+  std::vector<char> ahead(scan.size());
+  for (std::size_t k = 0; k < scan.size(); ++k) ahead[k] = scan[k].x > 0;
+  const Keypoints all = select_smoothness_keypoints(scan, rings, kc);
+  const Keypoints kp = select_smoothness_keypoints(scan, rings, kc, ahead);
+  const int all_behind = int((all.xyz.row(0).array() <= 0).count());
+  std::printf("urban scan: %d of %d picks behind the sensor; with the flags %d of %d\n", all_behind, all.size(),
+              int((kp.xyz.row(0).array() <= 0).count()), kp.size());
+  EXPECT_GT(all_behind, 100);
+  ASSERT_EQ(kp.size(), kc.count);
+  EXPECT_EQ((kp.xyz.row(0).array() <= 0).count(), 0);
+  for (int i = 0; i < kp.size(); ++i) EXPECT_TRUE(ahead[std::size_t(kp.index[std::size_t(i)])]);
+  EXPECT_LT(kp.usable_points, all.usable_points);
+  ahead.pop_back();
+  try {
+    select_smoothness_keypoints(scan, rings, kc, ahead);
+    ADD_FAILURE() << "a flag vector of another size was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(std::to_string(scan.size())), std::string::npos) << e.what();
+  }
 }
 
 // The pipeline splits a scan into rings once and hands the split to the features and the key-points

@@ -29,10 +29,12 @@ const sp::PointCloud& scan(int which) {
   return which == 0 && !real.empty() ? real : sim;
 }
 
-// selector 0: the paper's (smoothness, Eq. 1), 1: structure centres
+// selector 0: the paper's (smoothness, Eq. 1), 1: structure centres, 2: structure centres with the fill
+// on the ground too (keypoints.structure.fill_off_ground false, as sp_odom runs them)
 sp::KeypointConfig keypoint_config(int selector) {
   sp::KeypointConfig kc;
-  kc.selector = selector == 1 ? "structure" : "smoothness";
+  kc.selector = selector >= 1 ? "structure" : "smoothness";
+  kc.structure.fill_off_ground = selector != 2;
   return kc;
 }
 
@@ -52,9 +54,10 @@ void BM_Keypoints(benchmark::State& state) {
   const sp::PointCloud& c = scan(int(state.range(0)));
   const sp::KeypointConfig kc = keypoint_config(int(state.range(1)));
   for (auto _ : state) benchmark::DoNotOptimize(sp::select_keypoints(c, kc));
-  state.SetLabel(std::string(state.range(0) == 0 ? "real " : "simulated ") + kc.selector);
+  state.SetLabel(std::string(state.range(0) == 0 ? "real " : "simulated ") + kc.selector +
+                 (kc.structure.fill_off_ground ? "" : ", fill on the ground"));
 }
-BENCHMARK(BM_Keypoints)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Keypoints)->ArgsProduct({{0, 1}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_Pillars(benchmark::State& state) {
   const sp::PointCloud& c = scan(0);
