@@ -62,6 +62,7 @@ pose:                        # weighted Kabsch inside a robust estimator (beyond
   inlier_distance: 0.5       # m
   ransac_iterations: 200
   refinement_steps: 3        # weighted refits on the inliers
+  final_inlier_distance: 0.3 # m; then as many refits on the candidates this close to the pose (0: none)
   min_spread: 0.5            # m; inliers (nearly) on a line: status degenerate
   seed: 1
   consensus:

@@ -36,5 +36,6 @@ stickypillars:
       estimator: ransac_then_consensus  # RANSAC over the mutual matches; the consensus (matcher/consensus.hpp) where it refuses
       ransac_accept_inliers: 12  # RANSAC's pose only with this many inliers (fewer: the consensus)
       ransac_polish: false  # ... and as RANSAC found it (odometry/stickypillars_front_end.hpp has why)
+      final_inlier_distance: 0  # no last refits on the nearest candidates (the map sets the pose after it)
       ground:
         enabled: false      # the pose's ground step: the map sets roll, pitch and z after the front-end anyway

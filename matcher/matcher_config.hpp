@@ -290,6 +290,13 @@ struct PoseConfig {
                                  // laser returns in both scans, so this is wider than the 0.1 m ground truth)
   int ransac_iterations = 200;
   int refinement_steps = 3;      // weighted refits on the inlier set
+  // The consensus' pose (and RANSAC's refitted one): after the refits at inlier_distance, as many on the
+  // candidates within this of the pose, while they support min_inliers key-points (0: none). Candidates
+  // 0.3-0.5 m off are mostly neighbours on one edge or rail, and pull the yaw. Over pair_sweep.py's 706
+  // pairs the same pairs register; kitti_raw 81 0.076 / 0.041 -> 0.063 deg / 0.026 m, the highway 24 0.158 /
+  // 0.055 -> 0.153 / 0.050, the three real KITTI 00 pairs 0.055 / 0.024 -> 0.054 / 0.016 (0.25 / 0.2: within
+  // 0.01 deg of 0.3, 24 and the real pairs worse; docs/matcher.md)
+  double final_inlier_distance = 0.3;
   double min_spread = 0.5;       // m; second singular value of the inliers' spread below this: degenerate
   int seed = 1;                  // RANSAC sampling is deterministic
   ConsensusConfig consensus;
@@ -306,6 +313,7 @@ struct PoseConfig {
     v("inlier_distance", inlier_distance, {0.001, 100});
     v("ransac_iterations", ransac_iterations, {1, 1000000});
     v("refinement_steps", refinement_steps, {0, 100});
+    v("final_inlier_distance", final_inlier_distance, {0, 100});
     v("min_spread", min_spread, {0, 1000});
     v("seed", seed, {0, 1 << 30});
     v.section("consensus", consensus);

@@ -65,7 +65,7 @@ struct StickyPillarsFrontEndConfig {
   // And without the pose's ground step (pose.ground, matcher/ground.hpp): the scan-to-map refinement sets
   // roll, pitch and z after the front-end anyway. Measured with it on 21 / 22 (delta 1-10) and the real
   // drives 81 / 82: t_rel the same within 0.01 %, the largest steps within 1 cm; it costs ~2.4 ms a scan.
-  // Three of sp_match's defaults are not taken:
+  // Four of sp_match's defaults are not taken:
   // - RANSAC's pose from any number of inliers (pose.ransac_accept_inliers 8): here only with at least 12,
   //   the consensus otherwise. With 8 the highway 24's first step at delta 3 / 5 is lost (1.57 / 4.02 %: a
   //   zero motion and no prior yet to refuse it); with 12, 24 at delta 1 / 3 / 5 is 0.31 / 0.17 / 0.18 %
@@ -77,13 +77,17 @@ struct StickyPillarsFrontEndConfig {
   //   paper's selector picks among the off-ground points), but t_rel at delta 1 of the held-out worlds goes
   //   24 0.315 -> 0.221, 22 0.104 -> 0.096, 25 0.056 -> 0.050, 23 0.038 -> 0.035 % and 21 0.058 -> 0.064,
   //   26 0.081 -> 0.102 %: behind KISS-ICP's 0.059 / 0.089 % on those two, ahead without it; delta 5 within
-  //   0.01 % (docs/pipeline_robustness.md).
+  //   0.014 % (docs/pipeline_robustness.md).
+  // - The last refits on the candidates within pose.final_inlier_distance (0.3 m) of the consensus' pose:
+  //   t_rel at delta 1 / 5 of 22 0.104 / 0.160 -> 0.118 / 0.160 %, 24 0.315 / 0.182 -> 0.316 / 0.187 %, 21
+  //   and 26 within 0.001 %; the scan-to-map refinement sets the pose after the front-end anyway.
   MatcherConfig matcher = [] {
     MatcherConfig m;
     m.pose.estimator = "ransac_then_consensus";
     m.pose.ground.enabled = false;
     m.pose.ransac_polish = false;
     m.pose.ransac_accept_inliers = 12;
+    m.pose.final_inlier_distance = 0;
     m.keypoints.structure.fill_off_ground = false;
     return m;
   }();

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Registration from identity over many pairs of sequences with (pseudo) ground truth, through the C++
 matcher (`_spcore.Matcher`, the same as sp_match): right (< 2 m, < 5 deg), wrong, refused, the overlap of
-each, and the mean errors over the right ones.
+each, and the mean errors over the right ones; the rotation error also split into its yaw (about the
+sensor's z) and its tilt (the angle between the two z axes: roll and pitch, which the ground step sets).
 
   /usr/bin/python3 scripts/pair_sweep.py [SPEC ...] [--config C] [--weights W] [--out rows.jsonl] [--seed 11]
 
@@ -24,7 +25,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, "training"))
 from sptrain import core  # noqa: E402
 from sptrain.data import displacement_partner  # noqa: E402
-from sptrain.metrics import rotation_error_deg  # noqa: E402
+from sptrain.metrics import rotation_error_deg, yaw_and_tilt_error_deg  # noqa: E402
 
 DEFAULT_SPECS = [
     os.path.join(REPO, "..", "shared", "kitti_raw") + ",81," + os.path.join(REPO, "build", "ref", "pgt", "poses", "81.txt"),
@@ -99,9 +100,11 @@ def main():
             r = matcher.match(s.cloud(i), s.cloud(j))
             te = float(np.linalg.norm(r["T_a_b"][:3, 3] - T[:3, 3]))
             re = float(rotation_error_deg(r["T_a_b"], T))
+            yaw, tilt = yaw_and_tilt_error_deg(r["T_a_b"], T)
             ok = r["status"] == "ok"
             row = dict(sequence=seq, source=i, target=j, displacement_m=float(np.linalg.norm(T[:3, 3])),
                        status=r["status"], right=bool(ok and te < 2 and re < 5), rot_err_deg=re, trans_err_m=te,
+                       yaw_err_deg=yaw, tilt_err_deg=tilt,
                        overlap=r["overlap"], inliers=r["inliers"], ground_applied=r["ground_applied"])
             rows.append(row)
             if out:
@@ -113,7 +116,9 @@ def main():
         line = (f"{seq}: {len(rows)} pairs, right {len(right)}, wrong {len(wrong)}, refused {len(refused)}")
         if right:
             line += (f"; right: {np.mean([r['rot_err_deg'] for r in right]):.3f} deg / "
-                     f"{np.mean([r['trans_err_m'] for r in right]):.3f} m, overlap >= "
+                     f"{np.mean([r['trans_err_m'] for r in right]):.3f} m (yaw "
+                     f"{np.mean([r['yaw_err_deg'] for r in right]):.3f}, tilt "
+                     f"{np.mean([r['tilt_err_deg'] for r in right]):.3f} deg), overlap >= "
                      f"{min(r['overlap'] for r in right):.2f}")
         if wrong:
             line += "; wrong overlaps " + ", ".join(f"{r['overlap']:.2f}" for r in wrong)

@@ -277,6 +277,41 @@ TEST(MatcherConsensus, RansacsPoseIsRefittedOnTheCandidatesAndNotTestedForAmbigu
   EXPECT_NE(consensus_pose(a, b, candidates, cfg, &far).status, PoseStatus::ok);
 }
 
+// The last refits on the candidates within final_inlier_distance: every post of a road has a second candidate
+// 0.4 m along the road, ahead on the left and behind on the right (neighbours on one rail, as the network
+// finds them), inside the 0.5 m inlier distance. They turn the pose about z; without them the fit is exact.
+TEST(MatcherConsensus, TheFinalRefitsLeaveOutTheCandidatesOnANeighbour) {
+  std::mt19937 rng(3);
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.topLeftCorner<3, 3>() = Eigen::AngleAxisd(2.0 * M_PI / 180, Eigen::Vector3d::UnitZ()).matrix();
+  T(0, 3) = 6.0;
+  const int n = 60;
+  Eigen::Matrix3Xf a(3, n), neighbour(3, n);
+  for (int i = 0; i < n; ++i) {
+    const float side = i % 2 ? 5.f : -5.f;
+    a.col(i) = Eigen::Vector3f(2.f * float(i / 2) - 30.f, side, 0.5f);
+    neighbour.col(i) = a.col(i) + Eigen::Vector3f(side > 0 ? 0.4f : -0.4f, 0.f, 0.f);
+  }
+  Eigen::Matrix3Xf b(3, 2 * n);
+  b << seen_from_b(a, T, 0.01f, rng), seen_from_b(neighbour, T, 0.01f, rng);
+  std::vector<Match> candidates;
+  for (int i = 0; i < n; ++i) candidates.push_back({i, i, 0.5f}), candidates.push_back({i, n + i, 0.5f});
+  PoseConfig cfg;
+  cfg.consensus.ambiguity_ratio = 0;
+  ASSERT_EQ(cfg.final_inlier_distance, 0.3);
+  PoseConfig without = cfg;
+  without.final_inlier_distance = 0;
+  const RobustPose tight = consensus_pose(a, b, candidates, cfg), loose = consensus_pose(a, b, candidates, without);
+  ASSERT_EQ(tight.status, PoseStatus::ok) << to_string(tight.status);
+  ASSERT_EQ(loose.status, PoseStatus::ok) << to_string(loose.status);
+  const double e_tight = rotation_error_deg(tight.T_a_b.matrix(), T), e_loose = rotation_error_deg(loose.T_a_b.matrix(), T);
+  std::printf("yaw error with the final refits %.3f deg, without %.3f deg\n", e_tight, e_loose);
+  EXPECT_GT(e_loose, 0.1);  // 0.18
+  EXPECT_LT(e_tight, 0.05);
+  EXPECT_LT(translation_error(tight.T_a_b.matrix(), T), 0.02);
+  EXPECT_EQ(tight.inliers, loose.inliers);  // the checks see the same support
+}
+
 // An unknown estimator, or ground surface of the ground step, is an error naming the key and the value.
 TEST(MatcherConsensus, AnUnknownEstimatorOrGroundSurfaceIsNamedInTheError) {
   MatcherConfig estimator, surface;

@@ -13,6 +13,15 @@ def rotation_error_deg(T_est, T_gt):
     return math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(dR) - 1) / 2))))
 
 
+def yaw_and_tilt_error_deg(T_est, T_gt):
+    """The rotation error split: its yaw (about z) and its tilt (the angle between the two z axes: roll and
+    pitch together), degrees."""
+    dR = T_gt[:3, :3].T @ T_est[:3, :3]
+    yaw = math.degrees(math.atan2(dR[1, 0] - dR[0, 1], dR[0, 0] + dR[1, 1]))
+    tilt = math.degrees(math.acos(max(-1.0, min(1.0, dR[2, 2]))))
+    return abs(yaw), tilt
+
+
 def correct_matches(kp_a, kp_b, idx, T, distance=0.5):
     """A kept match (row of idx: i in A, j in B) is correct when its key-points lie within `distance` of
     each other under the true motion T (maps B into A)."""

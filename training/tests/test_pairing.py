@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from sptrain.data import PairingConfig, PairSource, displacement_partner, heading_change_deg
-from sptrain.metrics import by_displacement
+from sptrain.metrics import by_displacement, rotation_error_deg, yaw_and_tilt_error_deg
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.abspath(os.path.join(HERE, "..", ".."))
@@ -26,6 +26,25 @@ def test_pairing_config_rejects_bad_values():
         PairingConfig(min_delta=5, max_delta=2)
     with pytest.raises(ValueError, match="displacements"):
         PairingConfig(min_displacement_m=4, max_displacement_m=2)
+
+
+def _pose(yaw_deg, roll_deg):
+    a, b = np.radians(yaw_deg), np.radians(roll_deg)
+    Rz = np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]])
+    Rx = np.array([[1, 0, 0], [0, np.cos(b), -np.sin(b)], [0, np.sin(b), np.cos(b)]])
+    T = np.eye(4)
+    T[:3, :3] = Rz @ Rx
+    return T
+
+
+def test_rotation_error_splits_into_yaw_and_tilt():
+    truth = _pose(30.0, 1.0)
+    # 0.3 deg of yaw and 0.2 deg of roll on top of the truth: each part is found, the whole is both.
+    est = truth @ _pose(-0.3, 0.2)
+    yaw, tilt = yaw_and_tilt_error_deg(est, truth)
+    assert abs(yaw - 0.3) < 1e-9 and abs(tilt - 0.2) < 1e-9
+    assert abs(rotation_error_deg(est, truth) - np.hypot(0.3, 0.2)) < 1e-3
+    assert yaw_and_tilt_error_deg(truth, truth) == (0.0, 0.0)
 
 
 def test_displacement_partner_is_the_first_frame_that_far():
