@@ -58,7 +58,7 @@ pose:                        # weighted Kabsch inside a robust estimator (beyond
   ransac_polish: true        # ransac_then_consensus: RANSAC's pose refitted on the consensus' candidates
   min_matches: 8             # fewer kept matches (ransac) or candidates (consensus): status too_few_matches
   min_inliers: 8             # fewer inliers (consensus: supporting key-points of A): status too_few_inliers
-  min_inlier_ratio: 0.3      # ransac: inliers / kept matches below this: too_few_inliers
+  min_inlier_ratio: 0.15     # ransac: inliers / kept matches below this: too_few_inliers
   inlier_distance: 0.5       # m
   ransac_iterations: 200
   refinement_steps: 3        # weighted refits on the inliers

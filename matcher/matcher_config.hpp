@@ -285,7 +285,9 @@ struct PoseConfig {
                                  // (matcher/consensus.hpp), as precise as the consensus' own
   int min_matches = 8;           // fewer kept matches: no pose ("too_few_matches")
   int min_inliers = 8;           // fewer inliers: no pose ("too_few_inliers")
-  double min_inlier_ratio = 0.3;  // inliers / kept matches below this: no pose
+  // inliers / kept matches below this: no pose. 0.3 refused two more highway pairs of pair_sweep.py's 706
+  // (73 against 75 right of 95, the same 2 wrong), the other worlds and sp_odom the same within 0.001 deg / 0.001 %
+  double min_inlier_ratio = 0.15;
   double inlier_distance = 0.5;  // m; |a - T b| below this is an inlier (key-points are not the same
                                  // laser returns in both scans, so this is wider than the 0.1 m ground truth)
   int ransac_iterations = 200;
