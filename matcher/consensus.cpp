@@ -385,13 +385,15 @@ RobustPose consensus_pose(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& 
   }
   if (cfg.final_inlier_distance > 0 && cfg.final_inlier_distance < cfg.inlier_distance) {
     Scorer tight(a, b, candidates, cfg.final_inlier_distance);
+    bool refitted = false;
     for (int step = 0; step < cfg.refinement_steps; ++step) {
       const std::vector<bool> in_tight = tight.inliers(tight.residuals(T));
       Eigen::Matrix4d refit;
       if (tight.supporting_keypoints(in_tight) < cfg.min_inliers || !tight.fit(in_tight, w, refit)) break;
-      T = refit;
+      T = refit, refitted = true;
     }
-    r2 = scorer.residuals(T), in = scorer.inliers(r2), support = scorer.supporting_keypoints(in);
+    // The checks below see the pose's support at inlier_distance, measured again only when T moved.
+    if (refitted) r2 = scorer.residuals(T), in = scorer.inliers(r2), support = scorer.supporting_keypoints(in);
   }
   double sq = 0;
   int count = 0;
