@@ -100,3 +100,4 @@ route:
   stop_probability: 0.25
   stop_duration_min: 2
   stop_duration_max: 6
+  pose_max_climb_deg: 5       # KITTI trajectories: a step climbing more in the vehicle frame is a height glitch (90: keep)

@@ -237,6 +237,25 @@ Route make_procedural_route(const RouteConfig& rc, const WorldConfig& wc, const 
   return route;
 }
 
+std::vector<Pose> limit_climb(const std::vector<Pose>& T_w_lidar, double max_climb_deg, ClimbLimit* report) {
+  ClimbLimit r;
+  std::vector<Pose> out = T_w_lidar;
+  const double slope = std::tan(max_climb_deg * M_PI / 180.0);
+  for (std::size_t i = 1; i < T_w_lidar.size() && max_climb_deg < 90; ++i) {
+    const Pose& prev = T_w_lidar[i - 1];
+    Eigen::Vector3d b = prev.linear().transpose() * (T_w_lidar[i].translation() - prev.translation());
+    const double limit = slope * b.head<2>().norm();
+    if (std::abs(b.z()) > limit) {
+      r.removed_m += std::abs(b.z()) - limit;
+      ++r.steps;
+      b.z() = std::copysign(limit, b.z());
+    }
+    out[i].translation() = out[i - 1].translation() + prev.linear() * b;
+  }
+  if (report) *report = r;
+  return out;
+}
+
 Route route_from_lidar_poses(const std::vector<Pose>& T_w_lidar, const SensorConfig& sc) {
   if (T_w_lidar.empty()) throw Error("route from poses: no poses");
   Route route;

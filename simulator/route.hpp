@@ -46,6 +46,15 @@ struct Route {
 Route make_procedural_route(const RouteConfig& route, const WorldConfig& world, const SensorConfig& sensor,
                             int frames, std::uint64_t seed);
 
+// The poses with every step's climb in the vehicle frame (LiDAR z over the step's length in x-y) held to
+// max_climb_deg: the excess height is removed, from that step on; rotations are kept. `removed_m`, when
+// given, receives the height removed and `steps` the number of steps held.
+struct ClimbLimit {
+  int steps = 0;
+  double removed_m = 0;
+};
+std::vector<Pose> limit_climb(const std::vector<Pose>& T_w_lidar, double max_climb_deg, ClimbLimit* report = nullptr);
+
 // LiDAR poses of a KITTI trajectory (already converted with Tr^-1 P Tr); the road is laid under them.
 Route route_from_lidar_poses(const std::vector<Pose>& T_w_lidar, const SensorConfig& sensor);
 

@@ -184,6 +184,11 @@ struct RouteConfig {
   double start_speed_max = 0.4;    // the first frame's speed is uniform in [0, this] x cruise_speed
   double stop_probability = 0.25;  // stop at a grid intersection
   double stop_duration_min = 2, stop_duration_max = 6;  // s
+  // KITTI trajectories: a car moves along its own floor, so a step that climbs more than this in the
+  // vehicle frame (over its pitch) is a height glitch of the GPS/IMU reference, removed before the road
+  // is laid (90: keep the heights). Moving steps of 00-07, 09, 10 climb at most 3.1 deg in 99 % of cases;
+  // KITTI 08's first 100 frames rise 16.3 m at 0.1 deg of pitch, a tower for the road laid under them.
+  double pose_max_climb_deg = 5;
 
   template <class V>
   void visit(V& v) {
@@ -207,6 +212,7 @@ struct RouteConfig {
     v("stop_probability", stop_probability, {0, 1});
     v("stop_duration_min", stop_duration_min, {0, 60});
     v("stop_duration_max", stop_duration_max, {0, 60});
+    v("pose_max_climb_deg", pose_max_climb_deg, {0, 90});
   }
 };
 

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "common/error.hpp"
@@ -165,7 +166,13 @@ SequenceResult simulate_sequence(const SequenceRequest& req) {
   } else {
     std::vector<Pose> cam = read_poses(req.poses_file);
     if (cam.size() > std::size_t(cfg.frames)) cam.resize(std::size_t(cfg.frames));
-    route = route_from_lidar_poses(lidar_poses_from_camera(cam, calib.Tr), cfg.sensor);
+    ClimbLimit held;
+    const auto lidar = limit_climb(lidar_poses_from_camera(cam, calib.Tr), cfg.route.pose_max_climb_deg, &held);
+    if (held.steps > 0)
+      std::fprintf(stderr, "%s: %d steps climb more than %.1f deg in the vehicle frame; %.2f m of height removed "
+                   "(route.pose_max_climb_deg)\n", req.poses_file.c_str(), held.steps, cfg.route.pose_max_climb_deg,
+                   held.removed_m);
+    route = route_from_lidar_poses(lidar, cfg.sensor);
   }
   World world = build_world(route, cfg.world, seed);
   SequenceResult res;

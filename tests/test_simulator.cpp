@@ -323,6 +323,56 @@ TEST(Simulator, DrivesAlongAKittiPoseFile) {
   for (std::size_t i = 0; i < cam.size(); ++i) EXPECT_TRUE(out[i].isApprox(cam[i], 1e-6)) << i;
 }
 
+// KITTI 08's reference rises 16.3 m over its first 100 frames at 0.1 deg of pitch: a lift no car makes,
+// which the road laid under it turned into a tower. A step's climb in the vehicle frame is held to
+// route.pose_max_climb_deg; a pitched car's climb is its own and stays.
+TEST(SimulatorRoute, AStepThatClimbsAboveTheCarsPitchIsAHeightGlitch) {
+  std::vector<Pose> T;  // LiDAR frame: x forward, z up
+  Pose P = Pose::Identity();
+  for (int i = 0; i < 10; ++i) {  // level car, 0.1 m forward and 0.3 m up a frame
+    T.push_back(P);
+    P.translation() += Eigen::Vector3d(0.1, 0, 0.3);
+  }
+  P.linear() = Eigen::AngleAxisd(-5 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();  // nose up
+  for (int i = 0; i < 10; ++i) {  // pitched 5 deg, 1 m a frame along its own x
+    T.push_back(P);
+    P.translation() += P.linear() * Eigen::Vector3d(1, 0, 0);
+  }
+  ClimbLimit held;
+  const auto out = limit_climb(T, 10, &held);
+  ASSERT_EQ(out.size(), T.size());
+  EXPECT_EQ(held.steps, 10);  // the ten lift steps (the last one onto the ramp); the ramp's steps stay
+  EXPECT_NEAR(held.removed_m, 10 * (0.3 - 0.1 * std::tan(10 * M_PI / 180)), 1e-9);
+  EXPECT_NEAR(out[9].translation().z(), 9 * 0.1 * std::tan(10 * M_PI / 180), 1e-9);
+  EXPECT_NEAR(out[9].translation().x(), T[9].translation().x(), 1e-12);
+  for (std::size_t i = 11; i < T.size(); ++i) {
+    EXPECT_TRUE(out[i].linear().isApprox(T[i].linear(), 1e-12));
+    const Eigen::Vector3d step_in = T[i].translation() - T[10].translation();
+    const Eigen::Vector3d step_out = out[i].translation() - out[10].translation();
+    EXPECT_LT((step_in - step_out).norm(), 1e-9) << i;  // sin(5 deg) of climb a metre: kept
+  }
+  ClimbLimit none;
+  const auto kept = limit_climb(T, 90, &none);
+  EXPECT_EQ(none.steps, 0);
+  for (std::size_t i = 0; i < T.size(); ++i) EXPECT_TRUE(kept[i].isApprox(T[i], 1e-12));
+
+  // The ground truth written is the held trajectory, so the scans and the poses agree.
+  const auto dir = temp_dir("lift");
+  const Calibration calib = simulator_calibration();
+  std::vector<Pose> cam;
+  for (std::size_t i = 0; i < 12; ++i) cam.push_back(camera_pose_from_lidar(T[0].inverse() * T[i], calib.Tr));
+  write_poses((dir / "in.txt").string(), cam);
+  SequenceRequest req = short_request("09", "country", 1000, dir / "out");
+  req.poses_file = (dir / "in.txt").string();
+  simulate_sequence(req);
+  const auto gt = read_poses((dir / "out" / "poses" / "09.txt").string());
+  ASSERT_EQ(gt.size(), 12u);
+  const Eigen::Vector3d lift_in = lidar_poses_from_camera(cam, calib.Tr)[9].translation();
+  const Eigen::Vector3d lift_out = lidar_poses_from_camera(gt, calib.Tr)[9].translation();
+  EXPECT_NEAR(lift_in.z(), 2.7, 1e-6);
+  EXPECT_NEAR(lift_out.z(), out[9].translation().z(), 1e-6);
+}
+
 TEST(Simulator, MotionDistortionMovesTheSweep) {
   SimulatorConfig cfg = load_simulator_config("", "urban");
   cfg.frames = 20;
