@@ -112,3 +112,22 @@ def test_pair_sweep_script(sim_root, tmp_path):
     assert all(r["right"] and r["ground_applied"] and r["rot_err_deg"] < 0.5 for r in got)
     bad = subprocess.run([sys.executable, script, f"{sim_root},07,nowhere.txt"], capture_output=True, text=True)
     assert bad.returncode != 0 and "nowhere.txt" in bad.stderr
+
+
+def test_along_road_overlap_script(sim_root, tmp_path):
+    """scripts/along_road_overlap.py: on the urban street the true motion overlays the full scans best; a
+    shift along the road by 1.5 m or more overlays clearly less. Bad pairs are named."""
+    import json
+    import subprocess
+    import sys
+    script = os.path.join(REPO, "scripts", "along_road_overlap.py")
+    out = tmp_path / "rows.json"
+    subprocess.run([sys.executable, script, sim_root, "07", "0-4", "2-10", "--json", str(out)], check=True,
+                   capture_output=True, text=True)
+    rows = json.loads(out.read_text())
+    assert [r["pair"] for r in rows] == ["0-4", "2-10"]
+    for r in rows:
+        assert r["overlap"] > 0.5, r
+        assert r["ratio"] < 0.9 and abs(r["best_shift_m"]) >= 1.5, r
+    bad = subprocess.run([sys.executable, script, sim_root, "07", "0-99"], capture_output=True, text=True)
+    assert bad.returncode != 0 and "0-99" in bad.stderr
