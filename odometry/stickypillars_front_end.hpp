@@ -77,10 +77,12 @@ struct StickyPillarsFrontEndConfig {
   //   paper's selector picks among the off-ground points), but t_rel at delta 1 of the held-out worlds goes
   //   24 0.315 -> 0.221, 22 0.104 -> 0.096, 25 0.056 -> 0.050, 23 0.038 -> 0.035 % and 21 0.058 -> 0.064,
   //   26 0.081 -> 0.102 %: behind KISS-ICP's 0.059 / 0.089 % on those two, ahead without it; delta 5 within
-  //   0.014 % (docs/pipeline_robustness.md).
+  //   0.014 % (docs/pipeline_robustness.md). 22 and 26 built on held heights (simulator
+  //   route.pose_max_climb_deg): 0.079 -> 0.086 and 0.100 -> 0.098 %.
   // - The last refits on the candidates within pose.final_inlier_distance (0.3 m) of the consensus' pose:
   //   t_rel at delta 1 / 5 of 22 0.104 / 0.160 -> 0.118 / 0.160 %, 24 0.315 / 0.182 -> 0.316 / 0.187 %, 21
-  //   and 26 within 0.001 %; the scan-to-map refinement sets the pose after the front-end anyway.
+  //   and 26 within 0.001 % (22 and 26 on held heights: within 0.001 %); the scan-to-map refinement sets
+  //   the pose after the front-end anyway.
   MatcherConfig matcher = [] {
     MatcherConfig m;
     m.pose.estimator = "ransac_then_consensus";
