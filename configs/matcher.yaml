@@ -29,6 +29,7 @@ keypoints:                   # selection by the smoothness term c (paper Eq. 1) 
     min_support: 8           # column points within shift_radius of a mode; fewer: noise
     suppression: 0.25        # m, x-y; modes closer than this are one structure
     height: 1.0              # m above the ground plane: the key-point's z
+    quadratic_ground: true   # z above a quadratic through the plane's cells (crest, sag, cross slope); false: the plane
     local_ground: false      # true: above the local ground (1 m ground heights' median offset from the plane)
     local_ground_reach: 3    # cells a side of that median (7 x 7 m)
     local_ground_cell: 1.0   # m

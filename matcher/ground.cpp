@@ -8,8 +8,10 @@
 
 namespace sp {
 
-Eigen::Vector3f fit_ground_plane(const PointCloud& cloud, const Grid2& g, float inlier, float min_range,
-                                 float max_range) {
+namespace {
+
+// The lowest point of each cell of g, of the points at min_range-max_range in x-y.
+std::vector<Eigen::Vector3f> lowest_points(const PointCloud& cloud, const Grid2& g, float min_range, float max_range) {
   std::vector<Eigen::Vector3f> low(g.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()));
   const float r0 = min_range * min_range, r1 = max_range * max_range;
   for (const auto& p : cloud) {
@@ -21,6 +23,10 @@ Eigen::Vector3f fit_ground_plane(const PointCloud& cloud, const Grid2& g, float 
   std::vector<Eigen::Vector3f> cells;
   for (const auto& v : low)
     if (std::isfinite(v.z())) cells.push_back(v);
+  return cells;
+}
+
+Eigen::Vector3f plane_through(const std::vector<Eigen::Vector3f>& cells, float inlier) {
   Eigen::Vector3f plane(0, 0, 0);
   if (cells.size() < 3) return plane;
   // Start: level, at the 20th percentile of the cell minima (most cells of a street are ground; the lowest
@@ -42,6 +48,41 @@ Eigen::Vector3f fit_ground_plane(const PointCloud& cloud, const Grid2& g, float 
     plane = A.ldlt().solve(b).cast<float>();
   }
   return plane;
+}
+
+GroundQuadratic quadratic_through(const std::vector<Eigen::Vector3f>& cells, const Eigen::Vector3f& plane,
+                                  float inlier) {
+  GroundQuadratic quad = GroundQuadratic::from_plane(plane);
+  constexpr int kMinCells = 12;  // twice the unknowns
+  for (int round = 0; round < 3; ++round) {
+    Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+    int used = 0;
+    for (const auto& v : cells) {
+      const auto q = GroundQuadratic::basis(v.x(), v.y());
+      if (std::abs(double(v.z()) - quad.q.dot(q)) > inlier) continue;
+      A += q * q.transpose(), b += q * double(v.z()), ++used;
+    }
+    if (used < kMinCells) break;
+    quad.q = A.ldlt().solve(b);
+  }
+  return quad;
+}
+
+}  // namespace
+
+Eigen::Vector3f fit_ground_plane(const PointCloud& cloud, const Grid2& g, float inlier, float min_range,
+                                 float max_range) {
+  return plane_through(lowest_points(cloud, g, min_range, max_range), inlier);
+}
+
+GroundFit fit_ground(const PointCloud& cloud, const Grid2& g, float inlier, float min_range, float max_range,
+                     bool quadratic) {
+  const std::vector<Eigen::Vector3f> cells = lowest_points(cloud, g, min_range, max_range);
+  GroundFit fit;
+  fit.plane = plane_through(cells, inlier);
+  fit.quadratic = quadratic ? quadratic_through(cells, fit.plane, inlier) : GroundQuadratic::from_plane(fit.plane);
+  return fit;
 }
 
 GroundHeights ground_heights(const PointCloud& cloud, const GroundAlignConfig& cfg) {

@@ -1,7 +1,8 @@
 #pragma once
 // The ground of a scan, for two uses:
-// - the plane z = g0 x + g1 y + g2 that the structure key-points stand on (matcher/structure_keypoints.hpp),
-//   or with keypoints.structure.local_ground the local ground from the cell heights below;
+// - the surface that the structure key-points stand on (matcher/structure_keypoints.hpp): a quadratic
+//   through the cells' lowest points, the plane z = g0 x + g1 y + g2 through them, or with
+//   keypoints.structure.local_ground the local ground from the cell heights below;
 // - the ground step of the pose (pose.ground, GroundAlignConfig): a key-point pose gets its roll, pitch and z
 //   from laying B's ground heights onto A's, the split of LeGO-LOAM's two-step optimisation (ground for
 //   [t_z, roll, pitch], structure for [t_x, t_y, yaw]).
@@ -46,6 +47,33 @@ inline float plane_z(const Eigen::Vector3f& g, float x, float y) { return g.x() 
 // cells and have no ground in them. Level through the origin when fewer than 3 cells have points.
 Eigen::Vector3f fit_ground_plane(const PointCloud& cloud, const Grid2& g, float inlier, float min_range,
                                  float max_range);
+
+// A quadratic ground z = q0 + q1 x + q2 y + q3 x^2 + q4 x y + q5 y^2: a road's crest, sag and cross slope,
+// which one plane takes differently from every viewpoint.
+struct GroundQuadratic {
+  Eigen::Matrix<double, 6, 1> q = Eigen::Matrix<double, 6, 1>::Zero();
+  static Eigen::Matrix<double, 6, 1> basis(double x, double y) {
+    Eigen::Matrix<double, 6, 1> b;
+    b << 1, x, y, x * x, x * y, y * y;
+    return b;
+  }
+  static GroundQuadratic from_plane(const Eigen::Vector3f& plane) {  // z = g0 x + g1 y + g2
+    GroundQuadratic g;
+    g.q(0) = plane.z(), g.q(1) = plane.x(), g.q(2) = plane.y();
+    return g;
+  }
+  float z(float x, float y) const { return float(q.dot(basis(x, y))); }
+};
+
+// The plane of fit_ground_plane and, with `quadratic`, the quadratic through the same lowest points of the
+// cells, starting from the plane: three rounds on the cells within `inlier` of the surface (the plane itself
+// while fewer than 12 cells are within; without `quadratic`, the plane as a quadratic).
+struct GroundFit {
+  Eigen::Vector3f plane = Eigen::Vector3f::Zero();
+  GroundQuadratic quadratic;
+};
+GroundFit fit_ground(const PointCloud& cloud, const Grid2& g, float inlier, float min_range, float max_range,
+                     bool quadratic);
 
 // Ground heights: the median z of the points within cfg.band of the scan's plane, a cell of cfg.cell up to
 // cfg.max_range; NaN where a cell has fewer than cfg.min_points.

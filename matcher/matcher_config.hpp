@@ -36,6 +36,11 @@ struct StructureKeypointConfig {
   double height = 1.0;           // m above the fitted ground: the key-point's z. A structure taller than
                                  // min_height_span spans it, and a fixed height does not depend on which
                                  // rings reached the structure from this viewpoint
+  bool quadratic_ground = true;  // the height is above a quadratic through the plane fit's cells (three rounds
+                                 // within ground_inlier, from the plane) instead of the plane: a road's crest,
+                                 // sag and cross slope, which one plane takes differently from every
+                                 // viewpoint. Counterparts < 0.1 m on kitti_raw 81 at 10-12 / 12-14 m 45 / 42
+                                 // with the plane, 71 / 65 with it (docs/generalization.md)
   bool local_ground = false;     // z above the local ground instead of above the plane: the median offset
                                  // from the plane of the 1 m ground heights (matcher/ground.hpp) within
                                  // local_ground_reach cells (structure_keypoints.cpp, step 5)
@@ -67,6 +72,7 @@ struct StructureKeypointConfig {
     v("min_support", min_support, {1, 1e6});
     v("suppression", suppression, {0, 100});
     v("height", height, {-10, 10});
+    v("quadratic_ground", quadratic_ground);
     v("local_ground", local_ground);
     v("local_ground_reach", local_ground_reach, {0, 100});
     v("local_ground_cell", local_ground_cell, {0.05, 20});

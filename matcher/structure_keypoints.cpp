@@ -45,19 +45,21 @@ StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig
   const StructureKeypointConfig& s = cfg.structure;
   StructureCentres out;
   const Grid2 ground_grid(float(s.ground_cell), float(cfg.max_range));
-  out.ground = fit_ground_plane(cloud, ground_grid, float(s.ground_inlier), float(cfg.min_range),
-                                float(cfg.max_range));
+  const GroundFit ground = fit_ground(cloud, ground_grid, float(s.ground_inlier), float(cfg.min_range),
+                                      float(cfg.max_range), s.quadratic_ground && !s.local_ground);
+  out.ground = ground.plane;
   const Eigen::Vector3f gp = out.ground;
-  // The key-point's height reference (step 5). The plane, or with local_ground the local ground from the
-  // scan's ground heights (matcher/ground.hpp: 1 m cells' medians of the points near the plane, their median
-  // offset from it within local_ground_reach cells): a crowned road or a verge tilts one plane differently
-  // from scan to scan, and key-points at a fixed height above it carry that tilt.
+  // The key-point's height reference (step 5): a crowned road, a crest or a verge tilts one plane differently
+  // from scan to scan, and key-points at a fixed height above it carry that tilt. So by default the quadratic
+  // through the plane's cells; with quadratic_ground false the plane; with local_ground the local ground
+  // from the scan's ground heights (matcher/ground.hpp: 1 m cells' medians of the points near the plane,
+  // their median offset from it within local_ground_reach cells).
   GroundHeights heights;
   if (s.local_ground)
     heights = ground_heights(cloud, gp, float(s.local_ground_cell), float(s.local_ground_band), float(cfg.max_range),
                              s.local_ground_min_points);
   auto reference_z = [&](float x, float y) {
-    return s.local_ground ? heights.local_ground(x, y, gp, s.local_ground_reach) : plane_z(gp, x, y);
+    return s.local_ground ? heights.local_ground(x, y, gp, s.local_ground_reach) : ground.quadratic.z(x, y);
   };
 
   // Column statistics of the off-ground points a fine cell.

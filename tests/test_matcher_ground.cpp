@@ -246,3 +246,60 @@ TEST(AlignGround, BringsBackAPoseDegreesOffOnAnEmbankment) {
   narrow.initial_inlier = 0, narrow.iterations = 3, narrow.max_correction_deg = 2, narrow.max_correction_z = 0.5;
   EXPECT_FALSE(align_ground(ha, hb, T_in, narrow).applied);
 }
+
+// A road over a crest (a vertical curve of 1250 m radius) with a 2 % cross slope, from two viewpoints 12 m
+// apart: each scan's plane takes the crest's slope under its own viewpoint, so at spots 15-25 m out the two
+// planes differ by more than the key-points' 0.1 m; the quadratic through the same cells is the same surface
+// from both (keypoints.structure.quadratic_ground, the structure key-points' height reference).
+TEST(GroundFit, AQuadraticTakesACrestTheSameFromTwoViewpoints) {
+  const auto crest_z = [](double x, double y) { return -0.0004 * x * x + 0.02 * y; };
+  const auto scan_of = [&](const Pose& T_w_s, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1, 1);
+    std::normal_distribution<double> noise(0, 0.02);  // the HDL-64E's range noise, about
+    PointCloud c;
+    sample_world(c, T_w_s, rng, 120000, [&](double x, std::mt19937& r) {
+      const double y = 40 * u(r);
+      return Eigen::Vector3d(x, y, crest_z(x, y) + noise(r));
+    });
+    return c;
+  };
+  const auto pose_at = [&](double x, double y, double yaw_deg) {
+    Pose T = sensor_pose(x, y, yaw_deg, 0.2, std::atan(2 * 0.0004 * x) / kDeg);  // pitched along the crest
+    T.translation().z() = crest_z(x, y) + 1.73;
+    return T;
+  };
+  const Pose T_w_a = pose_at(-6, 0.5, 0), T_w_b = pose_at(6, -0.3, 4);
+  double worst_quadratic = 0, worst_plane = 0, worst_truth = 0;
+  for (const Eigen::Vector2d& spot : {Eigen::Vector2d(20, 10), Eigen::Vector2d(-20, -12), Eigen::Vector2d(0, 22),
+                                      Eigen::Vector2d(24, -8)}) {
+    double quadratic[2], plane[2];
+    int s = 0;
+    for (const Pose& T_w_s : {T_w_a, T_w_b}) {
+      const GroundFit fit = fit_ground(scan_of(T_w_s, unsigned(7 + s)), Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, true);
+      const Eigen::Vector3d q = T_w_s.inverse() * Eigen::Vector3d(spot.x(), spot.y(), crest_z(spot.x(), spot.y()));
+      const auto world_z = [&](float z) { return (T_w_s * Eigen::Vector3d(q.x(), q.y(), z)).z(); };
+      quadratic[s] = world_z(fit.quadratic.z(float(q.x()), float(q.y())));
+      plane[s] = world_z(plane_z(fit.plane, float(q.x()), float(q.y())));
+      // The lowest point of a 2 m cell lies a few noise sigmas below the surface: the fit is the crest's
+      // shape, a few centimetres low.
+      worst_truth = std::max(worst_truth, std::abs(quadratic[s] - crest_z(spot.x(), spot.y())));
+      ++s;
+    }
+    worst_quadratic = std::max(worst_quadratic, std::abs(quadratic[0] - quadratic[1]));
+    worst_plane = std::max(worst_plane, std::abs(plane[0] - plane[1]));
+  }
+  std::printf("between the two viewpoints: quadratics %.3f m, planes %.3f m apart; quadratic within %.3f m of the crest\n",
+              worst_quadratic, worst_plane, worst_truth);
+  EXPECT_LT(worst_quadratic, 0.03);
+  EXPECT_LT(worst_truth, 0.08);
+  EXPECT_GT(worst_plane, 0.1);  // what the quadratic is for
+
+  // Without it, the quadratic is the plane; with too few cells, too.
+  const PointCloud scan = scan_of(T_w_a, 7);
+  const GroundFit flat = fit_ground(scan, Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, false);
+  EXPECT_FLOAT_EQ(flat.quadratic.z(13.f, -4.f), plane_z(flat.plane, 13.f, -4.f));
+  PointCloud sparse(scan.begin(), scan.begin() + 8);
+  const GroundFit few = fit_ground(sparse, Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, true);
+  EXPECT_FLOAT_EQ(few.quadratic.z(13.f, -4.f), plane_z(few.plane, 13.f, -4.f));
+}
