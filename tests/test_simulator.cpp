@@ -370,7 +370,9 @@ TEST(SimulatorRoute, AStepThatClimbsAboveTheCarsPitchIsAHeightGlitch) {
   const Eigen::Vector3d lift_in = lidar_poses_from_camera(cam, calib.Tr)[9].translation();
   const Eigen::Vector3d lift_out = lidar_poses_from_camera(gt, calib.Tr)[9].translation();
   EXPECT_NEAR(lift_in.z(), 2.7, 1e-6);
-  EXPECT_NEAR(lift_out.z(), out[9].translation().z(), 1e-6);
+  const double bound = SimulatorConfig{}.route.pose_max_climb_deg;  // the default, 5 deg
+  EXPECT_NEAR(lift_out.z(), limit_climb(T, bound)[9].translation().z(), 1e-6);
+  EXPECT_NEAR(lift_out.z(), 9 * 0.1 * std::tan(bound * M_PI / 180), 1e-6);
 }
 
 TEST(Simulator, MotionDistortionMovesTheSweep) {
