@@ -64,7 +64,15 @@ GroundQuadratic quadratic_through(const std::vector<Eigen::Vector3f>& cells, con
       A += q * q.transpose(), b += q * double(v.z()), ++used;
     }
     if (used < kMinCells) break;
-    quad.q = A.ldlt().solve(b);
+    // Solved in units of 40 m, where the six columns are of one size; cells (nearly) on a line or a conic
+    // leave the quadratic undetermined across it, and the plane stays.
+    constexpr double u = 1.0 / 40.0;
+    Eigen::Matrix<double, 6, 1> d;  // basis(x / 40, y / 40) = d .* basis(x, y)
+    d << 1, u, u, u * u, u * u, u * u;
+    const Eigen::Matrix<double, 6, 6> As = d.asDiagonal() * A * d.asDiagonal();
+    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(As);
+    if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-6)) break;
+    quad.q = d.asDiagonal() * ldlt.solve(d.asDiagonal() * b);
   }
   return quad;
 }

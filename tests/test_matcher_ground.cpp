@@ -303,3 +303,21 @@ TEST(GroundFit, AQuadraticTakesACrestTheSameFromTwoViewpoints) {
   const GroundFit few = fit_ground(sparse, Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, true);
   EXPECT_FLOAT_EQ(few.quadratic.z(13.f, -4.f), plane_z(few.plane, 13.f, -4.f));
 }
+
+// Ground only along a 0.6 m strip: the quadratic across it is undetermined, and the fit keeps the plane
+// rather than a surface that bends away from the strip (0.2 m at 6 m without the conditioning test, 1 m for
+// a 0.2 m strip).
+TEST(GroundFit, AStripOfGroundKeepsThePlane) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::normal_distribution<double> noise(0, 0.02);
+  PointCloud scan;
+  for (int k = 0; k < 40000; ++k) {
+    const double x = 40 * u(rng), y = 0.3 * u(rng);
+    scan.push_back({float(x), float(y), float(-1.73 + 0.01 * x + noise(rng)), 0.f});
+  }
+  const GroundFit fit = fit_ground(scan, Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, true);
+  for (const float y : {-6.f, 0.f, 6.f})
+    EXPECT_NEAR(fit.quadratic.z(20.f, y), plane_z(fit.plane, 20.f, y), 0.05) << "y " << y << " quad " << fit.quadratic.q.transpose();
+  EXPECT_NEAR(fit.quadratic.z(20.f, 0.f), -1.73f + 0.2f, 0.06);
+}
