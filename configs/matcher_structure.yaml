@@ -6,3 +6,5 @@ keypoints:
   structure:
     fill_off_ground: false   # as the shipped weights were trained: the fill took the paper's picks on the
                              # ground too. At inference the default fill is off the ground (matcher_config.hpp)
+    quadratic_ground: false  # as the shipped weights were trained: the key-points 1 m above each scan's plane.
+                             # At inference the default is the quadratic ground (matcher_config.hpp)
