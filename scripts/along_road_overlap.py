@@ -44,6 +44,13 @@ def main():
     seq = core().Sequence(a.root, a.seq)
     if not seq.has_ground_truth():
         sys.exit(f'along_road_overlap.py: {a.root}/poses/{a.seq}.txt: no ground truth')
+
+    def off_ground(k):
+        p = seq.cloud(k)[:, :3]
+        keep = (p[:, 2] > a.clearance - a.mount_height) & (np.linalg.norm(p[:, :2], axis=1) < a.range)
+        return p[keep]
+
+    shifts = np.arange(-a.reach, a.reach + 1e-9, a.step)
     rows = []
     for pair in a.pairs:
         try:
@@ -52,18 +59,11 @@ def main():
             sys.exit(f'along_road_overlap.py: pair "{pair}" is not I-J')
         if not (0 <= i < len(seq) and 0 <= j < len(seq)):
             sys.exit(f'along_road_overlap.py: pair {pair}: frames 0-{len(seq) - 1} only')
-
-        def off_ground(k):
-            p = seq.cloud(k)[:, :3]
-            keep = (p[:, 2] > a.clearance - a.mount_height) & (np.linalg.norm(p[:, :2], axis=1) < a.range)
-            return p[keep]
-
         A, B = off_ground(i), off_ground(j)
         T = np.linalg.inv(seq.gt_lidar(i)) @ seq.gt_lidar(j)
-        occupied = set(voxel_keys(A, a.voxel).tolist())
+        occupied = np.unique(voxel_keys(A, a.voxel))
         Bt = B @ T[:3, :3].T + T[:3, 3]
-        shifts = np.arange(-a.reach, a.reach + 1e-9, a.step)
-        overlap = [float(np.isin(voxel_keys(Bt + [s, 0, 0], a.voxel), list(occupied)).mean()) for s in shifts]
+        overlap = [float(np.isin(voxel_keys(Bt + [s, 0, 0], a.voxel), occupied).mean()) for s in shifts]
         at0 = overlap[int(np.argmin(np.abs(shifts)))]
         far = [(o, s) for o, s in zip(overlap, shifts) if abs(s) >= a.min_shift - 1e-9]
         best, best_s = max(far)

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "common/error.hpp"
+#include "common/log.hpp"
 #include "common/progress.hpp"
 #include "common/timing.hpp"
 #include "data/frames.hpp"
@@ -168,10 +169,12 @@ SequenceResult simulate_sequence(const SequenceRequest& req) {
     if (cam.size() > std::size_t(cfg.frames)) cam.resize(std::size_t(cfg.frames));
     ClimbLimit held;
     const auto lidar = limit_climb(lidar_poses_from_camera(cam, calib.Tr), cfg.route.pose_max_climb_deg, &held);
-    if (held.steps > 0)
-      std::fprintf(stderr, "%s: %d steps climb more than %.1f deg in the vehicle frame; %.2f m of height removed "
-                   "(route.pose_max_climb_deg)\n", req.poses_file.c_str(), held.steps, cfg.route.pose_max_climb_deg,
-                   held.removed_m);
+    if (held.steps > 0) {
+      char what[160];
+      std::snprintf(what, sizeof what, ": %d steps climb more than %.1f deg in the vehicle frame; %.2f m of height "
+                    "removed (route.pose_max_climb_deg)", held.steps, cfg.route.pose_max_climb_deg, held.removed_m);
+      log_warn(req.poses_file + what);
+    }
     route = route_from_lidar_poses(lidar, cfg.sensor);
   }
   World world = build_world(route, cfg.world, seed);
