@@ -30,6 +30,9 @@ keypoints:                   # selection by the smoothness term c (paper Eq. 1) 
     suppression: 0.25        # m, x-y; modes closer than this are one structure
     height: 1.0              # m above the ground plane: the key-point's z
     quadratic_ground: true   # z above a quadratic through the plane's cells (crest, sag, cross slope); false: the plane
+    ground_grid_spacing: 12.0  # m; > 0: z above a smooth grid through those cells, started from that surface
+                               # (rolling country); 0: the quadratic (or the plane) itself
+    ground_grid_smoothing: 3.0 # weight of the grid's second differences against one cell's height
     local_ground: false      # true: above the local ground (1 m ground heights' median offset from the plane)
     local_ground_reach: 3    # cells a side of that median (7 x 7 m)
     local_ground_cell: 1.0   # m
@@ -73,7 +76,9 @@ pose:                        # weighted Kabsch inside a robust estimator (beyond
     overlap_distance: 0.3    # m; a hypothesis is verified by the share of B's key-points within this of A's
     max_candidates: 6000     # the most confident this many at most (the graph takes max_candidates^2 / 8 bytes)
     stop_overlap: 0.5        # no more seeds once a hypothesis overlays this share (1: always all seeds)
-    min_overlap: 0.25        # below: status too_little_overlap
+    seed_overlap: 0.3        # a weaker pose: more seeds past `seeds` (up to max_seeds), and RANSAC's pose goes
+                             # to the consensus and its ambiguity test
+    min_overlap: 0.2         # below: status too_little_overlap
     ambiguity_ratio: 0.85    # the pose shifted along A's x (the road) by 1.5-16 m, at a local maximum of the
                              # overlap, lays this share of the pose's own overlap: status ambiguous (0: no test)
     ambiguity_min_shift: 1.5 # m

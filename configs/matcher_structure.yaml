@@ -8,3 +8,4 @@ keypoints:
                              # ground too. At inference the default fill is off the ground (matcher_config.hpp)
     quadratic_ground: false  # as the shipped weights were trained: the key-points 1 m above each scan's plane.
                              # At inference the default is the quadratic ground (matcher_config.hpp)
+    ground_grid_spacing: 0   # and no grid over that plane (the default's height field for rolling ground)

@@ -284,7 +284,7 @@ Hypothesis best_clique(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, con
   for (int seed : seeds) {
     if (second[std::size_t(seed)] < 2) break;
     // After `seeds`, go on only while no hypothesis is good enough to be returned (a pair about to be refused).
-    if (tried >= cfg.consensus.seeds && (best.score >= cfg.consensus.min_overlap || tried >= cfg.consensus.max_seeds))
+    if (tried >= cfg.consensus.seeds && (best.score >= cfg.consensus.seed_overlap || tried >= cfg.consensus.max_seeds))
       break;
     if (explained[std::size_t(seed)]) continue;  // an earlier hypothesis covers it: grow elsewhere
     ++tried;

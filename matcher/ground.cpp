@@ -77,7 +77,81 @@ GroundQuadratic quadratic_through(const std::vector<Eigen::Vector3f>& cells, con
   return quad;
 }
 
+// Bilinear interpolation on a GroundGrid: the four nodes around (x, y) and their weights, clamped to the grid.
+struct Bilinear {
+  int node[4];
+  float w[4];
+};
+Bilinear bilinear(const GroundGrid& g, float x, float y) {
+  const float u = std::clamp((x + g.extent) / g.spacing, 0.f, float(g.n - 1));
+  const float v = std::clamp((y + g.extent) / g.spacing, 0.f, float(g.n - 1));
+  const int i = std::min(int(u), g.n - 2), j = std::min(int(v), g.n - 2);
+  const float fu = u - float(i), fv = v - float(j);
+  const int k = j * g.n + i;
+  return {{k, k + 1, k + g.n, k + g.n + 1}, {(1 - fu) * (1 - fv), fu * (1 - fv), (1 - fu) * fv, fu * fv}};
+}
+
+GroundGrid grid_through(const std::vector<Eigen::Vector3f>& cells, const GroundQuadratic& start, float inlier,
+                        float spacing, float smoothing, float half_width) {
+  GroundGrid grid;
+  grid.spacing = spacing;
+  grid.n = std::max(2, int(std::ceil(2 * half_width / spacing)) + 1);
+  grid.extent = 0.5f * float(grid.n - 1) * spacing;
+  const int n = grid.n, N = n * n;
+  // Smoothness: (h[k - s] - 2 h[k] + h[k + s])^2 along x (s = 1) and y (s = n) at the inner nodes, and a
+  // faint pull to the start surface so that a strip of cells leaves no plane undetermined across it.
+  constexpr double kPull = 1e-3;
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(N, N);
+  Eigen::VectorXd r0 = Eigen::VectorXd::Zero(N);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int k = j * n + i;
+      for (const int s : {1, n}) {
+        if ((s == 1 && (i == 0 || i == n - 1)) || (s == n && (j == 0 || j == n - 1))) continue;
+        const int idx[3] = {k - s, k, k + s};
+        const double c[3] = {1, -2, 1};
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b) R(idx[a], idx[b]) += double(smoothing) * c[a] * c[b];
+      }
+      R(k, k) += kPull;
+      r0(k) = kPull * double(start.z(float(i) * spacing - grid.extent, float(j) * spacing - grid.extent));
+    }
+  constexpr int kMinCells = 12;
+  bool fitted = false;
+  for (const float tol : {4.f * inlier, 2.f * inlier, inlier}) {
+    Eigen::MatrixXd A = R;
+    Eigen::VectorXd b = r0;
+    int used = 0;
+    for (const auto& v : cells) {
+      const float z0 = fitted ? grid.z(v.x(), v.y()) : start.z(v.x(), v.y());
+      if (std::abs(v.z() - z0) > tol) continue;
+      const Bilinear bl = bilinear(grid, v.x(), v.y());
+      for (int a = 0; a < 4; ++a) {
+        b(bl.node[a]) += double(bl.w[a]) * double(v.z());
+        for (int c = 0; c < 4; ++c) A(bl.node[a], bl.node[c]) += double(bl.w[a]) * double(bl.w[c]);
+      }
+      ++used;
+    }
+    if (used < kMinCells) break;
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
+    if (ldlt.info() != Eigen::Success) break;
+    const Eigen::VectorXd h = ldlt.solve(b);
+    if (!h.allFinite()) break;
+    grid.h.assign(h.data(), h.data() + N);
+    fitted = true;
+  }
+  if (!fitted) return {};
+  return grid;
+}
+
 }  // namespace
+
+float GroundGrid::z(float x, float y) const {
+  const Bilinear bl = bilinear(*this, x, y);
+  float z = 0;
+  for (int a = 0; a < 4; ++a) z += bl.w[a] * h[std::size_t(bl.node[a])];
+  return z;
+}
 
 Eigen::Vector3f fit_ground_plane(const PointCloud& cloud, const Grid2& g, float inlier, float min_range,
                                  float max_range) {
@@ -85,11 +159,14 @@ Eigen::Vector3f fit_ground_plane(const PointCloud& cloud, const Grid2& g, float 
 }
 
 GroundFit fit_ground(const PointCloud& cloud, const Grid2& g, float inlier, float min_range, float max_range,
-                     bool quadratic) {
+                     const GroundModel& model) {
   const std::vector<Eigen::Vector3f> cells = lowest_points(cloud, g, min_range, max_range);
   GroundFit fit;
   fit.plane = plane_through(cells, inlier);
-  fit.quadratic = quadratic ? quadratic_through(cells, fit.plane, inlier) : GroundQuadratic::from_plane(fit.plane);
+  fit.quadratic =
+      model.quadratic ? quadratic_through(cells, fit.plane, inlier) : GroundQuadratic::from_plane(fit.plane);
+  if (model.grid_spacing > 0)
+    fit.grid = grid_through(cells, fit.quadratic, inlier, model.grid_spacing, model.grid_smoothing, max_range);
   return fit;
 }
 

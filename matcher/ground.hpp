@@ -65,15 +65,45 @@ struct GroundQuadratic {
   float z(float x, float y) const { return float(q.dot(basis(x, y))); }
 };
 
-// The plane of fit_ground_plane and, with `quadratic`, the quadratic through the same lowest points of the
-// cells, starting from the plane: three rounds on the cells within `inlier` of the surface (the plane itself
-// while fewer than 12 cells are within; without `quadratic`, the plane as a quadratic).
+// A smooth height field: heights on the nodes of a square grid (`spacing` apart, +-extent in x and y),
+// bilinear between them and held at the border beyond. Rolling country and a road's verges bend more
+// than one quadratic over 80 m can, and each viewpoint's quadratic then bends differently.
+struct GroundGrid {
+  float spacing = 0, extent = 0;
+  int n = 0;             // nodes a side; 0: no grid
+  std::vector<float> h;  // n x n heights, node (i, j) at h[j * n + i] (i along x)
+  bool empty() const { return n == 0; }
+  float z(float x, float y) const;
+};
+
+// The options of fit_ground beyond the plane.
+struct GroundModel {
+  bool quadratic = true;       // the quadratic through the plane's cells (else the plane as a quadratic)
+  float grid_spacing = 0;      // m; > 0: a GroundGrid of this spacing from the quadratic (or plane)
+  float grid_smoothing = 1.f;  // weight of the grid's second differences against one cell's height
+};
+
+// The plane of fit_ground_plane and, with model.quadratic, the quadratic through the same lowest points of
+// the cells, starting from the plane: three rounds on the cells within `inlier` of the surface (the plane
+// itself while fewer than 12 cells are within; without it, the plane as a quadratic). With
+// model.grid_spacing, the grid through the same cells from that surface: least squares on the cells within
+// 4, 2, then 1 x `inlier` of the last surface, with the second differences of neighbouring nodes as the
+// smoothness term (none where fewer than 12 cells are within: the quadratic stays).
 struct GroundFit {
   Eigen::Vector3f plane = Eigen::Vector3f::Zero();
   GroundQuadratic quadratic;
+  GroundGrid grid;
+  // The surface: the grid when there is one, else the quadratic.
+  float z(float x, float y) const { return grid.empty() ? quadratic.z(x, y) : grid.z(x, y); }
 };
 GroundFit fit_ground(const PointCloud& cloud, const Grid2& g, float inlier, float min_range, float max_range,
-                     bool quadratic);
+                     const GroundModel& model);
+inline GroundFit fit_ground(const PointCloud& cloud, const Grid2& g, float inlier, float min_range, float max_range,
+                            bool quadratic) {
+  GroundModel model;
+  model.quadratic = quadratic;
+  return fit_ground(cloud, g, inlier, min_range, max_range, model);
+}
 
 // Ground heights: the median z of the points within cfg.band of the scan's plane, a cell of cfg.cell up to
 // cfg.max_range; NaN where a cell has fewer than cfg.min_points.

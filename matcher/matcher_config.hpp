@@ -41,6 +41,13 @@ struct StructureKeypointConfig {
                                  // sag and cross slope, which one plane takes differently from every
                                  // viewpoint. Counterparts < 0.1 m on kitti_raw 81 at 10-12 / 12-14 m 45 / 42
                                  // with the plane, 71 / 65 with it (docs/generalization.md)
+  // m; > 0: the height is above a smooth height field through the same cells instead (matcher/ground.hpp
+  // GroundGrid: nodes this far apart, bilinear, started from the quadratic, or from the plane when
+  // quadratic_ground is false). Rolling country bends more than one quadratic over 80 m: counterparts
+  // < 0.1 m at 12-14 m on the held-out country world 25 38 with the quadratic, 75 with the grid
+  // (docs/generalization.md). 0: the quadratic (or the plane).
+  double ground_grid_spacing = 12.0;
+  double ground_grid_smoothing = 3.0;  // weight of the grid's second differences against one cell's height
   bool local_ground = false;     // z above the local ground instead of above the plane: the median offset
                                  // from the plane of the 1 m ground heights (matcher/ground.hpp) within
                                  // local_ground_reach cells (structure_keypoints.cpp, step 5)
@@ -73,6 +80,8 @@ struct StructureKeypointConfig {
     v("suppression", suppression, {0, 100});
     v("height", height, {-10, 10});
     v("quadratic_ground", quadratic_ground);
+    v("ground_grid_spacing", ground_grid_spacing, {0, 1000});
+    v("ground_grid_smoothing", ground_grid_smoothing, {0, 1e6});
     v("local_ground", local_ground);
     v("local_ground_reach", local_ground_reach, {0, 100});
     v("local_ground_cell", local_ground_cell, {0.05, 20});
@@ -179,7 +188,7 @@ struct ConsensusConfig {
                                 // well-connected cluster: the right clique can rank far below it). Measured
                                 // on all 231 pairs of kitti_raw 81: 40 seeds 222 registered, 80 seeds 227
                                 // (14-16 m: 2 -> 6 of 6 a bin), none wrong either way
-  int max_seeds = 1000;         // while no hypothesis reaches min_overlap after `seeds`, more seeds up to this
+  int max_seeds = 1000;         // while no hypothesis reaches seed_overlap after `seeds`, more seeds up to this
                                 // many in all: only pairs about to be refused pay for them (kitti_raw 81's
                                 // four 15.3-16.8 m pairs need 300-1000)
   double overlap_distance = 0.3;  // m; a hypothesis is verified by the share of B's key-points that land
@@ -189,8 +198,16 @@ struct ConsensusConfig {
   double stop_overlap = 0.5;   // the seeds stop once a hypothesis overlays this share: pairs close enough for
                                // it (0.5-0.7 at 0-10 m) need no second look; no wrong pose measured above 0.24
                                // where the key-points' heights are sound
-  double min_overlap = 0.25;  // below it, no pose. Right poses measured at >= 0.35 on kitti_raw 81 and >= 0.39
-                              // on an unseen simulated world; the wrong ones they replaced at 0.07-0.24
+  // A weak pose: below seed_overlap the consensus searches on past `seeds` (up to max_seeds), and
+  // RANSAC's pose (ransac_then_consensus) is handed to the consensus, whose along-road ambiguity test it
+  // then meets. Poses are kept down to min_overlap. Measured on ten worlds, 1059 pairs
+  // (scripts/pair_sweep.py, docs/generalization.md): min_overlap 0.25 -> 0.2 with the search bound kept at
+  // 0.25 registered 7 more pairs at 10-17 m and none wrong off the highways (lowering the bound with it
+  // stopped the search early: kitti_raw 81's 15-17 m pairs lost 2 of 6); seed_overlap 0.3 then took a
+  // 2.9 deg pose and a wrong one off the highway 24 (0.35: 2 right pairs fewer).
+  double seed_overlap = 0.3;
+  double min_overlap = 0.2;  // below it, no pose (status too_little_overlap). The refused poses of that
+                             // sweep lie at 0.06-0.24, all wrong; the right ones down to 0.20
   // Along-road ambiguity (beyond the paper): the pose shifted along A's x by ambiguity_min_shift to
   // ambiguity_reach (steps of ambiguity_step), at a local maximum of the overlap laying at least
   // ambiguity_ratio of the pose's own overlap, makes the pose ambiguous (status ambiguous; 0: no test).
@@ -211,6 +228,7 @@ struct ConsensusConfig {
     v("overlap_distance", overlap_distance, {0.001, 100});
     v("max_candidates", max_candidates, {3, 100000});
     v("stop_overlap", stop_overlap, {0, 1});
+    v("seed_overlap", seed_overlap, {0, 1});
     v("min_overlap", min_overlap, {0, 1});
     v("ambiguity_ratio", ambiguity_ratio, {0, 10});
     v("ambiguity_min_shift", ambiguity_min_shift, {0, 1000});

@@ -129,13 +129,14 @@ RobustPose pose_from_assignment(const Eigen::Matrix3Xf& kp_a, const Eigen::Matri
     pose = robust_pose(pa, pb, w, cfg);
     if (cfg.estimator == "ransac") return pose;
     // ransac_then_consensus: RANSAC's pose when it has enough inliers, refitted on the candidates
-    // (ransac_polish); the consensus where RANSAC refuses, has too few inliers, or its refit fails a check.
+    // (ransac_polish); the consensus where RANSAC refuses, has too few inliers, or its refit fails a check
+    // or overlays less than consensus.seed_overlap (a weak pose gets the full search and its ambiguity test).
     if (pose.status == PoseStatus::ok && pose.inliers >= cfg.ransac_accept_inliers) {
       if (!cfg.ransac_polish) return pose;
       const Eigen::Matrix4d T = pose.T_a_b.matrix();
       candidates = candidate_matches(log_p, cfg.consensus.candidates);
       pose = consensus_pose(kp_a, kp_b, candidates, cfg, &T);
-      found = pose.status == PoseStatus::ok;
+      found = pose.status == PoseStatus::ok && pose.overlap >= cfg.consensus.seed_overlap;
     }
   }
   if (!found) {

@@ -45,13 +45,18 @@ StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig
   const StructureKeypointConfig& s = cfg.structure;
   StructureCentres out;
   const Grid2 ground_grid(float(s.ground_cell), float(cfg.max_range));
-  const GroundFit ground = fit_ground(cloud, ground_grid, float(s.ground_inlier), float(cfg.min_range),
-                                      float(cfg.max_range), s.quadratic_ground && !s.local_ground);
+  GroundModel model;
+  model.quadratic = s.quadratic_ground && !s.local_ground;
+  model.grid_spacing = s.local_ground ? 0.f : float(s.ground_grid_spacing);
+  model.grid_smoothing = float(s.ground_grid_smoothing);
+  const GroundFit ground =
+      fit_ground(cloud, ground_grid, float(s.ground_inlier), float(cfg.min_range), float(cfg.max_range), model);
   out.ground = ground.plane;
   const Eigen::Vector3f gp = out.ground;
   // The key-point's height reference (step 5): a crowned road, a crest or a verge tilts one plane differently
-  // from scan to scan, and key-points at a fixed height above it carry that tilt. So by default the quadratic
-  // through the plane's cells; with quadratic_ground false the plane; with local_ground the local ground
+  // from scan to scan, and key-points at a fixed height above it carry that tilt. So by default a smooth
+  // grid through the plane's cells (ground_grid_spacing), started from the quadratic through them
+  // (quadratic_ground, else the plane); without the grid that surface itself; with local_ground the local ground
   // from the scan's ground heights (matcher/ground.hpp: 1 m cells' medians of the points near the plane,
   // their median offset from it within local_ground_reach cells).
   GroundHeights heights;
@@ -59,7 +64,7 @@ StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig
     heights = ground_heights(cloud, gp, float(s.local_ground_cell), float(s.local_ground_band), float(cfg.max_range),
                              s.local_ground_min_points);
   auto reference_z = [&](float x, float y) {
-    return s.local_ground ? heights.local_ground(x, y, gp, s.local_ground_reach) : ground.quadratic.z(x, y);
+    return s.local_ground ? heights.local_ground(x, y, gp, s.local_ground_reach) : ground.z(x, y);
   };
 
   // Column statistics of the off-ground points a fine cell.

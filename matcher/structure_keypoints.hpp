@@ -10,8 +10,9 @@
 //    structure (the sampling of a raw ring point does, so Eq. 1's picks do not repeat 10 m further on).
 // 4. Modes: at least min_support points; one a structure (suppression in x-y, strongest first); spread
 //    over azimuth sectors when there are more than n. Modes on walls are kept (measured: they repeat).
-// 5. z = ground + height (the same spot from everywhere; the ground a quadratic through the plane's cells,
-//    quadratic_ground, or the plane, or the local ground), then the rest of the n from the paper's
+// 5. z = ground + height (the same spot from everywhere; the ground a smooth grid through the plane's
+//    cells, ground_grid_spacing, or a quadratic through them, quadratic_ground, or the plane, or the local
+//    ground), then the rest of the n from the paper's
 //    selector (Eq. 1) when fill_with_smoothness, so that the network still sees n key-points; with
 //    fill_off_ground only its picks above the ground (rings on the ground sit still in the sensor frame).
 #include "matcher/keypoints.hpp"

@@ -304,6 +304,76 @@ TEST(GroundFit, AQuadraticTakesACrestTheSameFromTwoViewpoints) {
   EXPECT_FLOAT_EQ(few.quadratic.z(13.f, -4.f), plane_z(few.plane, 13.f, -4.f));
 }
 
+// Rolling country (swells of 0.5 m over 50-60 m) with trees on it, from two viewpoints 12 m apart: one
+// quadratic over 80 m bends differently under each viewpoint, the smooth grid through the same cells
+// (keypoints.structure.ground_grid_spacing, the structure key-points' height reference) follows the swells
+// and is the same surface from both. Measured: grids 0.04 m apart at spots 15-25 m out, quadratics 0.87 m.
+TEST(GroundFit, AGridFollowsRollingGroundTheSameFromTwoViewpoints) {
+  const auto hill_z = [](double x, double y) {
+    return 0.5 * std::sin(2 * M_PI * x / 60) + 0.4 * std::cos(2 * M_PI * (y + 7) / 50) + 0.01 * x;
+  };
+  const auto slope_x = [](double x) { return 0.5 * 2 * M_PI / 60 * std::cos(2 * M_PI * x / 60) + 0.01; };
+  const auto scan_of = [&](const Pose& T_w_s, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1, 1);
+    std::normal_distribution<double> noise(0, 0.02);
+    PointCloud c;
+    sample_world(c, T_w_s, rng, 120000, [&](double x, std::mt19937& r) {
+      const double y = 40 * u(r);
+      return Eigen::Vector3d(x, y, hill_z(x, y) + noise(r));
+    });
+    for (int t = -4; t <= 4; ++t)  // trunks every 10 m along y = 12: points above the ground, never its lowest
+      sample_world(c, T_w_s, rng, 600, [&](double, std::mt19937& r) {
+        const double x = 10.0 * t + 0.2 * u(r);
+        return Eigen::Vector3d(x, 12 + 0.2 * u(r), hill_z(x, 12) + 0.3 + 2.5 * (0.5 + 0.5 * u(r)));
+      });
+    return c;
+  };
+  const auto pose_at = [&](double x, double y, double yaw_deg) {
+    Pose T = sensor_pose(x, y, yaw_deg, 0, -std::atan(slope_x(x)) / kDeg);
+    T.translation().z() = hill_z(x, y) + 1.73;
+    return T;
+  };
+  const Pose T_w_a = pose_at(-6, 0.5, 0), T_w_b = pose_at(6, -0.3, 4);
+  GroundModel model;
+  model.grid_spacing = 12.f, model.grid_smoothing = 3.f;
+  double worst_grid = 0, worst_quadratic = 0, worst_truth = 0;
+  for (const Eigen::Vector2d& spot : {Eigen::Vector2d(20, 10), Eigen::Vector2d(-20, -12), Eigen::Vector2d(0, 22),
+                                      Eigen::Vector2d(24, -8), Eigen::Vector2d(-15, 18)}) {
+    double grid[2], quadratic[2];
+    int s = 0;
+    for (const Pose& T_w_s : {T_w_a, T_w_b}) {
+      const GroundFit fit = fit_ground(scan_of(T_w_s, unsigned(11 + s)), Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, model);
+      ASSERT_FALSE(fit.grid.empty());
+      const Eigen::Vector3d q = T_w_s.inverse() * Eigen::Vector3d(spot.x(), spot.y(), hill_z(spot.x(), spot.y()));
+      const auto world_z = [&](float z) { return (T_w_s * Eigen::Vector3d(q.x(), q.y(), z)).z(); };
+      grid[s] = world_z(fit.z(float(q.x()), float(q.y())));
+      quadratic[s] = world_z(fit.quadratic.z(float(q.x()), float(q.y())));
+      worst_truth = std::max(worst_truth, std::abs(grid[s] - hill_z(spot.x(), spot.y())));
+      ++s;
+    }
+    worst_grid = std::max(worst_grid, std::abs(grid[0] - grid[1]));
+    worst_quadratic = std::max(worst_quadratic, std::abs(quadratic[0] - quadratic[1]));
+  }
+  std::printf("between the two viewpoints: grids %.3f m, quadratics %.3f m apart; grid within %.3f m of the hills\n",
+              worst_grid, worst_quadratic, worst_truth);
+  EXPECT_LT(worst_grid, 0.05);
+  // The smoothing flattens the swells' crests and troughs by ~0.1-0.15 m (0.9 m from crest to trough here),
+  // the same from both viewpoints: the key-points need the same surface, not the true one.
+  EXPECT_LT(worst_truth, 0.2);
+  EXPECT_GT(worst_quadratic, 0.1);  // what the grid is for
+
+  // Without a spacing there is no grid, and the surface is the quadratic; with too few cells, too.
+  const PointCloud scan = scan_of(T_w_a, 11);
+  const GroundFit quad = fit_ground(scan, Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, true);
+  EXPECT_TRUE(quad.grid.empty());
+  EXPECT_FLOAT_EQ(quad.z(13.f, -4.f), quad.quadratic.z(13.f, -4.f));
+  PointCloud sparse(scan.begin(), scan.begin() + 8);
+  const GroundFit few = fit_ground(sparse, Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, model);
+  EXPECT_TRUE(few.grid.empty());
+  EXPECT_FLOAT_EQ(few.z(13.f, -4.f), few.quadratic.z(13.f, -4.f));
+}
+
 // Ground only along a 0.6 m strip: the quadratic across it is undetermined, and the fit keeps the plane
 // rather than a surface that bends away from the strip (0.2 m at 6 m without the conditioning test, 1 m for
 // a 0.2 m strip).
@@ -320,4 +390,11 @@ TEST(GroundFit, AStripOfGroundKeepsThePlane) {
   for (const float y : {-6.f, 0.f, 6.f})
     EXPECT_NEAR(fit.quadratic.z(20.f, y), plane_z(fit.plane, 20.f, y), 0.05) << "y " << y << " quad " << fit.quadratic.q.transpose();
   EXPECT_NEAR(fit.quadratic.z(20.f, 0.f), -1.73f + 0.2f, 0.06);
+  // The grid across the strip: its second differences carry the strip's slope out linearly, and the pull
+  // to the start surface (here the plane) holds the roll, which the strip does not fix.
+  GroundModel model;
+  model.grid_spacing = 12.f, model.grid_smoothing = 3.f;
+  const GroundFit grid = fit_ground(scan, Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, model);
+  ASSERT_FALSE(grid.grid.empty());
+  for (const float y : {-6.f, 0.f, 6.f}) EXPECT_NEAR(grid.z(20.f, y), plane_z(fit.plane, 20.f, y), 0.05) << "y " << y;
 }
