@@ -223,7 +223,8 @@ TEST(MatcherConsensus, APoseThatAShiftAlongTheRoadLaysAsWellIsAmbiguous) {
 // ransac_then_consensus (the default): RANSAC over the network's mutual matches, refitted on the candidates.
 // Guard-rail posts every 2 m, every mutual match right, B 2.4 m ahead: the consensus' overlap cannot tell
 // the pose from a shift by a post period (ambiguous), while RANSAC's pose, found by the matches, stands.
-// With too few inliers for ransac_accept_inliers the consensus decides, as with estimator consensus.
+// With too few inliers for ransac_accept_inliers, or an overlap below consensus.seed_overlap, the consensus
+// decides, as with estimator consensus.
 TEST(MatcherConsensus, RansacsPoseIsRefittedOnTheCandidatesAndNotTestedForAmbiguity) {
   std::mt19937 rng(7);
   Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
@@ -255,10 +256,15 @@ TEST(MatcherConsensus, RansacsPoseIsRefittedOnTheCandidatesAndNotTestedForAmbigu
   const RobustPose raw = pose_from_assignment(a, b, log_p, matches, unpolished);
   ASSERT_EQ(raw.status, PoseStatus::ok);
   EXPECT_LT(translation_error(raw.T_a_b.matrix(), T), 0.02);
+  // A weak pose (an overlap below consensus.seed_overlap) goes to the consensus and its ambiguity test.
+  PoseConfig weak = cfg, strong = cfg;
+  weak.consensus.seed_overlap = polished.overlap + 0.01;
+  strong.consensus.seed_overlap = polished.overlap - 0.01;
+  EXPECT_EQ(pose_from_assignment(a, b, log_p, matches, strong).status, PoseStatus::ok);
   PoseConfig few = cfg, consensus = cfg;
   few.ransac_accept_inliers = n + 1;
   consensus.estimator = "consensus";
-  for (const PoseConfig& c : {few, consensus}) {
+  for (const PoseConfig& c : {few, consensus, weak}) {
     const RobustPose p = pose_from_assignment(a, b, log_p, matches, c);
     EXPECT_EQ(p.status, PoseStatus::ambiguous) << to_string(p.status);
   }
