@@ -88,6 +88,31 @@ double angle_deg(const Pose& A, const Pose& B) {
   return Eigen::AngleAxisd(A.linear().transpose() * B.linear()).angle() / kDeg;
 }
 
+// Two viewpoints' ground fits compared at world spots on the true ground: a surface of each fit (f(fit, x,
+// y), in its sensor frame) taken to world z under the spot. Worst difference between the two viewpoints,
+// and worst distance of either from the true ground.
+struct TwoViews {
+  double apart = 0, from_truth = 0;
+};
+template <class Surface>
+TwoViews compare_views(const GroundFit (&fits)[2], const Pose (&T_w_s)[2], const std::vector<Eigen::Vector3d>& spots,
+                       Surface surface) {
+  TwoViews out;
+  for (const Eigen::Vector3d& spot : spots) {
+    double z[2];
+    for (int s = 0; s < 2; ++s) {
+      const Eigen::Vector3d q = T_w_s[s].inverse() * spot;
+      z[s] = (T_w_s[s] * Eigen::Vector3d(q.x(), q.y(), surface(fits[s], float(q.x()), float(q.y())))).z();
+      out.from_truth = std::max(out.from_truth, std::abs(z[s] - spot.z()));
+    }
+    out.apart = std::max(out.apart, std::abs(z[0] - z[1]));
+  }
+  return out;
+}
+float quadratic_of(const GroundFit& f, float x, float y) { return f.quadratic.z(x, y); }
+float plane_of(const GroundFit& f, float x, float y) { return plane_z(f.plane, x, y); }
+float surface_of(const GroundFit& f, float x, float y) { return f.z(x, y); }
+
 }  // namespace
 
 // Cell heights are the road's, not the wall's: within the tilt of a cell's width of the surface.
@@ -270,30 +295,19 @@ TEST(GroundFit, AQuadraticTakesACrestTheSameFromTwoViewpoints) {
     return T;
   };
   const Pose T_w_a = pose_at(-6, 0.5, 0), T_w_b = pose_at(6, -0.3, 4);
-  double worst_quadratic = 0, worst_plane = 0, worst_truth = 0;
-  for (const Eigen::Vector2d& spot : {Eigen::Vector2d(20, 10), Eigen::Vector2d(-20, -12), Eigen::Vector2d(0, 22),
-                                      Eigen::Vector2d(24, -8)}) {
-    double quadratic[2], plane[2];
-    int s = 0;
-    for (const Pose& T_w_s : {T_w_a, T_w_b}) {
-      const GroundFit fit = fit_ground(scan_of(T_w_s, unsigned(7 + s)), Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, true);
-      const Eigen::Vector3d q = T_w_s.inverse() * Eigen::Vector3d(spot.x(), spot.y(), crest_z(spot.x(), spot.y()));
-      const auto world_z = [&](float z) { return (T_w_s * Eigen::Vector3d(q.x(), q.y(), z)).z(); };
-      quadratic[s] = world_z(fit.quadratic.z(float(q.x()), float(q.y())));
-      plane[s] = world_z(plane_z(fit.plane, float(q.x()), float(q.y())));
-      // The lowest point of a 2 m cell lies a few noise sigmas below the surface: the fit is the crest's
-      // shape, a few centimetres low.
-      worst_truth = std::max(worst_truth, std::abs(quadratic[s] - crest_z(spot.x(), spot.y())));
-      ++s;
-    }
-    worst_quadratic = std::max(worst_quadratic, std::abs(quadratic[0] - quadratic[1]));
-    worst_plane = std::max(worst_plane, std::abs(plane[0] - plane[1]));
-  }
+  const Pose views[2] = {T_w_a, T_w_b};
+  const GroundFit fits[2] = {fit_ground(scan_of(T_w_a, 7), Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, true),
+                             fit_ground(scan_of(T_w_b, 8), Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, true)};
+  std::vector<Eigen::Vector3d> spots;
+  for (const auto& [x, y] : {std::pair{20., 10.}, {-20., -12.}, {0., 22.}, {24., -8.}}) spots.emplace_back(x, y, crest_z(x, y));
+  const TwoViews quadratic = compare_views(fits, views, spots, quadratic_of), plane = compare_views(fits, views, spots, plane_of);
   std::printf("between the two viewpoints: quadratics %.3f m, planes %.3f m apart; quadratic within %.3f m of the crest\n",
-              worst_quadratic, worst_plane, worst_truth);
-  EXPECT_LT(worst_quadratic, 0.03);
-  EXPECT_LT(worst_truth, 0.08);
-  EXPECT_GT(worst_plane, 0.1);  // what the quadratic is for
+              quadratic.apart, plane.apart, quadratic.from_truth);
+  EXPECT_LT(quadratic.apart, 0.03);
+  // The lowest point of a 2 m cell lies a few noise sigmas below the surface: the fit is the crest's shape,
+  // a few centimetres low.
+  EXPECT_LT(quadratic.from_truth, 0.08);
+  EXPECT_GT(plane.apart, 0.1);  // what the quadratic is for
 
   // Without it, the quadratic is the plane; with too few cells, too.
   const PointCloud scan = scan_of(T_w_a, 7);
@@ -337,31 +351,21 @@ TEST(GroundFit, AGridFollowsRollingGroundTheSameFromTwoViewpoints) {
   const Pose T_w_a = pose_at(-6, 0.5, 0), T_w_b = pose_at(6, -0.3, 4);
   GroundModel model;
   model.grid_spacing = 12.f, model.grid_smoothing = 3.f;
-  double worst_grid = 0, worst_quadratic = 0, worst_truth = 0;
-  for (const Eigen::Vector2d& spot : {Eigen::Vector2d(20, 10), Eigen::Vector2d(-20, -12), Eigen::Vector2d(0, 22),
-                                      Eigen::Vector2d(24, -8), Eigen::Vector2d(-15, 18)}) {
-    double grid[2], quadratic[2];
-    int s = 0;
-    for (const Pose& T_w_s : {T_w_a, T_w_b}) {
-      const GroundFit fit = fit_ground(scan_of(T_w_s, unsigned(11 + s)), Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, model);
-      ASSERT_FALSE(fit.grid.empty());
-      const Eigen::Vector3d q = T_w_s.inverse() * Eigen::Vector3d(spot.x(), spot.y(), hill_z(spot.x(), spot.y()));
-      const auto world_z = [&](float z) { return (T_w_s * Eigen::Vector3d(q.x(), q.y(), z)).z(); };
-      grid[s] = world_z(fit.z(float(q.x()), float(q.y())));
-      quadratic[s] = world_z(fit.quadratic.z(float(q.x()), float(q.y())));
-      worst_truth = std::max(worst_truth, std::abs(grid[s] - hill_z(spot.x(), spot.y())));
-      ++s;
-    }
-    worst_grid = std::max(worst_grid, std::abs(grid[0] - grid[1]));
-    worst_quadratic = std::max(worst_quadratic, std::abs(quadratic[0] - quadratic[1]));
-  }
+  const Pose views[2] = {T_w_a, T_w_b};
+  const GroundFit fits[2] = {fit_ground(scan_of(T_w_a, 11), Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, model),
+                             fit_ground(scan_of(T_w_b, 12), Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, model)};
+  ASSERT_FALSE(fits[0].grid.empty() || fits[1].grid.empty());
+  std::vector<Eigen::Vector3d> spots;
+  for (const auto& [x, y] : {std::pair{20., 10.}, {-20., -12.}, {0., 22.}, {24., -8.}, {-15., 18.}})
+    spots.emplace_back(x, y, hill_z(x, y));
+  const TwoViews grid = compare_views(fits, views, spots, surface_of), quadratic = compare_views(fits, views, spots, quadratic_of);
   std::printf("between the two viewpoints: grids %.3f m, quadratics %.3f m apart; grid within %.3f m of the hills\n",
-              worst_grid, worst_quadratic, worst_truth);
-  EXPECT_LT(worst_grid, 0.05);
+              grid.apart, quadratic.apart, grid.from_truth);
+  EXPECT_LT(grid.apart, 0.05);
   // The smoothing flattens the swells' crests and troughs by ~0.1-0.15 m (0.9 m from crest to trough here),
   // the same from both viewpoints: the key-points need the same surface, not the true one.
-  EXPECT_LT(worst_truth, 0.2);
-  EXPECT_GT(worst_quadratic, 0.1);  // what the grid is for
+  EXPECT_LT(grid.from_truth, 0.2);
+  EXPECT_GT(quadratic.apart, 0.1);  // what the grid is for
 
   // Without a spacing there is no grid, and the surface is the quadratic; with too few cells, too.
   const PointCloud scan = scan_of(T_w_a, 11);

@@ -1,6 +1,8 @@
 """The shipped weights (models/stickypillars.safetensors): they load in C++, and the C++ matcher matches
 simulated pairs of the held-out urban sequence 07 with the precision the issue asks for."""
 import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -100,8 +102,6 @@ def test_ground_step_sets_roll_on_real_scans(c, shared_kitti, matcher, tmp_path)
 def test_pair_sweep_script(sim_root, tmp_path):
     """scripts/pair_sweep.py: drawn pairs through the C++ matcher, one JSON line a pair, errors named."""
     import json
-    import subprocess
-    import sys
     script = os.path.join(REPO, "scripts", "pair_sweep.py")
     rows = tmp_path / "rows.jsonl"
     out = subprocess.run([sys.executable, script, f"{sim_root},07,,4", "--max-displacement", "2", "--out", str(rows)], check=True,
@@ -114,20 +114,38 @@ def test_pair_sweep_script(sim_root, tmp_path):
     assert bad.returncode != 0 and "nowhere.txt" in bad.stderr
 
 
+def script_rows(name, root, pairs, tmp_path):
+    """Runs scripts/NAME on pairs of the simulated 07 with --json; returns its rows and the script's path."""
+    import json
+    script = os.path.join(REPO, "scripts", name)
+    out = tmp_path / "rows.json"
+    subprocess.run([sys.executable, script, root, "07", *pairs, "--json", str(out)], check=True,
+                   capture_output=True, text=True)
+    return json.loads(out.read_text()), script
+
+
 def test_along_road_overlap_script(sim_root, tmp_path):
     """scripts/along_road_overlap.py: on the urban street the true motion overlays the full scans best; a
     shift along the road by 1.5 m or more overlays clearly less. Bad pairs are named."""
-    import json
-    import subprocess
-    import sys
-    script = os.path.join(REPO, "scripts", "along_road_overlap.py")
-    out = tmp_path / "rows.json"
-    subprocess.run([sys.executable, script, sim_root, "07", "0-4", "2-10", "--json", str(out)], check=True,
-                   capture_output=True, text=True)
-    rows = json.loads(out.read_text())
+    rows, script = script_rows("along_road_overlap.py", sim_root, ["0-4", "2-10"], tmp_path)
     assert [r["pair"] for r in rows] == ["0-4", "2-10"]
     for r in rows:
         assert r["overlap"] > 0.5, r
         assert r["ratio"] < 0.9 and abs(r["best_shift_m"]) >= 1.5, r
+    bad = subprocess.run([sys.executable, script, sim_root, "07", "0-99"], capture_output=True, text=True)
+    assert bad.returncode != 0 and "0-99" in bad.stderr
+
+
+def test_counterpart_offsets_script(sim_root, tmp_path):
+    """scripts/counterpart_offsets.py: on the urban street one frame apart most near counterparts are within
+    0.1 m, in height nearly all (the ground is flat); the 3-D share is bounded by both. Bad pairs are named."""
+    rows, script = script_rows("counterpart_offsets.py", sim_root, ["0-1", "2-6"], tmp_path)
+    assert [r["pair"] for r in rows] == ["0-1", "2-6"]
+    for r in rows:
+        assert r["mutual"] > 100 and r["near"] >= r["mutual"], r
+        assert r["share_z"] > 0.9, r  # measured 0.95, 0.98
+        assert r["share_3d"] <= min(r["share_xy"], r["share_z"]) + 1e-9, r
+        assert r["z_quartiles_m"][1] < 0.05, r
+    assert rows[0]["share_3d"] > 0.4, rows[0]  # measured 0.52
     bad = subprocess.run([sys.executable, script, sim_root, "07", "0-99"], capture_output=True, text=True)
     assert bad.returncode != 0 and "0-99" in bad.stderr
