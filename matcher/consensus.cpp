@@ -307,6 +307,11 @@ Hypothesis best_clique(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b, con
 
 }  // namespace
 
+double keypoint_overlap(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& kp_b, const Eigen::Matrix4d& T_a_b,
+                        double distance) {
+  return Overlap(kp_a, kp_b, distance)(T_a_b);
+}
+
 std::vector<Match> candidate_matches(const Eigen::MatrixXf& log_p, int per_keypoint) {
   const Eigen::Index n = log_p.rows() - 1, m = log_p.cols() - 1;
   if (n <= 0 || m <= 0) return {};

@@ -30,6 +30,11 @@ namespace sp {
 // last), for the rows (A) and the columns (B). Deduplicated and ordered by (a, b); confidence = P.
 std::vector<Match> candidate_matches(const Eigen::MatrixXf& log_p, int per_keypoint);
 
+// The share of kp_b's key-points that T_a_b lays within `distance` of one of kp_a's: the consensus'
+// verification of a hypothesis (ConsensusConfig::overlap_distance).
+double keypoint_overlap(const Eigen::Matrix3Xf& kp_a, const Eigen::Matrix3Xf& kp_b, const Eigen::Matrix4d& T_a_b,
+                        double distance);
+
 // The pose from candidate correspondences (candidate_matches) between the key-points kp_a, kp_b (3 x n,
 // 3 x m). Two candidates that share a key-point are never in one clique. Each clique's hypothesis is kept
 // when its candidates give it at least pose.min_inliers votes, and the hypothesis under which most of B's

@@ -198,6 +198,7 @@ struct ConsensusConfig {
   double stop_overlap = 0.5;   // the seeds stop once a hypothesis overlays this share: pairs close enough for
                                // it (0.5-0.7 at 0-10 m) need no second look; no wrong pose measured above 0.24
                                // where the key-points' heights are sound
+                               // (and RANSAC's pose stands without the consensus from this share)
   // A weak pose: below seed_overlap the consensus searches on past `seeds` (up to max_seeds), and
   // RANSAC's pose (ransac_then_consensus) is handed to the consensus, whose along-road ambiguity test it
   // then meets. Poses are kept down to min_overlap. Measured on ten worlds, 1059 pairs
@@ -298,6 +299,8 @@ struct PoseConfig {
   // consensus' overlap prefers a pose some post periods off, while the network's mutual matches hold the
   // right one (95 pairs over 0-16 m: consensus 37 right / 2 wrong, this 58 / 2; kitti_raw 81 and held-out
   // worlds 20, 22, 23, 25 the same pairs registered, errors within 0.01 deg / 0.01 m; docs/matcher.md).
+  // A RANSAC pose overlaying less than consensus.stop_overlap is compared with the consensus' (the one
+  // that overlays more is taken): the highway's first step from rest, near zero motion by RANSAC.
   std::string estimator = "ransac_then_consensus";
   int ransac_accept_inliers = 8;  // ransac_then_consensus: RANSAC's pose stands only with at least this many
                                   // inliers, the consensus runs otherwise; 8 = min_inliers: any pose RANSAC

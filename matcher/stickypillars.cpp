@@ -122,26 +122,38 @@ RobustPose pose_from_assignment(const Eigen::Matrix3Xf& kp_a, const Eigen::Matri
     pb.col(k) = kp_b.col(m.b).cast<double>();
     w(k) = m.confidence;
   }
-  RobustPose pose;
-  bool found = false;
+  RobustPose pose, ransac;
+  bool have_ransac = false;  // RANSAC's refitted pose, checked, overlaying at least consensus.seed_overlap
   std::vector<Match> candidates;
   if (cfg.estimator != "consensus") {
     pose = robust_pose(pa, pb, w, cfg);
     if (cfg.estimator == "ransac") return pose;
     // ransac_then_consensus: RANSAC's pose when it has enough inliers, refitted on the candidates
-    // (ransac_polish); the consensus where RANSAC refuses, has too few inliers, or its refit fails a check
-    // or overlays less than consensus.seed_overlap (a weak pose gets the full search and its ambiguity test).
+    // (ransac_polish). It stands alone when it overlays consensus.stop_overlap (no second look needed, as
+    // for the consensus' own seeds); below, the consensus runs too and the pose that overlays more is
+    // taken, RANSAC's refitted one only from consensus.seed_overlap (a weaker one must pass the consensus'
+    // ambiguity test). The consensus alone where RANSAC refuses, has too few inliers, or its refit fails a
+    // check. The highway 24's first pair (1.0 m): RANSAC's pose near zero motion at an overlap of 0.39 (the
+    // guard rails sit still in the sensor frame), the consensus' the truth at 0.69.
     if (pose.status == PoseStatus::ok && pose.inliers >= cfg.ransac_accept_inliers) {
-      if (!cfg.ransac_polish) return pose;
       const Eigen::Matrix4d T = pose.T_a_b.matrix();
-      candidates = candidate_matches(log_p, cfg.consensus.candidates);
-      pose = consensus_pose(kp_a, kp_b, candidates, cfg, &T);
-      found = pose.status == PoseStatus::ok && pose.overlap >= cfg.consensus.seed_overlap;
+      if (cfg.ransac_polish) {
+        candidates = candidate_matches(log_p, cfg.consensus.candidates);
+        ransac = consensus_pose(kp_a, kp_b, candidates, cfg, &T);
+        have_ransac = ransac.status == PoseStatus::ok && ransac.overlap >= cfg.consensus.seed_overlap;
+      } else {  // as found, checked by RANSAC alone
+        ransac = pose;
+        ransac.overlap = keypoint_overlap(kp_a, kp_b, T, cfg.consensus.overlap_distance);
+        have_ransac = true;
+      }
     }
   }
-  if (!found) {
+  if (have_ransac && ransac.overlap >= cfg.consensus.stop_overlap) {
+    pose = std::move(ransac);
+  } else {
     if (candidates.empty()) candidates = candidate_matches(log_p, cfg.consensus.candidates);
     pose = consensus_pose(kp_a, kp_b, std::move(candidates), cfg);
+    if (have_ransac && !(pose.status == PoseStatus::ok && pose.overlap > ransac.overlap)) pose = std::move(ransac);
   }
   // The mutual matches stay the reported matches; each is flagged by whether it agrees with the pose.
   const double d2 = cfg.inlier_distance * cfg.inlier_distance;

@@ -62,6 +62,16 @@ double translation_error(const Eigen::Matrix4d& est, const Eigen::Matrix4d& trut
   return (est.topRightCorner<3, 1>() - truth.topRightCorner<3, 1>()).norm();
 }
 
+// RANSAC over the mutual matches alone (robust_pose), as ransac_then_consensus starts.
+RobustPose robust_pose_of_matches(const Eigen::Matrix3Xf& a, const Eigen::Matrix3Xf& b, const std::vector<Match>& m,
+                                  const PoseConfig& cfg) {
+  Eigen::Matrix3Xd pa(3, long(m.size())), pb(3, long(m.size()));
+  Eigen::VectorXd w(long(m.size()));
+  for (std::size_t k = 0; k < m.size(); ++k)
+    pa.col(long(k)) = a.col(m[k].a).cast<double>(), pb.col(long(k)) = b.col(m[k].b).cast<double>(), w(long(k)) = m[k].confidence;
+  return robust_pose(pa, pb, w, cfg);
+}
+
 TEST(MatcherConsensus, CandidatesAreEachKeypointsBestPartnersFromBothSides) {
   // 3 x 4 inner block; dustbins last.
   Eigen::MatrixXf log_p = Eigen::MatrixXf::Constant(4, 5, -10.f);
@@ -281,6 +291,57 @@ TEST(MatcherConsensus, RansacsPoseIsRefittedOnTheCandidatesAndNotTestedForAmbigu
   Eigen::Matrix4d far = T;
   far(1, 3) += 20;
   EXPECT_NE(consensus_pose(a, b, candidates, cfg, &far).status, PoseStatus::ok);
+}
+
+// RANSAC's pose below consensus.stop_overlap is compared with the consensus': guard-rail posts every 2 m
+// and 100 trees, B 2 m ahead (one post period). The network's mutual matches pair every post with the one
+// a period ahead (zero motion, as the rails sit still in the sensor frame) and the trees at random, so
+// RANSAC finds zero motion, overlaying the posts only; the right partners are every key-point's second
+// candidate, and the consensus finds the truth, overlaying all. The truth wins, refitted or not.
+TEST(MatcherConsensus, RansacsWeakPoseLosesToAConsensusPoseThatOverlaysMore) {
+  std::mt19937 rng(9);
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T(0, 3) = 2.0;
+  std::vector<Eigen::Vector3f> world;
+  std::vector<int> ahead;  // the post one period further along x (zero motion's partner), -1 for the first
+  for (int k = -20; k <= 20; ++k)
+    for (float side : {-8.f, 4.f}) {
+      ahead.push_back(k == -20 ? -1 : int(world.size()) - 2);
+      world.emplace_back(2.f * float(k), side, 0.5f);
+    }
+  const int posts = int(world.size());
+  const Eigen::Matrix3Xf trees = scene(100, rng);
+  for (int i = 0; i < trees.cols(); ++i) world.push_back(trees.col(i));
+  const int n = int(world.size());
+  Eigen::Matrix3Xf a(3, n);
+  for (int i = 0; i < n; ++i) a.col(i) = world[std::size_t(i)];
+  const Eigen::Matrix3Xf b = seen_from_b(a, T, 0.02f, rng);
+  Eigen::MatrixXf log_p = Eigen::MatrixXf::Constant(n + 1, n + 1, std::log(1e-4f));
+  std::uniform_int_distribution<int> any_tree(posts, n - 1);
+  std::vector<Match> matches;
+  for (int j = 0; j < n; ++j) {
+    const int wrong = j < posts ? ahead[std::size_t(j)] : any_tree(rng);
+    if (wrong < 0 || wrong == j) continue;
+    log_p(wrong, j) = std::log(0.6f);
+    log_p(j, j) = std::log(0.3f);  // the right partner, second
+    matches.push_back({wrong, j, 0.6f});
+  }
+  PoseConfig cfg;
+  const RobustPose pose = pose_from_assignment(a, b, log_p, matches, cfg);
+  ASSERT_EQ(pose.status, PoseStatus::ok) << to_string(pose.status);
+  EXPECT_LT(translation_error(pose.T_a_b.matrix(), T), 0.05);
+  EXPECT_GT(pose.overlap, 0.9);
+  // RANSAC's own pose: zero motion, overlaying the posts (82 of 182 key-points).
+  const RobustPose ransac = robust_pose_of_matches(a, b, matches, cfg);
+  ASSERT_EQ(ransac.status, PoseStatus::ok);
+  EXPECT_GT(translation_error(ransac.T_a_b.matrix(), T), 1.9);
+  PoseConfig unrefitted = cfg, confident = cfg;
+  unrefitted.ransac_polish = false;
+  const RobustPose raw = pose_from_assignment(a, b, log_p, matches, unrefitted);
+  ASSERT_EQ(raw.status, PoseStatus::ok);
+  EXPECT_LT(translation_error(raw.T_a_b.matrix(), T), 0.05);
+  confident.consensus.stop_overlap = 0.3;  // RANSAC's 0.45 then stands alone
+  EXPECT_GT(translation_error(pose_from_assignment(a, b, log_p, matches, confident).T_a_b.matrix(), T), 1.9);
 }
 
 // The last refits on the candidates within final_inlier_distance: every post of a road has a second candidate
