@@ -75,7 +75,8 @@ pose:                        # weighted Kabsch inside a robust estimator (beyond
     seeds: 80                # cliques grown, from the best-connected candidates (second order) not yet explained
     overlap_distance: 0.3    # m; a hypothesis is verified by the share of B's key-points within this of A's
     max_candidates: 6000     # the most confident this many at most (the graph takes max_candidates^2 / 8 bytes)
-    stop_overlap: 0.5        # no more seeds once a hypothesis overlays this share (1: always all seeds)
+    stop_overlap: 0.5        # no more seeds once a hypothesis overlays this share (1: always all seeds); RANSAC's
+                             # pose from this share stands alone, below it is compared with the consensus'
     seed_overlap: 0.3        # a weaker pose: more seeds past `seeds` (up to max_seeds), and RANSAC's pose goes
                              # to the consensus and its ambiguity test
     min_overlap: 0.2         # below: status too_little_overlap

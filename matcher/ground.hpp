@@ -80,7 +80,7 @@ struct GroundGrid {
 struct GroundModel {
   bool quadratic = true;       // the quadratic through the plane's cells (else the plane as a quadratic)
   float grid_spacing = 0;      // m; > 0: a GroundGrid of this spacing from the quadratic (or plane)
-  float grid_smoothing = 1.f;  // weight of the grid's second differences against one cell's height
+  float grid_smoothing = 3.f;  // weight of the grid's second differences against one cell's height
 };
 
 // The plane of fit_ground_plane and, with model.quadratic, the quadratic through the same lowest points of

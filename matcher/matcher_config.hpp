@@ -44,8 +44,9 @@ struct StructureKeypointConfig {
   // m; > 0: the height is above a smooth height field through the same cells instead (matcher/ground.hpp
   // GroundGrid: nodes this far apart, bilinear, started from the quadratic, or from the plane when
   // quadratic_ground is false). Rolling country bends more than one quadratic over 80 m: counterparts
-  // < 0.1 m at 12-14 m on the held-out country world 25 38 with the quadratic, 75 with the grid
-  // (docs/generalization.md). 0: the quadratic (or the plane).
+  // < 0.1 m at 12-14 m on the held-out country worlds 25 / 27 42 / 41 with the quadratic, 65 / 59 with the
+  // grid, kitti_raw 81 65 -> 68 (sp_register_bench --by-displacement, docs/generalization.md; spacing and
+  // smoothing chosen there among 8-20 m and 0.3-10). 0: the quadratic (or the plane).
   double ground_grid_spacing = 12.0;
   double ground_grid_smoothing = 3.0;  // weight of the grid's second differences against one cell's height
   bool local_ground = false;     // z above the local ground instead of above the plane: the median offset
@@ -204,8 +205,8 @@ struct ConsensusConfig {
   // then meets. Poses are kept down to min_overlap. Measured on ten worlds, 1059 pairs
   // (scripts/pair_sweep.py, docs/generalization.md): min_overlap 0.25 -> 0.2 with the search bound kept at
   // 0.25 registered 7 more pairs at 10-17 m and none wrong off the highways (lowering the bound with it
-  // stopped the search early: kitti_raw 81's 15-17 m pairs lost 2 of 6); seed_overlap 0.3 then took a
-  // 2.9 deg pose and a wrong one off the highway 24 (0.35: 2 right pairs fewer).
+  // stopped the search early: kitti_raw 81's 15-17 m pairs lost 2 of 6); seed_overlap 0.3 then refused a
+  // 2.9 deg pose and a wrong one on the highway 24 (0.35: 2 right pairs fewer).
   double seed_overlap = 0.3;
   double min_overlap = 0.2;  // below it, no pose (status too_little_overlap). The refused poses of that
                              // sweep lie at 0.06-0.24, all wrong; the right ones down to 0.20
