@@ -81,6 +81,11 @@ GroundQuadratic quadratic_through(const std::vector<Eigen::Vector3f>& cells, con
 struct Bilinear {
   int node[4];
   float w[4];
+  float of(const std::vector<float>& h) const {  // the interpolated value of node values h
+    float z = 0;
+    for (int a = 0; a < 4; ++a) z += w[a] * h[std::size_t(node[a])];
+    return z;
+  }
 };
 Bilinear bilinear(const GroundGrid& g, float x, float y) {
   const float u = std::clamp((x + g.extent) / g.spacing, 0.f, float(g.n - 1));
@@ -123,9 +128,9 @@ GroundGrid grid_through(const std::vector<Eigen::Vector3f>& cells, const GroundQ
     Eigen::VectorXd b = r0;
     int used = 0;
     for (const auto& v : cells) {
-      const float z0 = fitted ? grid.z(v.x(), v.y()) : start.z(v.x(), v.y());
-      if (std::abs(v.z() - z0) > tol) continue;
       const Bilinear bl = bilinear(grid, v.x(), v.y());
+      const float z0 = fitted ? bl.of(grid.h) : start.z(v.x(), v.y());
+      if (std::abs(v.z() - z0) > tol) continue;
       for (int a = 0; a < 4; ++a) {
         b(bl.node[a]) += double(bl.w[a]) * double(v.z());
         for (int c = 0; c < 4; ++c) A(bl.node[a], bl.node[c]) += double(bl.w[a]) * double(bl.w[c]);
@@ -146,12 +151,7 @@ GroundGrid grid_through(const std::vector<Eigen::Vector3f>& cells, const GroundQ
 
 }  // namespace
 
-float GroundGrid::z(float x, float y) const {
-  const Bilinear bl = bilinear(*this, x, y);
-  float z = 0;
-  for (int a = 0; a < 4; ++a) z += bl.w[a] * h[std::size_t(bl.node[a])];
-  return z;
-}
+float GroundGrid::z(float x, float y) const { return bilinear(*this, x, y).of(h); }
 
 Eigen::Vector3f fit_ground_plane(const PointCloud& cloud, const Grid2& g, float inlier, float min_range,
                                  float max_range) {

@@ -19,7 +19,7 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, 'training'))
-from sptrain import core  # noqa: E402
+from sptrain import frame_pairs, ground_truth_sequence  # noqa: E402
 
 
 def voxel_keys(points, voxel):
@@ -41,9 +41,8 @@ def main():
     ap.add_argument('--min-shift', type=float, default=1.5, help='m')
     ap.add_argument('--json', help='write the rows here')
     a = ap.parse_args()
-    seq = core().Sequence(a.root, a.seq)
-    if not seq.has_ground_truth():
-        sys.exit(f'along_road_overlap.py: {a.root}/poses/{a.seq}.txt: no ground truth')
+    seq = ground_truth_sequence(a.root, a.seq, 'along_road_overlap.py')
+    pairs = frame_pairs(a.pairs, len(seq), 'along_road_overlap.py')
 
     def off_ground(k):
         p = seq.cloud(k)[:, :3]
@@ -52,13 +51,7 @@ def main():
 
     shifts = np.arange(-a.reach, a.reach + 1e-9, a.step)
     rows = []
-    for pair in a.pairs:
-        try:
-            i, j = (int(x) for x in pair.split('-'))
-        except ValueError:
-            sys.exit(f'along_road_overlap.py: pair "{pair}" is not I-J')
-        if not (0 <= i < len(seq) and 0 <= j < len(seq)):
-            sys.exit(f'along_road_overlap.py: pair {pair}: frames 0-{len(seq) - 1} only')
+    for pair, (i, j) in zip(a.pairs, pairs):
         A, B = off_ground(i), off_ground(j)
         T = np.linalg.inv(seq.gt_lidar(i)) @ seq.gt_lidar(j)
         occupied = np.unique(voxel_keys(A, a.voxel))

@@ -23,7 +23,7 @@ import numpy as np
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, 'training'))
-from sptrain import core  # noqa: E402
+from sptrain import core, frame_pairs, ground_truth_sequence  # noqa: E402
 
 
 def pair_offsets(A, B, T, near, match):
@@ -64,9 +64,7 @@ def main():
     ap.add_argument('--json', help='write the rows here')
     a = ap.parse_args()
     c = core()
-    seq = c.Sequence(a.root, a.seq)
-    if not seq.has_ground_truth():
-        sys.exit(f'counterpart_offsets.py: {a.root}/poses/{a.seq}.txt: no ground truth')
+    seq = ground_truth_sequence(a.root, a.seq, 'counterpart_offsets.py')
     config = a.config
     if not config:
         fd, config = tempfile.mkstemp(suffix='.yaml', prefix='counterpart_offsets_')
@@ -74,15 +72,7 @@ def main():
             f.write('keypoints: {selector: structure}\n')
     elif not os.path.isfile(config):
         sys.exit(f'counterpart_offsets.py: --config {config}: no such file')
-    pairs = []
-    for pair in a.pairs:
-        try:
-            i, j = (int(x) for x in pair.split('-'))
-        except ValueError:
-            sys.exit(f'counterpart_offsets.py: pair "{pair}" is not I-J')
-        if not (0 <= i < len(seq) and 0 <= j < len(seq)):
-            sys.exit(f'counterpart_offsets.py: pair "{pair}": {a.root} {a.seq} has frames 0-{len(seq) - 1}')
-        pairs.append((i, j))
+    pairs = frame_pairs(a.pairs, len(seq), 'counterpart_offsets.py')
     if a.draw > 0:
         pos = np.array([seq.gt_lidar(k)[:3, 3] for k in range(len(seq))])
         rng = np.random.default_rng(a.seed)

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -94,9 +95,23 @@ double angle_deg(const Pose& A, const Pose& B) {
 struct TwoViews {
   double apart = 0, from_truth = 0;
 };
+// The two viewpoints' scans (scan_of(T_w_s, seed), seeds `seed` and seed + 1) fitted as the structure
+// key-points' ground is (2 m cells, 0.25 m inlier, 3-40 m).
+template <class Scan>
+std::array<GroundFit, 2> fit_views(const std::array<Pose, 2>& T_w_s, Scan scan_of, unsigned seed, const GroundModel& model) {
+  return {fit_ground(scan_of(T_w_s[0], seed), Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, model),
+          fit_ground(scan_of(T_w_s[1], seed + 1), Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, model)};
+}
+// World spots (x, y) on the true ground z(x, y).
+template <class Z>
+std::vector<Eigen::Vector3d> spots_on(std::initializer_list<std::pair<double, double>> xy, Z z) {
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& [x, y] : xy) out.emplace_back(x, y, z(x, y));
+  return out;
+}
 template <class Surface>
-TwoViews compare_views(const GroundFit (&fits)[2], const Pose (&T_w_s)[2], const std::vector<Eigen::Vector3d>& spots,
-                       Surface surface) {
+TwoViews compare_views(const std::array<GroundFit, 2>& fits, const std::array<Pose, 2>& T_w_s,
+                       const std::vector<Eigen::Vector3d>& spots, Surface surface) {
   TwoViews out;
   for (const Eigen::Vector3d& spot : spots) {
     double z[2];
@@ -295,11 +310,9 @@ TEST(GroundFit, AQuadraticTakesACrestTheSameFromTwoViewpoints) {
     return T;
   };
   const Pose T_w_a = pose_at(-6, 0.5, 0), T_w_b = pose_at(6, -0.3, 4);
-  const Pose views[2] = {T_w_a, T_w_b};
-  const GroundFit fits[2] = {fit_ground(scan_of(T_w_a, 7), Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, true),
-                             fit_ground(scan_of(T_w_b, 8), Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, true)};
-  std::vector<Eigen::Vector3d> spots;
-  for (const auto& [x, y] : {std::pair{20., 10.}, {-20., -12.}, {0., 22.}, {24., -8.}}) spots.emplace_back(x, y, crest_z(x, y));
+  const std::array<Pose, 2> views = {T_w_a, T_w_b};
+  const auto fits = fit_views(views, scan_of, 7, GroundModel{});
+  const auto spots = spots_on({{20, 10}, {-20, -12}, {0, 22}, {24, -8}}, crest_z);
   const TwoViews quadratic = compare_views(fits, views, spots, quadratic_of), plane = compare_views(fits, views, spots, plane_of);
   std::printf("between the two viewpoints: quadratics %.3f m, planes %.3f m apart; quadratic within %.3f m of the crest\n",
               quadratic.apart, plane.apart, quadratic.from_truth);
@@ -351,13 +364,10 @@ TEST(GroundFit, AGridFollowsRollingGroundTheSameFromTwoViewpoints) {
   const Pose T_w_a = pose_at(-6, 0.5, 0), T_w_b = pose_at(6, -0.3, 4);
   GroundModel model;
   model.grid_spacing = 12.f, model.grid_smoothing = 3.f;
-  const Pose views[2] = {T_w_a, T_w_b};
-  const GroundFit fits[2] = {fit_ground(scan_of(T_w_a, 11), Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, model),
-                             fit_ground(scan_of(T_w_b, 12), Grid2(2.f, 40.f), 0.25f, 3.f, 40.f, model)};
+  const std::array<Pose, 2> views = {T_w_a, T_w_b};
+  const auto fits = fit_views(views, scan_of, 11, model);
   ASSERT_FALSE(fits[0].grid.empty() || fits[1].grid.empty());
-  std::vector<Eigen::Vector3d> spots;
-  for (const auto& [x, y] : {std::pair{20., 10.}, {-20., -12.}, {0., 22.}, {24., -8.}, {-15., 18.}})
-    spots.emplace_back(x, y, hill_z(x, y));
+  const auto spots = spots_on({{20, 10}, {-20, -12}, {0, 22}, {24, -8}, {-15, 18}}, hill_z);
   const TwoViews grid = compare_views(fits, views, spots, surface_of), quadratic = compare_views(fits, views, spots, quadratic_of);
   std::printf("between the two viewpoints: grids %.3f m, quadratics %.3f m apart; grid within %.3f m of the hills\n",
               grid.apart, quadratic.apart, grid.from_truth);
