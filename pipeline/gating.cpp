@@ -44,8 +44,13 @@ MappingGuesses hypotheses(const HypothesisConfig& cfg, std::size_t frame_skip, c
   const double dt = std::min(step_time_s(cfg, frame_skip), cfg.uncertain_growth_until_s);
   const double gap_m = std::max(cfg.uncertain_gap_m, cfg.uncertain_acceleration * dt * dt);
   const double gap_deg = std::max(cfg.uncertain_gap_deg, cfg.uncertain_angular_acceleration * dt * dt);
+  // With one scan mapped no motion has been measured yet: the "prediction" is the identity, and a front-end
+  // pose far from it says nothing against the pose. Counting that gap widened the highway 29's first step
+  // (1.3 m, the matcher right within 0.02 m) to the zero motion, which the map preferred (guard rails and
+  // vehicles alongside sit still in the sensor frame): 0.71 m off. Zero motion stays a rescue.
+  const bool measured = in.mapped_frames > 1;
   const bool uncertain = (in.front_end != nullptr && (in.front_end->fallback || !in.front_end->alternatives.empty())) ||
-                         in.last_poor_fit || pose_gap(in.T_w_guess, T_w_predicted).exceeds(gap_m, gap_deg);
+                         in.last_poor_fit || (measured && pose_gap(in.T_w_guess, T_w_predicted).exceeds(gap_m, gap_deg));
   if (uncertain) {
     g.others = std::move(all);
     g.wide = true;

@@ -114,6 +114,28 @@ TEST(PipelineGating, APoorFitOrADisagreementMakesTheGuessUncertain) {
   EXPECT_TRUE(sp::choose_guesses(Scene::policy(), s.inputs(s.predicted() * motion(0, 4.0), &fe)).wide);
 }
 
+// With one scan mapped the motion model has measured nothing: its "prediction" is the identity, so a front-end
+// pose far from it is not uncertain (the highway's first step at 1.3 m was widened to the zero motion, which
+// the map preferred). A fallback still widens, and the identity stays a rescue.
+TEST(PipelineGating, TheFirstStepIsNotUncertainForDisagreeingWithAnUnmeasuredPrediction) {
+  sp::GuessInputs in{motion(1.3, 0.5), sp::Pose::Identity(), sp::Pose::Identity(), nullptr, false, 1};
+  const sp::FrontEndResult agreeing;
+  in.front_end = &agreeing;
+  sp::MappingGuesses g = sp::choose_guesses(Scene::policy(), in);
+  EXPECT_FALSE(g.wide);
+  EXPECT_TRUE(g.others.empty());
+  EXPECT_TRUE(holds(g.rescue, sp::Pose::Identity()));
+  in.mapped_frames = 2;  // the same gap once a motion was measured
+  EXPECT_TRUE(sp::choose_guesses(Scene::policy(), in).wide);
+  in.mapped_frames = 1;
+  sp::FrontEndResult fell_back;
+  fell_back.fallback = true;
+  in.front_end = &fell_back;
+  g = sp::choose_guesses(Scene::policy(), in);
+  EXPECT_TRUE(g.wide);
+  EXPECT_TRUE(holds(g.others, sp::Pose::Identity()));
+}
+
 // The uncertain gap is at least what the motion changes by in one processed step at the configured
 // accelerations: at delta 5 (0.5 s) 4 m/s^2 x 0.25 s^2 = 1 m and 12 deg/s^2 x 0.25 s^2 = 3 deg; at delta 1
 // the configured 0.3 m / 1.5 deg.
