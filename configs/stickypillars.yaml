@@ -14,6 +14,8 @@ stickypillars:
                            # refined motion by more than max(min_step_change_m, max_acceleration x dt^2) is
                            # refused for constant velocity (0.3 m at delta 1, 2 m at delta 5); 0: off
   min_step_change_m: 0.3   # m, the gate's floor
+  ambiguity_gap_m: 0.5     # a pair refused as ambiguous along the road is refitted from the prediction and
+  ambiguity_gap_deg: 2.0   # tracked when it stays within these of it (the prior picks the branch); 0: fall back
   mapping_plane_leaf: 0.8  # m; replaces mapping.plane_leaf with this front-end (the paper: 1.0; 0.8 measured better)
   mapping_plane_leaf_skipping: 0.4  # m; ... at frame deltas > 1 (about half the t_rel, twice the mapping time)
   mapping_rounds_per_skip: 1  # mapping.rounds + this per skipped frame (delta 5: 2 + 4 rounds)

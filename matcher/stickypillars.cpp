@@ -97,15 +97,39 @@ MatchResult StickyPillarsMatcher::match(const ScanFeatures& a, const ScanFeature
   r.inliers = pose.inliers;
   r.inlier_rmse = pose.rmse;
   r.overlap = pose.overlap;
-  if (r.ok() && cfg_.pose.ground.enabled) {
-    // The key-points fix x, y and yaw; roll, pitch and z from the ground (matcher/ground.hpp).
-    const GroundAlignment g = align_ground(a.ground, b.ground, r.T_a_b, cfg_.pose.ground);
-    r.T_a_b = g.T_a_b;
-    r.ground_applied = g.applied, r.ground_cells = g.cells, r.ground_correction_deg = g.correction_deg;
-    if (g.disagrees && cfg_.pose.ground.refuse_disagreement) r.status = PoseStatus::ground_disagrees;
-  }
+  align_to_ground(a, b, r);
   r.timings.pose = sw.elapsed_ms();
   r.timings.total = total.elapsed_ms() + r.timings.keypoints + r.timings.pillars;
+  return r;
+}
+
+void StickyPillarsMatcher::align_to_ground(const ScanFeatures& a, const ScanFeatures& b, MatchResult& r) const {
+  if (!r.ok() || !cfg_.pose.ground.enabled) return;
+  // The key-points fix x, y and yaw; roll, pitch and z from the ground (matcher/ground.hpp).
+  const GroundAlignment g = align_ground(a.ground, b.ground, r.T_a_b, cfg_.pose.ground);
+  r.T_a_b = g.T_a_b;
+  r.ground_applied = g.applied, r.ground_cells = g.cells, r.ground_correction_deg = g.correction_deg;
+  if (g.disagrees && cfg_.pose.ground.refuse_disagreement) r.status = PoseStatus::ground_disagrees;
+}
+
+MatchResult StickyPillarsMatcher::refine_near(const ScanFeatures& a, const ScanFeatures& b, const Pose& guess) const {
+  if (log_p_.rows() != Eigen::Index(a.keypoints.size()) + 1 || log_p_.cols() != Eigen::Index(b.keypoints.size()) + 1)
+    throw Error("refine_near: the scans (" + std::to_string(a.keypoints.size()) + " and " +
+                std::to_string(b.keypoints.size()) + " key-points) are not the pair matched last");
+  Stopwatch sw;
+  MatchResult r;
+  r.keypoints_a = a.keypoints;
+  r.keypoints_b = b.keypoints;
+  const Eigen::Matrix4d T = guess.matrix();
+  const RobustPose pose = consensus_pose(a.keypoints.xyz, b.keypoints.xyz,
+                                         candidate_matches(log_p_, cfg_.pose.consensus.candidates), cfg_.pose, &T);
+  r.status = pose.status;
+  r.T_a_b = pose.T_a_b;
+  r.inliers = pose.inliers;
+  r.inlier_rmse = pose.rmse;
+  r.overlap = pose.overlap;
+  align_to_ground(a, b, r);
+  r.timings.pose = r.timings.total = sw.elapsed_ms();
   return r;
 }
 

@@ -68,8 +68,17 @@ class StickyPillarsMatcher {
   MatchResult match(const ScanFeatures& a, const ScanFeatures& b);
   // Fills f.encoded when empty (a scan with fewer key-points than a match needs is left as it is).
   void encode(ScanFeatures& f) const;
+  // The pose near `guess` (T_a_b) from the candidates of the pair matched last (match(a, b) just before,
+  // with the same a and b): refitted from the guess as RANSAC's pose is (consensus_pose's polish), checked
+  // likewise, then the ground step. Beyond the paper: where the scans fix the motion along the road only up
+  // to the guard rails' period (status ambiguous), a motion prior picks the branch and the key-points place
+  // it (StickyPillarsFrontEnd). sp::Error when a and b are not the pair matched last.
+  MatchResult refine_near(const ScanFeatures& a, const ScanFeatures& b, const Pose& guess) const;
 
  private:
+  // The ground step of a pose (pose.ground): roll, pitch and z from the scans' ground heights.
+  void align_to_ground(const ScanFeatures& a, const ScanFeatures& b, MatchResult& r) const;
+
   MatcherConfig cfg_;
   StickyPillarsNet net_;
   Sinkhorn sinkhorn_;

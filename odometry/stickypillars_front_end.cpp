@@ -32,7 +32,8 @@ void StickyPillarsFrontEnd::match(const Scan& scan) {
   has_prepared_ = false;
   had_last_ = has_last_;
   matcher_.encode(described);  // kept with the scan: it is also the next pair's source
-  last_match_ = had_last_ ? matcher_.match(last_, described) : MatchResult{};
+  before_last_ = std::move(last_);
+  last_match_ = had_last_ ? matcher_.match(before_last_, described) : MatchResult{};
   last_ = std::move(described);  // this scan is the next pair's source
   has_last_ = true;
   // The fallback sees every scan, whatever the gate decides, to keep its reference current.
@@ -58,6 +59,17 @@ FrontEndResult StickyPillarsFrontEnd::estimate(const Scan& scan, const MotionPri
     FrontEndResult r = predicted;
     r.status = FrontEndStatus::initialising;
     return r;
+  }
+  if (last_match_.status == PoseStatus::ambiguous && prior.known && cfg_.ambiguity_gap_m > 0) {
+    const MatchResult near = matcher_.refine_near(before_last_, last_, predicted.T_last_curr());
+    if (near.ok() && !pose_gap(predicted.T_last_curr(), Pose(near.T_a_b))
+                          .exceeds(cfg_.ambiguity_gap_m, cfg_.ambiguity_gap_deg)) {
+      FrontEndResult r = FrontEndResult::from_motion(Pose(near.T_a_b));
+      r.status = FrontEndStatus::tracked;
+      r.matches = int(last_match_.matches.size());
+      r.inliers = near.inliers;
+      return r;
+    }
   }
   if (!last_match_.ok()) {
     FrontEndResult r = fall_back(predicted, "matcher: " + to_string(last_match_.status));

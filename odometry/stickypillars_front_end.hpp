@@ -32,6 +32,18 @@ struct StickyPillarsFrontEndConfig {
   // zero while the car drove 2.4 m a frame (a simulated KITTI 01-shaped highway, frames 125-167). 0: off.
   double max_acceleration = 8.0;   // m/s^2, an emergency stop (as hypotheses.max_deceleration)
   double min_step_change_m = 0.3;  // m
+  // Beyond the paper: a pair the matcher refuses as ambiguous along the road (the guard rails' period:
+  // pose.consensus.ambiguity_*) is refitted from the constant-velocity prediction on the same candidates
+  // (StickyPillarsMatcher::refine_near) once the motion model knows a motion, and that pose is tracked
+  // when it stays within these of the prediction: the prior picks the branch, the key-points place it.
+  // Half of the alternatives' least spacing (ambiguity_min_shift 1.5 m) less a margin. 0: fall back as
+  // for any refusal. Measured on the highways 24 / 29 (scripts/heldout_table.sh, fallback cv): fallbacks at
+  // delta 1 125 / 113 -> 38 / 20 of 400 / 271, at delta 5 37 / 25 -> 2 / 1; t_rel at delta 5 0.191 / 0.178
+  // -> 0.159 / 0.157 %, at delta 1 0.146 / 0.102 -> 0.156 / 0.114 %; the rate at delta 5 +60 %. Keeping such
+  // frames uncertain (every hypothesis widened) gave delta 1 0.145 / 0.103 % back at 0.6 x the rate: not
+  // taken. The other nine held-out worlds: no such pair, unchanged.
+  double ambiguity_gap_m = 0.5;
+  double ambiguity_gap_deg = 2.0;
   // m; the scan-to-map plane leaf with StickyPillars. The paper uses 1.0; with the first-point map
   // (mapping.grid.voxel_update) A-LOAM's 0.8 measured better: simulated 21 at delta 1 t_rel 0.097 -> 0.068 %,
   // 08 at delta 3 0.50 -> 0.25 %, for about 10 % of the rate.
@@ -102,6 +114,8 @@ struct StickyPillarsFrontEndConfig {
     v("max_prediction_gap_deg", max_prediction_gap_deg, {0, 360});
     v("max_acceleration", max_acceleration, {0, 1e6});
     v("min_step_change_m", min_step_change_m, {0, 1e6});
+    v("ambiguity_gap_m", ambiguity_gap_m, {0, 1e6});
+    v("ambiguity_gap_deg", ambiguity_gap_deg, {0, 360});
     v("mapping_plane_leaf", mapping_plane_leaf, {0, 10});
     v("mapping_plane_leaf_skipping", mapping_plane_leaf_skipping, {0, 10});
     v("mapping_rounds_per_skip", mapping_rounds_per_skip, {0, 100});
@@ -135,6 +149,7 @@ class StickyPillarsFrontEnd : public FrontEnd {
   StickyPillarsMatcher matcher_;
   std::unique_ptr<LaserOdometry> loam_;  // only with fallback: loam (fed every scan to keep its reference)
   ScanFeatures last_;                    // the previous scan's key-points and pillars (reused as the source)
+  ScanFeatures before_last_;             // the source of the last match (for refine_near), until the next
   ScanFeatures prepared_;                // this scan's, from prepare()
   bool has_last_ = false, has_prepared_ = false;
   // match()'s results, taken by the next estimate(): whether there was a last scan, the match, the fallback's.

@@ -13,9 +13,14 @@
 #include "common/config.hpp"
 #include "common/error.hpp"
 #include "common/log.hpp"
+#include "data/frames.hpp"
+#include "data/kitti_io.hpp"
+#include "odometry/stickypillars_front_end.hpp"
 #include "pipeline/front_end_factory.hpp"
 #include "pipeline/odometry_pipeline.hpp"
+#include "simulator/route.hpp"
 #include "simulator/simulator.hpp"
+#include "simulator/world.hpp"
 #include "test_helpers.hpp"
 
 namespace {
@@ -140,6 +145,64 @@ TEST(StickyPillarsPipeline, FallbackOnAFeaturelessScan) {
   EXPECT_GE(pipeline.fallbacks(), 1u);
   EXPECT_LE(pipeline.fallbacks(), 4u);
   EXPECT_FALSE(fell_back[20]);  // back on the matcher
+  sp::set_log_level(sp::LogLevel::info);
+}
+
+// A simulated highway (guard rails with a post every 2 m, vehicles alongside) driven along the real KITTI 01
+// (../shared; the held-out world 24 of docs/pipeline_robustness.md, frames 130-160, where the matcher refuses
+// most pairs as ambiguous along the road): such a pair is refitted from the prediction (the true motion
+// 0.25 m and 0.5 deg off, a constant-velocity error) and tracked within centimetres of the truth; with
+// ambiguity_gap_m 0 the same pairs fall back. A prediction a post period off (2 m) is not pulled onto the
+// truth.
+TEST(StickyPillarsPipeline, AnAmbiguousHighwayPairIsPlacedFromThePrediction) {
+  const std::string kitti = sp::test::shared_kitti_root();
+  if (kitti.empty()) GTEST_SKIP() << "../shared/kitti absent";
+  sp::set_log_level(sp::LogLevel::error);
+  sp::SimulatorConfig sim_cfg = sp::load_simulator_config("", "highway");
+  sim_cfg.seed = 2718;
+  std::vector<sp::Pose> cam = sp::read_poses(kitti + "/poses/01.txt");
+  cam.resize(400);
+  sp::Route route = sp::route_from_lidar_poses(
+      sp::limit_climb(sp::lidar_poses_from_camera(cam, sp::simulator_calibration().Tr), sim_cfg.route.pose_max_climb_deg),
+      sim_cfg.sensor);
+  sp::World world = sp::build_world(route, sim_cfg.world, std::uint64_t(sim_cfg.seed));
+  sp::ScanSimulator sim(sim_cfg, std::move(route), std::move(world));
+  const auto& T = sim.route().T_w_lidar;
+  sp::StickyPillarsFrontEndConfig on, off;
+  off.ambiguity_gap_m = 0;
+  sp::StickyPillarsFrontEnd with(on, sp::LaserOdometryConfig{}), without(off, sp::LaserOdometryConfig{}),
+      period_off(on, sp::LaserOdometryConfig{});
+  const sp::Features none;
+  int ambiguous = 0, placed = 0, placed_from_far = 0;
+  double worst = 0, sum = 0;
+  for (std::size_t i = 130; i <= 160; ++i) {
+    const sp::PointCloud scan = sim.render(i);
+    const sp::Pose truth = T[i - 1].inverse() * T[i];
+    sp::Pose rough = truth, wrong = truth;
+    rough.translation().x() += 0.25;
+    rough.linear() = rough.linear() * Eigen::AngleAxisd(0.5 * M_PI / 180, Eigen::Vector3d::UnitZ()).matrix();
+    wrong.translation().x() -= 2.0;
+    const bool known = i > 131;
+    const sp::FrontEndResult a = with.estimate(sp::Scan{scan, none}, sp::MotionPrior{rough, known});
+    const sp::FrontEndResult b = without.estimate(sp::Scan{scan, none}, sp::MotionPrior{rough, known});
+    const sp::FrontEndResult c = period_off.estimate(sp::Scan{scan, none}, sp::MotionPrior{wrong, known});
+    if (!known || without.last_match().status != sp::PoseStatus::ambiguous) continue;
+    ++ambiguous;
+    EXPECT_TRUE(b.fallback) << "frame " << i;
+    if (!a.fallback) {
+      const double e = sp::pose_gap(a.T_last_curr(), truth).metres;
+      ++placed, worst = std::max(worst, e), sum += e;
+    }
+    if (!c.fallback && sp::pose_gap(c.T_last_curr(), truth).metres < 1.0) ++placed_from_far;
+  }
+  const double mean = placed > 0 ? sum / placed : 0;
+  std::printf("highway 24, frames 130-160: %d ambiguous, %d placed from the prediction 0.25 m off (mean %.3f m, worst %.3f m)\n",
+              ambiguous, placed, mean, worst);
+  ASSERT_GE(ambiguous, 5) << "the highway gave too few ambiguous pairs to test";
+  EXPECT_GE(placed, ambiguous * 3 / 4);
+  EXPECT_LT(mean, 0.06);
+  EXPECT_LT(worst, 0.15);
+  EXPECT_EQ(placed_from_far, 0);
   sp::set_log_level(sp::LogLevel::info);
 }
 
