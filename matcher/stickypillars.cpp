@@ -85,25 +85,26 @@ MatchResult StickyPillarsMatcher::match(const ScanFeatures& a, const ScanFeature
   r.timings.network = sw.elapsed_ms();
   sw.reset();
   r.sinkhorn_log_domain = sinkhorn_.solve(scores_, net_.bin_score(), log_p_).log_domain;
+  log_p_a_ = a.keypoints.xyz, log_p_b_ = b.keypoints.xyz;
   r.timings.sinkhorn = sw.elapsed_ms();
   sw.reset();
   r.matches = extract_matches(log_p_, cfg_.matching);
   r.timings.matching = sw.elapsed_ms();
   sw.reset();
-  const RobustPose pose = pose_from_assignment(a.keypoints.xyz, b.keypoints.xyz, log_p_, r.matches, cfg_.pose);
+  take_pose(pose_from_assignment(a.keypoints.xyz, b.keypoints.xyz, log_p_, r.matches, cfg_.pose), a, b, r);
+  r.timings.pose = sw.elapsed_ms();
+  r.timings.total = total.elapsed_ms() + r.timings.keypoints + r.timings.pillars;
+  return r;
+}
+
+void StickyPillarsMatcher::take_pose(const RobustPose& pose, const ScanFeatures& a, const ScanFeatures& b,
+                                     MatchResult& r) const {
   r.status = pose.status;
   r.T_a_b = pose.T_a_b;
   r.inlier = pose.inlier;
   r.inliers = pose.inliers;
   r.inlier_rmse = pose.rmse;
   r.overlap = pose.overlap;
-  align_to_ground(a, b, r);
-  r.timings.pose = sw.elapsed_ms();
-  r.timings.total = total.elapsed_ms() + r.timings.keypoints + r.timings.pillars;
-  return r;
-}
-
-void StickyPillarsMatcher::align_to_ground(const ScanFeatures& a, const ScanFeatures& b, MatchResult& r) const {
   if (!r.ok() || !cfg_.pose.ground.enabled) return;
   // The key-points fix x, y and yaw; roll, pitch and z from the ground (matcher/ground.hpp).
   const GroundAlignment g = align_ground(a.ground, b.ground, r.T_a_b, cfg_.pose.ground);
@@ -113,7 +114,8 @@ void StickyPillarsMatcher::align_to_ground(const ScanFeatures& a, const ScanFeat
 }
 
 MatchResult StickyPillarsMatcher::refine_near(const ScanFeatures& a, const ScanFeatures& b, const Pose& guess) const {
-  if (log_p_.rows() != Eigen::Index(a.keypoints.size()) + 1 || log_p_.cols() != Eigen::Index(b.keypoints.size()) + 1)
+  const auto same = [](const Eigen::Matrix3Xf& x, const Eigen::Matrix3Xf& y) { return x.cols() == y.cols() && x == y; };
+  if (!same(a.keypoints.xyz, log_p_a_) || !same(b.keypoints.xyz, log_p_b_))
     throw Error("refine_near: the scans (" + std::to_string(a.keypoints.size()) + " and " +
                 std::to_string(b.keypoints.size()) + " key-points) are not the pair matched last");
   Stopwatch sw;
@@ -121,14 +123,10 @@ MatchResult StickyPillarsMatcher::refine_near(const ScanFeatures& a, const ScanF
   r.keypoints_a = a.keypoints;
   r.keypoints_b = b.keypoints;
   const Eigen::Matrix4d T = guess.matrix();
-  const RobustPose pose = consensus_pose(a.keypoints.xyz, b.keypoints.xyz,
-                                         candidate_matches(log_p_, cfg_.pose.consensus.candidates), cfg_.pose, &T);
-  r.status = pose.status;
-  r.T_a_b = pose.T_a_b;
-  r.inliers = pose.inliers;
-  r.inlier_rmse = pose.rmse;
-  r.overlap = pose.overlap;
-  align_to_ground(a, b, r);
+  take_pose(consensus_pose(a.keypoints.xyz, b.keypoints.xyz, candidate_matches(log_p_, cfg_.pose.consensus.candidates),
+                           cfg_.pose, &T),
+            a, b, r);
+  r.inlier.clear();  // it flagged the candidates; the result has no matches
   r.timings.pose = r.timings.total = sw.elapsed_ms();
   return r;
 }

@@ -76,13 +76,14 @@ class StickyPillarsMatcher {
   MatchResult refine_near(const ScanFeatures& a, const ScanFeatures& b, const Pose& guess) const;
 
  private:
-  // The ground step of a pose (pose.ground): roll, pitch and z from the scans' ground heights.
-  void align_to_ground(const ScanFeatures& a, const ScanFeatures& b, MatchResult& r) const;
+  // r gets the pose, then its ground step (pose.ground): roll, pitch and z from the scans' ground heights.
+  void take_pose(const RobustPose& pose, const ScanFeatures& a, const ScanFeatures& b, MatchResult& r) const;
 
   MatcherConfig cfg_;
   StickyPillarsNet net_;
   Sinkhorn sinkhorn_;
   Eigen::MatrixXf scores_, log_p_;
+  Eigen::Matrix3Xf log_p_a_, log_p_b_;  // the key-points log_p_ is of (refine_near's check)
 };
 
 // The pose of a pair from its assignment, by cfg.estimator: RANSAC over `matches` (the mutual ones), the

@@ -2,12 +2,14 @@
 // status logic is asserted, not accuracy), the shipped config, and the sp_match command-line contract.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "common/config.hpp"
 #include "common/error.hpp"
+#include "common/pose.hpp"
 #include "data/frames.hpp"
 #include "data/kitti_io.hpp"
 #include "matcher/stickypillars.hpp"
@@ -91,6 +93,28 @@ TEST(MatcherEndToEnd, EncodedScansGiveTheSameMatch) {
   ScanFeatures tiny = m.describe(PointCloud(std::size_t(5), PointXYZI{5.f, 1.f, 0.f, 0.f}));
   m.encode(tiny);
   EXPECT_EQ(tiny.encoded.size(), 0);
+}
+
+// refine_near refits the pair matched last from a guess (the shipped weights: the test asserts accuracy): from
+// the true motion 0.2 m and 0.5 deg off it comes back within 5 cm; a guess 20 m off overlays nothing and is
+// refused; a pair other than the one matched last is an error, not a pose from another pair's assignment.
+TEST(MatcherEndToEnd, RefineNearRefitsThePairMatchedLastFromAGuess) {
+  if (default_weights_path().empty()) GTEST_SKIP() << "the shipped weights are missing";
+  const Pair p = simulated_pair();
+  StickyPillarsMatcher m(MatcherConfig{}, default_weights_path());
+  const ScanFeatures a = m.describe(p.a), b = m.describe(p.b);
+  ASSERT_TRUE(m.match(a, b).ok());
+  Pose rough = p.T_a_b;
+  rough.translation().x() += 0.2;
+  rough.linear() = rough.linear() * Eigen::AngleAxisd(0.5 * M_PI / 180, Eigen::Vector3d::UnitZ()).matrix();
+  const MatchResult near = m.refine_near(a, b, rough);
+  ASSERT_TRUE(near.ok()) << to_string(near.status);
+  EXPECT_LT(pose_gap(near.T_a_b, p.T_a_b).metres, 0.05);
+  EXPECT_LT(pose_gap(near.T_a_b, p.T_a_b).degrees, 0.2);
+  Pose far = p.T_a_b;
+  far.translation().y() += 20;
+  EXPECT_FALSE(m.refine_near(a, b, far).ok());
+  EXPECT_THROW(m.refine_near(b, a, rough), Error);
 }
 
 TEST(MatcherEndToEnd, ShippedConfigIsTheDefaults) {
