@@ -47,8 +47,9 @@ void print_stage(const char* name, const sp::StageStats& s) {
 // The closing summary on the terminal (the same numbers as NN_summary.json).
 void print_report(const sp::OdometryPipeline& pipeline, const sp::RunWriter& out, std::size_t frames, double seconds) {
   const sp::PipelineTimings& t = pipeline.timings();
-  std::printf("frames: %zu processed, %zu warnings, %zu front-end fallbacks, %zu degenerate scans, %zu non-finite "
-              "points dropped\n", pipeline.frames(), pipeline.warnings(), pipeline.fallbacks(), out.degenerate_frames(),
+  std::printf("frames: %zu processed, %zu warnings, %zu front-end fallbacks (%zu ambiguous pairs placed from the "
+              "prediction instead), %zu degenerate scans, %zu non-finite points dropped\n", pipeline.frames(),
+              pipeline.warnings(), pipeline.fallbacks(), pipeline.ambiguous_placed(), out.degenerate_frames(),
               out.dropped_points());
   std::printf("scan-to-map: %zu frames geometry-degenerate, %zu poor fits, other guess kept %zu of %zu, %zu widened, "
               "%zu rescued; map %zu points (at most %zu, %zu cubes evicted)\n", pipeline.geometry_degenerate(),

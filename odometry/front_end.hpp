@@ -46,6 +46,8 @@ struct FrontEndResult {
   // The front-end refused because the scans do not fix the motion along one direction (the matcher's
   // status ambiguous: a highway's guard rails): the prediction that stands in is as trusted as before.
   bool ambiguous = false;
+  // Such a pair placed from the prediction instead (StickyPillarsFrontEndConfig::ambiguity_gap_m): tracked.
+  bool placed_by_prior = false;
   std::string fallback_reason;
   // Motions (T_last_curr) the front-end found but refused (the matcher far from the prediction): with
   // the fallback's pose they are guesses for the map to decide among (pipeline/gating.hpp).

@@ -68,6 +68,7 @@ FrontEndResult StickyPillarsFrontEnd::estimate(const Scan& scan, const MotionPri
       r.status = FrontEndStatus::tracked;
       r.matches = int(last_match_.matches.size());
       r.inliers = near.inliers;
+      r.placed_by_prior = true;
       return r;
     }
   }

@@ -165,6 +165,8 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
   } else {
     r.front_end = fe.status;
     r.fallback = fe.fallback;
+    r.placed_by_prior = fe.placed_by_prior;
+    ambiguous_placed_ += fe.placed_by_prior ? 1 : 0;
     if (fe.fallback) {
       ++fallbacks_;
       log_warn("frame " + std::to_string(frames_) + ": " + front_end_->name() + " fell back (" + fe.fallback_reason + ")");

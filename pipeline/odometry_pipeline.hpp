@@ -32,6 +32,7 @@ struct FrameResult {
   bool mapped = false;                  // matched against the map
   FrontEndStatus front_end = FrontEndStatus::initialising;
   bool fallback = false;                // the front-end used its fallback (counted in fallbacks())
+  bool placed_by_prior = false;         // an ambiguous pair placed from the prediction (ambiguous_placed())
   // Scan-to-map quality (MappingResult): unobserved directions, matched fraction of the feature points.
   int degenerate_directions = 0;
   double observability = 0, fit_fraction = 0;
@@ -73,6 +74,7 @@ class OdometryPipeline {
   std::size_t warnings() const { return warnings_; }
   // Frames where the front-end's own estimate was refused and its fallback's used (StickyPillars).
   std::size_t fallbacks() const { return fallbacks_; }
+  std::size_t ambiguous_placed() const { return ambiguous_placed_; }  // FrontEndResult::placed_by_prior
   // Mapped scans with an unobserved direction (a tunnel), and scans that fit the map poorly (a sudden yaw).
   std::size_t geometry_degenerate() const { return geometry_degenerate_; }
   std::size_t poor_fits() const { return poor_fits_; }
@@ -114,7 +116,7 @@ class OdometryPipeline {
   MotionModel motion_;
   Pose T_wodom_last_ = Pose::Identity(), T_w_last_ = Pose::Identity();
   std::size_t frames_ = 0, warnings_ = 0, fallbacks_ = 0, geometry_degenerate_ = 0, poor_fits_ = 0;
-  std::size_t second_guesses_ = 0, second_guesses_kept_ = 0, widened_ = 0, rescued_ = 0;
+  std::size_t second_guesses_ = 0, second_guesses_kept_ = 0, widened_ = 0, rescued_ = 0, ambiguous_placed_ = 0;
   bool last_poor_fit_ = false;  // the last mapped scan fit poorly: the next guess is uncertain
   // The last refined motion is one the kinematic gate may hold the front-end to: that scan was tracked by
   // the front-end, or its pose disagreed with a trusted prediction that stood in (or it found the scans

@@ -78,6 +78,7 @@ void RunWriter::write_summary(const OdometryPipeline& pipeline, double wall_s) {
   const nlohmann::json summary = {
       {"sequence", info_.sequence}, {"frontend", info_.frontend}, {"skip", info_.skip},
       {"frames", pipeline.frames()}, {"warnings", pipeline.warnings()}, {"fallbacks", pipeline.fallbacks()},
+      {"ambiguous_placed_frames", pipeline.ambiguous_placed()},
       {"degenerate_frames", degenerate_frames_}, {"dropped_non_finite_points", dropped_points_},
       {"geometry_degenerate_frames", pipeline.geometry_degenerate()}, {"poor_fit_frames", pipeline.poor_fits()},
       {"map_points", pipeline.mapping().map().points()}, {"map_points_max", map_points_max_},

@@ -189,6 +189,7 @@ TEST(StickyPillarsPipeline, AnAmbiguousHighwayPairIsPlacedFromThePrediction) {
     if (!known || without.last_match().status != sp::PoseStatus::ambiguous) continue;
     ++ambiguous;
     EXPECT_TRUE(b.fallback) << "frame " << i;
+    EXPECT_EQ(a.placed_by_prior, !a.fallback) << "frame " << i;
     if (!a.fallback) {
       const double e = sp::pose_gap(a.T_last_curr(), truth).metres;
       ++placed, worst = std::max(worst, e), sum += e;
