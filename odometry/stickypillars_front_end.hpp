@@ -40,8 +40,8 @@ struct StickyPillarsFrontEndConfig {
   // for any refusal. Measured on the highways 24 / 29 (scripts/heldout_table.sh, fallback cv): fallbacks at
   // delta 1 125 / 113 -> 38 / 20 of 400 / 271, at delta 5 37 / 25 -> 2 / 1; t_rel at delta 5 0.191 / 0.178
   // -> 0.159 / 0.157 %, at delta 1 0.146 / 0.102 -> 0.156 / 0.114 %; the rate at delta 5 +60 %. Keeping such
-  // frames uncertain (every hypothesis widened) gave delta 1 0.145 / 0.103 % back at 0.6 x the rate: not
-  // taken. The other nine held-out worlds: no such pair, unchanged.
+  // frames uncertain (every hypothesis widened) gave delta 1 0.145 / 0.103 % back at 0.6-0.7 x the rate:
+  // not taken. The other nine held-out worlds: no such pair, unchanged.
   double ambiguity_gap_m = 0.5;
   double ambiguity_gap_deg = 2.0;
   // m; the scan-to-map plane leaf with StickyPillars. The paper uses 1.0; with the first-point map
