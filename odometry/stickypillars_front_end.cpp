@@ -64,10 +64,7 @@ FrontEndResult StickyPillarsFrontEnd::estimate(const Scan& scan, const MotionPri
     const MatchResult near = matcher_.refine_near(before_last_, last_, predicted.T_last_curr());
     if (near.ok() && !pose_gap(predicted.T_last_curr(), Pose(near.T_a_b))
                           .exceeds(cfg_.ambiguity_gap_m, cfg_.ambiguity_gap_deg)) {
-      FrontEndResult r = FrontEndResult::from_motion(Pose(near.T_a_b));
-      r.status = FrontEndStatus::tracked;
-      r.matches = int(last_match_.matches.size());
-      r.inliers = near.inliers;
+      FrontEndResult r = tracked(Pose(near.T_a_b), near.inliers);
       r.placed_by_prior = true;
       return r;
     }
@@ -89,10 +86,14 @@ FrontEndResult StickyPillarsFrontEnd::estimate(const Scan& scan, const MotionPri
       return r;
     }
   }
-  FrontEndResult r = FrontEndResult::from_motion(T);
+  return tracked(T, last_match_.inliers);
+}
+
+FrontEndResult StickyPillarsFrontEnd::tracked(const Pose& T_last_curr, int inliers) const {
+  FrontEndResult r = FrontEndResult::from_motion(T_last_curr);
   r.status = FrontEndStatus::tracked;
   r.matches = int(last_match_.matches.size());
-  r.inliers = last_match_.inliers;
+  r.inliers = inliers;
   return r;
 }
 

@@ -144,6 +144,7 @@ class StickyPillarsFrontEnd : public FrontEnd {
 
  private:
   FrontEndResult fall_back(const FrontEndResult& predicted, const std::string& why) const;
+  FrontEndResult tracked(const Pose& T_last_curr, int inliers) const;  // the matcher's motion, with last_match_'s count
 
   StickyPillarsFrontEndConfig cfg_;
   StickyPillarsMatcher matcher_;

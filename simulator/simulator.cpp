@@ -62,10 +62,19 @@ ScanSimulator::ScanSimulator(const SimulatorConfig& config, Route route, World w
 }
 
 std::unique_ptr<ScanSimulator> ScanSimulator::procedural(const SimulatorConfig& config) {
-  const auto seed = std::uint64_t(config.seed);
-  Route route = make_procedural_route(config.route, config.world, config.sensor, config.frames, seed);
-  World world = build_world(route, config.world, seed);
+  return along(config, make_procedural_route(config.route, config.world, config.sensor, config.frames,
+                                             std::uint64_t(config.seed)));
+}
+
+std::unique_ptr<ScanSimulator> ScanSimulator::along(const SimulatorConfig& config, Route route) {
+  World world = build_world(route, config.world, std::uint64_t(config.seed));
   return std::make_unique<ScanSimulator>(config, std::move(route), std::move(world));
+}
+
+Route route_along_camera_poses(const std::vector<Pose>& P_cam, const Pose& Tr, const SimulatorConfig& config,
+                               ClimbLimit* held) {
+  return route_from_lidar_poses(limit_climb(lidar_poses_from_camera(P_cam, Tr), config.route.pose_max_climb_deg, held),
+                                config.sensor);
 }
 
 Pose ScanSimulator::sensor_pose_at(std::size_t i, double fraction) const {
@@ -168,14 +177,13 @@ SequenceResult simulate_sequence(const SequenceRequest& req) {
     std::vector<Pose> cam = read_poses(req.poses_file);
     if (cam.size() > std::size_t(cfg.frames)) cam.resize(std::size_t(cfg.frames));
     ClimbLimit held;
-    const auto lidar = limit_climb(lidar_poses_from_camera(cam, calib.Tr), cfg.route.pose_max_climb_deg, &held);
+    route = route_along_camera_poses(cam, calib.Tr, cfg, &held);
     if (held.steps > 0) {
       char what[160];
       std::snprintf(what, sizeof what, ": %d steps climb more than %.1f deg in the vehicle frame; %.2f m of height "
                     "removed (route.pose_max_climb_deg)", held.steps, cfg.route.pose_max_climb_deg, held.removed_m);
       log_warn(req.poses_file + what);
     }
-    route = route_from_lidar_poses(lidar, cfg.sensor);
   }
   World world = build_world(route, cfg.world, seed);
   SequenceResult res;

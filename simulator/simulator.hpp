@@ -20,12 +20,19 @@ SimulatorConfig load_simulator_config(const std::string& path, const std::string
 // The simulator's own KITTI-like calibration (velodyne -> camera 0 with a small mounting rotation).
 Calibration simulator_calibration();
 
+// The route along a KITTI camera trajectory (P_cam, converted to the LiDAR's with Tr), its climbs limited to
+// config.route.pose_max_climb_deg (what was held reported in *held): the route of `sp_simulate --poses`.
+Route route_along_camera_poses(const std::vector<Pose>& P_cam, const Pose& Tr, const SimulatorConfig& config,
+                               ClimbLimit* held = nullptr);
+
 // Renders scans of one route and world. Scans are deterministic in (config, seed, frame).
 class ScanSimulator {
  public:
   ScanSimulator(const SimulatorConfig& config, Route route, World world);
   // Builds route and world from the config (procedural route).
   static std::unique_ptr<ScanSimulator> procedural(const SimulatorConfig& config);
+  // Builds the world along a given route (route_along_camera_poses: a real trajectory).
+  static std::unique_ptr<ScanSimulator> along(const SimulatorConfig& config, Route route);
 
   std::size_t frames() const { return route_.T_w_lidar.size(); }
   const Route& route() const { return route_; }

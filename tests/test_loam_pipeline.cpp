@@ -13,14 +13,11 @@
 #include "common/config.hpp"
 #include "common/error.hpp"
 #include "common/log.hpp"
-#include "data/frames.hpp"
 #include "data/kitti_io.hpp"
 #include "odometry/stickypillars_front_end.hpp"
 #include "pipeline/front_end_factory.hpp"
 #include "pipeline/odometry_pipeline.hpp"
-#include "simulator/route.hpp"
 #include "simulator/simulator.hpp"
-#include "simulator/world.hpp"
 #include "test_helpers.hpp"
 
 namespace {
@@ -162,12 +159,8 @@ TEST(StickyPillarsPipeline, AnAmbiguousHighwayPairIsPlacedFromThePrediction) {
   sim_cfg.seed = 2718;
   std::vector<sp::Pose> cam = sp::read_poses(kitti + "/poses/01.txt");
   cam.resize(400);
-  sp::Route route = sp::route_from_lidar_poses(
-      sp::limit_climb(sp::lidar_poses_from_camera(cam, sp::simulator_calibration().Tr), sim_cfg.route.pose_max_climb_deg),
-      sim_cfg.sensor);
-  sp::World world = sp::build_world(route, sim_cfg.world, std::uint64_t(sim_cfg.seed));
-  sp::ScanSimulator sim(sim_cfg, std::move(route), std::move(world));
-  const auto& T = sim.route().T_w_lidar;
+  auto sim = sp::ScanSimulator::along(sim_cfg, sp::route_along_camera_poses(cam, sp::simulator_calibration().Tr, sim_cfg));
+  const auto& T = sim->route().T_w_lidar;
   sp::StickyPillarsFrontEndConfig on, off;
   off.ambiguity_gap_m = 0;
   sp::StickyPillarsFrontEnd with(on, sp::LaserOdometryConfig{}), without(off, sp::LaserOdometryConfig{}),
@@ -176,7 +169,7 @@ TEST(StickyPillarsPipeline, AnAmbiguousHighwayPairIsPlacedFromThePrediction) {
   int ambiguous = 0, placed = 0, placed_from_far = 0;
   double worst = 0, sum = 0;
   for (std::size_t i = 130; i <= 160; ++i) {
-    const sp::PointCloud scan = sim.render(i);
+    const sp::PointCloud scan = sim->render(i);
     const sp::Pose truth = T[i - 1].inverse() * T[i];
     sp::Pose rough = truth, wrong = truth;
     rough.translation().x() += 0.25;
