@@ -5,12 +5,15 @@ each, and the mean errors over the right ones; the rotation error also split int
 sensor's z) and its tilt (the angle between the two z axes: roll and pitch, which the ground step sets).
 
   /usr/bin/python3 scripts/pair_sweep.py [SPEC ...] [--config C] [--weights W] [--out rows.jsonl] [--seed 11]
+                                        [--delta D]
 
 SPEC is ROOT,SEQ[,POSES][,N]: N pairs drawn uniformly over 0-16 m of displacement (--max-displacement), or every pair when N is
 absent; POSES a KITTI pose file (camera frame; the sequence's own poses/SEQ.txt when absent). Without a SPEC:
 every pair of ../shared/kitti_raw 81 against build/ref/pgt/poses/81.txt (`sp_pseudo_gt ../shared/kitti_raw
 --seq 81 --chain gicp --refine --output build/ref/pgt`, the reference of the documented numbers), and 96 draws each of
 the unseen world build/data/unseen 20 and the held-out build/heldout 22 (models/README.md makes them).
+With --delta D the pairs are every other pair D frames apart instead. The step length (the right pairs'
+translation lengths against the truth's, summed) shows a scale bias that the mean errors hide.
 Rows are appended to --out as they are produced (JSON lines).
 """
 import argparse
@@ -75,6 +78,8 @@ def main():
     ap.add_argument("--out", default="", help="append one JSON line a pair here")
     ap.add_argument("--seed", type=int, default=11, help="of the drawn pairs")
     ap.add_argument("--max-displacement", type=float, default=16.0, help="m; drawn pairs are 0 to this apart")
+    ap.add_argument("--delta", type=int, default=0,
+                    help="instead of N draws: every other pair D frames apart (i, i + D for i = 0, 2D, 4D, ...)")
     args = ap.parse_args()
     c = core()
     matcher = c.Matcher(args.weights, args.config)
@@ -84,7 +89,9 @@ def main():
     for spec in args.specs or DEFAULT_SPECS:
         root, seq, poses, n = parse_spec(spec)
         s, P = lidar_poses(c, root, seq, poses)
-        if n is None:
+        if args.delta > 0:
+            pairs = [(i, i + args.delta) for i in range(0, len(s) - args.delta, 2 * args.delta)]
+        elif n is None:
             pairs = [(i, j) for i in range(len(s)) for j in range(i + 1, len(s))]
         else:
             pairs = []
@@ -102,8 +109,10 @@ def main():
             re = float(rotation_error_deg(r["T_a_b"], T))
             yaw, tilt = yaw_and_tilt_error_deg(r["T_a_b"], T)
             ok = r["status"] == "ok"
-            row = dict(sequence=seq, source=i, target=j, displacement_m=float(np.linalg.norm(T[:3, 3])),
+            length = float(np.linalg.norm(T[:3, 3]))
+            row = dict(sequence=seq, source=i, target=j, displacement_m=length,
                        status=r["status"], right=bool(ok and te < 2 and re < 5), rot_err_deg=re, trans_err_m=te,
+                       length_err_m=float(np.linalg.norm(r["T_a_b"][:3, 3])) - length,
                        yaw_err_deg=yaw, tilt_err_deg=tilt,
                        overlap=r["overlap"], inliers=r["inliers"], ground_applied=r["ground_applied"])
             rows.append(row)
@@ -119,7 +128,8 @@ def main():
                      f"{np.mean([r['trans_err_m'] for r in right]):.3f} m (yaw "
                      f"{np.mean([r['yaw_err_deg'] for r in right]):.3f}, tilt "
                      f"{np.mean([r['tilt_err_deg'] for r in right]):.3f} deg), overlap >= "
-                     f"{min(r['overlap'] for r in right):.2f}")
+                     f"{min(r['overlap'] for r in right):.2f}; step length "
+                     f"{100 * sum(r['length_err_m'] for r in right) / max(1e-9, sum(r['displacement_m'] for r in right)):+.3f} %")
         if wrong:
             line += "; wrong overlaps " + ", ".join(f"{r['overlap']:.2f}" for r in wrong)
         if refused:

@@ -114,6 +114,22 @@ def test_pair_sweep_script(sim_root, tmp_path):
     assert bad.returncode != 0 and "nowhere.txt" in bad.stderr
 
 
+def test_pair_sweep_every_other_pair_of_a_delta(sim_root, tmp_path):
+    """scripts/pair_sweep.py --delta: pairs D frames apart, every other one; the summary's step length is the
+    right pairs' length error over their length, from the rows' signed length_err_m."""
+    import json
+    import re
+    rows = tmp_path / "rows.jsonl"
+    out = subprocess.run([sys.executable, os.path.join(REPO, "scripts", "pair_sweep.py"), f"{sim_root},07", "--delta", "3",
+                          "--out", str(rows)], check=True, capture_output=True, text=True).stdout
+    got = [json.loads(line) for line in rows.read_text().splitlines()]
+    assert [(r["source"], r["target"]) for r in got] == [(0, 3), (6, 9)]
+    assert all(r["right"] and abs(r["length_err_m"]) <= r["trans_err_m"] + 1e-9 for r in got)
+    want = 100 * sum(r["length_err_m"] for r in got) / sum(r["displacement_m"] for r in got)
+    printed = float(re.search(r"step length ([-+0-9.]+) %", out).group(1))
+    assert abs(printed - want) < 6e-4 and abs(want) < 2, out
+
+
 def script_rows(name, root, pairs, tmp_path):
     """Runs scripts/NAME on pairs of the simulated 07 with --json; returns its rows and the script's path."""
     import json
