@@ -6,7 +6,8 @@ mean well above zero on that axis, where random per-step errors average out.
 usage: scripts/step_bias.py GT.txt RESULT.txt [FRAMES.txt]
   KITTI-format poses (camera frame: x right, y down, z forward); FRAMES (sp_odom's NN_frames.txt) maps each
   result line to its ground-truth line. Prints the mean and standard deviation of the per-step rotation
-  error (deg about x, y, z) and translation error (m).
+  error (deg about x, y, z) and translation error (m), and the step length: the sum of the result's step
+  lengths against the truth's (a scale bias, which the per-step means spread over three axes).
 """
 import math
 import sys
@@ -68,16 +69,20 @@ def main():
         sys.exit(f"step_bias.py: {len(est)} poses but {len(frames)} frame indices")
     if len(est) < 2 or max(frames) >= len(gt):
         sys.exit("step_bias.py: needs two poses or more, each with a ground-truth line")
-    rot, trans = [], []
+    rot, trans, length, gt_length = [], [], 0.0, 0.0
     for k in range(1, len(est)):
         g = mul(inv(gt[frames[k - 1]]), gt[frames[k]])
         e = mul(inv(est[k - 1]), est[k])
         D = mul(inv(g), e)
         rot.append(rotation_vector_deg(D))
         trans.append([D[0][3], D[1][3], D[2][3]])
+        length += math.sqrt(sum(e[i][3] ** 2 for i in range(3)))
+        gt_length += math.sqrt(sum(g[i][3] ** 2 for i in range(3)))
     (rm, rs), (tm, ts) = mean_std(rot), mean_std(trans)
     print("rotation error per step [deg] about x y z: mean %+.5f %+.5f %+.5f  std %.5f %.5f %.5f" % (*rm, *rs))
     print("translation error per step [m] along x y z: mean %+.5f %+.5f %+.5f  std %.5f %.5f %.5f" % (*tm, *ts))
+    if gt_length > 0:  # a scale bias: the steps' lengths summed against the truth's
+        print("step length: %+.3f %% (%.3f m over %.3f m)" % (100 * (length - gt_length) / gt_length, length - gt_length, gt_length))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # scripts/step_bias.py on synthetic trajectories: a steady pitch of 0.01 deg a step is found on its axis with
-# no spread, an unbiased copy gives zero, and bad input fails naming the file and line.
+# no spread, an unbiased copy gives zero, a trajectory 1 % short has a step length of -1 %, and bad input
+# fails naming the file and line.
 # Usage: test_step_bias.sh SOURCE_DIR
 set -euo pipefail
 src=$1
@@ -14,13 +15,17 @@ def line(R, t):
 def rot_x(a):
     c, s = math.cos(a), math.sin(a)
     return [[1, 0, 0], [0, c, -s], [0, s, c]]
-with open(d + "/gt.txt", "w") as g, open(d + "/est.txt", "w") as e:
+with open(d + "/gt.txt", "w") as g, open(d + "/est.txt", "w") as e, open(d + "/short.txt", "w") as s:
     for k in range(50):  # straight ahead (camera z), 1 m a step; the estimate pitches 0.01 deg a step
         g.write(line(rot_x(0), [0, 0, k]))
         e.write(line(rot_x(math.radians(0.01 * k)), [0, 0, k]))
+        s.write(line(rot_x(0), [0, 0, 0.99 * k]))  # 1 % short
 PY
 out=$(python3 "$src/scripts/step_bias.py" "$work/gt.txt" "$work/est.txt")
 echo "$out" | grep -q "about x y z: mean +0.01000 +0.00000 +0.00000  std 0.00000 0.00000 0.00000" || { echo "$out"; exit 1; }
+echo "$out" | grep -q "step length: +0.000 %" || { echo "$out"; exit 1; }
+out=$(python3 "$src/scripts/step_bias.py" "$work/gt.txt" "$work/short.txt")
+echo "$out" | grep -q "step length: -1.000 % (-0.490 m over 49.000 m)" || { echo "$out"; exit 1; }
 out=$(python3 "$src/scripts/step_bias.py" "$work/gt.txt" "$work/gt.txt")
 echo "$out" | grep -q "about x y z: mean +0.00000 +0.00000 +0.00000" || { echo "$out"; exit 1; }
 echo "1 2 3" > "$work/bad.txt"
