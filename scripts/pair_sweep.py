@@ -81,6 +81,8 @@ def main():
     ap.add_argument("--delta", type=int, default=0,
                     help="instead of N draws: every other pair D frames apart (i, i + D for i = 0, 2D, 4D, ...)")
     args = ap.parse_args()
+    if args.delta < 0:
+        raise SystemExit(f"pair_sweep: --delta {args.delta}: a frame delta is 1 or more (0: drawn pairs)")
     c = core()
     matcher = c.Matcher(args.weights, args.config)
     rng = random.Random(args.seed)

@@ -128,6 +128,9 @@ def test_pair_sweep_every_other_pair_of_a_delta(sim_root, tmp_path):
     want = 100 * sum(r["length_err_m"] for r in got) / sum(r["displacement_m"] for r in got)
     printed = float(re.search(r"step length ([-+0-9.]+) %", out).group(1))
     assert abs(printed - want) < 6e-4 and abs(want) < 2, out
+    bad = subprocess.run([sys.executable, os.path.join(REPO, "scripts", "pair_sweep.py"), f"{sim_root},07", "--delta", "-2"],
+                         capture_output=True, text=True)
+    assert bad.returncode != 0 and "--delta -2" in bad.stderr
 
 
 def script_rows(name, root, pairs, tmp_path):
