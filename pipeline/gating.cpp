@@ -48,9 +48,9 @@ MappingGuesses hypotheses(const HypothesisConfig& cfg, std::size_t frame_skip, c
   // pose far from it says nothing against the pose. Counting that gap widened the highway 29's first step
   // (1.3 m, the matcher right within 0.02 m) to the zero motion, which the map preferred (guard rails and
   // vehicles alongside sit still in the sensor frame): 0.71 m off. Zero motion stays a rescue.
-  const bool measured = in.mapped_frames > 1;
   const bool uncertain = (in.front_end != nullptr && (in.front_end->fallback || !in.front_end->alternatives.empty())) ||
-                         in.last_poor_fit || (measured && pose_gap(in.T_w_guess, T_w_predicted).exceeds(gap_m, gap_deg));
+                         in.last_poor_fit ||
+                         (in.motion_measured() && pose_gap(in.T_w_guess, T_w_predicted).exceeds(gap_m, gap_deg));
   if (uncertain) {
     g.others = std::move(all);
     g.wide = true;
@@ -96,7 +96,7 @@ MappingGuesses choose_guesses(const GatingPolicy& policy, const GuessInputs& in)
   const Pose T_w_predicted = in.T_w_last * in.T_last_curr;
   MappingGuesses g = hypotheses(policy.hypotheses, policy.frame_skip, in, T_w_predicted);
   const SecondGuessPolicy& second = policy.second_guess;
-  if (second.enabled && in.mapped_frames > 1 && !g.wide &&
+  if (second.enabled && in.motion_measured() && !g.wide &&
       pose_gap(in.T_w_guess, T_w_predicted).exceeds(second.gap_m, second.gap_deg))
     g.others.push_back(T_w_predicted);
   return g;

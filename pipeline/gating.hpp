@@ -113,6 +113,8 @@ struct GuessInputs {
   const FrontEndResult* front_end = nullptr;  // its fallback flag and refused motions (alternatives)
   bool last_poor_fit = false;                 // the last scan fit the map poorly
   std::size_t mapped_frames = 0;              // scans in the map: none, no guesses at all
+  // A motion has been refined: before it, T_last_curr is the identity, a prediction of nothing.
+  bool motion_measured() const { return mapped_frames > 1; }
 };
 
 // The guesses for LaserMapping::process: when uncertain all hypotheses widened; otherwise the second guess
