@@ -17,7 +17,9 @@ stickypillars:
   ambiguity_gap_m: 0.5     # a pair refused as ambiguous along the road is refitted from the prediction and
   ambiguity_gap_deg: 2.0   # tracked when it stays within these of it (the prior picks the branch); 0: fall back
   mapping_plane_leaf: 0.8  # m; replaces mapping.plane_leaf with this front-end (the paper: 1.0; 0.8 measured better)
-  mapping_plane_leaf_skipping: 0.4  # m; ... at frame deltas > 1 (about half the t_rel, twice the mapping time)
+  mapping_plane_leaf_skipping: 0.3  # m; ... at frame deltas 2 to mapping_far_skip - 1 (0.4 -> 0.3: t_rel -4 to -29 % at delta 3, 1.4 x the mapping time)
+  mapping_plane_leaf_far_skipping: 0.4  # m; ... from mapping_far_skip on (0.3 measured mixed at delta 10)
+  mapping_far_skip: 6
   mapping_rounds_per_skip: 1  # mapping.rounds + this per skipped frame (delta 5: 2 + 4 rounds)
   second_guess: true       # pose far from the constant-velocity prediction: the map scores both, refines the better
   second_guess_gap_m: 0.1  # "far": more than this translation ...

@@ -292,7 +292,9 @@ TEST(FramePipelining, SamePosesAsOneScanAtATime) {
     EXPECT_EQ(one.warnings(), overlapped.warnings()) << frontend;
     EXPECT_EQ(one.fallbacks(), overlapped.fallbacks()) << frontend;
     EXPECT_GE(one.warnings(), 1u);  // the empty scan
-    if (frontend == "stickypillars") EXPECT_GE(one.fallbacks(), 1u);  // the floor
+    if (frontend == "stickypillars") {
+      EXPECT_GE(one.fallbacks(), 1u);  // the floor
+    }
   }
   sp::set_log_level(sp::LogLevel::info);
 }

@@ -292,6 +292,11 @@ TEST(PipelineFrontEndFactory, EachFrontEndGetsItsMappingAndGating) {
   EXPECT_DOUBLE_EQ(sticky.mapping.plane_leaf, cfg.stickypillars.mapping_plane_leaf_skipping);  // delta 5
   EXPECT_DOUBLE_EQ(sp::make_front_end(cfg, 1).mapping.plane_leaf, cfg.stickypillars.mapping_plane_leaf);
   EXPECT_NE(cfg.stickypillars.mapping_plane_leaf, cfg.stickypillars.mapping_plane_leaf_skipping);
+  // From mapping_far_skip (6) on, the far leaf; delta 5 is still the near one.
+  EXPECT_NE(cfg.stickypillars.mapping_plane_leaf_skipping, cfg.stickypillars.mapping_plane_leaf_far_skipping);
+  EXPECT_DOUBLE_EQ(sp::make_front_end(cfg, 6).mapping.plane_leaf, cfg.stickypillars.mapping_plane_leaf_far_skipping);
+  EXPECT_DOUBLE_EQ(sp::make_front_end(cfg, 10).mapping.plane_leaf, cfg.stickypillars.mapping_plane_leaf_far_skipping);
+  EXPECT_DOUBLE_EQ(sp::make_front_end(cfg, 3).mapping.plane_leaf, cfg.stickypillars.mapping_plane_leaf_skipping);
   EXPECT_EQ(sticky.mapping.rounds, 2 + 4 * cfg.stickypillars.mapping_rounds_per_skip);  // delta 5: 4 skipped
   EXPECT_EQ(sp::make_front_end(cfg, 1).mapping.rounds, 2);
   EXPECT_TRUE(sticky.gating.second_guess.enabled);
