@@ -53,9 +53,9 @@ struct StickyPillarsFrontEndConfig {
   // delta 5 0.07-0.64 -> 0.04-0.17 %, delta 1 0.04-0.31 -> 0.02-0.10 %) for twice the mapping's time: at
   // delta 1 that is 16.5 Hz against 26.6 (KISS-ICP 34.6 in the same run), below the 0.7 x KISS-ICP rate
   // target, so delta 1 keeps mapping_plane_leaf. Either half alone (the scan's or the map's leaf) gives
-  // about half the gain. 0.3 m (a third more time again) took the extra bias of deltas > 1 off: a map of
-  // fewer scans fits steps shorter (the highway 29 with an ideal sensor, delta 1: -0.077 % of step length,
-  // -0.107 % with every fifth scan mapped, delta 5 -0.103 %). Measured at deltas 3 / 5 / 10 on the
+  // about half the gain. 0.3 m (1.4 x the time again) takes half of delta 5's extra shortfall away: a map
+  // of fewer scans fits steps shorter (the highway 29 with an ideal sensor, delta 1: -0.077 % of step
+  // length, -0.107 % with every fifth scan mapped, delta 5 -0.103 %). Measured at deltas 3 / 5 / 10 on the
   // held-out worlds 20-30 and the real drives (docs/pipeline_robustness.md): 0.4 -> 0.3 m gives t_rel -4 to
   // -29 % at delta 3, -27 to +2 % at delta 5 (29: 0.157 -> 0.132 %), but mixed at delta 10 (-19 to +21 %) and
   // the real drive 82 lost there (2.07 m off on its first step from rest), so the far deltas keep 0.4 m.

@@ -34,9 +34,10 @@ struct PipelineConfig {
   LaserOdometryConfig odometry;
   MappingConfig mapping;
   HypothesisConfig hypotheses;  // which guesses the map decides among (pipeline/gating.hpp)
-  // With frontend stickypillars; its mapping_plane_leaf (delta 1), mapping_plane_leaf_skipping (deltas > 1) or
-  // mapping_plane_leaf_far_skipping (from mapping_far_skip on) replaces mapping.plane_leaf (the paper's setting), its mapping_rounds_per_skip adds rounds at frame
-  // deltas > 1 and its second_guess* set the gating's second guess (pipeline/front_end_factory.hpp).
+  // With frontend stickypillars; its mapping_plane_leaf (delta 1), mapping_plane_leaf_skipping (deltas 2 to
+  // mapping_far_skip - 1) or mapping_plane_leaf_far_skipping (from mapping_far_skip on) replaces
+  // mapping.plane_leaf (the paper's setting), its mapping_rounds_per_skip adds rounds at frame deltas > 1
+  // and its second_guess* set the gating's second guess (pipeline/front_end_factory.hpp).
   StickyPillarsFrontEndConfig stickypillars;
 
   template <class V>
