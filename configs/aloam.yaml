@@ -50,6 +50,7 @@ odometry:              # laserOdometry (section 2)
 mapping:               # laserMapping (section 3); every frame is mapped
   line_leaf: 0.4       # m
   plane_leaf: 0.8      # m, A-LOAM's KITTI value; the StickyPillars paper uses 1.0
+  map_plane_leaf: 0.0  # m; beyond A-LOAM: the map's plane voxels at a finer leaf than the scan's residuals (0: plane_leaf)
   rounds: 2
   neighbours: 5
   max_neighbour_dist_sq: 1   # m^2, the farthest of the 5 neighbours

@@ -17,6 +17,7 @@ stickypillars:
   ambiguity_gap_m: 0.5     # a pair refused as ambiguous along the road is refitted from the prediction and
   ambiguity_gap_deg: 2.0   # tracked when it stays within these of it (the prior picks the branch); 0: fall back
   mapping_plane_leaf: 0.8  # m; replaces mapping.plane_leaf with this front-end (the paper: 1.0; 0.8 measured better)
+  mapping_map_plane_leaf: 0.5  # m; delta 1: the map's plane leaf (mapping.map_plane_leaf; see odometry/stickypillars_front_end.hpp)
   mapping_plane_leaf_skipping: 0.3  # m; ... at frame deltas 2 to mapping_far_skip - 1 (0.4 -> 0.3: t_rel -4 to -29 % at delta 3, 1.4 x the mapping time)
   mapping_plane_leaf_far_skipping: 0.4  # m; ... from mapping_far_skip on (0.3 measured mixed at delta 10)
   mapping_far_skip: 6

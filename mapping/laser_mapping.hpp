@@ -20,6 +20,11 @@ struct MappingConfig {
   static constexpr int kMaxRounds = 100;     // bound of `rounds`
   double line_leaf = 0.4;   // m; voxel leaf of the current less-sharp cloud and the map's edge points
   double plane_leaf = 0.8;  // m; A-LOAM's KITTI value; the StickyPillars paper uses 1.0
+  // m; beyond A-LOAM: the map's plane voxels, which take the scan's planar points downsampled at this leaf,
+  // while the scan's residuals keep plane_leaf (0: plane_leaf, A-LOAM). A map of fewer scans' points fits
+  // each step shorter (docs/pipeline_robustness.md); a finer map leaf keeps more of every scan for about
+  // a tenth of the rate, where a finer plane_leaf costs about 40 % of it (more residuals).
+  double map_plane_leaf = 0.0;
   int rounds = 2;           // association rounds, each followed by a Ceres solve
   int neighbours = 5;       // map points fitted a line or plane
   double max_neighbour_dist_sq = 1.0;  // m^2; the farthest of the neighbours must be closer
@@ -86,6 +91,7 @@ struct MappingConfig {
   void visit(V& v) {
     v("line_leaf", line_leaf, {0, 10});
     v("plane_leaf", plane_leaf, {0, 10});
+    v("map_plane_leaf", map_plane_leaf, {0, 10});
     v("rounds", rounds, {1, kMaxRounds});
     v("neighbours", neighbours, {3, kMaxNeighbours});
     v("max_neighbour_dist_sq", max_neighbour_dist_sq, {0, 1e6});

@@ -48,6 +48,15 @@ struct StickyPillarsFrontEndConfig {
   // (mapping.grid.voxel_update) A-LOAM's 0.8 measured better: simulated 21 at delta 1 t_rel 0.097 -> 0.068 %,
   // 08 at delta 3 0.50 -> 0.25 %, for about 10 % of the rate.
   double mapping_plane_leaf = 0.8;
+  // m; at delta 1 the map's plane leaf (mapping.map_plane_leaf) beside the scan's mapping_plane_leaf; at
+  // deltas > 1 the map takes the scan's. The scan's residuals stay at 0.8 m and the map keeps more of every
+  // scan: t_rel at delta 1 on the held-out worlds 20-30 -5 to -31 % (29 0.114 -> 0.109 %, 22 0.090 ->
+  // 0.067 %), for 4 % of the rate (21: 27.2 -> 26.1 Hz); the real drives' largest step errors within 4 mm
+  // (docs/pipeline_robustness.md). 0.4 m gained more (-8 to -36 %) but gave the featureless tunnel's axis
+  // an apparent observability of 0.024-0.030, above mapping.min_observability (0.02), so it was no longer
+  // flagged (tests/test_reliability.cpp); 0.5 m keeps it at 0.013-0.018. With 0.2 m under delta 5's
+  // 0.3 m scan leaf: 29 0.132 -> 0.131 %, so deltas > 1 keep one leaf.
+  double mapping_map_plane_leaf = 0.5;
   // m; the plane leaf at frame deltas > 1, which leave the mapping delta x 0.1 s a scan. Half the leaf, in
   // the scan and the map, about halves t_rel at every delta (simulated 21-26, docs/pipeline_robustness.md:
   // delta 5 0.07-0.64 -> 0.04-0.17 %, delta 1 0.04-0.31 -> 0.02-0.10 %) for twice the mapping's time: at
@@ -124,6 +133,7 @@ struct StickyPillarsFrontEndConfig {
     v("ambiguity_gap_m", ambiguity_gap_m, {0, 1e6});
     v("ambiguity_gap_deg", ambiguity_gap_deg, {0, 360});
     v("mapping_plane_leaf", mapping_plane_leaf, {0, 10});
+    v("mapping_map_plane_leaf", mapping_map_plane_leaf, {0, 10});
     v("mapping_plane_leaf_skipping", mapping_plane_leaf_skipping, {0, 10});
     v("mapping_plane_leaf_far_skipping", mapping_plane_leaf_far_skipping, {0, 10});
     v("mapping_far_skip", mapping_far_skip, {2, 1000000});

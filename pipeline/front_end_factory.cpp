@@ -31,6 +31,7 @@ FrontEndSetup make_front_end(const PipelineConfig& cfg, std::size_t frame_skip) 
     s.mapping.plane_leaf = skip == 1 ? spc.mapping_plane_leaf
                            : far     ? spc.mapping_plane_leaf_far_skipping
                                      : spc.mapping_plane_leaf_skipping;
+    s.mapping.map_plane_leaf = skip == 1 ? spc.mapping_map_plane_leaf : 0.0;  // 0: the map takes the scan's leaf
     const std::size_t extra = std::size_t(spc.mapping_rounds_per_skip) * (skip - 1);
     s.mapping.rounds = int(std::min<std::size_t>(MappingConfig::kMaxRounds, std::size_t(s.mapping.rounds) + extra));
     s.gating.second_guess = {spc.second_guess, spc.second_guess_gap_m, spc.second_guess_gap_deg};

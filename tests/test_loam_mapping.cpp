@@ -77,6 +77,36 @@ TEST(LoamMapping, ConvergesFromAPerturbedStart) {
   expect_refined(converging, features_b, truth * perturbation(0.4, 2.0), truth, 0.02, 0.05);
 }
 
+// A finer map leaf (MappingConfig::map_plane_leaf) keeps more of the scan's planar points in the map, as
+// dense a map as the finer plane_leaf would make, while the scan's residuals keep plane_leaf.
+TEST(LoamMapping, AFinerMapLeafKeepsMoreOfTheScan) {
+  const auto [features_a, features_b, truth] = street_pair();
+  auto run = [&](double plane_leaf, double map_plane_leaf) {
+    sp::MappingConfig cfg;
+    cfg.plane_leaf = plane_leaf;
+    cfg.map_plane_leaf = map_plane_leaf;
+    auto mapping = std::make_unique<sp::LaserMapping>(cfg);
+    mapping->process(features_a, sp::Pose::Identity());
+    const std::size_t planes = mapping->map().plane_points();
+    const sp::MappingResult r = mapping->process(features_b, truth * perturbation(0.1, 0.5));
+    EXPECT_TRUE(r.matched);
+    const sp::Pose E = r.T_w_curr.inverse() * truth;
+    EXPECT_LT(E.translation().norm(), 0.05);
+    return std::make_pair(planes, r.plane_matches);
+  };
+  const auto [coarse_map, coarse_matches] = run(0.8, 0.0);
+  const auto [fine_map, fine_matches] = run(0.8, 0.4);
+  const auto [fine_both_map, fine_both_matches] = run(0.4, 0.0);
+  std::printf("map plane points: 0.8 m %zu, map 0.4 m %zu, both 0.4 m %zu; plane matches %d / %d / %d\n", coarse_map,
+              fine_map, fine_both_map, coarse_matches, fine_matches, fine_both_matches);
+  EXPECT_GT(fine_map, 2 * coarse_map);
+  EXPECT_EQ(fine_map, fine_both_map);  // the map takes the scan at 0.4 m either way
+  // More of the scan's 0.8 m points find five map neighbours within 1 m (measured 1183 -> 1904), but the
+  // residuals stay the scan's: a third of the 0.4 m scan's (5755).
+  EXPECT_GT(fine_matches, coarse_matches);
+  EXPECT_LT(2 * fine_matches, fine_both_matches);
+}
+
 // The Huber scale: a tenth of the scan's planar points 25 cm off their surface along the driving direction
 // (points associated with the wrong surface, planes fitted across an edge) bias the fit forwards. Beyond the
 // scale a residual pulls with the scale's weight, so the product's 0.05 m (2.5 x the sensor's noise) lets

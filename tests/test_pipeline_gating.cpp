@@ -297,6 +297,11 @@ TEST(PipelineFrontEndFactory, EachFrontEndGetsItsMappingAndGating) {
   EXPECT_DOUBLE_EQ(sp::make_front_end(cfg, 6).mapping.plane_leaf, cfg.stickypillars.mapping_plane_leaf_far_skipping);
   EXPECT_DOUBLE_EQ(sp::make_front_end(cfg, 10).mapping.plane_leaf, cfg.stickypillars.mapping_plane_leaf_far_skipping);
   EXPECT_DOUBLE_EQ(sp::make_front_end(cfg, 3).mapping.plane_leaf, cfg.stickypillars.mapping_plane_leaf_skipping);
+  // Delta 1's map keeps a finer plane leaf than its scan; at deltas > 1 map and scan share one.
+  EXPECT_DOUBLE_EQ(sp::make_front_end(cfg, 1).mapping.map_plane_leaf, cfg.stickypillars.mapping_map_plane_leaf);
+  EXPECT_LT(cfg.stickypillars.mapping_map_plane_leaf, cfg.stickypillars.mapping_plane_leaf);
+  EXPECT_DOUBLE_EQ(sticky.mapping.map_plane_leaf, 0.0);
+  EXPECT_DOUBLE_EQ(loam.mapping.map_plane_leaf, 0.0);  // A-LOAM's own: one leaf
   EXPECT_EQ(sticky.mapping.rounds, 2 + 4 * cfg.stickypillars.mapping_rounds_per_skip);  // delta 5: 4 skipped
   EXPECT_EQ(sp::make_front_end(cfg, 1).mapping.rounds, 2);
   EXPECT_TRUE(sticky.gating.second_guess.enabled);
