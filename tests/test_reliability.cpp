@@ -422,7 +422,7 @@ TEST_F(Reliability, FeaturelessTunnelGivesRigidPoses) {
     // Sideways (camera x) and vertical (camera y) motion stay observable: walls, floor and ceiling.
     EXPECT_LT(std::abs(o.poses.poses.back().translation().x()), 0.5);
     EXPECT_LT(std::abs(o.poses.poses.back().translation().y()), 0.5);
-    // Measured: all 19 mapped scans of every front-end (observability 0.010-0.015 against >= 0.085 on
+    // Measured: all 19 mapped scans of every front-end (observability 0.010-0.018 against >= 0.085 on
     // simulated sequence 07).
     EXPECT_GE(o.summary.value("geometry_degenerate_frames", -1), 15);
     EXPECT_GE(o.summary.value("warnings", -1), 15);
