@@ -51,7 +51,7 @@ struct StickyPillarsFrontEndConfig {
   // m; at delta 1 the map's plane leaf (mapping.map_plane_leaf) beside the scan's mapping_plane_leaf; at
   // deltas > 1 the map takes the scan's. The scan's residuals stay at 0.8 m and the map keeps more of every
   // scan: t_rel at delta 1 on the held-out worlds 20-30 -5 to -31 % (29 0.114 -> 0.109 %, 22 0.090 ->
-  // 0.067 %), for 4 % of the rate (21: 27.2 -> 26.1 Hz); the real drives' largest step errors within 4 mm
+  // 0.067 %), for 4-7 % of the rate (21: 27.2 -> 26.1 Hz); the real drives' largest step errors within 4 mm
   // (docs/pipeline_robustness.md). 0.4 m gained more (-8 to -36 %) but gave the featureless tunnel's axis
   // an apparent observability of 0.024-0.030, above mapping.min_observability (0.02), so it was no longer
   // flagged (tests/test_reliability.cpp); 0.5 m keeps it at 0.013-0.018. With 0.2 m under delta 5's
