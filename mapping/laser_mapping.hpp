@@ -22,8 +22,8 @@ struct MappingConfig {
   double plane_leaf = 0.8;  // m; A-LOAM's KITTI value; the StickyPillars paper uses 1.0
   // m; beyond A-LOAM: the map's plane voxels, which take the scan's planar points downsampled at this leaf,
   // while the scan's residuals keep plane_leaf (0: plane_leaf, A-LOAM). A map of fewer scans' points fits
-  // each step shorter (docs/pipeline_robustness.md); a finer map leaf keeps more of every scan for about
-  // a tenth of the rate, where a finer plane_leaf costs about 40 % of it (more residuals).
+  // each step shorter (docs/pipeline_robustness.md); a 0.5 m map under a 0.8 m scan keeps more of every
+  // scan for 4-7 % of the rate, where a finer plane_leaf costs about 40 % of it (more residuals).
   double map_plane_leaf = 0.0;
   int rounds = 2;           // association rounds, each followed by a Ceres solve
   int neighbours = 5;       // map points fitted a line or plane
