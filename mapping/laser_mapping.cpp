@@ -220,9 +220,10 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   T_wmap_wodom_ = r.T_w_curr * T_wodom_curr.inverse();
   // The map's own plane leaf (MappingConfig::map_plane_leaf): the scan's planar points at that leaf.
   const double map_leaf = cfg_.map_plane_leaf > 0 ? cfg_.map_plane_leaf : cfg_.plane_leaf;
-  const PointCloud map_surfs = map_leaf == cfg_.plane_leaf ? PointCloud{} : voxel_downsample(features.less_flat, map_leaf);
-  map_.insert(transformed(corners, r.T_w_curr), transformed(map_surfs.empty() ? surfs : map_surfs, r.T_w_curr),
-              cfg_.line_leaf, map_leaf, r.T_w_curr.translation());
+  const bool own_leaf = map_leaf != cfg_.plane_leaf;
+  const PointCloud finer = own_leaf ? voxel_downsample(features.less_flat, map_leaf) : PointCloud{};
+  map_.insert(transformed(corners, r.T_w_curr), transformed(own_leaf ? finer : surfs, r.T_w_curr), cfg_.line_leaf,
+              map_leaf, r.T_w_curr.translation());
   r.ms_insert = stage.elapsed_ms();
   return r;
 }
