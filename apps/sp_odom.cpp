@@ -1,24 +1,32 @@
 // sp_odom: LiDAR odometry (A-LOAM features, a front-end, A-LOAM scan-to-map mapping) on a KITTI-layout
 // sequence; the front-end is StickyPillars by default (shipped weights), or A-LOAM's step, or constant velocity.
 //   sp_odom [--kitti-root ROOT] --seq NN [--skip D] [--frontend stickypillars|loam|cv] [--output DIR]
-//           [--first F] [--last L] [--config FILE] [--weights FILE]
+//           [--first F] [--last L] [--config FILE] [--weights FILE] [--format kitti|tum]
+//           [--save-map FILE.pcd|.ply] [--map-leaf M] [--save-scans DIR]
 // Writes DIR/NN.txt (devkit format: camera frame via Tr when calib.txt exists, first pose identity, one line
 // per processed frame, flushed per line), DIR/NN_frames.txt (the original frame index of each line),
 // DIR/NN_config.yaml (the effective config), DIR/NN_summary.json (frames, warnings, fallbacks, degeneracy
 // counts, map size, stage timings) and DIR/NN_diagnostics.tsv (one line a frame, flushed: front-end status,
 // scan-to-map observability and fit, map size, stage times). The dataset root is --kitti-root, else the config's
 // dataset.kitti_root, else $SP_KITTI_ROOT, else a simulated KITTI-like sequence (generated when missing).
+// --format tum writes NN.txt as TUM (t tx ty tz qx qy qz qw, t from times.txt). --save-map writes the mapped
+// points of the whole run (pipeline/odometry_pipeline.hpp keep_map), one a --map-leaf voxel, in the frame of the
+// poses, at the end of the run and when interrupted; --save-scans writes DIR/%06d.pcd, each scan at its
+// refined pose in that frame (a dense map). Both files are written beside and renamed: never torn.
 #include <CLI/CLI.hpp>
 
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <optional>
 
 #include "apps/odom_config.hpp"
 #include "common/config.hpp"
 #include "common/error.hpp"
 #include "common/progress.hpp"
+#include "data/cloud_file.hpp"
+#include "data/elevation_correction.hpp"
 #include "data/frames.hpp"
 #include "data/sequence.hpp"
 #include "pipeline/odometry_pipeline.hpp"
@@ -69,11 +77,24 @@ void print_report(const sp::OdometryPipeline& pipeline, const sp::RunWriter& out
   std::printf("peak RSS: %ld MiB\n", sp::peak_rss_mib());
 }
 
+// The cloud `points` (in a frame T_out_frame maps into the output frame) written to `path`.
+void write_in_output_frame(const std::string& path, const sp::PointCloud& points, const sp::Pose& T_out_frame) {
+  sp::PointCloud out;
+  out.reserve(points.size());
+  for (const sp::PointXYZI& p : points) {
+    const Eigen::Vector3d q = T_out_frame * p.xyzd();
+    out.push_back({float(q.x()), float(q.y()), float(q.z()), p.intensity});
+  }
+  sp::write_cloud(path, out);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"A-LOAM LiDAR odometry on a KITTI-layout sequence"};
-  std::string kitti_root, seq, frontend, output = "results", config_file, weights;
+  std::string kitti_root, seq, frontend, output = "results", config_file, weights, format = "kitti", save_map,
+      save_scans;
+  double map_leaf = 0.2;
   std::size_t skip = 1, first = 0;
   std::optional<std::size_t> last;
   bool quiet = false;
@@ -88,6 +109,11 @@ int main(int argc, char** argv) {
   app.add_option("--first", first, "first frame");
   app.add_option("--last", last, "last frame (inclusive)");
   app.add_option("--config", config_file, "YAML config (see configs/aloam.yaml)")->check(CLI::ExistingFile);
+  app.add_option("--format", format, "pose file format: kitti (the devkit's, default) or tum (t tx ty tz qx qy qz qw)")
+      ->check(CLI::IsMember({"kitti", "tum"}));
+  app.add_option("--save-map", save_map, "write the run's map (.pcd or .ply) in the frame of the poses");
+  app.add_option("--map-leaf", map_leaf, "voxel leaf of the saved map (m)")->check(CLI::PositiveNumber);
+  app.add_option("--save-scans", save_scans, "write each scan at its refined pose as DIR/%06d.pcd (a dense map)");
   app.add_flag("--quiet", quiet, "no progress bar");
   CLI11_PARSE(app, argc, argv);
 
@@ -96,7 +122,9 @@ int main(int argc, char** argv) {
     sp::OdomConfig cfg = sp::load_config<sp::OdomConfig>(config_file);
     if (!frontend.empty()) cfg.pipeline.frontend = frontend;
     if (!weights.empty()) cfg.pipeline.stickypillars.weights = weights;
+    if (!save_map.empty()) sp::cloud_format_of(save_map);  // a bad name is an error before the run, not after
     sp::OdometryPipeline pipeline(cfg.pipeline, skip);
+    if (!save_map.empty()) pipeline.keep_map(map_leaf);
 
     // 2. The data: the sequence, the frames to feed, and Tr for camera-frame poses.
     const sp::DatasetRoot source = sp::resolve_dataset_root(kitti_root, cfg.dataset, {seq});
@@ -109,7 +137,15 @@ int main(int argc, char** argv) {
     Tr.linear() = sp::nearest_rotation(Tr.linear());
 
     // 3. The outputs, written as they are produced.
-    sp::RunWriter out(output, {seq, cfg.pipeline.frontend, skip}, sp::config_to_yaml(cfg));
+    sp::RunWriter out(output, {seq, cfg.pipeline.frontend, skip, sp::pose_format_from_name(format)},
+                      sp::config_to_yaml(cfg));
+    if (!save_scans.empty()) std::filesystem::create_directories(save_scans);
+    // The map so far, in the output frame (p_out = Tr p_w with calib.txt): at the end, and when the run stops.
+    const auto write_map = [&] {
+      if (save_map.empty()) return;
+      write_in_output_frame(save_map, pipeline.kept_map()->points(), sequence.has_calib() ? Tr : sp::Pose::Identity());
+      std::printf("map: %zu points (leaf %.2f m) in %s\n", pipeline.kept_map()->size(), map_leaf, save_map.c_str());
+    };
     std::printf("sp_odom: sequence %s from %s, %zu of %zu frames (skip %zu), front-end %s, %s\n", seq.c_str(),
                 cfg.dataset.kitti_root.c_str(), view.size(), sequence.size(), skip, cfg.pipeline.frontend.c_str(),
                 sequence.has_calib() ? "camera-frame poses via Tr" : "no calib: LiDAR-frame poses");
@@ -138,8 +174,12 @@ int main(int argc, char** argv) {
     };
     Read curr = view.size() > 0 ? read(0) : Read{};
     for (std::size_t k = 0; k < view.size(); ++k) {
-      if (curr.failure) std::rethrow_exception(curr.failure);
+      if (curr.failure) {
+        write_map();
+        std::rethrow_exception(curr.failure);
+      }
       if (g_stop_signal != 0) {
+        write_map();
         std::fprintf(stderr, "\nsp_odom: interrupted by %s after %zu of %zu frames; %s and %s hold the %zu frames "
                      "written\n", g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM", k, view.size(),
                      out.poses_path().c_str(), out.frames_path().c_str(), k);
@@ -149,8 +189,15 @@ int main(int argc, char** argv) {
       Read next = k + 1 < view.size() ? read(k + 1) : Read{};
       const bool ahead = k + 1 < view.size() && !next.failure;
       const sp::FrameResult r = pipeline.process(curr.cloud, ahead ? &next.cloud : nullptr);
-      out.write_frame(frame, sequence.has_calib() ? sp::camera_pose_from_lidar(r.T_w_curr, Tr) : r.T_w_curr, r,
-                      curr.stats);
+      out.write_frame(frame, sequence.time(frame),
+                      sequence.has_calib() ? sp::camera_pose_from_lidar(r.T_w_curr, Tr) : r.T_w_curr, r, curr.stats);
+      if (!save_scans.empty()) {
+        // The scan as the pipeline saw it (its elevation artefact undone), at its refined pose.
+        sp::PointCloud points = curr.cloud;
+        sp::correct_elevation(points, cfg.pipeline.elevation_correction_deg);
+        write_in_output_frame((std::filesystem::path(save_scans) / sp::frame_file_name(frame)).replace_extension(".pcd").string(),
+                              points, (sequence.has_calib() ? Tr : sp::Pose::Identity()) * r.T_w_curr);
+      }
       bar.update(k + 1);
       curr = std::move(next);
     }
@@ -159,6 +206,7 @@ int main(int argc, char** argv) {
     // 5. The summary.
     const double seconds = wall.elapsed_ms() / 1000.0;
     print_report(pipeline, out, view.size(), seconds);
+    write_map();
     out.write_summary(pipeline, seconds);
     std::printf("files: %s\n", out.files().c_str());
     return 0;

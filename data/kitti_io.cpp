@@ -1,10 +1,13 @@
 #include "data/kitti_io.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
+
+#include <Eigen/Geometry>
 
 #include "common/error.hpp"
 #include "common/log.hpp"
@@ -208,10 +211,65 @@ void write_poses(const std::string& path, const std::vector<Pose>& poses) {
   for (const auto& T : poses) w.write(T);
 }
 
-PoseFileWriter::PoseFileWriter(const std::string& path) : path_(path), out_(create_text(path)) {}
+PoseFormat pose_format_from_name(const std::string& name) {
+  if (name == "kitti") return PoseFormat::kitti;
+  if (name == "tum") return PoseFormat::tum;
+  throw Error("pose format '" + name + "': expected kitti or tum");
+}
 
-void PoseFileWriter::write(const Pose& T) {
-  out_ << format_kitti_pose(T) << '\n';
+const char* to_string(PoseFormat format) { return format == PoseFormat::kitti ? "kitti" : "tum"; }
+
+PoseFormat detect_pose_format(const std::string& path) {
+  auto in = open_text(path);
+  std::string line;
+  for (std::size_t ln = 1; std::getline(in, line); ++ln) {
+    if (blank(line) || line[line.find_first_not_of(" \t")] == '#') continue;
+    std::istringstream is(line);
+    std::size_t columns = 0;
+    for (std::string tok; is >> tok;) ++columns;
+    if (columns == 12) return PoseFormat::kitti;
+    if (columns == 8) return PoseFormat::tum;
+    throw Error(where(path, ln) + ": " + std::to_string(columns) +
+                " columns: neither a KITTI pose (12 numbers) nor a TUM pose (t tx ty tz qx qy qz qw)");
+  }
+  throw Error(path + ": no pose in the file");
+}
+
+StampedPoses read_tum_poses(const std::string& path, double rigid_tol) {
+  auto in = open_text(path);
+  StampedPoses out;
+  std::string line;
+  for (std::size_t ln = 1; std::getline(in, line); ++ln) {
+    if (blank(line) || line[line.find_first_not_of(" \t")] == '#') continue;
+    std::array<double, 8> v;
+    if (!parse_numbers(line, 8, v.data()))
+      throw Error(where(path, ln) + ": expected 8 finite numbers (TUM: t tx ty tz qx qy qz qw)");
+    Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
+    if (std::abs(q.norm() - 1.0) > rigid_tol)
+      throw Error(where(path, ln) + ": quaternion norm " + std::to_string(q.norm()) + " is not 1");
+    Pose T = Pose::Identity();
+    T.linear() = q.normalized().toRotationMatrix();
+    T.translation() = Eigen::Vector3d(v[1], v[2], v[3]);
+    out.times.push_back(v[0]);
+    out.poses.push_back(T);
+  }
+  return out;
+}
+
+std::string format_tum_pose(double time, const Pose& T) {
+  const Eigen::Quaterniond q(T.linear());
+  const Eigen::Vector3d& t = T.translation();
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%.9f %.9e %.9e %.9e %.9e %.9e %.9e %.9e", time, t.x(), t.y(), t.z(), q.x(), q.y(),
+                q.z(), q.w());
+  return buf;
+}
+
+PoseFileWriter::PoseFileWriter(const std::string& path, PoseFormat format)
+    : path_(path), format_(format), out_(create_text(path)) {}
+
+void PoseFileWriter::write(const Pose& T, double time) {
+  out_ << (format_ == PoseFormat::kitti ? format_kitti_pose(T) : format_tum_pose(time, T)) << '\n';
   out_.flush();
   if (!out_) throw Error(path_ + ": write failed");
 }

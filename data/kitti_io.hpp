@@ -43,15 +43,37 @@ void write_times(const std::string& path, const std::vector<double>& times);
 std::vector<Pose> read_poses(const std::string& path, double rigid_tol = 1e-3);
 void write_poses(const std::string& path, const std::vector<Pose>& poses);
 
-// Appends one devkit line per pose and flushes, so an interrupted run leaves a valid prefix.
+// Trajectory file formats: the KITTI devkit's (12 numbers a line, row-major 3x4, one line a frame) and
+// TUM's (`t tx ty tz qx qy qz qw`, t in seconds; evo and most SLAM tools read it; `#` lines are comments).
+enum class PoseFormat { kitti, tum };
+// "kitti" or "tum"; sp::Error naming the value otherwise.
+PoseFormat pose_format_from_name(const std::string& name);
+const char* to_string(PoseFormat format);
+// By the first line that is neither blank nor a comment: 12 numbers are KITTI's, 8 TUM's; sp::Error naming
+// the file and line otherwise (or when the file has no pose at all).
+PoseFormat detect_pose_format(const std::string& path);
+
+struct StampedPoses {
+  std::vector<double> times;  // s, one per pose
+  std::vector<Pose> poses;
+};
+// A TUM file; each quaternion must have unit norm within `rigid_tol` (it is then normalised).
+StampedPoses read_tum_poses(const std::string& path, double rigid_tol = 1e-3);
+// One TUM line (no newline).
+std::string format_tum_pose(double time, const Pose& T);
+
+// Appends one line per pose (KITTI or TUM) and flushes, so an interrupted run leaves a valid prefix.
 class PoseFileWriter {
  public:
-  explicit PoseFileWriter(const std::string& path);
-  void write(const Pose& T);
+  explicit PoseFileWriter(const std::string& path, PoseFormat format = PoseFormat::kitti);
+  // `time` (s) is written by the TUM format only.
+  void write(const Pose& T, double time = 0.0);
   const std::string& path() const { return path_; }
+  PoseFormat format() const { return format_; }
 
  private:
   std::string path_;
+  PoseFormat format_;
   std::ofstream out_;
 };
 

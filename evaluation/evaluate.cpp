@@ -2,6 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -10,12 +12,46 @@
 
 namespace sp {
 
+namespace {
+
+StampedPoses read_trajectory(const std::string& path, std::optional<PoseFormat> format) {
+  if ((format ? *format : detect_pose_format(path)) == PoseFormat::tum) return read_tum_poses(path);
+  return {{}, read_poses(path)};
+}
+
+// The ground-truth index of each result stamp: the nearest stamp, within max_gap seconds.
+std::vector<std::size_t> associate_by_time(const std::vector<double>& gt_times, const std::string& gt_file,
+                                           const std::vector<double>& times, const std::string& result_file,
+                                           double max_gap) {
+  std::vector<std::size_t> frames;
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const auto it = std::lower_bound(gt_times.begin(), gt_times.end(), times[k]);
+    std::size_t best = gt_times.size();
+    if (it != gt_times.end()) best = std::size_t(it - gt_times.begin());
+    if (it != gt_times.begin() && (best == gt_times.size() || times[k] - *(it - 1) < *it - times[k])) best -= 1;
+    if (best == gt_times.size() || std::abs(gt_times[best] - times[k]) > max_gap)
+      throw Error(result_file + ": pose " + std::to_string(k + 1) + " at t = " + std::to_string(times[k]) +
+                  " s has no ground-truth stamp in " + gt_file + " within " + std::to_string(max_gap) + " s");
+    if (!frames.empty() && best <= frames.back())
+      throw Error(result_file + ": pose " + std::to_string(k + 1) + " at t = " + std::to_string(times[k]) +
+                  " s: time stamps must increase");
+    frames.push_back(best);
+  }
+  return frames;
+}
+
+}  // namespace
+
 EvaluationInput load_evaluation_input(const std::string& gt_file, const std::string& result_file,
-                                      const std::string& frames_file) {
+                                      const std::string& frames_file, std::optional<PoseFormat> result_format,
+                                      double max_stamp_gap_s) {
   EvaluationInput in;
-  const std::vector<Pose> gt_all = read_poses(gt_file);
-  in.result = read_poses(result_file);
-  if (frames_file.empty()) {
+  const StampedPoses gt = read_trajectory(gt_file, std::nullopt);
+  const std::vector<Pose>& gt_all = gt.poses;
+  const StampedPoses result = read_trajectory(result_file, result_format);
+  in.result = result.poses;
+  const bool by_time = frames_file.empty() && !gt.times.empty() && !result.times.empty();
+  if (frames_file.empty() && !by_time) {
     if (gt_all.size() != in.result.size())
       throw Error(result_file + ": " + std::to_string(in.result.size()) + " poses but " + gt_file + " has " +
                   std::to_string(gt_all.size()) + " (give --frames for a frame-skip result)");
@@ -23,7 +59,10 @@ EvaluationInput load_evaluation_input(const std::string& gt_file, const std::str
     for (std::size_t i = 0; i < gt_all.size(); ++i) in.frames.push_back(i);
     return in;
   }
-  in.frames = read_frame_indices(frames_file);
+  if (!std::is_sorted(gt.times.begin(), gt.times.end()))
+    throw Error(gt_file + ": time stamps must increase");
+  if (by_time) in.frames = associate_by_time(gt.times, gt_file, result.times, result_file, max_stamp_gap_s);
+  else in.frames = read_frame_indices(frames_file);
   if (in.frames.size() != in.result.size())
     throw Error(frames_file + ": " + std::to_string(in.frames.size()) + " frame indices for " +
                 std::to_string(in.result.size()) + " poses in " + result_file);
@@ -37,8 +76,8 @@ EvaluationInput load_evaluation_input(const std::string& gt_file, const std::str
     in.delta = int(in.frames[1] - in.frames[0]);
     for (std::size_t k = 2; k < in.frames.size(); ++k)
       if (int(in.frames[k] - in.frames[k - 1]) != in.delta)
-        throw Error(frames_file + ": frame step changes at line " + std::to_string(k + 1) +
-                    " (a frame-skip result has a constant step)");
+        throw Error((by_time ? result_file + ": ground-truth" : frames_file + ":") + " frame step changes at line " +
+                    std::to_string(k + 1) + " (a frame-skip result has a constant step)");
   }
   return in;
 }

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "data/kitti_io.hpp"
 #include "evaluation/kitti_metric.hpp"
 #include "evaluation/trajectory_metrics.hpp"
 
@@ -17,10 +18,15 @@ struct EvaluationInput {
   int delta = 1;              // frame step of the result (1 without frame skipping)
 };
 
-// Loads the files. With a frames file the ground truth is taken at those frames; the frame step must be
-// constant (sp_odom --skip D). Throws sp::Error naming the file on any mismatch.
+// Loads the files, each in the KITTI devkit's or TUM's format (data/kitti_io.hpp; the ground truth's
+// detected, the result's `result_format` or detected when absent). With a frames file the ground truth is
+// taken at those frames; the frame step must be constant (sp_odom --skip D). Without one, a TUM result
+// against TUM ground truth is associated by time stamp (each within max_stamp_gap_s of a ground-truth
+// stamp, as evo associates), and otherwise line by line. Throws sp::Error naming the file on any mismatch.
 EvaluationInput load_evaluation_input(const std::string& gt_file, const std::string& result_file,
-                                      const std::string& frames_file = "");
+                                      const std::string& frames_file = "",
+                                      std::optional<PoseFormat> result_format = std::nullopt,
+                                      double max_stamp_gap_s = 0.01);
 
 struct Evaluation {
   std::vector<SegmentError> segments;

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "common/config.hpp"
+#include "evaluation/map_plot.hpp"
 
 namespace sp {
 namespace {
@@ -145,12 +146,19 @@ std::string error_vs_speed_svg(const std::vector<ErrorCurvePoint>& curve, bool r
 
 void write_evaluation_plots(const std::string& dir, const std::string& title, const std::vector<Pose>& gt,
                             const std::vector<Pose>& result, const std::vector<SegmentError>& errors,
-                            const KittiMetricConfig& config) {
+                            const KittiMetricConfig& config, const PointCloud* map) {
   std::filesystem::create_directories(dir);
   const auto d = std::filesystem::path(dir);
-  write_text_file((d / "trajectory.svg").string(),
-                  trajectory_svg(title, {trajectory_series("Ground Truth", "#d62728", gt),
-                                         trajectory_series("Estimate", "#1f77b4", result)}));
+  const std::vector<PlotSeries> paths = {trajectory_series("Ground Truth", "#d62728", gt),
+                                         trajectory_series("Estimate", "#1f77b4", result)};
+  write_text_file((d / "trajectory.svg").string(), trajectory_svg(title, paths));
+  std::string map_html;
+  if (map != nullptr) {
+    const MapRaster raster = rasterize_map(*map, paths);
+    write_png((d / "map.png").string(), raster);
+    write_text_file((d / "map.svg").string(), map_svg("map.png", raster, paths));
+    map_html = "<br><img src=\"map.svg\">";
+  }
   const auto by_len = errors_by_length(errors, config);
   const auto by_speed = errors_by_speed(errors);
   write_text_file((d / "tl.svg").string(), error_vs_length_svg(by_len, false));
@@ -161,7 +169,7 @@ void write_evaluation_plots(const std::string& dir, const std::string& title, co
                   "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>" + escape(title) +
                       "</title></head><body style=\"font-family:sans-serif\"><h1>" + escape(title) +
                       "</h1><img src=\"trajectory.svg\"><br><img src=\"tl.svg\"><img src=\"rl.svg\"><br>"
-                      "<img src=\"ts.svg\"><img src=\"rs.svg\"></body></html>\n");
+                      "<img src=\"ts.svg\"><img src=\"rs.svg\">" + map_html + "</body></html>\n");
 }
 
 }  // namespace sp

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "common/point_cloud.hpp"
 #include "common/pose.hpp"
 #include "evaluation/kitti_metric.hpp"
 
@@ -29,10 +30,11 @@ std::string trajectory_svg(const std::string& title, const std::vector<PlotSerie
 std::string error_vs_length_svg(const std::vector<ErrorCurvePoint>& curve, bool rotation);
 std::string error_vs_speed_svg(const std::vector<ErrorCurvePoint>& curve, bool rotation);
 
-// Writes DIR/trajectory.svg, DIR/tl.svg, DIR/rl.svg, DIR/ts.svg, DIR/rs.svg and DIR/index.html.
+// Writes DIR/trajectory.svg, DIR/tl.svg, DIR/rl.svg, DIR/ts.svg, DIR/rs.svg and DIR/index.html; with a
+// map (sp_odom --save-map, in the poses' frame) also DIR/map.png and DIR/map.svg (evaluation/map_plot.hpp).
 void write_evaluation_plots(const std::string& dir, const std::string& title, const std::vector<Pose>& gt,
                             const std::vector<Pose>& result, const std::vector<SegmentError>& errors,
-                            const KittiMetricConfig& config = {});
+                            const KittiMetricConfig& config = {}, const PointCloud* map = nullptr);
 
 // Colour palette for several estimates.
 const char* series_color(std::size_t i);

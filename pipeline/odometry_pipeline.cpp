@@ -30,6 +30,8 @@ OdometryPipeline::OdometryPipeline(const PipelineConfig& cfg, FrontEndSetup setu
 
 OdometryPipeline::~OdometryPipeline() = default;
 
+void OdometryPipeline::keep_map(double leaf) { kept_map_.emplace(leaf); }
+
 void OdometryPipeline::warn(const std::string& message) {
   ++warnings_;
   log_warn("frame " + std::to_string(frames_) + ": " + message);
@@ -211,6 +213,10 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
       warn("poor fit to the map: " + std::to_string(int(100 * m.fit_fraction)) + " % of the feature points matched");
     }
     ++mapped_frames_;
+    if (kept_map_) {
+      kept_map_->insert(features.less_sharp, r.T_w_curr);
+      kept_map_->insert(features.less_flat, r.T_w_curr);
+    }
   }
   if (frames_ > 0) motion_.observe(T_w_last_, r.T_w_curr);
   r.map_points = mapping_.map().points();

@@ -11,6 +11,7 @@
 #include "common/pose.hpp"
 #include "common/timing.hpp"
 #include "mapping/laser_mapping.hpp"
+#include "mapping/point_map.hpp"
 #include "odometry/front_end.hpp"
 #include "pipeline/front_end_factory.hpp"
 #include "pipeline/gating.hpp"
@@ -85,6 +86,12 @@ class OdometryPipeline {
   const PipelineTimings& timings() const { return timings_; }
   const FrontEnd& front_end() const { return *front_end_; }
   const LaserMapping& mapping() const { return mapping_; }
+  // From now on every processed scan's mapped points (its edge and plane features at its refined pose)
+  // are also kept in a map of the whole run, one point a `leaf` voxel (sp_odom --save-map). Throws
+  // sp::Error for leaf <= 0.
+  void keep_map(double leaf);
+  // That map (world frame of T_w_curr), or nullptr without keep_map.
+  const PointMap* kept_map() const { return kept_map_ ? &*kept_map_ : nullptr; }
 
  private:
   // A scan's identity, checked when it was worked ahead: its size and first and last points.
@@ -125,6 +132,7 @@ class OdometryPipeline {
   // featureless one), and the gate waits for the front-end's next accepted pose.
   bool motion_trusted_ = false;
   std::size_t mapped_frames_ = 0;  // scans added to the map
+  std::optional<PointMap> kept_map_;  // keep_map()
   std::optional<ScanWork> ahead_;  // the next scan's work, done beside this one's mapping
   std::unique_ptr<Worker> worker_;  // the thread that does it (started with the first scan worked ahead)
   PipelineTimings timings_;

@@ -50,7 +50,7 @@ RunWriter::RunWriter(const std::string& dir, const RunInfo& info, const std::str
       frames_path_((dir_ / (info.sequence + "_frames.txt")).string()),
       diagnostics_path_((dir_ / (info.sequence + "_diagnostics.tsv")).string()),
       summary_path_((dir_ / (info.sequence + "_summary.json")).string()),
-      poses_((dir_ / (info.sequence + ".txt")).string()) {
+      poses_((dir_ / (info.sequence + ".txt")).string(), info.format) {
   write_text_file(config_path_, config_yaml);
   open_or_throw(frames_, frames_path_);
   open_or_throw(diagnostics_, diagnostics_path_);
@@ -58,12 +58,13 @@ RunWriter::RunWriter(const std::string& dir, const RunInfo& info, const std::str
                   "\tfit_fraction\tsecond_guess\tmap_points\tms_features\tms_front_end\tms_mapping\n";
 }
 
-void RunWriter::write_frame(std::size_t frame, const Pose& T_out, const FrameResult& r, const BinReadStats& read) {
+void RunWriter::write_frame(std::size_t frame, double time, const Pose& T_out, const FrameResult& r,
+                            const BinReadStats& read) {
   // Reported in the summary: hostile input must not pass silently.
   dropped_points_ += read.dropped_non_finite;
   degenerate_frames_ += r.degenerate ? 1 : 0;
   map_points_max_ = std::max(map_points_max_, r.map_points);
-  poses_.write(T_out);
+  poses_.write(T_out, time);
   frames_ << frame << '\n' << std::flush;
   char line[256];
   std::snprintf(line, sizeof line, "%zu\t%d\t%s\t%d\t%d\t%d\t%.4f\t%.3f\t%s\t%zu\t%.2f\t%.2f\t%.2f\n", frame,
@@ -77,6 +78,7 @@ void RunWriter::write_summary(const OdometryPipeline& pipeline, double wall_s) {
   const PipelineTimings& t = pipeline.timings();
   const nlohmann::json summary = {
       {"sequence", info_.sequence}, {"frontend", info_.frontend}, {"skip", info_.skip},
+      {"pose_format", to_string(info_.format)},
       {"frames", pipeline.frames()}, {"warnings", pipeline.warnings()}, {"fallbacks", pipeline.fallbacks()},
       {"ambiguous_placed_frames", pipeline.ambiguous_placed()},
       {"degenerate_frames", degenerate_frames_}, {"dropped_non_finite_points", dropped_points_},

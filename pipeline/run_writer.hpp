@@ -1,6 +1,6 @@
 #pragma once
 // Everything sp_odom writes for a run, as it is produced (a long run never loses finished work):
-//   DIR/NN.txt              poses, KITTI devkit format, one line per processed frame, flushed per line
+//   DIR/NN.txt              poses, KITTI devkit format (or TUM's), one line per processed frame, flushed per line
 //   DIR/NN_frames.txt       the original frame index of each pose line, flushed per line
 //   DIR/NN_config.yaml      the effective config, written first
 //   DIR/NN_diagnostics.tsv  a line a frame, flushed: front-end status, scan-to-map quality, map size, stage times
@@ -20,6 +20,7 @@ struct RunInfo {
   std::string sequence;  // NN: the files' stem
   std::string frontend;
   std::size_t skip = 1;
+  PoseFormat format = PoseFormat::kitti;  // of NN.txt (sp_odom --format)
 };
 
 class RunWriter {
@@ -28,8 +29,9 @@ class RunWriter {
   // cannot be written.
   RunWriter(const std::string& dir, const RunInfo& info, const std::string& config_yaml);
 
-  // One processed frame: its pose in the output frame (camera or LiDAR), its result and what reading dropped.
-  void write_frame(std::size_t frame, const Pose& T_out, const FrameResult& r, const BinReadStats& read);
+  // One processed frame: its pose in the output frame (camera or LiDAR), its time stamp (s; written by the
+  // TUM format), its result and what reading dropped.
+  void write_frame(std::size_t frame, double time, const Pose& T_out, const FrameResult& r, const BinReadStats& read);
   // The end of the run: NN_summary.json from the pipeline's counters and timings.
   void write_summary(const OdometryPipeline& pipeline, double wall_s);
 

@@ -7,7 +7,7 @@ PACKAGES=(
   build-essential cmake pkg-config python3
   libeigen3-dev libceres-dev libpcl-dev libnanoflann-dev libembree-dev libtbb-dev
   libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev
-  nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
+  nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libpng-dev
 )
 # The training stack runs under Debian's /usr/bin/python3.
 PYTHON_PACKAGES=(python3-torch python3-numpy python3-pytest pybind11-dev python3-dev)

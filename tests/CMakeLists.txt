@@ -49,6 +49,11 @@ sp_test(test_loam_cli sp_simulator)
 target_compile_definitions(test_loam_cli PRIVATE SP_ODOM_BIN="$<TARGET_FILE:sp_odom>")
 add_dependencies(test_loam_cli sp_odom)
 
+# The map, the scans and TUM poses through sp_odom; point-cloud files (data/cloud_file.hpp).
+sp_test(test_map_output sp_cloud_file sp_mapping sp_simulator)
+target_compile_definitions(test_map_output PRIVATE SP_ODOM_BIN="$<TARGET_FILE:sp_odom>" SP_EVAL_BIN="$<TARGET_FILE:sp_eval>")
+add_dependencies(test_map_output sp_odom sp_eval)
+
 # Evaluation (evaluation/, sp_eval).
 sp_test(test_eval sp_evaluation nlohmann_json::nlohmann_json)
 target_compile_definitions(test_eval PRIVATE SP_EVAL_BIN="$<TARGET_FILE:sp_eval>")
@@ -76,3 +81,11 @@ target_compile_definitions(test_reliability PRIVATE SP_ODOM_BIN="$<TARGET_FILE:s
 add_dependencies(test_reliability sp_odom)
 # What the fuzzers (tests/fuzz/) found, as regression tests.
 sp_test(test_fuzz_regressions sp_matcher sp_odometry)
+
+# Install and embedding (issue: the installable library): cmake --install into a temporary prefix, the
+# example built against it with find_package and with pkg-config, its poses against sp_odom's, the Python
+# module imported from the prefix. Needs the whole build (cmake --install installs every built target).
+add_test(NAME install_and_embed
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_install.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 $<TARGET_FILE:sp_simulate> $<TARGET_FILE:sp_odom>)
+set_tests_properties(install_and_embed PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1")

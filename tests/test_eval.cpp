@@ -112,6 +112,46 @@ TEST(TrajectoryMetrics, AteAlignsAndRpeMeasuresSteps) {
   EXPECT_NEAR(error_stats({3, 4}).rmse, std::sqrt(12.5), 1e-12);
 }
 
+// TUM results (sp_odom --format tum) evaluate as their KITTI twins: line by line (or by --frames) against
+// KITTI ground truth, by time stamp against TUM ground truth (a subset of the stamps is a frame-skip run).
+TEST(Evaluate, TumResultsMatchTheirKittiTwins) {
+  const auto dir = temp_dir("tum");
+  const auto gt = straight(900);
+  const auto res = straight(900, 1.01);  // 1 % too long a step: t_rel 1 %
+  write_poses((dir / "gt.txt").string(), gt);
+  write_poses((dir / "res.txt").string(), res);
+  {
+    PoseFileWriter tum((dir / "res.tum").string(), PoseFormat::tum), tum_gt((dir / "gt.tum").string(), PoseFormat::tum),
+        tum_skip((dir / "skip.tum").string(), PoseFormat::tum);
+    for (std::size_t i = 0; i < gt.size(); ++i) {
+      const double t = 0.1036 * double(i);  // KITTI's stamps are not exactly 0.1 s apart
+      tum.write(res[i], t);
+      tum_gt.write(gt[i], t);
+      if (i % 3 == 0) tum_skip.write(res[i], t + 0.002);  // within the association's 10 ms
+    }
+  }
+  const Evaluation kitti = evaluate(load_evaluation_input((dir / "gt.txt").string(), (dir / "res.txt").string()));
+  EXPECT_NEAR(kitti.kitti.t_rel, 1.0, 0.01);
+  const Evaluation tum = evaluate(load_evaluation_input((dir / "gt.txt").string(), (dir / "res.tum").string()));
+  EXPECT_NEAR(tum.kitti.t_rel, kitti.kitti.t_rel, 1e-6);
+  const Evaluation stamped = evaluate(load_evaluation_input((dir / "gt.tum").string(), (dir / "res.tum").string()));
+  EXPECT_NEAR(stamped.kitti.t_rel, kitti.kitti.t_rel, 1e-6);
+  const EvaluationInput skip = load_evaluation_input((dir / "gt.tum").string(), (dir / "skip.tum").string());
+  EXPECT_EQ(skip.delta, 3);
+  ASSERT_EQ(skip.frames.size(), 300u);
+  EXPECT_EQ(skip.frames[7], 21u);
+  EXPECT_NEAR(evaluate(skip).kitti.t_rel, 1.0, 0.02);
+  // A forced format that the file is not, and a stamp without a ground-truth counterpart, name the file.
+  EXPECT_THROW(load_evaluation_input((dir / "gt.txt").string(), (dir / "res.txt").string(), "", PoseFormat::tum), Error);
+  test::write_file(dir / "late.tum", "0 0 0 0 0 0 0 1\n500 0 0 1 0 0 0 1\n");
+  try {
+    load_evaluation_input((dir / "gt.tum").string(), (dir / "late.tum").string());
+    FAIL() << "a stamp beyond the ground truth must be an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("late.tum: pose 2 at t = 500"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Evaluate, FrameSkipResultsUseTheGroundTruthOfTheirFrames) {
   const auto dir = temp_dir("skip");
   const auto gt = straight(900);

@@ -134,6 +134,42 @@ TEST(KittiIo, PosesRoundTripAndErrors) {
   expect_error([&] { read_poses((dir / "nan.txt").string()); }, {"nan.txt:1"});
 }
 
+TEST(KittiIo, TumPosesRoundTripDetectionAndErrors) {
+  const auto dir = temp_dir("tum");
+  PoseFileWriter w((dir / "p.tum").string(), PoseFormat::tum);
+  std::vector<Pose> poses;
+  for (int i = 0; i < 4; ++i) {
+    Pose T = Pose::Identity();
+    T.linear() = (Eigen::AngleAxisd(0.7 * i, Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(-0.05 * i, Eigen::Vector3d::UnitX())).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(0.5 * i, -0.01 * i, 12.0 * i);
+    poses.push_back(T);
+    w.write(T, 0.1036 * i);
+  }
+  // A TUM file may begin with a comment (evo writes none, other tools a header).
+  write_file(dir / "h.tum", "# timestamp tx ty tz qx qy qz qw\n1.5 1 2 3 0 0 0 1\n");
+  EXPECT_EQ(detect_pose_format((dir / "p.tum").string()), PoseFormat::tum);
+  EXPECT_EQ(detect_pose_format((dir / "h.tum").string()), PoseFormat::tum);
+  write_poses((dir / "p.txt").string(), poses);
+  EXPECT_EQ(detect_pose_format((dir / "p.txt").string()), PoseFormat::kitti);
+  const StampedPoses r = read_tum_poses((dir / "p.tum").string());
+  ASSERT_EQ(r.poses.size(), poses.size());
+  for (std::size_t i = 0; i < r.poses.size(); ++i) {
+    EXPECT_TRUE(r.poses[i].isApprox(poses[i], 1e-8)) << i;
+    EXPECT_NEAR(r.times[i], 0.1036 * double(i), 1e-9);
+  }
+  EXPECT_EQ(pose_format_from_name("tum"), PoseFormat::tum);
+  expect_error([&] { pose_format_from_name("euroc"); }, {"euroc", "kitti or tum"});
+  write_file(dir / "seven.txt", "0 1 2 3 0 0 1\n");
+  expect_error([&] { detect_pose_format((dir / "seven.txt").string()); }, {"seven.txt:1", "7 columns"});
+  write_file(dir / "empty.txt", "# only a comment\n");
+  expect_error([&] { detect_pose_format((dir / "empty.txt").string()); }, {"empty.txt", "no pose"});
+  write_file(dir / "norm.tum", "0 0 0 0 0 0 0 1\n0.1 0 0 0 0 0 0.5 0.5\n");
+  expect_error([&] { read_tum_poses((dir / "norm.tum").string()); }, {"norm.tum:2", "quaternion"});
+  write_file(dir / "nan.tum", "0 0 nan 0 0 0 0 1\n");
+  expect_error([&] { read_tum_poses((dir / "nan.tum").string()); }, {"nan.tum:1", "8 finite"});
+}
+
 TEST(KittiIo, TimesRoundTripAndErrors) {
   const auto dir = temp_dir("times");
   write_times((dir / "t.txt").string(), {0.0, 0.103, 0.207});

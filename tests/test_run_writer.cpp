@@ -39,8 +39,8 @@ TEST(RunWriter, FramesAreOnDiskAsTheyAreWritten) {
   read.dropped_non_finite = 2;
   sp::Pose T = sp::Pose::Identity();
   T.translation() = Eigen::Vector3d(1.5, -2, 0.25);
-  out.write_frame(0, sp::Pose::Identity(), r, read);
-  out.write_frame(3, T, r, read);
+  out.write_frame(0, 0.0, sp::Pose::Identity(), r, read);
+  out.write_frame(3, 0.3, T, r, read);
   // Read while the writer is open: nothing waits for the end of the run.
   const std::vector<sp::Pose> poses = sp::read_poses((dir / "42.txt").string());
   ASSERT_EQ(poses.size(), 2u);
@@ -78,4 +78,22 @@ TEST(RunWriter, AnUnwritableDirectoryIsAnErrorNamingIt) {
     EXPECT_NE(std::string(e.what()).find("sp_test_run_writer_file"), std::string::npos) << e.what();
   }
   std::filesystem::remove(file);
+}
+
+TEST(RunWriter, TumPosesCarryTheFramesTimeStamps) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "sp_test_run_writer_tum";
+  std::filesystem::remove_all(dir);
+  sp::RunWriter out(dir.string(), {"07", "cv", 5, sp::PoseFormat::tum}, "");
+  sp::Pose T = sp::Pose::Identity();
+  T.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(0.5, 0.25, 7.0);
+  out.write_frame(0, 0.0, sp::Pose::Identity(), sp::FrameResult{}, sp::BinReadStats{});
+  out.write_frame(5, 0.518, T, sp::FrameResult{}, sp::BinReadStats{});
+  const std::string poses = (dir / "07.txt").string();
+  EXPECT_EQ(sp::detect_pose_format(poses), sp::PoseFormat::tum);
+  const sp::StampedPoses read = sp::read_tum_poses(poses);
+  ASSERT_EQ(read.poses.size(), 2u);
+  EXPECT_DOUBLE_EQ(read.times[1], 0.518);
+  EXPECT_NEAR((read.poses[1].matrix() - T.matrix()).cwiseAbs().maxCoeff(), 0.0, 1e-8);
+  std::filesystem::remove_all(dir);
 }
