@@ -52,12 +52,17 @@ if(SP_BUILD_FUZZERS)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Every module is one static library; includes are rooted at the repository.
+# Every module is one static library; includes are rooted at the repository, and at
+# <prefix>/include/stickypillars once installed (the same "pipeline/odometry_pipeline.hpp" paths).
+include(GNUInstallDirs)
 function(sp_module name)
   cmake_parse_arguments(M "" "" "SOURCES;DEPS" ${ARGN})
   add_library(${name} STATIC ${M_SOURCES})
-  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
-  target_link_libraries(${name} PUBLIC ${M_DEPS} PRIVATE sp_warnings)
+  target_compile_features(${name} PUBLIC cxx_std_20)  # the headers' standard, for programs built on them
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/stickypillars>)
+  # The warnings are our build's business: an installed static library must not ask for sp_warnings.
+  target_link_libraries(${name} PUBLIC ${M_DEPS} PRIVATE $<BUILD_INTERFACE:sp_warnings>)
 endfunction()
 
 add_subdirectory(common)
@@ -69,10 +74,48 @@ add_subdirectory(mapping)
 add_subdirectory(pipeline)
 add_subdirectory(evaluation)
 add_subdirectory(apps)
-option(SP_BUILD_PYTHON "Build the Python training module (needs pybind11-dev, python3-dev)" ON)
+option(SP_BUILD_PYTHON "Build the Python modules: training's _spcore, the stickypillars API (needs pybind11-dev, python3-dev)" ON)
 if(SP_BUILD_PYTHON)
   add_subdirectory(training)
+  add_subdirectory(python)
 endif()
+
+# The installable odometry library (docs/embedding.md): cmake --install puts the odometry path's static
+# libraries, their headers under include/stickypillars, the shipped weights, the CMake package
+# StickyPillarsOdometry (targets sp::common ... sp::pipeline) and stickypillars-odometry.pc under the prefix.
+# The simulator, the evaluation and the registration benchmarks stay out: they pull Embree and PCL, and an
+# embedding program needs none of them.
+include(CMakePackageConfigHelpers)
+set(SP_EXPORTED_MODULES common data matcher odometry mapping pipeline)
+foreach(module IN LISTS SP_EXPORTED_MODULES)
+  add_library(sp::${module} ALIAS sp_${module})  # the installed names in the tree too
+  set_target_properties(sp_${module} PROPERTIES EXPORT_NAME ${module})
+  install(TARGETS sp_${module} EXPORT StickyPillarsOdometryTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+endforeach()
+# Not matcher/analysis nor data/cloud_file.hpp: their libraries (sp_matcher_analysis, sp_cloud_file: PCL)
+# are not exported.
+install(DIRECTORY ${SP_EXPORTED_MODULES} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/stickypillars
+        FILES_MATCHING PATTERN "*.hpp" PATTERN analysis EXCLUDE PATTERN cloud_file.hpp EXCLUDE)
+# sp_odom's config layout (header only), for a program that reads sp_odom's YAML files.
+install(FILES apps/odom_config.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/stickypillars/apps)
+set(SP_INSTALL_WEIGHTS_DIR ${CMAKE_INSTALL_DATADIR}/stickypillars)
+install(FILES models/stickypillars.safetensors DESTINATION ${SP_INSTALL_WEIGHTS_DIR})
+set(SP_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/StickyPillarsOdometry)
+install(EXPORT StickyPillarsOdometryTargets NAMESPACE sp:: DESTINATION ${SP_INSTALL_CMAKEDIR})
+configure_package_config_file(cmake/StickyPillarsOdometryConfig.cmake.in
+                              ${PROJECT_BINARY_DIR}/StickyPillarsOdometryConfig.cmake
+                              INSTALL_DESTINATION ${SP_INSTALL_CMAKEDIR} PATH_VARS SP_INSTALL_WEIGHTS_DIR)
+# 0.x: a minor release may change the interface.
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/StickyPillarsOdometryConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/StickyPillarsOdometryConfig.cmake
+              ${PROJECT_BINARY_DIR}/StickyPillarsOdometryConfigVersion.cmake DESTINATION ${SP_INSTALL_CMAKEDIR})
+# The .pc file finds the prefix from its own place (${pcfiledir}), so that an install moved elsewhere, or
+# installed with cmake --install --prefix, still points at its own headers and libraries.
+file(RELATIVE_PATH SP_PC_TO_PREFIX /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
+string(REGEX REPLACE "/$" "" SP_PC_TO_PREFIX "${SP_PC_TO_PREFIX}")
+configure_file(cmake/stickypillars-odometry.pc.in ${PROJECT_BINARY_DIR}/stickypillars-odometry.pc @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/stickypillars-odometry.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 if(SP_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -5,6 +5,9 @@ sp_module(sp_matcher
 target_link_libraries(sp_matcher PRIVATE nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 # The shipped weights: used without flags when the file exists.
 target_compile_definitions(sp_matcher PRIVATE SP_DEFAULT_WEIGHTS="${PROJECT_SOURCE_DIR}/models/stickypillars.safetensors")
+# Where cmake --install puts them (the top-level install rules), tried after the source tree's file.
+target_compile_definitions(sp_matcher PRIVATE
+                           SP_INSTALLED_WEIGHTS="${CMAKE_INSTALL_FULL_DATADIR}/stickypillars/stickypillars.safetensors")
 # The matcher's parallelism is explicit (the two scans, the two graphs: MatcherConfig::threads); Eigen's own
 # OpenMP GEMM threading would ignore that setting.
 target_compile_definitions(sp_matcher PRIVATE EIGEN_DONT_PARALLELIZE)

@@ -1,5 +1,6 @@
 #include "matcher/stickypillars.hpp"
 
+#include <cstdlib>
 #include <filesystem>
 #include <utility>
 
@@ -195,8 +196,17 @@ void validate_pose_config(const PoseConfig& cfg) {
 }
 
 std::string default_weights_path() {
+  // $SP_WEIGHTS first, as is: a file the user named, so that a missing one fails where it is read, naming
+  // it, instead of another file standing in (it also serves an install moved away from its prefix).
+  if (const char* env = std::getenv("SP_WEIGHTS"); env != nullptr && *env != '\0') return env;
+  // Then the source tree's file, so that the build tree keeps using the weights beside its code; then the
+  // copy cmake --install put under the configured prefix (the static library is the same object in both
+  // places, so it cannot tell which one it is linked from).
 #ifdef SP_DEFAULT_WEIGHTS
   if (std::filesystem::exists(SP_DEFAULT_WEIGHTS)) return SP_DEFAULT_WEIGHTS;
+#endif
+#ifdef SP_INSTALLED_WEIGHTS
+  if (std::filesystem::exists(SP_INSTALLED_WEIGHTS)) return SP_INSTALLED_WEIGHTS;
 #endif
   return {};
 }
@@ -206,7 +216,7 @@ std::string weights_or_default(const std::string& path, const std::string& confi
   const std::string shipped = default_weights_path();
   if (shipped.empty())
     throw Error("no StickyPillars weights given (" + config_key +
-                ") and the shipped models/stickypillars.safetensors is missing");
+                ", or $SP_WEIGHTS) and the shipped models/stickypillars.safetensors is missing");
   return shipped;
 }
 

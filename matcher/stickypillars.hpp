@@ -95,7 +95,9 @@ RobustPose pose_from_assignment(const Eigen::Matrix3Xf& kp_a, const Eigen::Matri
 // sp::Error naming the value when pose.estimator is none of the three.
 void validate_pose_config(const PoseConfig& cfg);
 
-// models/stickypillars.safetensors of the source tree when it exists (the shipped weights), else "".
+// $SP_WEIGHTS when set (returned as is), else the source tree's models/stickypillars.safetensors when it
+// exists (the shipped weights), else the installed <prefix>/share/stickypillars/stickypillars.safetensors when
+// it exists, else "".
 std::string default_weights_path();
 // `path` when given, else the shipped weights; sp::Error naming `config_key` (where a user sets a file) when
 // neither exists, so that no caller falls back to a random model.
