@@ -76,8 +76,20 @@ add_subdirectory(evaluation)
 add_subdirectory(apps)
 option(SP_BUILD_PYTHON "Build the Python modules: training's _spcore, the stickypillars API (needs pybind11-dev, python3-dev)" ON)
 if(SP_BUILD_PYTHON)
-  add_subdirectory(training)
-  add_subdirectory(python)
+  # Both modules are built for Debian's /usr/bin/python3 (where python3-torch and numpy live), when
+  # pybind11 and python3-dev exist.
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG QUIET)
+  if(pybind11_FOUND)
+    add_subdirectory(training)
+    add_subdirectory(python)
+  else()
+    message(STATUS "pybind11 not found: the Python modules (_spcore, stickypillars) are not built "
+                   "(scripts/setup.sh --with-python)")
+  endif()
 endif()
 
 # The installable odometry library (docs/embedding.md): cmake --install puts the odometry path's static

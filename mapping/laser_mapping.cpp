@@ -153,8 +153,10 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   return process(features, T_wodom_curr, g);
 }
 
-MappingResult LaserMapping::decide(const PointCloud& corners, const PointCloud& surfs,
-                                   const std::vector<Pose>& guesses, bool matchable, bool wide) const {
+MappingResult LaserMapping::decide(const ScanPoints& scan, const std::vector<Pose>& guesses, bool matchable,
+                                   bool wide) const {
+  const PointCloud& corners = scan.corners;
+  const PointCloud& surfs = scan.surfs;
   const int n = int(guesses.size());
   if (n > 1 && matchable && !wide && cfg_.preselect_guesses) {
     // Each guess associated and scored where it starts (side by side); the best alone is refined.
@@ -167,7 +169,7 @@ MappingResult LaserMapping::decide(const PointCloud& corners, const PointCloud& 
       cost[std::size_t(k)] = truncated_cost(found[std::size_t(k)], guesses[std::size_t(k)], points);
     }
     const int best = int(std::min_element(cost.begin(), cost.end()) - cost.begin());  // ties: the earlier
-    MappingResult r = refine(corners, surfs, guesses[std::size_t(best)], matchable, wide, &found[std::size_t(best)]);
+    MappingResult r = refine(scan, guesses[std::size_t(best)], matchable, wide, &found[std::size_t(best)]);
     r.hypothesis = best;
     r.second_guess_kept = best > 0;
     return r;
@@ -175,7 +177,7 @@ MappingResult LaserMapping::decide(const PointCloud& corners, const PointCloud& 
   std::vector<MappingResult> refined(guesses.size());
 #pragma omp parallel for num_threads(cfg_.threads) schedule(static, 1) if (n > 1 && cfg_.threads > 1)
   for (int k = 0; k < n; ++k)
-    refined[std::size_t(k)] = refine(corners, surfs, guesses[std::size_t(k)], matchable, wide);
+    refined[std::size_t(k)] = refine(scan, guesses[std::size_t(k)], matchable, wide);
   MappingResult r = refined[0];
   for (int k = 1; k < n; ++k)
     if (refined[std::size_t(k)].score < r.score) {
@@ -193,8 +195,17 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   const std::array<std::size_t, 2> neighbourhood = map_.select(T_w_guess.translation());
   map_edges_ = neighbourhood[0];
   map_planes_ = neighbourhood[1];
-  const PointCloud corners = voxel_downsample(features.less_sharp, cfg_.line_leaf);
-  const PointCloud surfs = voxel_downsample(features.less_flat, cfg_.plane_leaf);
+  ScanPoints scan;
+  scan.corners = voxel_downsample(features.less_sharp, cfg_.line_leaf);
+  scan.surfs = voxel_downsample(features.less_flat, cfg_.plane_leaf);
+  // The coarse rounds' planes, only where they run (the wider basin, a rescue) and differ from the fine ones.
+  const auto with_coarse_planes = [&] {
+    if (cfg_.basin_plane_leaf > cfg_.plane_leaf && cfg_.basin_rounds > 0 && scan.coarse_surfs.empty())
+      scan.coarse_surfs = voxel_downsample(features.less_flat, cfg_.basin_plane_leaf);
+  };
+  if (g.wide) with_coarse_planes();
+  const PointCloud& corners = scan.corners;
+  const PointCloud& surfs = scan.surfs;
   const bool matchable = map_edges_ > std::size_t(cfg_.min_map_edges) && map_planes_ > std::size_t(cfg_.min_map_planes);
   const double ms_gather = stage.elapsed_ms();
   stage.reset();
@@ -202,10 +213,11 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   // refined and the refinement with the lower truncated cost is kept.
   std::vector<Pose> guesses{T_w_guess};
   if (matchable) guesses.insert(guesses.end(), g.others.begin(), g.others.end());
-  MappingResult r = decide(corners, surfs, guesses, matchable, g.wide);
+  MappingResult r = decide(scan, guesses, matchable, g.wide);
   if (matchable && r.poor_fit && !g.wide && !g.rescue.empty()) {
     guesses.insert(guesses.end(), g.rescue.begin(), g.rescue.end());
-    const MappingResult widened = decide(corners, surfs, guesses, matchable, true);
+    with_coarse_planes();
+    const MappingResult widened = decide(scan, guesses, matchable, true);
     if (widened.score < r.score) r = widened;
     r.rescued = true;
   }
@@ -230,8 +242,10 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
 
 // A-LOAM's rounds of association + Ceres solve from T_w_guess against the gathered neighbourhood; changes
 // nothing but the result.
-MappingResult LaserMapping::refine(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_guess,
-                                   bool matchable, bool wide, const Associations* first) const {
+MappingResult LaserMapping::refine(const ScanPoints& scan, const Pose& T_w_guess, bool matchable, bool wide,
+                                   const Associations* first) const {
+  const PointCloud& corners = scan.corners;
+  const PointCloud& surfs = scan.surfs;
   MappingResult r;
   r.T_w_curr = T_w_guess;
   r.map_edges = map_edges_;
@@ -254,11 +268,19 @@ MappingResult LaserMapping::refine(const PointCloud& corners, const PointCloud& 
     SolverConfig solver = cfg_.solver;
     if (round < coarse) solver.huber_delta = cfg_.basin_huber_delta;
     PoseProblem problem(q_w_curr, t_w_curr, solver);
-    found = round == coarse && first != nullptr ? *first : associate(corners, surfs, T_w_curr, max_dist_sq);
+    const PointCloud& round_surfs = round < coarse && !scan.coarse_surfs.empty() ? scan.coarse_surfs : surfs;
+    found = round == coarse && first != nullptr ? *first : associate(corners, round_surfs, T_w_curr, max_dist_sq);
     add_to(problem, found);
     r.edge_matches = int(found.lines.size());
     r.plane_matches = int(found.planes.size());
     problem.solve();
+    ++r.rounds;
+    const bool converged = cfg_.converged_translation > 0 &&
+        !pose_gap(T_w_curr, pose_from(q_w_curr, t_w_curr)).exceeds(cfg_.converged_translation, cfg_.converged_rotation_deg);
+    if (converged) {
+      if (round >= coarse) break;  // the fine rounds have converged
+      round = coarse - 1;          // the coarse ones: on to the fine rounds
+    }
   }
   r.T_w_curr = pose_from(q_w_curr, t_w_curr);
   r.matched = true;

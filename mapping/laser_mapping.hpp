@@ -26,6 +26,13 @@ struct MappingConfig {
   // scan for 4-7 % of the rate, where a finer plane_leaf costs about 40 % of it (more residuals).
   double map_plane_leaf = 0.0;
   int rounds = 2;           // association rounds, each followed by a Ceres solve
+  // Beyond A-LOAM: the rounds end early once one moved the pose less than both of these (converged: a
+  // round that moves it less re-associates nearly every point with the same neighbours, so the next solve
+  // repeats this one), and the wider basin's coarse rounds (basin_rounds) hand over to the fine ones.
+  // 1 mm and 0.01 deg (0.2 mm at the 1 m lever, 1.7 mm at 10 m) are a tenth of the 2 cm range noise
+  // averaged over a scan. 0: every round runs (A-LOAM). Evidence: docs/pipeline_robustness.md#rate.
+  double converged_translation = 0.001;  // m
+  double converged_rotation_deg = 0.01;
   int neighbours = 5;       // map points fitted a line or plane
   double max_neighbour_dist_sq = 1.0;  // m^2; the farthest of the neighbours must be closer
   double edge_eigen_ratio = 3.0;       // a line when the largest eigenvalue > ratio x the middle one
@@ -74,6 +81,10 @@ struct MappingConfig {
   // Measured on two simulated scans 3.6 m apart (tests/test_loam_mapping.cpp): from 2 m / 8 deg off, 3 rounds
   // from 4 m end 1.0 m off, 5 from 4 m 0.07 m, 6 from 5 m within 0.05 m / 0.1 deg.
   int basin_rounds = 6;
+  // m; the coarse rounds' planar points at this leaf (0: plane_leaf): they only bring the guess into the
+  // fine rounds' basin, for which the scan's shape at A-LOAM's 0.8 m serves, and each of their searches
+  // within metres costs the more the more points ask.
+  double basin_plane_leaf = 0.8;
   double basin_max_neighbour_dist_sq = 25.0;  // m^2: a 5 m radius first
   // The coarse rounds' Huber scale (m): A-LOAM's 0.1, not solver.huber_delta's 0.05. Their guess is metres
   // off and most residuals large; at 0.05 they pull with half the weight and the basin stops short (real
@@ -93,6 +104,8 @@ struct MappingConfig {
     v("plane_leaf", plane_leaf, {0, 10});
     v("map_plane_leaf", map_plane_leaf, {0, 10});
     v("rounds", rounds, {1, kMaxRounds});
+    v("converged_translation", converged_translation, {0, 10});
+    v("converged_rotation_deg", converged_rotation_deg, {0, 180});
     v("neighbours", neighbours, {3, kMaxNeighbours});
     v("max_neighbour_dist_sq", max_neighbour_dist_sq, {0, 1e6});
     v("edge_eigen_ratio", edge_eigen_ratio, {1, 1e6});
@@ -109,6 +122,7 @@ struct MappingConfig {
     v("threads", threads, {1, 2});
     v("preselect_guesses", preselect_guesses);
     v("basin_rounds", basin_rounds, {0, kMaxRounds});
+    v("basin_plane_leaf", basin_plane_leaf, {0, 10});
     v("basin_max_neighbour_dist_sq", basin_max_neighbour_dist_sq, {0, 1e6});
     v("basin_huber_delta", basin_huber_delta, {1e-6, 100});
     v.section("solver", solver);
@@ -153,6 +167,7 @@ struct MappingResult {
   int hypothesis = 0;              // index of the guess kept (0: the corrected odometry pose)
   bool widened = false;            // refined with the wider basin (MappingConfig::basin_rounds)
   bool rescued = false;            // refined again, widened, after a poor fit (MappingGuesses::rescue)
+  int rounds = 0;                  // association rounds the kept guess ran (MappingConfig::converged_*)
   NormalEquations normal_equations;  // of the last round
   // Where process() spent its time: selecting the neighbourhood (and downsampling the scan), refining the
   // guesses, adding the scan to the map and its search cells.
@@ -194,13 +209,16 @@ class LaserMapping {
   static void add_to(PoseProblem& problem, const Associations& found);
   // The truncated cost of associations at T_w_curr over `points` feature points (MappingResult::score).
   double truncated_cost(const Associations& found, const Pose& T_w_curr, std::size_t points) const;
+  // A scan's feature points as the rounds use them: the fine rounds' and the wider basin's coarse planes.
+  struct ScanPoints {
+    PointCloud corners, surfs, coarse_surfs;
+  };
   // `first`: the first fine round's associations at T_w_guess, when already found (preselection).
-  MappingResult refine(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_guess, bool matchable,
-                       bool wide, const Associations* first = nullptr) const;
+  MappingResult refine(const ScanPoints& scan, const Pose& T_w_guess, bool matchable, bool wide,
+                       const Associations* first = nullptr) const;
   // Refines every guess (in parallel) and returns the lowest score's, its index in MappingResult::hypothesis;
   // with preselect_guesses and no wider basin, scores each at its start and refines the best alone.
-  MappingResult decide(const PointCloud& corners, const PointCloud& surfs, const std::vector<Pose>& guesses,
-                       bool matchable, bool wide) const;
+  MappingResult decide(const ScanPoints& scan, const std::vector<Pose>& guesses, bool matchable, bool wide) const;
   void measure_observability(const NormalEquations& h, MappingResult& r) const;
 
   MappingConfig cfg_;

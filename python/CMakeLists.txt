@@ -1,15 +1,6 @@
 # The user-facing Python API (docs/embedding.md): the module stickypillars over the odometry pipeline and the
 # matcher, for numpy arrays. Separate from training's _spcore, which serves the training scripts. Built for
-# Debian's /usr/bin/python3 when pybind11 and python3-dev exist.
-if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
-  set(Python_EXECUTABLE /usr/bin/python3)
-endif()
-set(PYBIND11_FINDPYTHON ON)
-find_package(pybind11 CONFIG QUIET)
-if(NOT pybind11_FOUND)
-  message(STATUS "pybind11 not found: the Python API (stickypillars) is not built (scripts/setup.sh --with-python)")
-  return()
-endif()
+# Debian's /usr/bin/python3 when pybind11 and python3-dev exist (found at the top level).
 # The module is a shared object: the static libraries it links must be position independent.
 set_target_properties(sp_common sp_data sp_matcher sp_odometry sp_mapping sp_pipeline
                       PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -77,6 +77,52 @@ TEST(LoamMapping, ConvergesFromAPerturbedStart) {
   expect_refined(converging, features_b, truth * perturbation(0.4, 2.0), truth, 0.02, 0.05);
 }
 
+// The rounds end once one moved the pose less than 1 mm and 0.01 deg (MappingConfig::converged_*): from
+// 0.4 m / 2 deg off, 20 rounds allowed, the refinement stops early where running all 20 would end within
+// a millimetre of it.
+TEST(LoamMapping, RoundsStopOnceThePoseStopsMoving) {
+  const auto [features_a, features_b, truth] = street_pair();
+  const sp::Pose start = truth * perturbation(0.4, 2.0);
+  auto refined = [&](double converged_translation) {
+    sp::MappingConfig cfg;
+    cfg.rounds = 20;
+    cfg.converged_translation = converged_translation;
+    sp::LaserMapping mapping(cfg);
+    mapping.process(features_a, sp::Pose::Identity());
+    return mapping.process(features_b, start);
+  };
+  const sp::MappingResult stopped = refined(sp::MappingConfig{}.converged_translation), all = refined(0.0);
+  std::printf("rounds: %d converged, %d without the stop\n", stopped.rounds, all.rounds);
+  EXPECT_EQ(all.rounds, 20);
+  EXPECT_LT(stopped.rounds, 10);
+  const sp::PoseGap gap = sp::pose_gap(stopped.T_w_curr, all.T_w_curr);
+  EXPECT_LT(gap.metres, 0.001);
+  EXPECT_LT(gap.degrees, 0.01);
+  EXPECT_LT(sp::pose_gap(stopped.T_w_curr, truth).metres, 0.02);
+}
+
+// The wider basin's coarse rounds on the planes at A-LOAM's 0.8 m leaf (MappingConfig::basin_plane_leaf)
+// under a 0.3 m fine leaf: the guess 2 m / 8 deg off is recovered as with the fine planes throughout, with
+// fewer points searched within metres.
+TEST(LoamMapping, TheBasinsCoarsePlanesRecoverAsTheFineOnes) {
+  const auto [features_a, features_b, truth] = street_pair();
+  const sp::Pose wrong = truth * perturbation(2.0, 8.0);
+  sp::MappingGuesses wide;
+  wide.wide = true;
+  for (const double basin_leaf : {0.8, 0.0}) {
+    sp::MappingConfig cfg;
+    cfg.plane_leaf = 0.3;
+    cfg.basin_plane_leaf = basin_leaf;
+    sp::LaserMapping mapping(cfg);
+    mapping.process(features_a, sp::Pose::Identity());
+    const sp::MappingResult r = mapping.process(features_b, wrong, wide);
+    ASSERT_TRUE(r.widened);
+    EXPECT_LT(sp::pose_gap(r.T_w_curr, truth).metres, 0.05) << basin_leaf;
+    EXPECT_LT(sp::pose_gap(r.T_w_curr, truth).degrees, 0.1) << basin_leaf;
+    EXPECT_GT(r.plane_matches, 2000) << "the fine rounds use the 0.3 m planes";
+  }
+}
+
 // A finer map leaf (MappingConfig::map_plane_leaf) keeps more of the scan's planar points in the map, as
 // dense a map as the finer plane_leaf would make, while the scan's residuals keep plane_leaf.
 TEST(LoamMapping, AFinerMapLeafKeepsMoreOfTheScan) {

@@ -3,7 +3,6 @@
 // an interrupted run leaves a complete map file; and the point-cloud files round-trip.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -24,6 +23,7 @@
 #include "data/kitti_io.hpp"
 #include "data/sequence.hpp"
 #include "mapping/point_map.hpp"
+#include "process_helpers.hpp"
 #include "sim_helpers.hpp"
 
 namespace {
@@ -127,18 +127,10 @@ TEST_F(MapOutput, TheSavedMapAndScansLieOnTheWorldsSurfaces) {
 TEST_F(MapOutput, AnInterruptedRunLeavesACompleteMap) {
   const fs::path out = root_ / "interrupted";
   fs::create_directories(out);
-  const std::string bin = SP_ODOM_BIN, kitti_root = root_.string(), output = out.string(),
-                    map = (out / "map.ply").string(), log = (out / "log.txt").string();
-  std::vector<const char*> argv = {bin.c_str(), "--kitti-root", kitti_root.c_str(), "--seq", "07", "--output",
-                                   output.c_str(), "--save-map", map.c_str(), "--quiet", nullptr};
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    ::execv(bin.c_str(), const_cast<char* const*>(argv.data()));
-    ::_exit(127);
-  }
+  const std::string map = (out / "map.ply").string();
+  const pid_t pid = sp::test::spawn_logged({SP_ODOM_BIN, "--kitti-root", root_.string(), "--seq", "07", "--output",
+                                            out.string(), "--save-map", map, "--quiet"},
+                                           (out / "log.txt").string());
   // Poll (a guard of at most 120 s, not a timing assertion) until 5 frames are written, then interrupt.
   int status = 0;
   bool exited = false;

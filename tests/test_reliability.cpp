@@ -3,7 +3,6 @@
 // errors for mismatched weights and configs. Every case runs the real binary on a small simulated sequence.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -24,6 +23,7 @@
 #include "data/kitti_io.hpp"
 #include "matcher/model.hpp"
 #include "matcher/safetensors.hpp"
+#include "process_helpers.hpp"
 #include "sim_helpers.hpp"
 
 namespace {
@@ -146,17 +146,9 @@ struct Interrupted {
 Interrupted interrupt_run(const fs::path& root, const fs::path& out, int sig, std::size_t after) {
   fs::create_directories(out);
   const fs::path log = out / "log.txt";
-  const std::string bin = SP_ODOM_BIN, kitti_root = root.string(), output = out.string();
-  std::vector<const char*> argv = {bin.c_str(), "--kitti-root", kitti_root.c_str(), "--seq", "07", "--frontend",
-                                   "loam", "--output", output.c_str(), "--quiet", nullptr};
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    ::execv(bin.c_str(), const_cast<char* const*>(argv.data()));
-    ::_exit(127);
-  }
+  const pid_t pid = sp::test::spawn_logged(
+      {SP_ODOM_BIN, "--kitti-root", root.string(), "--seq", "07", "--frontend", "loam", "--output", out.string(), "--quiet"},
+      log.string());
   Interrupted r;
   // Poll (a guard of at most 120 s, not a timing assertion) until `after` frames are written.
   bool exited = false;

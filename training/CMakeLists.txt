@@ -1,14 +1,5 @@
-# The Python module over the C++ core; built when pybind11 and Debian's python3-dev exist.
-# Training runs under /usr/bin/python3 (Debian's python3-torch), so the module is built for that interpreter.
-if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
-  set(Python_EXECUTABLE /usr/bin/python3)
-endif()
-set(PYBIND11_FINDPYTHON ON)
-find_package(pybind11 CONFIG QUIET)
-if(NOT pybind11_FOUND)
-  message(STATUS "pybind11 not found: the training module (_spcore) is not built (scripts/setup.sh --with-python)")
-  return()
-endif()
+# The Python module over the C++ core; built when pybind11 and Debian's python3-dev exist (found at the
+# top level, for Debian's /usr/bin/python3, where training runs with python3-torch).
 # The module is a shared object: the static libraries it links must be position independent.
 set_target_properties(sp_common sp_data sp_matcher sp_matcher_analysis PROPERTIES POSITION_INDEPENDENT_CODE ON)
 pybind11_add_module(_spcore bindings.cpp augment.cpp)
