@@ -54,6 +54,7 @@ mapping:               # laserMapping (section 3); every frame is mapped
   rounds: 2
   converged_translation: 0.001  # m; not A-LOAM: the rounds end once one moves the pose less than this ...
   converged_rotation_deg: 0.01  # ... and this (0 translation: every round runs)
+  reassociate_distance: 0.003   # m; not A-LOAM: a point moved less than this since its association keeps it (0: never)
   neighbours: 5
   max_neighbour_dist_sq: 1   # m^2, the farthest of the 5 neighbours
   edge_eigen_ratio: 3
@@ -72,7 +73,7 @@ mapping:               # laserMapping (section 3); every frame is mapped
   basin_rounds: 6            # wider basin for an uncertain guess: coarse rounds before the fine ones (0: none)
   basin_max_neighbour_dist_sq: 25  # m^2; the first coarse round's radius (5 m), shrinking to max_neighbour_dist_sq
   basin_huber_delta: 0.1     # m; the coarse rounds' Huber scale (A-LOAM's; the fine rounds: solver.huber_delta)
-  basin_plane_leaf: 0.8      # m; the coarse rounds' planar points at this leaf (0: plane_leaf)
+  basin_leaf: 0.8            # m; the coarse rounds' edge and planar points at this leaf (0: the fine leaves)
   solver:
     max_iterations: 4
     huber_delta: 0.05  # not A-LOAM (0.1): 2.5 x the sensor's 2 cm noise; larger residuals pull linearly

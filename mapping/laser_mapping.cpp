@@ -100,21 +100,36 @@ bool LaserMapping::plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doub
 // the guesses do not already take both) and kept in the points' order, so that the problem, and the
 // solution, are the same on any number of threads.
 LaserMapping::Associations LaserMapping::associate(const PointCloud& corners, const PointCloud& surfs,
-                                                   const Pose& T_w_curr, double max_dist_sq) const {
+                                                   const Pose& T_w_curr, double max_dist_sq,
+                                                   const Associations* previous) const {
   const int nc = int(corners.size()), n = nc + int(surfs.size());
-  std::vector<Associations::Line> lines(corners.size());
-  std::vector<Associations::Plane> planes(surfs.size());
-  std::vector<char> matched(std::size_t(n), 0);
-#pragma omp parallel for num_threads(cfg_.threads) schedule(dynamic, 64) if (cfg_.threads > 1 && !omp_in_parallel())
-  for (int i = 0; i < n; ++i)
-    matched[std::size_t(i)] = i < nc ? edge_of(corners[std::size_t(i)].xyzd(), T_w_curr, max_dist_sq, lines[std::size_t(i)])
-                                     : plane_of(surfs[std::size_t(i - nc)].xyzd(), T_w_curr, max_dist_sq,
-                                                planes[std::size_t(i - nc)]);
   Associations found;
+  found.line_of.resize(corners.size());
+  found.plane_of.resize(surfs.size());
+  found.matched.assign(std::size_t(n), 0);
+  found.world.resize(std::size_t(n));
+  const bool reuse = previous != nullptr && cfg_.reassociate_distance > 0 && previous->world.size() == std::size_t(n);
+  const float reuse_sq = float(cfg_.reassociate_distance * cfg_.reassociate_distance);
+#pragma omp parallel for num_threads(cfg_.threads) schedule(dynamic, 64) if (cfg_.threads > 1 && !omp_in_parallel())
+  for (int i = 0; i < n; ++i) {
+    const std::size_t k = std::size_t(i);
+    const Eigen::Vector3d p = i < nc ? corners[k].xyzd() : surfs[k - std::size_t(nc)].xyzd();
+    const Eigen::Vector3f x = (T_w_curr * p).cast<float>();
+    if (reuse && (x - previous->world[k]).squaredNorm() < reuse_sq) {
+      found.world[k] = previous->world[k];  // from where it was associated: small moves add up
+      found.matched[k] = previous->matched[k];
+      if (i < nc) found.line_of[k] = previous->line_of[k];
+      else found.plane_of[k - std::size_t(nc)] = previous->plane_of[k - std::size_t(nc)];
+      continue;
+    }
+    found.world[k] = x;
+    found.matched[k] = i < nc ? edge_of(p, T_w_curr, max_dist_sq, found.line_of[k])
+                              : plane_of(p, T_w_curr, max_dist_sq, found.plane_of[k - std::size_t(nc)]);
+  }
   for (int i = 0; i < nc; ++i)
-    if (matched[std::size_t(i)]) found.lines.push_back(lines[std::size_t(i)]);
+    if (found.matched[std::size_t(i)]) found.lines.push_back(found.line_of[std::size_t(i)]);
   for (int i = nc; i < n; ++i)
-    if (matched[std::size_t(i)]) found.planes.push_back(planes[std::size_t(i - nc)]);
+    if (found.matched[std::size_t(i)]) found.planes.push_back(found.plane_of[std::size_t(i - nc)]);
   return found;
 }
 
@@ -158,18 +173,26 @@ MappingResult LaserMapping::decide(const ScanPoints& scan, const std::vector<Pos
   const PointCloud& corners = scan.corners;
   const PointCloud& surfs = scan.surfs;
   const int n = int(guesses.size());
-  if (n > 1 && matchable && !wide && cfg_.preselect_guesses) {
-    // Each guess associated and scored where it starts (side by side); the best alone is refined.
+  if (n > 1 && matchable && cfg_.preselect_guesses) {
+    // Each guess (widened: through the basin's coarse rounds first) associated and scored where it starts
+    // the fine rounds (side by side); the best alone is refined.
+    std::vector<Pose> starts(guesses.size());
+    std::vector<int> rounds(guesses.size(), 0);
     std::vector<Associations> found(guesses.size());
     std::vector<double> cost(guesses.size());
     const std::size_t points = corners.size() + surfs.size();
+    const bool widen = wide && cfg_.basin_rounds > 0;
 #pragma omp parallel for num_threads(cfg_.threads) schedule(static, 1) if (cfg_.threads > 1)
     for (int k = 0; k < n; ++k) {
-      found[std::size_t(k)] = associate(corners, surfs, guesses[std::size_t(k)], cfg_.max_neighbour_dist_sq);
-      cost[std::size_t(k)] = truncated_cost(found[std::size_t(k)], guesses[std::size_t(k)], points);
+      const std::size_t i = std::size_t(k);
+      starts[i] = widen ? basin(scan, guesses[i], rounds[i]) : guesses[i];
+      found[i] = associate(corners, surfs, starts[i], cfg_.max_neighbour_dist_sq);
+      cost[i] = truncated_cost(found[i], starts[i], points);
     }
     const int best = int(std::min_element(cost.begin(), cost.end()) - cost.begin());  // ties: the earlier
-    MappingResult r = refine(scan, guesses[std::size_t(best)], matchable, wide, &found[std::size_t(best)]);
+    MappingResult r = refine(scan, starts[std::size_t(best)], matchable, false, &found[std::size_t(best)]);
+    r.widened = widen;
+    r.rounds += rounds[std::size_t(best)];
     r.hypothesis = best;
     r.second_guess_kept = best > 0;
     return r;
@@ -198,12 +221,15 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   ScanPoints scan;
   scan.corners = voxel_downsample(features.less_sharp, cfg_.line_leaf);
   scan.surfs = voxel_downsample(features.less_flat, cfg_.plane_leaf);
-  // The coarse rounds' planes, only where they run (the wider basin, a rescue) and differ from the fine ones.
-  const auto with_coarse_planes = [&] {
-    if (cfg_.basin_plane_leaf > cfg_.plane_leaf && cfg_.basin_rounds > 0 && scan.coarse_surfs.empty())
-      scan.coarse_surfs = voxel_downsample(features.less_flat, cfg_.basin_plane_leaf);
+  // The coarse rounds' points, only where they run (the wider basin, a rescue) and differ from the fine ones.
+  bool coarse_done = false;
+  const auto with_coarse_points = [&] {
+    if (cfg_.basin_rounds == 0 || coarse_done) return;
+    coarse_done = true;
+    if (cfg_.basin_leaf > cfg_.line_leaf) scan.coarse_corners = voxel_downsample(features.less_sharp, cfg_.basin_leaf);
+    if (cfg_.basin_leaf > cfg_.plane_leaf) scan.coarse_surfs = voxel_downsample(features.less_flat, cfg_.basin_leaf);
   };
-  if (g.wide) with_coarse_planes();
+  if (g.wide) with_coarse_points();
   const PointCloud& corners = scan.corners;
   const PointCloud& surfs = scan.surfs;
   const bool matchable = map_edges_ > std::size_t(cfg_.min_map_edges) && map_planes_ > std::size_t(cfg_.min_map_planes);
@@ -216,7 +242,7 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   MappingResult r = decide(scan, guesses, matchable, g.wide);
   if (matchable && r.poor_fit && !g.wide && !g.rescue.empty()) {
     guesses.insert(guesses.end(), g.rescue.begin(), g.rescue.end());
-    with_coarse_planes();
+    with_coarse_points();
     const MappingResult widened = decide(scan, guesses, matchable, true);
     if (widened.score < r.score) r = widened;
     r.rescued = true;
@@ -240,8 +266,39 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   return r;
 }
 
-// A-LOAM's rounds of association + Ceres solve from T_w_guess against the gathered neighbourhood; changes
-// nothing but the result.
+// The wider basin's coarse rounds (beyond A-LOAM): the squared radius falls geometrically from the
+// basin's to the fine one (basin_rounds = 6, 25 -> 1 m^2: 25, 14.6, 8.5, 5.0, 2.9, 1.7), on the coarse
+// planes, until a round converges. Returns the pose they end at, a start for the fine rounds.
+Pose LaserMapping::basin(const ScanPoints& scan, const Pose& T_w_guess, int& rounds) const {
+  Eigen::Quaterniond q_w_curr(T_w_guess.rotation());
+  Eigen::Vector3d t_w_curr = T_w_guess.translation();
+  const int coarse = cfg_.basin_rounds;
+  const double shrink = coarse > 0 ? std::pow(cfg_.max_neighbour_dist_sq / cfg_.basin_max_neighbour_dist_sq,
+                                              1.0 / double(coarse))
+                                   : 1.0;
+  const PointCloud& corners = scan.coarse_corners.empty() ? scan.corners : scan.coarse_corners;
+  const PointCloud& surfs = scan.coarse_surfs.empty() ? scan.surfs : scan.coarse_surfs;
+  SolverConfig solver = cfg_.solver;
+  solver.huber_delta = cfg_.basin_huber_delta;
+  for (int round = 0; round < coarse; ++round) {
+    const Pose T_w_curr = pose_from(q_w_curr, t_w_curr);
+    PoseProblem problem(q_w_curr, t_w_curr, solver);
+    add_to(problem, associate(corners, surfs, T_w_curr,
+                              cfg_.basin_max_neighbour_dist_sq * std::pow(shrink, double(round))));
+    problem.solve();
+    ++rounds;
+    if (converged(T_w_curr, pose_from(q_w_curr, t_w_curr))) break;
+  }
+  return pose_from(q_w_curr, t_w_curr);
+}
+
+bool LaserMapping::converged(const Pose& before, const Pose& after) const {
+  return cfg_.converged_translation > 0 &&
+         !pose_gap(before, after).exceeds(cfg_.converged_translation, cfg_.converged_rotation_deg);
+}
+
+// A-LOAM's rounds of association + Ceres solve from T_w_guess (after the wider basin's coarse rounds when
+// `wide`) against the gathered neighbourhood; changes nothing but the result.
 MappingResult LaserMapping::refine(const ScanPoints& scan, const Pose& T_w_guess, bool matchable, bool wide,
                                    const Associations* first) const {
   const PointCloud& corners = scan.corners;
@@ -251,36 +308,25 @@ MappingResult LaserMapping::refine(const ScanPoints& scan, const Pose& T_w_guess
   r.map_edges = map_edges_;
   r.map_planes = map_planes_;
   if (!matchable) return r;
-  Eigen::Quaterniond q_w_curr(T_w_guess.rotation());
-  Eigen::Vector3d t_w_curr = T_w_guess.translation();
+  r.widened = wide && cfg_.basin_rounds > 0;
+  const Pose start = r.widened ? basin(scan, T_w_guess, r.rounds) : T_w_guess;
+  Eigen::Quaterniond q_w_curr(start.rotation());
+  Eigen::Vector3d t_w_curr = start.translation();
   Associations found;
-  // The wider basin's coarse rounds first: the squared radius falls geometrically from the basin's to the
-  // fine one (basin_rounds = 6, 25 -> 1 m^2: 25, 14.6, 8.5, 5.0, 2.9, 1.7), then A-LOAM's fine rounds.
-  const int coarse = wide ? cfg_.basin_rounds : 0;
-  r.widened = coarse > 0;
-  const double shrink = coarse > 0 ? std::pow(cfg_.max_neighbour_dist_sq / cfg_.basin_max_neighbour_dist_sq,
-                                              1.0 / double(coarse))
-                                   : 1.0;
-  for (int round = 0; round < coarse + cfg_.rounds; ++round) {
-    const double max_dist_sq = round < coarse ? cfg_.basin_max_neighbour_dist_sq * std::pow(shrink, double(round))
-                                              : cfg_.max_neighbour_dist_sq;
+  for (int round = 0; round < cfg_.rounds; ++round) {
     const Pose T_w_curr = pose_from(q_w_curr, t_w_curr);
-    SolverConfig solver = cfg_.solver;
-    if (round < coarse) solver.huber_delta = cfg_.basin_huber_delta;
-    PoseProblem problem(q_w_curr, t_w_curr, solver);
-    const PointCloud& round_surfs = round < coarse && !scan.coarse_surfs.empty() ? scan.coarse_surfs : surfs;
-    found = round == coarse && first != nullptr ? *first : associate(corners, round_surfs, T_w_curr, max_dist_sq);
+    PoseProblem problem(q_w_curr, t_w_curr, cfg_.solver);
+    // After the first round, the associations of the points that barely moved are reused.
+    // After the first round, the associations of the points that barely moved are reused.
+    found = round == 0 && first != nullptr
+                ? *first
+                : associate(corners, surfs, T_w_curr, cfg_.max_neighbour_dist_sq, round > 0 ? &found : nullptr);
     add_to(problem, found);
     r.edge_matches = int(found.lines.size());
     r.plane_matches = int(found.planes.size());
     problem.solve();
     ++r.rounds;
-    const bool converged = cfg_.converged_translation > 0 &&
-        !pose_gap(T_w_curr, pose_from(q_w_curr, t_w_curr)).exceeds(cfg_.converged_translation, cfg_.converged_rotation_deg);
-    if (converged) {
-      if (round >= coarse) break;  // the fine rounds have converged
-      round = coarse - 1;          // the coarse ones: on to the fine rounds
-    }
+    if (converged(T_w_curr, pose_from(q_w_curr, t_w_curr))) break;
   }
   r.T_w_curr = pose_from(q_w_curr, t_w_curr);
   r.matched = true;

@@ -33,6 +33,13 @@ struct MappingConfig {
   // averaged over a scan. 0: every round runs (A-LOAM). Evidence: docs/pipeline_robustness.md#rate.
   double converged_translation = 0.001;  // m
   double converged_rotation_deg = 0.01;
+  // m; beyond A-LOAM: in a fine round a feature point that moved less than this since its last association
+  // keeps it (its neighbours, decimetres apart at the map's leaves, are nearly always the same ones), so
+  // that the late rounds of a slowly converging fit re-associate only the points that moved. A kept
+  // association is stale by up to this much, and the fit may settle that far short: a few times the
+  // convergence tolerance above, no more (evidence: docs/pipeline_robustness.md#rate). 0: every point
+  // every round (A-LOAM).
+  double reassociate_distance = 0.003;
   int neighbours = 5;       // map points fitted a line or plane
   double max_neighbour_dist_sq = 1.0;  // m^2; the farthest of the neighbours must be closer
   double edge_eigen_ratio = 3.0;       // a line when the largest eigenvalue > ratio x the middle one
@@ -67,10 +74,11 @@ struct MappingConfig {
   // Truncation of the cost that ranks two initial guesses (MappingResult::score); A-LOAM's Huber scale.
   double score_truncation = 0.1;  // m
   int threads = 2;  // the guesses, or one guess's associations, in parallel (1: one after the other; same result)
-  // Several guesses without the wider basin (StickyPillars' second guess beside the constant-velocity
-  // prediction, 0.1-0.6 m apart at delta 1): each is associated and scored (score_truncation) at its start
-  // pose, and only the best is refined, its association reused as the first round's. false: every guess is
-  // refined and the best refinement kept, about twice the mapping time on those frames.
+  // Several guesses (StickyPillars' second guess beside the constant-velocity prediction, 0.1-0.6 m apart
+  // at delta 1; an uncertain frame's widened guesses): each is associated and scored (score_truncation)
+  // where its fine rounds start (widened: after the basin's coarse rounds, which decide the basin; the fine
+  // rounds then move it by centimetres), and only the best is refined, its association reused as the first
+  // round's. false: every guess is refined in full and the best refinement kept.
   bool preselect_guesses = true;
   // The wider basin (beyond A-LOAM): A-LOAM's association (5 neighbours within 1 m) converges
   // from about a metre, so a guess farther off (a refused matcher at a turn, frames skipped) is never
@@ -81,10 +89,11 @@ struct MappingConfig {
   // Measured on two simulated scans 3.6 m apart (tests/test_loam_mapping.cpp): from 2 m / 8 deg off, 3 rounds
   // from 4 m end 1.0 m off, 5 from 4 m 0.07 m, 6 from 5 m within 0.05 m / 0.1 deg.
   int basin_rounds = 6;
-  // m; the coarse rounds' planar points at this leaf (0: plane_leaf): they only bring the guess into the
-  // fine rounds' basin, for which the scan's shape at A-LOAM's 0.8 m serves, and each of their searches
-  // within metres costs the more the more points ask.
-  double basin_plane_leaf = 0.8;
+  // m; the coarse rounds' edge and planar points at this leaf where it is coarser than line_leaf and
+  // plane_leaf (0: theirs): they only bring the guess into the fine rounds' basin, for which the scan's
+  // shape at A-LOAM's 0.8 m plane leaf serves, and each of their searches within metres costs the more
+  // the more points ask.
+  double basin_leaf = 0.8;
   double basin_max_neighbour_dist_sq = 25.0;  // m^2: a 5 m radius first
   // The coarse rounds' Huber scale (m): A-LOAM's 0.1, not solver.huber_delta's 0.05. Their guess is metres
   // off and most residuals large; at 0.05 they pull with half the weight and the basin stops short (real
@@ -106,6 +115,7 @@ struct MappingConfig {
     v("rounds", rounds, {1, kMaxRounds});
     v("converged_translation", converged_translation, {0, 10});
     v("converged_rotation_deg", converged_rotation_deg, {0, 180});
+    v("reassociate_distance", reassociate_distance, {0, 10});
     v("neighbours", neighbours, {3, kMaxNeighbours});
     v("max_neighbour_dist_sq", max_neighbour_dist_sq, {0, 1e6});
     v("edge_eigen_ratio", edge_eigen_ratio, {1, 1e6});
@@ -122,7 +132,7 @@ struct MappingConfig {
     v("threads", threads, {1, 2});
     v("preselect_guesses", preselect_guesses);
     v("basin_rounds", basin_rounds, {0, kMaxRounds});
-    v("basin_plane_leaf", basin_plane_leaf, {0, 10});
+    v("basin_leaf", basin_leaf, {0, 10});
     v("basin_max_neighbour_dist_sq", basin_max_neighbour_dist_sq, {0, 1e6});
     v("basin_huber_delta", basin_huber_delta, {1e-6, 100});
     v.section("solver", solver);
@@ -193,32 +203,44 @@ class LaserMapping {
   const CubeMap& map() const { return map_; }
 
  private:
-  // A round's associations, kept to evaluate them at the solved pose.
+  // A round's associations, kept to evaluate them at the solved pose, and each feature point's own (corners,
+  // then planes), with where it stood in the world when it was associated, for the next round to reuse.
   struct Associations {
     struct Line { Eigen::Vector3d p, a, b; };
     struct Plane { Eigen::Vector3d p, n; double d; };
-    std::vector<Line> lines;
-    std::vector<Plane> planes;
+    std::vector<Line> lines;    // the matched corners' lines, in the points' order
+    std::vector<Plane> planes;  // the matched planar points' planes, in the points' order
+    std::vector<Line> line_of;    // per corner
+    std::vector<Plane> plane_of;  // per planar point
+    std::vector<char> matched;    // per point, corners first
+    std::vector<Eigen::Vector3f> world;  // per point: T_w_curr p when associated
   };
   // The map's line or plane of one feature point at T_w_curr (false: none within the radius, or no fit).
   bool edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq, Associations::Line& line) const;
   bool plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq, Associations::Plane& plane) const;
   // One round's associations of every feature point, in the points' order; added to a problem in that order.
+  // With `previous` (the last round's, of the same points and radius), a point that has moved less than
+  // MappingConfig::reassociate_distance since it was associated keeps its association.
   Associations associate(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_curr,
-                         double max_dist_sq) const;
+                         double max_dist_sq, const Associations* previous = nullptr) const;
   static void add_to(PoseProblem& problem, const Associations& found);
   // The truncated cost of associations at T_w_curr over `points` feature points (MappingResult::score).
   double truncated_cost(const Associations& found, const Pose& T_w_curr, std::size_t points) const;
-  // A scan's feature points as the rounds use them: the fine rounds' and the wider basin's coarse planes.
+  // A scan's feature points as the rounds use them: the fine rounds' and the wider basin's (basin_leaf;
+  // empty: the fine ones).
   struct ScanPoints {
-    PointCloud corners, surfs, coarse_surfs;
+    PointCloud corners, surfs, coarse_corners, coarse_surfs;
   };
   // `first`: the first fine round's associations at T_w_guess, when already found (preselection).
   MappingResult refine(const ScanPoints& scan, const Pose& T_w_guess, bool matchable, bool wide,
                        const Associations* first = nullptr) const;
   // Refines every guess (in parallel) and returns the lowest score's, its index in MappingResult::hypothesis;
-  // with preselect_guesses and no wider basin, scores each at its start and refines the best alone.
+  // with preselect_guesses, scores each where its fine rounds start and refines the best alone.
   MappingResult decide(const ScanPoints& scan, const std::vector<Pose>& guesses, bool matchable, bool wide) const;
+  // The wider basin's coarse rounds from T_w_guess: the pose they end at; `rounds` counts them.
+  Pose basin(const ScanPoints& scan, const Pose& T_w_guess, int& rounds) const;
+  // A round moved the pose less than MappingConfig::converged_*.
+  bool converged(const Pose& before, const Pose& after) const;
   void measure_observability(const NormalEquations& h, MappingResult& r) const;
 
   MappingConfig cfg_;

@@ -101,10 +101,32 @@ TEST(LoamMapping, RoundsStopOnceThePoseStopsMoving) {
   EXPECT_LT(sp::pose_gap(stopped.T_w_curr, truth).metres, 0.02);
 }
 
-// The wider basin's coarse rounds on the planes at A-LOAM's 0.8 m leaf (MappingConfig::basin_plane_leaf)
-// under a 0.3 m fine leaf: the guess 2 m / 8 deg off is recovered as with the fine planes throughout, with
+// A fine round re-associates only the points that moved more than 3 mm since their association
+// (MappingConfig::reassociate_distance): the refinement from 0.4 m / 2 deg off ends within a millimetre of
+// re-associating every point every round.
+TEST(LoamMapping, ReassociatingOnlyTheMovedPointsKeepsThePose) {
+  const auto [features_a, features_b, truth] = street_pair();
+  const sp::Pose start = truth * perturbation(0.4, 2.0);
+  auto refined = [&](double reassociate_distance) {
+    sp::MappingConfig cfg;
+    cfg.rounds = 6;
+    cfg.reassociate_distance = reassociate_distance;
+    sp::LaserMapping mapping(cfg);
+    mapping.process(features_a, sp::Pose::Identity());
+    return mapping.process(features_b, start);
+  };
+  const sp::MappingResult reused = refined(sp::MappingConfig{}.reassociate_distance), every = refined(0.0);
+  const sp::PoseGap gap = sp::pose_gap(reused.T_w_curr, every.T_w_curr);
+  EXPECT_LT(gap.metres, 0.001);
+  EXPECT_LT(gap.degrees, 0.01);
+  EXPECT_LT(sp::pose_gap(reused.T_w_curr, truth).metres, 0.02);
+  EXPECT_NEAR(double(reused.plane_matches), double(every.plane_matches), 0.01 * every.plane_matches);
+}
+
+// The wider basin's coarse rounds on the points at A-LOAM's 0.8 m plane leaf (MappingConfig::basin_leaf)
+// under a 0.3 m fine leaf: the guess 2 m / 8 deg off is recovered as with the fine points throughout, with
 // fewer points searched within metres.
-TEST(LoamMapping, TheBasinsCoarsePlanesRecoverAsTheFineOnes) {
+TEST(LoamMapping, TheBasinsCoarsePointsRecoverAsTheFineOnes) {
   const auto [features_a, features_b, truth] = street_pair();
   const sp::Pose wrong = truth * perturbation(2.0, 8.0);
   sp::MappingGuesses wide;
@@ -112,7 +134,7 @@ TEST(LoamMapping, TheBasinsCoarsePlanesRecoverAsTheFineOnes) {
   for (const double basin_leaf : {0.8, 0.0}) {
     sp::MappingConfig cfg;
     cfg.plane_leaf = 0.3;
-    cfg.basin_plane_leaf = basin_leaf;
+    cfg.basin_leaf = basin_leaf;
     sp::LaserMapping mapping(cfg);
     mapping.process(features_a, sp::Pose::Identity());
     const sp::MappingResult r = mapping.process(features_b, wrong, wide);
@@ -167,6 +189,11 @@ TEST(LoamMapping, TheSmallerHuberScaleResistsBiasedResiduals) {
     sp::MappingConfig cfg;
     cfg.solver.huber_delta = huber;
     cfg.rounds = 4;
+    // The scale's effect at the fit's optimum: every round, every point re-associated (the rounds that
+    // stop early and the kept associations end within a millimetre or two of it, which would blur the
+    // comparison).
+    cfg.converged_translation = 0;
+    cfg.reassociate_distance = 0;
     sp::LaserMapping mapping(cfg);
     mapping.process(features_a, sp::Pose::Identity());
     const sp::MappingResult r = mapping.process(scan, truth);
@@ -279,7 +306,9 @@ TEST(LoamMapping, TheBasinKeepsTheCoarseHuberScale) {
   const double coarse = error_m(0.1), fine = error_m(0.05);
   std::printf("from rest, 3.6 m: basin Huber 0.1 m %.4f m, 0.05 m %.4f m\n", coarse, fine);
   EXPECT_LT(coarse, 0.05);
-  EXPECT_LE(coarse, fine);
+  // With the fine rounds after a converged coarse round both end on the same pose to the millimetre here;
+  // the coarse scale must not be the worse one.
+  EXPECT_LE(coarse, fine + 0.001);
 }
 
 // The wider basin (MappingConfig::basin_rounds): the guess 2 m / 8 deg off that A-LOAM's two
