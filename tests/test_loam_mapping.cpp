@@ -7,6 +7,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/error.hpp"
@@ -77,49 +78,54 @@ TEST(LoamMapping, ConvergesFromAPerturbedStart) {
   expect_refined(converging, features_b, truth * perturbation(0.4, 2.0), truth, 0.02, 0.05);
 }
 
+namespace {
+
+// Scan B refined from 0.4 m / 2 deg off its true pose against a map of scan A, with `cfg`.
+sp::MappingResult refined_from_off(const StreetPair& pair, const sp::MappingConfig& cfg) {
+  sp::LaserMapping mapping(cfg);
+  mapping.process(pair.features_a, sp::Pose::Identity());
+  return mapping.process(pair.features_b, pair.truth * perturbation(0.4, 2.0));
+}
+
+// The refinement with the defaults and `rounds`, and the same with `key` set to 0 (the feature off).
+std::pair<sp::MappingResult, sp::MappingResult> with_and_without(const StreetPair& pair, int rounds,
+                                                                  double sp::MappingConfig::*key) {
+  sp::MappingConfig cfg;
+  cfg.rounds = rounds;
+  const sp::MappingResult on = refined_from_off(pair, cfg);
+  cfg.*key = 0;
+  return {on, refined_from_off(pair, cfg)};
+}
+
+// Two refinements of the same pair end within a millimetre / 0.01 deg of each other and 2 cm of the truth.
+void expect_same_pose(const sp::MappingResult& a, const sp::MappingResult& b, const sp::Pose& truth) {
+  const sp::PoseGap gap = sp::pose_gap(a.T_w_curr, b.T_w_curr);
+  EXPECT_LT(gap.metres, 0.001);
+  EXPECT_LT(gap.degrees, 0.01);
+  EXPECT_LT(sp::pose_gap(a.T_w_curr, truth).metres, 0.02);
+}
+
+}  // namespace
+
 // The rounds end once one moved the pose less than 1 mm and 0.01 deg (MappingConfig::converged_*): from
 // 0.4 m / 2 deg off, 20 rounds allowed, the refinement stops early where running all 20 would end within
 // a millimetre of it.
 TEST(LoamMapping, RoundsStopOnceThePoseStopsMoving) {
-  const auto [features_a, features_b, truth] = street_pair();
-  const sp::Pose start = truth * perturbation(0.4, 2.0);
-  auto refined = [&](double converged_translation) {
-    sp::MappingConfig cfg;
-    cfg.rounds = 20;
-    cfg.converged_translation = converged_translation;
-    sp::LaserMapping mapping(cfg);
-    mapping.process(features_a, sp::Pose::Identity());
-    return mapping.process(features_b, start);
-  };
-  const sp::MappingResult stopped = refined(sp::MappingConfig{}.converged_translation), all = refined(0.0);
+  const StreetPair pair = street_pair();
+  const auto [stopped, all] = with_and_without(pair, 20, &sp::MappingConfig::converged_translation);
   std::printf("rounds: %d converged, %d without the stop\n", stopped.rounds, all.rounds);
   EXPECT_EQ(all.rounds, 20);
   EXPECT_LT(stopped.rounds, 10);
-  const sp::PoseGap gap = sp::pose_gap(stopped.T_w_curr, all.T_w_curr);
-  EXPECT_LT(gap.metres, 0.001);
-  EXPECT_LT(gap.degrees, 0.01);
-  EXPECT_LT(sp::pose_gap(stopped.T_w_curr, truth).metres, 0.02);
+  expect_same_pose(stopped, all, pair.truth);
 }
 
 // A fine round re-associates only the points that moved more than 3 mm since their association
 // (MappingConfig::reassociate_distance): the refinement from 0.4 m / 2 deg off ends within a millimetre of
 // re-associating every point every round.
 TEST(LoamMapping, ReassociatingOnlyTheMovedPointsKeepsThePose) {
-  const auto [features_a, features_b, truth] = street_pair();
-  const sp::Pose start = truth * perturbation(0.4, 2.0);
-  auto refined = [&](double reassociate_distance) {
-    sp::MappingConfig cfg;
-    cfg.rounds = 6;
-    cfg.reassociate_distance = reassociate_distance;
-    sp::LaserMapping mapping(cfg);
-    mapping.process(features_a, sp::Pose::Identity());
-    return mapping.process(features_b, start);
-  };
-  const sp::MappingResult reused = refined(sp::MappingConfig{}.reassociate_distance), every = refined(0.0);
-  const sp::PoseGap gap = sp::pose_gap(reused.T_w_curr, every.T_w_curr);
-  EXPECT_LT(gap.metres, 0.001);
-  EXPECT_LT(gap.degrees, 0.01);
-  EXPECT_LT(sp::pose_gap(reused.T_w_curr, truth).metres, 0.02);
+  const StreetPair pair = street_pair();
+  const auto [reused, every] = with_and_without(pair, 6, &sp::MappingConfig::reassociate_distance);
+  expect_same_pose(reused, every, pair.truth);
   EXPECT_NEAR(double(reused.plane_matches), double(every.plane_matches), 0.01 * every.plane_matches);
 }
 
