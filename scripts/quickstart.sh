@@ -35,10 +35,11 @@ for frontend in stickypillars loam; do
   for delta in 1 5; do
     dir="$OUT/${frontend}_d$delta"
     echo "== sp_odom --seq $SEQ --skip $delta --frontend $frontend"
+    # Each run keeps its map (map.pcd, the frame of the poses), which sp_eval draws under the paths (plots/map.png).
     "$BUILD_DIR/apps/sp_odom" --kitti-root "$ROOT" --seq $SEQ --skip $delta --frontend $frontend --output "$dir" --quiet \
-      > "$dir.log" 2>&1 || { cat "$dir.log"; exit 1; }
+      --save-map "$dir/map.pcd" > "$dir.log" 2>&1 || { cat "$dir.log"; exit 1; }
     "$BUILD_DIR/apps/sp_eval" --gt "$ROOT/poses/$SEQ.txt" --result "$dir/$SEQ.txt" --frames "$dir/${SEQ}_frames.txt" \
-      --json "$dir/${SEQ}_eval.json" --plots "$dir/plots" > "$dir/${SEQ}_eval.txt"
+      --json "$dir/${SEQ}_eval.json" --plots "$dir/plots" --map "$dir/map.pcd" > "$dir/${SEQ}_eval.txt"
     read -r t r n f fb hz < <(python3 -c "import json,sys; j=json.load(open(sys.argv[1])); s=json.load(open(sys.argv[2])); print(j['t_rel'], j['r_rel'], j['segments'], j['frames'], s['fallbacks'], s['pipeline_hz'])" "$dir/${SEQ}_eval.json" "$dir/${SEQ}_summary.json")
     table+=$(printf '| %s | %d | %d | %.2f | %.2f | %d | %d | %.1f Hz |' "$label" "$delta" "$f" "$t" "$r" "$n" "$fb" "$hz")"\n"
     plot_args+=(--result "$dir/$SEQ.txt" --label "$label delta $delta")
@@ -68,5 +69,5 @@ fi
 "$BUILD_DIR/apps/sp_plot_trajectories" --gt "$ROOT/poses/$SEQ.txt" "${plot_args[@]}" --output "$OUT/trajectory_$SEQ.svg" \
   --title "Sequence $SEQ (simulated) at delta 1 and 5" >/dev/null
 printf "%b" "$table" | tee "$OUT/table.md"
-echo "== written: $OUT/table.md, $OUT/trajectory_$SEQ.svg, $OUT/<system>_d{1,5}/ (poses, frames, config, summary, eval JSON, plots)"
+echo "== written: $OUT/table.md, $OUT/trajectory_$SEQ.svg, $OUT/<system>_d{1,5}/ (poses, frames, config, summary, eval JSON, map.pcd, plots with map.png)"
 echo "== total: $(( $(date +%s) - start )) s"
