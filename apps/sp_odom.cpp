@@ -77,17 +77,6 @@ void print_report(const sp::OdometryPipeline& pipeline, const sp::RunWriter& out
   std::printf("peak RSS: %ld MiB\n", sp::peak_rss_mib());
 }
 
-// The cloud `points` (in a frame T_out_frame maps into the output frame) written to `path`.
-void write_in_output_frame(const std::string& path, const sp::PointCloud& points, const sp::Pose& T_out_frame) {
-  sp::PointCloud out;
-  out.reserve(points.size());
-  for (const sp::PointXYZI& p : points) {
-    const Eigen::Vector3d q = T_out_frame * p.xyzd();
-    out.push_back({float(q.x()), float(q.y()), float(q.z()), p.intensity});
-  }
-  sp::write_cloud(path, out);
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -140,10 +129,12 @@ int main(int argc, char** argv) {
     sp::RunWriter out(output, {seq, cfg.pipeline.frontend, skip, sp::pose_format_from_name(format)},
                       sp::config_to_yaml(cfg));
     if (!save_scans.empty()) std::filesystem::create_directories(save_scans);
+    // Points of the world frame (the first scan's LiDAR frame) into the output frame of the poses.
+    const sp::Pose T_out_w = sequence.has_calib() ? Tr : sp::Pose::Identity();
     // The map so far, in the output frame (p_out = Tr p_w with calib.txt): at the end, and when the run stops.
     const auto write_map = [&] {
       if (save_map.empty()) return;
-      write_in_output_frame(save_map, pipeline.kept_map()->points(), sequence.has_calib() ? Tr : sp::Pose::Identity());
+      sp::write_cloud(save_map, sp::transformed(pipeline.kept_map()->points(), T_out_w));
       std::printf("map: %zu points (leaf %.2f m) in %s\n", pipeline.kept_map()->size(), map_leaf, save_map.c_str());
     };
     std::printf("sp_odom: sequence %s from %s, %zu of %zu frames (skip %zu), front-end %s, %s\n", seq.c_str(),
@@ -195,8 +186,8 @@ int main(int argc, char** argv) {
         // The scan as the pipeline saw it (its elevation artefact undone), at its refined pose.
         sp::PointCloud points = curr.cloud;
         sp::correct_elevation(points, cfg.pipeline.elevation_correction_deg);
-        write_in_output_frame((std::filesystem::path(save_scans) / sp::frame_file_name(frame)).replace_extension(".pcd").string(),
-                              points, (sequence.has_calib() ? Tr : sp::Pose::Identity()) * r.T_w_curr);
+        sp::write_cloud((std::filesystem::path(save_scans) / sp::frame_file_name(frame)).replace_extension(".pcd").string(),
+                        sp::transformed(points, T_out_w * r.T_w_curr));
       }
       bar.update(k + 1);
       curr = std::move(next);

@@ -43,6 +43,15 @@ PoseGap pose_gap(const Pose& A, const Pose& B) {
           rotation_angle(A.rotation().transpose() * B.rotation()) * 180.0 / M_PI};
 }
 
+PointCloud transformed(const PointCloud& cloud, const Pose& T) {
+  PointCloud out(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d x = T * cloud[i].xyzd();
+    out[i] = {float(x.x()), float(x.y()), float(x.z()), cloud[i].intensity};
+  }
+  return out;
+}
+
 std::string format_kitti_pose(const Pose& T) {
   const auto v = pose_to_row_major(T);
   std::string out;

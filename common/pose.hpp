@@ -4,6 +4,8 @@
 #include <array>
 #include <string>
 
+#include "common/point_cloud.hpp"
+
 namespace sp {
 
 using Pose = Eigen::Isometry3d;
@@ -27,6 +29,10 @@ struct PoseGap {
   bool exceeds(double max_metres, double max_degrees) const { return metres > max_metres || degrees > max_degrees; }
 };
 PoseGap pose_gap(const Pose& A, const Pose& B);
+
+// The points of `cloud` mapped by T (in double: coordinates kilometres from the origin keep their
+// millimetres), each keeping its intensity.
+PointCloud transformed(const PointCloud& cloud, const Pose& T);
 
 // "r00 r01 r02 tx r10 ... tz" with %e precision as in the KITTI devkit files.
 std::string format_kitti_pose(const Pose& T);

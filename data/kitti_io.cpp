@@ -36,6 +36,9 @@ bool parse_numbers(const std::string& text, std::size_t count, double* out) {
 
 bool blank(const std::string& s) { return s.find_first_not_of(" \t\r") == std::string::npos; }
 
+// A line of a TUM file that holds no pose: blank, or a `#` comment.
+bool no_pose(const std::string& s) { return blank(s) || s[s.find_first_not_of(" \t")] == '#'; }
+
 std::ifstream open_text(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open file");
@@ -223,7 +226,7 @@ PoseFormat detect_pose_format(const std::string& path) {
   auto in = open_text(path);
   std::string line;
   for (std::size_t ln = 1; std::getline(in, line); ++ln) {
-    if (blank(line) || line[line.find_first_not_of(" \t")] == '#') continue;
+    if (no_pose(line)) continue;
     std::istringstream is(line);
     std::size_t columns = 0;
     for (std::string tok; is >> tok;) ++columns;
@@ -240,7 +243,7 @@ StampedPoses read_tum_poses(const std::string& path, double rigid_tol) {
   StampedPoses out;
   std::string line;
   for (std::size_t ln = 1; std::getline(in, line); ++ln) {
-    if (blank(line) || line[line.find_first_not_of(" \t")] == '#') continue;
+    if (no_pose(line)) continue;
     std::array<double, 8> v;
     if (!parse_numbers(line, 8, v.data()))
       throw Error(where(path, ln) + ": expected 8 finite numbers (TUM: t tx ty tz qx qy qz qw)");

@@ -11,15 +11,6 @@
 namespace sp {
 namespace {
 
-PointCloud transformed(const PointCloud& cloud, const Pose& T) {
-  PointCloud out(cloud.size());
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const Eigen::Vector3d x = T * cloud[i].xyzd();
-    out[i] = {float(x.x()), float(x.y()), float(x.z()), cloud[i].intensity};
-  }
-  return out;
-}
-
 Pose pose_from(const Eigen::Quaterniond& q, const Eigen::Vector3d& t) {
   Pose T = Pose::Identity();
   T.linear() = q.normalized().toRotationMatrix();
@@ -316,7 +307,6 @@ MappingResult LaserMapping::refine(const ScanPoints& scan, const Pose& T_w_guess
   for (int round = 0; round < cfg_.rounds; ++round) {
     const Pose T_w_curr = pose_from(q_w_curr, t_w_curr);
     PoseProblem problem(q_w_curr, t_w_curr, cfg_.solver);
-    // After the first round, the associations of the points that barely moved are reused.
     // After the first round, the associations of the points that barely moved are reused.
     found = round == 0 && first != nullptr
                 ? *first

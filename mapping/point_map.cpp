@@ -12,12 +12,8 @@ PointMap::PointMap(double leaf) : leaf_(leaf), inv_leaf_(leaf > 0 ? 1.0 / leaf :
 }
 
 void PointMap::insert(const PointCloud& points, const Pose& T_w_scan) {
-  for (const PointXYZI& p : points) {
-    // In double: world coordinates kilometres from the origin keep the scan's millimetres.
-    const Eigen::Vector3d w = T_w_scan * p.xyzd();
-    const PointXYZI q{float(w.x()), float(w.y()), float(w.z()), p.intensity};
+  for (const PointXYZI& q : transformed(points, T_w_scan))
     if (voxels_.insert(voxel_key(q, inv_leaf_)).second) points_.push_back(q);
-  }
 }
 
 }  // namespace sp

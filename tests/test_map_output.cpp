@@ -64,11 +64,8 @@ class MapOutput : public ::testing::Test {
     for (std::size_t k = 0; k < seq.size(); ++k) {
       sp::PointCloud scan = seq.cloud(k);
       sp::correct_elevation(scan, 0.205);
-      const sp::Pose T = gt[k] * seq.Tr();
-      for (const sp::PointXYZI& p : scan) {
-        const Eigen::Vector3d q = T * p.xyzd();
-        truth_.push_back({float(q.x()), float(q.y()), float(q.z()), 0.f});
-      }
+      const sp::PointCloud at_truth = sp::transformed(scan, gt[k] * seq.Tr());
+      truth_.insert(truth_.end(), at_truth.begin(), at_truth.end());
     }
     truth_tree_.build(truth_);
   }
