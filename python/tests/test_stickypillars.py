@@ -1,7 +1,7 @@
 """The Python API (python/stickypillars_module.cpp) against the command-line tools on the same scans.
 
 CTest (python_api) sets PYTHONPATH to the built module and SP_SIMULATE_BIN, SP_ODOM_BIN, SP_MATCH_BIN to the
-tools, SP_TEST_DIR to a scratch directory in the build tree. The sequence is simulated once a session.
+tools, SP_TEST_DIR to a scratch directory in the build tree. The sequence is simulated once a pytest run.
 """
 import json
 import os
