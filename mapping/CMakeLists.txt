@@ -1,5 +1,5 @@
 sp_module(sp_mapping
-  SOURCES cube_map.cpp laser_mapping.cpp point_map.cpp
+  SOURCES cell_table.cpp cube_map.cpp laser_mapping.cpp point_map.cpp
   DEPS sp_odometry)
 # The two initial guesses of the StickyPillars pipeline are refined in parallel (MappingConfig::threads).
 target_link_libraries(sp_mapping PRIVATE OpenMP::OpenMP_CXX)

@@ -219,6 +219,7 @@ std::size_t CubeMap::knn_within(Layer layer, const Eigen::Vector3f& q, std::size
   constexpr float kGuard = 1e-3f;  // m
   int n_cells = 0;
   std::size_t found = 0;
+  float bound = max_d2;  // a point enters the list when nearer: max_d2 until k are found, then the k-th's
   auto scan = [&](std::uint64_t key) {
     std::array<int, 3> g;
     for (g[2] = cube_lo[2]; g[2] <= cube_hi[2]; ++g[2])
@@ -226,18 +227,31 @@ std::size_t CubeMap::knn_within(Layer layer, const Eigen::Vector3f& q, std::size
         for (g[0] = cube_lo[0]; g[0] <= cube_hi[0]; ++g[0]) {
           const Cube& cube = cubes_[flat(g)];
           const Cells& cells = layer == Layer::edges ? cube.edge_cells : cube.plane_cells;
-          const auto it = cells.find(key);
-          if (it == cells.end()) continue;
-          for (const Eigen::Vector3f& p : it->second) {
-            const float d2 = (p - q).squaredNorm();
-            if (d2 >= max_d2 || (found == k && d2 >= squared_distances[k - 1])) continue;
-            std::size_t j = found < k ? found++ : k - 1;
-            for (; j > 0 && squared_distances[j - 1] > d2; --j) {
-              squared_distances[j] = squared_distances[j - 1];
-              points[j] = points[j - 1];
+          const CellPoints* found_cell = cells.find(key);
+          if (found_cell == nullptr) continue;
+          const CellPoints& cp = *found_cell;
+          // Distances a block at a time (a loop the compiler vectorises), then the few that enter the list.
+          constexpr std::size_t kBlock = 64;
+          float d2s[kBlock];
+          for (std::size_t i0 = 0; i0 < cp.size(); i0 += kBlock) {
+            const std::size_t nb = std::min(kBlock, cp.size() - i0);
+            const float *x = cp.x.data() + i0, *y = cp.y.data() + i0, *z = cp.z.data() + i0;
+            for (std::size_t i = 0; i < nb; ++i) {
+              const float dx = x[i] - q.x(), dy = y[i] - q.y(), dz = z[i] - q.z();
+              d2s[i] = dx * dx + dy * dy + dz * dz;  // the order of (p - q).squaredNorm()
             }
-            squared_distances[j] = d2;
-            points[j] = p;
+            for (std::size_t i = 0; i < nb; ++i) {
+              const float d2 = d2s[i];
+              if (!(d2 < bound)) continue;
+              std::size_t j = found < k ? found++ : k - 1;
+              for (; j > 0 && squared_distances[j - 1] > d2; --j) {
+                squared_distances[j] = squared_distances[j - 1];
+                points[j] = points[j - 1];
+              }
+              squared_distances[j] = d2;
+              points[j] = Eigen::Vector3f(x[i], y[i], z[i]);
+              if (found == k) bound = std::min(max_d2, squared_distances[k - 1]);
+            }
           }
         }
   };

@@ -9,12 +9,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
-#include <unordered_map>
 #include <unordered_set>
 #include <vector>
 
 #include "common/config.hpp"
 #include "common/point_cloud.hpp"
+#include "mapping/cell_table.hpp"
 
 namespace sp {
 
@@ -98,8 +98,7 @@ class CubeMap {
   std::size_t evicted_cubes() const { return evicted_; }  // emptied to keep max_points
 
  private:
-  // Cell key -> the cell's points (copies: a search reads them in a row instead of across the cube's cloud).
-  using Cells = std::unordered_map<std::uint64_t, std::vector<Eigen::Vector3f>>;
+  using Cells = CellTable;  // the points by search cell
   struct Cube {
     PointCloud edges, planes;
     std::unordered_set<std::uint64_t> edge_voxels, plane_voxels;  // occupied voxels ("first" only)

@@ -12,22 +12,24 @@ namespace sp {
 
 namespace {
 
-// Points binned in an x-y grid of cell size d over the key-points' bounding box (plus d): the points within
-// d of a key-point lie in its cell's 3 x 3 neighbourhood. Binning is one pass over the scan (counting sort),
-// which is several times cheaper than building a k-d tree over the same points, and the queries then see the
-// same candidates in scan order, so the result equals the tree's sorted radius search.
+// Points binned in an x-y grid over the key-points' bounding box (plus d): one pass over the scan (counting
+// sort), several times cheaper than a k-d tree over the same points. Cells of d / 2, so that the cells a
+// query visits (those whose nearest point is within d) cover 5.25 d^2 rather than a 3 x 3 of d's 9 d^2:
+// near the sensor a pillar's square holds thousands of ground returns. Queries see the candidates in a
+// fixed order and the caller orders them totally, so the result equals the tree's sorted radius search.
 class PillarGrid {
  public:
-  PillarGrid(const PointCloud& cloud, const Eigen::Matrix3Xf& kp, float d) : cell_(d) {
+  PillarGrid(const PointCloud& cloud, const Eigen::Matrix3Xf& kp, float d) : d_(d), cell_(d / 2) {
     Eigen::Vector2f lo = Eigen::Vector2f::Constant(std::numeric_limits<float>::max()), hi = -lo;
     for (Eigen::Index i = 0; i < kp.cols(); ++i)
       if (kp.col(i).allFinite()) lo = lo.cwiseMin(kp.col(i).head<2>()), hi = hi.cwiseMax(kp.col(i).head<2>());
     if (!(lo.x() <= hi.x())) return;  // no finite key-point: an empty grid
     lo_ = lo.array() - d;
     hi = hi.array() + d;
-    // A scan far larger than a LiDAR's reach would make too many cells: coarser cells (>= d) then, so the
-    // 3 x 3 neighbourhood still covers d.
-    cell_ = std::max(d, (hi - lo_).maxCoeff() / float(kMaxCellsPerAxis));
+    // A scan far larger than a LiDAR's reach would make too many cells: coarser cells then (reach_ grows so
+    // that the visited cells still cover d).
+    cell_ = std::max(cell_, (hi - lo_).maxCoeff() / float(kMaxCellsPerAxis));
+    reach_ = int(std::ceil(d / cell_));
     nx_ = int(std::floor((hi.x() - lo_.x()) / cell_)) + 1;
     ny_ = int(std::floor((hi.y() - lo_.y()) / cell_)) + 1;
     start_.assign(std::size_t(nx_) * std::size_t(ny_) + 1, 0);
@@ -46,12 +48,22 @@ class PillarGrid {
   }
 
   // Points strictly within d of (x, y) in the x-y plane, as (index, squared distance), unsorted.
-  void near(const PointCloud& cloud, float x, float y, float d2, std::vector<std::pair<int, float>>& hits) const {
+  void near(const PointCloud& cloud, float x, float y, std::vector<std::pair<int, float>>& hits) const {
     hits.clear();
     if (nx_ == 0 || !(std::isfinite(x) && std::isfinite(y))) return;
-    const int cx = int(std::floor((x - lo_.x()) / cell_)), cy = int(std::floor((y - lo_.y()) / cell_));
-    for (int ix = std::max(cx - 1, 0); ix <= std::min(cx + 1, nx_ - 1); ++ix)
-      for (int iy = std::max(cy - 1, 0); iy <= std::min(cy + 1, ny_ - 1); ++iy) {
+    const float fx = (x - lo_.x()) / cell_, fy = (y - lo_.y()) / cell_;
+    const int cx = int(std::floor(fx)), cy = int(std::floor(fy));
+    const float d2 = d_ * d_;
+    // The squared distance (in cells) from the query to cell i's nearest edge along one axis.
+    const auto gap = [](float f, int i) {
+      const float g = f < float(i) ? float(i) - f : (f > float(i + 1) ? f - float(i + 1) : 0.f);
+      return g * g;
+    };
+    const float c2 = cell_ * cell_;
+    for (int ix = std::max(cx - reach_, 0); ix <= std::min(cx + reach_, nx_ - 1); ++ix) {
+      const float gx = gap(fx, ix);
+      for (int iy = std::max(cy - reach_, 0); iy <= std::min(cy + reach_, ny_ - 1); ++iy) {
+        if ((gx + gap(fy, iy)) * c2 >= d2) continue;  // no point of this cell is within d
         const std::size_t c = std::size_t(ix) * std::size_t(ny_) + std::size_t(iy);
         for (int o = start_[c]; o < start_[c + 1]; ++o) {
           const int k = points_[std::size_t(o)];
@@ -60,6 +72,7 @@ class PillarGrid {
           if (dist < d2) hits.emplace_back(k, dist);
         }
       }
+    }
   }
 
  private:
@@ -70,7 +83,8 @@ class PillarGrid {
   }
 
   static constexpr int kMaxCellsPerAxis = 4096;
-  float cell_;
+  float d_, cell_;
+  int reach_ = 2;  // cells a side that a query visits
   Eigen::Vector2f lo_ = Eigen::Vector2f::Zero();
   int nx_ = 0, ny_ = 0;
   std::vector<int> start_;   // CSR offsets a cell
@@ -94,7 +108,7 @@ Eigen::MatrixXf pillar_features(const PointCloud& cloud, const Eigen::Matrix3Xf&
 #pragma omp for schedule(dynamic, 16)
     for (Eigen::Index i = 0; i < keypoints.cols(); ++i) {
       const Eigen::Vector3f kp = keypoints.col(i);
-      grid.near(cloud, kp.x(), kp.y(), d * d, hits);
+      grid.near(cloud, kp.x(), kp.y(), hits);
       const int count = std::min(int(hits.size()), max_points);
       out.col(i).tail(D - Eigen::Index(count) * F).setZero();  // zero padding (Eq. 3)
       if (count == 0) continue;
@@ -102,7 +116,9 @@ Eigen::MatrixXf pillar_features(const PointCloud& cloud, const Eigen::Matrix3Xf&
       const auto closer = [](const std::pair<int, float>& a, const std::pair<int, float>& b) {
         return a.second < b.second || (a.second == b.second && a.first < b.first);
       };
-      std::partial_sort(hits.begin(), hits.begin() + count, hits.end(), closer);
+      // Selection then a sort of the z chosen: near the sensor thousands of candidates for z = 128.
+      if (std::size_t(count) < hits.size()) std::nth_element(hits.begin(), hits.begin() + count - 1, hits.end(), closer);
+      std::sort(hits.begin(), hits.begin() + count, closer);
       Eigen::Vector3f centre = Eigen::Vector3f::Zero();
       for (int o = 0; o < count; ++o) centre += cloud[std::size_t(hits[std::size_t(o)].first)].xyz();
       centre /= float(count);

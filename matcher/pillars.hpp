@@ -1,6 +1,6 @@
 #pragma once
 // Pillars (paper Sec. 3.1, Eq. 2-3): for each key-point the up to z nearest scan points within d in the
-// x-y plane (nanoflann k-d tree on x, y), stacked as 11 features a point, zero padded to D = z * 11.
+// x-y plane (a grid on x, y), stacked as 11 features a point, zero padded to D = z * 11.
 //
 // Layout of one pillar column (what the training code must produce too): point omega (nearest first) at
 // rows [omega * 11, omega * 11 + 11):

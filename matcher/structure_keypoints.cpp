@@ -3,6 +3,7 @@
 #include "matcher/ground.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -10,18 +11,84 @@
 namespace sp {
 namespace {
 
+// The occupied cells of a dense grid, each given a slot (0, 1, ... in order of first touch) for compact
+// per-cell arrays. The grid's index (one int a cell) is kept per thread and reset only where touched: a
+// 0.2 m grid over +-40 m has 160k cells, and zeroing and faulting in dense arrays of them every scan cost
+// more than the statistics themselves. A few indexes can be alive on one thread at once (the statistics'
+// and the suppressions'); beyond those an index gets a private array.
+class OccupiedCells {
+ public:
+  explicit OccupiedCells(std::size_t cells) {
+    for (Scratch& s : pool())
+      if (!s.busy) {
+        scratch_ = &s;
+        break;
+      }
+    if (scratch_ == nullptr) {
+      own_.assign(cells, -1);
+      slot_ = &own_;
+      return;
+    }
+    scratch_->busy = true;
+    if (scratch_->slot.size() < cells) scratch_->slot.resize(cells, -1);
+    slot_ = &scratch_->slot;
+  }
+  ~OccupiedCells() {
+    if (scratch_ == nullptr) return;
+    for (const int c : cells_) scratch_->slot[std::size_t(c)] = -1;
+    scratch_->busy = false;
+  }
+  OccupiedCells(const OccupiedCells&) = delete;
+  OccupiedCells& operator=(const OccupiedCells&) = delete;
+
+  int find(int cell) const { return (*slot_)[std::size_t(cell)]; }  // -1: empty
+  // The cell's slot, and whether it was new.
+  std::pair<int, bool> insert(int cell) {
+    int& s = (*slot_)[std::size_t(cell)];
+    if (s >= 0) return {s, false};
+    s = int(cells_.size());
+    cells_.push_back(cell);
+    return {s, true};
+  }
+  std::size_t size() const { return cells_.size(); }
+  // The occupied cells in ascending cell order, as (cell, slot).
+  std::vector<std::pair<int, int>> in_order(std::size_t cells) const {
+    std::vector<std::pair<int, int>> out;
+    out.reserve(cells_.size());
+    for (std::size_t c = 0; c < cells; ++c)
+      if ((*slot_)[c] >= 0) out.emplace_back(int(c), (*slot_)[c]);
+    return out;
+  }
+
+ private:
+  struct Scratch {
+    std::vector<int> slot;
+    bool busy = false;
+  };
+  static std::array<Scratch, 3>& pool() {
+    thread_local std::array<Scratch, 3> p;
+    return p;
+  }
+  Scratch* scratch_ = nullptr;
+  std::vector<int> own_;
+  std::vector<int>* slot_ = nullptr;
+  std::vector<int> cells_;  // cell of each slot
+};
+
 // x-y positions on a grid of cell = radius: is a new one at least `radius` from all added so far?
 class XySuppression {
  public:
   XySuppression(float radius, float extent)
-      : grid_(std::max(radius, 1e-3f), extent + std::max(radius, 1e-3f)), r2_(radius * radius), cells_(grid_.size()) {}
+      : grid_(std::max(radius, 1e-3f), extent + std::max(radius, 1e-3f)), r2_(radius * radius), index_(grid_.size()) {}
   bool free(const Eigen::Vector2f& p) const {
     const int ci = grid_.ix(p.x()), cj = grid_.ix(p.y());
     for (int dj = -1; dj <= 1; ++dj)
       for (int di = -1; di <= 1; ++di) {
         const int i = ci + di, j = cj + dj;
         if (i < 0 || j < 0 || i >= grid_.n || j >= grid_.n) continue;
-        for (const Eigen::Vector2f& q : cells_[std::size_t(j * grid_.n + i)])
+        const int s = index_.find(j * grid_.n + i);
+        if (s < 0) continue;
+        for (const Eigen::Vector2f& q : cells_[std::size_t(s)])
           if ((q - p).squaredNorm() < r2_) return false;
       }
     return true;
@@ -29,14 +96,17 @@ class XySuppression {
   bool add(const Eigen::Vector2f& p) {  // false: outside the grid (not added)
     const int c = grid_.at(p.x(), p.y());
     if (c < 0) return false;
-    cells_[std::size_t(c)].push_back(p);
+    const auto [s, fresh] = index_.insert(c);
+    if (fresh) cells_.emplace_back();
+    cells_[std::size_t(s)].push_back(p);
     return true;
   }
 
  private:
   Grid2 grid_;
   float r2_;
-  std::vector<std::vector<Eigen::Vector2f>> cells_;
+  OccupiedCells index_;
+  std::vector<std::vector<Eigen::Vector2f>> cells_;  // a slot's positions
 };
 
 }  // namespace
@@ -67,11 +137,11 @@ StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig
     return s.local_ground ? heights.local_ground(x, y, gp, s.local_ground_reach) : ground.z(x, y);
   };
 
-  // Column statistics of the off-ground points a fine cell.
+  // Column statistics of the off-ground points a fine cell (compact, a slot an occupied cell).
   const Grid2 g(float(s.cell), float(cfg.max_range));
-  std::vector<int> count(g.size(), 0);
-  std::vector<float> sx(g.size(), 0.f), sy(g.size(), 0.f);
-  std::vector<float> zlo(g.size(), std::numeric_limits<float>::infinity()), zhi(g.size(), -std::numeric_limits<float>::infinity());
+  OccupiedCells cells(g.size());
+  std::vector<int> count;
+  std::vector<float> sx, sy, zlo, zhi;
   const float r0 = float(cfg.min_range * cfg.min_range), r1 = float(cfg.max_range * cfg.max_range);
   for (const auto& p : cloud) {
     const float r2 = p.x * p.x + p.y * p.y;
@@ -79,25 +149,31 @@ StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig
     if (p.z < plane_z(gp, p.x, p.y) + float(s.ground_clearance)) continue;
     const int c = g.at(p.x, p.y);
     if (c < 0) continue;
-    const std::size_t k = std::size_t(c);
+    const auto [slot, fresh] = cells.insert(c);
+    if (fresh) count.push_back(0), sx.push_back(0), sy.push_back(0), zlo.push_back(p.z), zhi.push_back(p.z);
+    const std::size_t k = std::size_t(slot);
     ++count[k], sx[k] += p.x, sy[k] += p.y;
     zlo[k] = std::min(zlo[k], p.z), zhi[k] = std::max(zhi[k], p.z);
   }
-  // Tall columns: the 3 x 3 neighbourhood's z span.
-  std::vector<int> column;  // cell ids
-  std::vector<char> is_column(g.size(), 0);
-  for (int j = 1; j + 1 < g.n; ++j)
-    for (int i = 1; i + 1 < g.n; ++i) {
-      const std::size_t k = std::size_t(j * g.n + i);
-      if (!count[k]) continue;
-      float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-      for (int dj = -1; dj <= 1; ++dj)
-        for (int di = -1; di <= 1; ++di) {
-          const std::size_t q = std::size_t((j + dj) * g.n + i + di);
-          if (count[q]) lo = std::min(lo, zlo[q]), hi = std::max(hi, zhi[q]);
-        }
-      if (hi - lo > float(s.min_height_span)) column.push_back(int(k)), is_column[k] = 1;
-    }
+  // Tall columns: the 3 x 3 neighbourhood's z span (interior cells, in ascending cell order).
+  std::vector<int> column;  // slots
+  std::vector<char> is_column(cells.size(), 0);
+  for (const auto& [c, k] : cells.in_order(g.size())) {
+    const int i = c % g.n, j = c / g.n;
+    if (i < 1 || j < 1 || i + 1 >= g.n || j + 1 >= g.n) continue;
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (int dj = -1; dj <= 1; ++dj)
+      for (int di = -1; di <= 1; ++di) {
+        const int q = cells.find((j + dj) * g.n + i + di);
+        if (q >= 0) lo = std::min(lo, zlo[std::size_t(q)]), hi = std::max(hi, zhi[std::size_t(q)]);
+      }
+    if (hi - lo > float(s.min_height_span)) column.push_back(k), is_column[std::size_t(k)] = 1;
+  }
+  std::vector<Eigen::Vector2f> centroid(cells.size());
+  for (const int k : column) {
+    const std::size_t q = std::size_t(k);
+    centroid[q] = Eigen::Vector2f(sx[q] / float(count[q]), sy[q] / float(count[q]));
+  }
 
   // Mean shift over the column cells' points (each cell as its centroid with its point count as weight).
   const float rad = float(s.shift_radius), rad2 = rad * rad;
@@ -113,11 +189,11 @@ StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig
       for (int di = -reach; di <= reach; ++di) {
         const int i = ci + di, j = cj + dj;
         if (i < 0 || j < 0 || i >= g.n || j >= g.n) continue;
-        const std::size_t q = std::size_t(j * g.n + i);
-        if (!is_column[q]) continue;
-        const float wq = float(count[q]);
-        const Eigen::Vector2f c(sx[q] / wq, sy[q] / wq);
+        const int slot = cells.find(j * g.n + i);
+        if (slot < 0 || !is_column[std::size_t(slot)]) continue;
+        const Eigen::Vector2f& c = centroid[std::size_t(slot)];
         if ((c - at).squaredNorm() > rad2) continue;
+        const float wq = float(count[std::size_t(slot)]);
         w.mean += wq * c, w.weight += wq;
       }
     if (w.weight > 0) w.mean /= w.weight;
@@ -130,8 +206,7 @@ StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig
   std::vector<Mode> modes;
   modes.reserve(column.size());
   for (int k : column) {
-    const float wk = float(count[std::size_t(k)]);
-    Eigen::Vector2f m(sx[std::size_t(k)] / wk, sy[std::size_t(k)] / wk);
+    Eigen::Vector2f m = centroid[std::size_t(k)];
     for (int it = 0; it < s.shift_steps; ++it) {
       const Window w = window(m);
       if (w.weight <= 0) break;

@@ -472,6 +472,49 @@ TEST(LoamCubeMap, CellSearchEqualsBruteForce) {
   EXPECT_EQ(map.knn_within(sp::CubeMap::Layer::planes, Eigen::Vector3f(150.5f, 0, 0), 1, 1.0, pts, d2), 1u);
 }
 
+// Cells far fuller than one block of the distance loop (64 points): a 2 m box of 3000 points.
+TEST(LoamCubeMap, CellSearchEqualsBruteForceInFullCells) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(0.1f, 3.9f);
+  sp::PointCloud planes;
+  for (int i = 0; i < 3000; ++i) planes.push_back({u(rng), u(rng), u(rng) - 2.f, 0.f});
+  sp::CubeMap map(sp::CubeGridConfig{});
+  map.insert({}, planes, 0.4, 0.0, Eigen::Vector3d::Zero());  // leaf 0: every point kept
+  map.select(Eigen::Vector3d::Zero());
+  for (int t = 0; t < 200; ++t) {
+    const Eigen::Vector3f q(u(rng), u(rng), u(rng) - 2.f);
+    std::vector<float> brute;
+    for (const auto& p : planes)
+      if ((p.xyz() - q).squaredNorm() < 1.f) brute.push_back((p.xyz() - q).squaredNorm());
+    std::sort(brute.begin(), brute.end());
+    Eigen::Vector3f pts[20];
+    float d2[20];
+    const std::size_t found = map.knn_within(sp::CubeMap::Layer::planes, q, 20, 1.0, pts, d2);
+    ASSERT_EQ(found, std::min<std::size_t>(20, brute.size()));
+    for (std::size_t i = 0; i < found; ++i) EXPECT_FLOAT_EQ(d2[i], brute[i]);
+  }
+}
+
+TEST(LoamCellTable, FindsEveryCellItWasGivenAndNoOther) {
+  sp::CellTable table;
+  EXPECT_EQ(table.find(7), nullptr);
+  // Enough keys to grow the table several times; keys that collide in their low bits.
+  for (std::uint64_t k = 0; k < 5000; ++k) table[k << 21].push_back(Eigen::Vector3f(float(k), 0.f, 0.f));
+  table[5u << 21].push_back(Eigen::Vector3f(-1.f, 0.f, 0.f));  // an existing cell takes a second point
+  EXPECT_EQ(table.size(), 5000u);
+  for (std::uint64_t k = 0; k < 5000; ++k) {
+    const sp::CellPoints* c = table.find(k << 21);
+    ASSERT_NE(c, nullptr) << k;
+    ASSERT_EQ(c->size(), k == 5 ? 2u : 1u);
+    EXPECT_EQ(c->x[0], float(k));
+  }
+  EXPECT_EQ(table.find(1), nullptr);
+  EXPECT_EQ(table.find(std::uint64_t(5000) << 21), nullptr);
+  table.clear();
+  EXPECT_EQ(table.size(), 0u);
+  EXPECT_EQ(table.find(0), nullptr);
+}
+
 TEST(LoamCubeMap, EvictsTheFarthestCubesBeyondThePointBudget) {
   sp::CubeGridConfig cfg;
   cfg.max_points = 350;

@@ -151,6 +151,33 @@ void BM_MatchPair(benchmark::State& state) {
 }
 BENCHMARK(BM_MatchPair)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// sp_match's whole pair as users run it: the shipped weights and default config, two raw real KITTI scans 2
+// frames apart (00/000000 and 000002; two simulated scans 5 frames apart without ../shared) to a pose. The
+// 40 ms target on ONE core (arg 1). Arg: threads.
+void BM_MatchPairShipped(benchmark::State& state) {
+  const std::string weights = sp::default_weights_path();
+  if (weights.empty()) {
+    state.SkipWithError("no models/stickypillars.safetensors");
+    return;
+  }
+  static const std::pair<sp::PointCloud, sp::PointCloud> pair = [] {
+    const std::string dir = std::string(SP_SHARED_DIR) + "/kitti/sequences/00/velodyne/";
+    if (std::filesystem::exists(dir + "000002.bin"))
+      return std::make_pair(sp::read_velodyne_bin(dir + "000000.bin"), sp::read_velodyne_bin(dir + "000002.bin"));
+    sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
+    cfg.frames = 7;
+    const auto sim = sp::ScanSimulator::procedural(cfg);
+    return std::make_pair(sim->render(1), sim->render(6));
+  }();
+  sp::MatcherConfig cfg;
+  cfg.threads = int(state.range(0));
+  sp::StickyPillarsMatcher m(cfg, weights);
+  sp::MatchResult r;
+  for (auto _ : state) benchmark::DoNotOptimize(r = m.match(pair.first, pair.second));
+  state.SetLabel(sp::to_string(r.status) + ", " + std::to_string(r.inliers) + " inliers");
+}
+BENCHMARK(BM_MatchPairShipped)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 
 // The pose from one pair's assignment: arg 0 RANSAC over the mutual matches, 1 the consensus over the
