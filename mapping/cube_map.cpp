@@ -204,8 +204,8 @@ std::size_t CubeMap::knn_within(Layer layer, const Eigen::Vector3f& q, std::size
     cube_hi[a] = std::min({g_hi[a], selected_[a] + cfg_.search_half[a], cfg_.dims[a] - 1});
     if (cube_lo[a] > cube_hi[a]) return 0;
   }
-  // The overlapped cells with the squared distance from q to each one's box. A wide radius (the basin's)
-  // overlaps more cells than the list holds: they are then visited in grid order, without the early end.
+  // The overlapped cells with the squared distance from q to each one's box, visited nearest first. A wide
+  // radius (the basin's) overlaps more cells than the list holds: it goes ring by ring instead.
   struct Cell {
     float d2;
     std::uint64_t key;
@@ -255,22 +255,40 @@ std::size_t CubeMap::knn_within(Layer layer, const Eigen::Vector3f& q, std::size
           }
         }
   };
+  // The box a little larger than the cell (kGuard) so that float rounding never puts one of its points
+  // nearer than the box.
+  const auto box_d2 = [&](const Eigen::Vector3i& c) {
+    float d2 = 0;
+    for (int a = 0; a < 3; ++a) {
+      const float below = float(c[a]) * side - q[a], above = q[a] - float(c[a] + 1) * side;
+      const float d = std::max({below - kGuard, above - kGuard, 0.0f});
+      d2 += d * d;
+    }
+    return d2;
+  };
   Eigen::Vector3i c;
+  if (!sorted) {
+    // A wide radius: the overlapped cells ring by ring around q's cell (Chebyshev distance R in cells), each
+    // cell visited when its box is nearer than the bound. Every cell of ring R is at least (R - 1) cells
+    // away, so once that is no nearer than the bound the rest cannot improve the list.
+    const Eigen::Vector3i c0 = cell_of(q);
+    const int rings = (c_hi - c0).cwiseMax(c0 - c_lo).maxCoeff();
+    for (int R = 0; R <= rings; ++R) {
+      const float reach = float(R - 1) * side - kGuard;
+      if (R > 1 && reach * reach >= bound) break;
+      const Eigen::Vector3i lo_r = c_lo.cwiseMax(c0 - Eigen::Vector3i::Constant(R));
+      const Eigen::Vector3i hi_r = c_hi.cwiseMin(c0 + Eigen::Vector3i::Constant(R));
+      for (c.z() = lo_r.z(); c.z() <= hi_r.z(); ++c.z())
+        for (c.y() = lo_r.y(); c.y() <= hi_r.y(); ++c.y())
+          for (c.x() = lo_r.x(); c.x() <= hi_r.x(); ++c.x())
+            if ((c - c0).cwiseAbs().maxCoeff() == R && box_d2(c) < bound) scan(voxel_key(c));
+    }
+    return found;
+  }
   for (c.z() = c_lo.z(); c.z() <= c_hi.z(); ++c.z())
     for (c.y() = c_lo.y(); c.y() <= c_hi.y(); ++c.y())
       for (c.x() = c_lo.x(); c.x() <= c_hi.x(); ++c.x()) {
-        if (!sorted) {
-          scan(voxel_key(c));
-          continue;
-        }
-        // The box a little larger than the cell (kGuard) so that float rounding never puts one of its
-        // points nearer than the box.
-        float d2 = 0;
-        for (int a = 0; a < 3; ++a) {
-          const float below = float(c[a]) * side - q[a], above = q[a] - float(c[a] + 1) * side;
-          const float d = std::max({below - kGuard, above - kGuard, 0.0f});
-          d2 += d * d;
-        }
+        const float d2 = box_d2(c);
         int j = n_cells++;
         for (; j > 0 && cells_by_distance[j - 1].d2 > d2; --j) cells_by_distance[j] = cells_by_distance[j - 1];
         cells_by_distance[j] = {d2, voxel_key(c)};

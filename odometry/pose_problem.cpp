@@ -39,7 +39,8 @@ class AnalyticCost final : public ceres::SizedCostFunction<kResiduals, 4, 3> {
 }  // namespace
 
 struct PoseProblem::Impl {
-  Impl(Eigen::Quaterniond& q_, Eigen::Vector3d& t_, const SolverConfig& cfg_) : q(q_), t(t_), cfg(cfg_) {
+  Impl(Eigen::Quaterniond& q_, Eigen::Vector3d& t_, const SolverConfig& cfg_)
+      : q(q_), t(t_), cfg(cfg_), problem(problem_options()) {
     q.normalize();
     // The problem owns the loss (shared by every block, deleted once) and the manifold.
     loss = new ceres::HuberLoss(cfg.huber_delta);
@@ -50,6 +51,14 @@ struct PoseProblem::Impl {
   template <class Factor, int kResiduals>
   void add(const Factor& factor) {
     problem.AddResidualBlock(new AnalyticCost<Factor, kResiduals>(factor), loss, q.coeffs().data(), t.data());
+  }
+
+  // The residual blocks are built here from finite inputs, one per point, thousands a round: Ceres'
+  // per-block checks (each block's parameter pointers looked up and compared) cost more than the blocks.
+  static ceres::Problem::Options problem_options() {
+    ceres::Problem::Options o;
+    o.disable_all_safety_checks = true;
+    return o;
   }
 
   Eigen::Quaterniond& q;
