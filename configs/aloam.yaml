@@ -74,6 +74,7 @@ mapping:               # laserMapping (section 3); every frame is mapped
   basin_max_neighbour_dist_sq: 25  # m^2; the first coarse round's radius (5 m), shrinking to max_neighbour_dist_sq
   basin_huber_delta: 0.1     # m; the coarse rounds' Huber scale (A-LOAM's; the fine rounds: solver.huber_delta)
   basin_leaf: 0.8            # m; the coarse rounds' edge and planar points at this leaf (0: the fine leaves)
+  coarse_to_fine: true       # not A-LOAM: with a finer plane_leaf, rounds on the basin_leaf points first, then the fine ones
   solver:
     max_iterations: 4
     huber_delta: 0.05  # not A-LOAM (0.1): 2.5 x the sensor's 2 cm noise; larger residuals pull linearly

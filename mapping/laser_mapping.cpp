@@ -171,13 +171,18 @@ MappingResult LaserMapping::decide(const ScanPoints& scan, const std::vector<Pos
     std::vector<int> rounds(guesses.size(), 0);
     std::vector<Associations> found(guesses.size());
     std::vector<double> cost(guesses.size());
-    const std::size_t points = corners.size() + surfs.size();
+    // The points of the first round the best guess goes on with: the coarse ones when it starts coarse.
+    const bool coarse_first = coarse_to_fine(scan);
+    const PointCloud& first_corners =
+        coarse_first && !scan.coarse_corners.empty() ? scan.coarse_corners : corners;
+    const PointCloud& first_surfs = coarse_first ? scan.coarse_surfs : surfs;
+    const std::size_t points = first_corners.size() + first_surfs.size();
     const bool widen = wide && cfg_.basin_rounds > 0;
 #pragma omp parallel for num_threads(cfg_.threads) schedule(static, 1) if (cfg_.threads > 1)
     for (int k = 0; k < n; ++k) {
       const std::size_t i = std::size_t(k);
       starts[i] = widen ? basin(scan, guesses[i], rounds[i]) : guesses[i];
-      found[i] = associate(corners, surfs, starts[i], cfg_.max_neighbour_dist_sq);
+      found[i] = associate(first_corners, first_surfs, starts[i], cfg_.max_neighbour_dist_sq);
       cost[i] = truncated_cost(found[i], starts[i], points);
     }
     const int best = int(std::min_element(cost.begin(), cost.end()) - cost.begin());  // ties: the earlier
@@ -212,15 +217,17 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   ScanPoints scan;
   scan.corners = voxel_downsample(features.less_sharp, cfg_.line_leaf);
   scan.surfs = voxel_downsample(features.less_flat, cfg_.plane_leaf);
-  // The coarse rounds' points, only where they run (the wider basin, a rescue) and differ from the fine ones.
+  // The coarse rounds' points, only where they run (coarse_to_fine, the wider basin, a rescue) and differ
+  // from the fine ones.
   bool coarse_done = false;
+  const bool basin = cfg_.basin_rounds > 0;
   const auto with_coarse_points = [&] {
-    if (cfg_.basin_rounds == 0 || coarse_done) return;
+    if (coarse_done) return;
     coarse_done = true;
     if (cfg_.basin_leaf > cfg_.line_leaf) scan.coarse_corners = voxel_downsample(features.less_sharp, cfg_.basin_leaf);
     if (cfg_.basin_leaf > cfg_.plane_leaf) scan.coarse_surfs = voxel_downsample(features.less_flat, cfg_.basin_leaf);
   };
-  if (g.wide) with_coarse_points();
+  if ((cfg_.coarse_to_fine && cfg_.basin_leaf > cfg_.plane_leaf) || (g.wide && basin)) with_coarse_points();
   const PointCloud& corners = scan.corners;
   const PointCloud& surfs = scan.surfs;
   const bool matchable = map_edges_ > std::size_t(cfg_.min_map_edges) && map_planes_ > std::size_t(cfg_.min_map_planes);
@@ -233,7 +240,7 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   MappingResult r = decide(scan, guesses, matchable, g.wide);
   if (matchable && r.poor_fit && !g.wide && !g.rescue.empty()) {
     guesses.insert(guesses.end(), g.rescue.begin(), g.rescue.end());
-    with_coarse_points();
+    if (basin) with_coarse_points();
     const MappingResult widened = decide(scan, guesses, matchable, true);
     if (widened.score < r.score) r = widened;
     r.rescued = true;
@@ -288,6 +295,32 @@ bool LaserMapping::converged(const Pose& before, const Pose& after) const {
          !pose_gap(before, after).exceeds(cfg_.converged_translation, cfg_.converged_rotation_deg);
 }
 
+bool LaserMapping::coarse_to_fine(const ScanPoints& scan) const {
+  return cfg_.coarse_to_fine && !scan.coarse_surfs.empty();
+}
+
+// Rounds of association + Ceres solve on these points from T_w_start (A-LOAM's radius and solver) until one
+// converges or cfg_.rounds ran; `found` ends as the last round's associations, `first` (when given) is the
+// first round's at T_w_start.
+Pose LaserMapping::rounds_on(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_start,
+                             const Associations* first, Associations& found, int& rounds) const {
+  Eigen::Quaterniond q_w_curr(T_w_start.rotation());
+  Eigen::Vector3d t_w_curr = T_w_start.translation();
+  for (int round = 0; round < cfg_.rounds; ++round) {
+    const Pose T_w_curr = pose_from(q_w_curr, t_w_curr);
+    PoseProblem problem(q_w_curr, t_w_curr, cfg_.solver);
+    // After the first round, the associations of the points that barely moved are reused.
+    found = round == 0 && first != nullptr
+                ? *first
+                : associate(corners, surfs, T_w_curr, cfg_.max_neighbour_dist_sq, round > 0 ? &found : nullptr);
+    add_to(problem, found);
+    problem.solve();
+    ++rounds;
+    if (converged(T_w_curr, pose_from(q_w_curr, t_w_curr))) break;
+  }
+  return pose_from(q_w_curr, t_w_curr);
+}
+
 // A-LOAM's rounds of association + Ceres solve from T_w_guess (after the wider basin's coarse rounds when
 // `wide`) against the gathered neighbourhood; changes nothing but the result.
 MappingResult LaserMapping::refine(const ScanPoints& scan, const Pose& T_w_guess, bool matchable, bool wide,
@@ -300,25 +333,17 @@ MappingResult LaserMapping::refine(const ScanPoints& scan, const Pose& T_w_guess
   r.map_planes = map_planes_;
   if (!matchable) return r;
   r.widened = wide && cfg_.basin_rounds > 0;
-  const Pose start = r.widened ? basin(scan, T_w_guess, r.rounds) : T_w_guess;
-  Eigen::Quaterniond q_w_curr(start.rotation());
-  Eigen::Vector3d t_w_curr = start.translation();
+  Pose start = r.widened ? basin(scan, T_w_guess, r.rounds) : T_w_guess;
+  const bool coarse_first = coarse_to_fine(scan);
   Associations found;
-  for (int round = 0; round < cfg_.rounds; ++round) {
-    const Pose T_w_curr = pose_from(q_w_curr, t_w_curr);
-    PoseProblem problem(q_w_curr, t_w_curr, cfg_.solver);
-    // After the first round, the associations of the points that barely moved are reused.
-    found = round == 0 && first != nullptr
-                ? *first
-                : associate(corners, surfs, T_w_curr, cfg_.max_neighbour_dist_sq, round > 0 ? &found : nullptr);
-    add_to(problem, found);
-    r.edge_matches = int(found.lines.size());
-    r.plane_matches = int(found.planes.size());
-    problem.solve();
-    ++r.rounds;
-    if (converged(T_w_curr, pose_from(q_w_curr, t_w_curr))) break;
+  if (coarse_first) {
+    start = rounds_on(scan.coarse_corners.empty() ? corners : scan.coarse_corners, scan.coarse_surfs, start, first,
+                      found, r.rounds);
+    first = nullptr;
   }
-  r.T_w_curr = pose_from(q_w_curr, t_w_curr);
+  r.T_w_curr = rounds_on(corners, surfs, start, first, found, r.rounds);
+  r.edge_matches = int(found.lines.size());
+  r.plane_matches = int(found.planes.size());
   r.matched = true;
   // The last round's planes at the final pose: the normal equations of the degeneracy test (Rp = x - t,
   // the lever of a rotation about the sensor), and with the lines the truncated cost that ranks two guesses

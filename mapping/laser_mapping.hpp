@@ -94,6 +94,12 @@ struct MappingConfig {
   // shape at A-LOAM's 0.8 m plane leaf serves, and each of their searches within metres costs the more
   // the more points ask.
   double basin_leaf = 0.8;
+  // Beyond A-LOAM: where plane_leaf is finer than basin_leaf (the finer leaves at large frame deltas), the
+  // rounds run on the basin_leaf points until they converge, then on the fine points. The fine rounds then
+  // start centimetres from their optimum and converge in about two, and a coarse round costs a fraction of
+  // a fine one (its searches and residuals); the guesses are scored (preselect_guesses) on the points of
+  // the rounds they start. false: only fine rounds. Evidence: docs/pipeline_robustness.md#large-steps.
+  bool coarse_to_fine = true;
   double basin_max_neighbour_dist_sq = 25.0;  // m^2: a 5 m radius first
   // The coarse rounds' Huber scale (m): A-LOAM's 0.1, not solver.huber_delta's 0.05. Their guess is metres
   // off and most residuals large; at 0.05 they pull with half the weight and the basin stops short (real
@@ -133,6 +139,7 @@ struct MappingConfig {
     v("preselect_guesses", preselect_guesses);
     v("basin_rounds", basin_rounds, {0, kMaxRounds});
     v("basin_leaf", basin_leaf, {0, 10});
+    v("coarse_to_fine", coarse_to_fine);
     v("basin_max_neighbour_dist_sq", basin_max_neighbour_dist_sq, {0, 1e6});
     v("basin_huber_delta", basin_huber_delta, {1e-6, 100});
     v.section("solver", solver);
@@ -231,12 +238,19 @@ class LaserMapping {
   struct ScanPoints {
     PointCloud corners, surfs, coarse_corners, coarse_surfs;
   };
-  // `first`: the first fine round's associations at T_w_guess, when already found (preselection).
+  // `first`: the first round's associations at T_w_guess (the coarse round's with coarse_to_fine), when
+  // already found (preselection).
   MappingResult refine(const ScanPoints& scan, const Pose& T_w_guess, bool matchable, bool wide,
                        const Associations* first = nullptr) const;
   // Refines every guess (in parallel) and returns the lowest score's, its index in MappingResult::hypothesis;
   // with preselect_guesses, scores each where its fine rounds start and refines the best alone.
   MappingResult decide(const ScanPoints& scan, const std::vector<Pose>& guesses, bool matchable, bool wide) const;
+  // MappingConfig::coarse_to_fine applies to this scan (it has coarse points).
+  bool coarse_to_fine(const ScanPoints& scan) const;
+  // A-LOAM's rounds on these points from T_w_start until converged; `found`: the last round's associations,
+  // `first`: the first's when already found; `rounds` counts them.
+  Pose rounds_on(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_start,
+                 const Associations* first, Associations& found, int& rounds) const;
   // The wider basin's coarse rounds from T_w_guess: the pose they end at; `rounds` counts them.
   Pose basin(const ScanPoints& scan, const Pose& T_w_guess, int& rounds) const;
   // A round moved the pose less than MappingConfig::converged_*.

@@ -1,6 +1,7 @@
 #include "odometry/pose_problem.hpp"
 
 #include <ceres/ceres.h>
+#include <deque>
 
 #include "odometry/loam_factors.hpp"
 
@@ -49,21 +50,28 @@ struct PoseProblem::Impl {
   }
 
   template <class Factor, int kResiduals>
-  void add(const Factor& factor) {
-    problem.AddResidualBlock(new AnalyticCost<Factor, kResiduals>(factor), loss, q.coeffs().data(), t.data());
+  void add(std::deque<AnalyticCost<Factor, kResiduals>>& store, const Factor& factor) {
+    store.emplace_back(factor);
+    problem.AddResidualBlock(&store.back(), loss, q.coeffs().data(), t.data());
   }
 
   // The residual blocks are built here from finite inputs, one per point, thousands a round: Ceres'
-  // per-block checks (each block's parameter pointers looked up and compared) cost more than the blocks.
+  // per-block checks (each block's parameter pointers looked up and compared) cost more than the blocks,
+  // and so did a heap allocation a cost function (they live in the deques below, a few to an allocation).
   static ceres::Problem::Options problem_options() {
     ceres::Problem::Options o;
     o.disable_all_safety_checks = true;
+    o.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     return o;
   }
 
   Eigen::Quaterniond& q;
   Eigen::Vector3d& t;
   SolverConfig cfg;
+  // Declared before the problem, so that they outlive its residual blocks.
+  std::deque<AnalyticCost<PointToLineFactor, 3>> lines;
+  std::deque<AnalyticCost<PointToPlaneFactor, 1>> planes;
+  std::deque<AnalyticCost<PointToPlaneNormalFactor, 1>> normal_planes;
   ceres::Problem problem;
   ceres::LossFunction* loss = nullptr;
 };
@@ -77,18 +85,18 @@ PoseProblem::~PoseProblem() {
 }
 
 void PoseProblem::add_point_to_line(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  impl_->add<PointToLineFactor, 3>(PointToLineFactor{p, a, b});
+  impl_->add(impl_->lines, PointToLineFactor{p, a, b});
   ++blocks_;
 }
 
 void PoseProblem::add_point_to_plane(const Eigen::Vector3d& p, const Eigen::Vector3d& j, const Eigen::Vector3d& l,
                                      const Eigen::Vector3d& m) {
-  impl_->add<PointToPlaneFactor, 1>(PointToPlaneFactor(p, j, l, m));
+  impl_->add(impl_->planes, PointToPlaneFactor(p, j, l, m));
   ++blocks_;
 }
 
 void PoseProblem::add_point_to_plane(const Eigen::Vector3d& p, const Eigen::Vector3d& n, double d) {
-  impl_->add<PointToPlaneNormalFactor, 1>(PointToPlaneNormalFactor{p, n, d});
+  impl_->add(impl_->normal_planes, PointToPlaneNormalFactor{p, n, d});
   ++blocks_;
 }
 

@@ -129,6 +129,29 @@ TEST(LoamMapping, ReassociatingOnlyTheMovedPointsKeepsThePose) {
   EXPECT_NEAR(double(reused.plane_matches), double(every.plane_matches), 0.01 * every.plane_matches);
 }
 
+// Coarse to fine (MappingConfig::coarse_to_fine): under a 0.3 m fine leaf, rounds on the 0.8 m points until
+// they converge, then the fine rounds, end within a millimetre of the fine rounds alone from 0.4 m / 2 deg
+// off, on the fine points; where the fine leaf is the coarse one nothing changes.
+TEST(LoamMapping, CoarseToFineEndsWhereTheFineRoundsAlone) {
+  const StreetPair pair = street_pair();
+  sp::MappingConfig cfg;
+  cfg.rounds = 6;
+  cfg.plane_leaf = 0.3;
+  const sp::MappingResult staged = refined_from_off(pair, cfg);
+  cfg.coarse_to_fine = false;
+  const sp::MappingResult fine = refined_from_off(pair, cfg);
+  expect_same_pose(staged, fine, pair.truth);
+  EXPECT_NEAR(double(staged.plane_matches), double(fine.plane_matches), 0.01 * fine.plane_matches);
+  EXPECT_GT(staged.plane_matches, 2000) << "the last rounds use the 0.3 m planes";
+  EXPECT_GT(staged.rounds, fine.rounds) << "coarse rounds ran first";
+  cfg.plane_leaf = cfg.basin_leaf;
+  const sp::MappingResult off = refined_from_off(pair, cfg);
+  cfg.coarse_to_fine = true;
+  const sp::MappingResult on = refined_from_off(pair, cfg);
+  EXPECT_EQ(on.rounds, off.rounds);
+  EXPECT_TRUE(on.T_w_curr.isApprox(off.T_w_curr, 0.0));
+}
+
 // The wider basin's coarse rounds on the points at A-LOAM's 0.8 m plane leaf (MappingConfig::basin_leaf)
 // under a 0.3 m fine leaf: the guess 2 m / 8 deg off is recovered as with the fine points throughout, with
 // fewer points searched within metres.
