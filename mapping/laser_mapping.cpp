@@ -22,6 +22,19 @@ Pose pose_from(const Eigen::Quaterniond& q, const Eigen::Vector3d& t) {
 // matrices there cost a malloc and a free each (measured: 4 % of sp_odom's CPU with 0.4 m plane leaves).
 using Neighbours = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::ColMajor, int(CubeMap::kMaxK), 3>;
 
+// A-LOAM's plane through the neighbours: the least-squares n' with n' x = -1 (column-pivoting QR), whose
+// length is 1/d. For A-LOAM's 5 neighbours on a fixed-size matrix: Eigen's dynamic-size QR of the same
+// 5 x 3 system spent most of its time on the sizes.
+Eigen::Vector3d plane_normal_times_d(const Neighbours& nb) {
+  if (nb.rows() == 5) {
+    const Eigen::Matrix<double, 5, 3> a = nb;
+    return a.colPivHouseholderQr().solve(-Eigen::Matrix<double, 5, 1>::Ones());
+  }
+  const Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, int(CubeMap::kMaxK), 1> minus_ones =
+      -Eigen::VectorXd::Ones(nb.rows());
+  return nb.colPivHouseholderQr().solve(minus_ones);
+}
+
 // The k nearest map points of x, when the farthest of them is within the limit.
 bool close_neighbours(const CubeMap& map, CubeMap::Layer layer, const Eigen::Vector3d& x, int k, double max_dist_sq,
                       Neighbours& points) {
@@ -75,9 +88,7 @@ bool LaserMapping::plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doub
     eig.computeDirect(centred.transpose() * centred, Eigen::EigenvaluesOnly);
     if (eig.eigenvalues()[1] < cfg_.plane_min_spread * eig.eigenvalues()[2]) return false;  // ascending
   }
-  const Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, int(CubeMap::kMaxK), 1> minus_ones =
-      -Eigen::VectorXd::Ones(nb.rows());
-  Eigen::Vector3d n = nb.colPivHouseholderQr().solve(minus_ones);
+  Eigen::Vector3d n = plane_normal_times_d(nb);
   const double norm = n.norm();
   if (!(norm > 0.0)) return false;
   const double d = 1.0 / norm;

@@ -104,7 +104,7 @@ SolveReport PoseProblem::solve() {
   SolveReport report;
   if (blocks_ == 0) return report;
   ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
+  options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 7 parameters under thousands of rows: J'J is 7 x 7
   options.max_num_iterations = impl_->cfg.max_iterations;
   options.minimizer_progress_to_stdout = false;
   options.logging_type = ceres::SILENT;

@@ -1,7 +1,7 @@
 #pragma once
 // One least-squares pose solve of A-LOAM (sections 2 and 3): the residuals of loam_factors.hpp with their
 // closed-form Jacobians on a unit quaternion (EigenQuaternionManifold, Ceres >= 2.1) and a translation, Huber
-// loss, DENSE_QR, a few iterations. Ceres stays inside pose_problem.cpp.
+// loss, DENSE_NORMAL_CHOLESKY, a few iterations. Ceres stays inside pose_problem.cpp.
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <memory>
