@@ -75,6 +75,8 @@ mapping:               # laserMapping (section 3); every frame is mapped
   basin_huber_delta: 0.1     # m; the coarse rounds' Huber scale (A-LOAM's; the fine rounds: solver.huber_delta)
   basin_leaf: 0.8            # m; the coarse rounds' edge and planar points at this leaf (0: the fine leaves)
   coarse_to_fine: true       # not A-LOAM: with a finer plane_leaf, rounds on the basin_leaf points first, then the fine ones
+  coarse_converged_translation: 0.01  # m; those coarse rounds hand over once one moves the pose less than this ...
+  coarse_converged_rotation_deg: 0.1  # ... and this
   solver:
     max_iterations: 4
     huber_delta: 0.05  # not A-LOAM (0.1): 2.5 x the sensor's 2 cm noise; larger residuals pull linearly

@@ -170,8 +170,33 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   return process(features, T_wodom_curr, g);
 }
 
+// The widened guesses through the basin's coarse rounds side by side, round by round; after each round a
+// guess within merge_gap of an earlier kept one is dropped (from there on both would follow one path to one
+// pose). Returns where each ended; `kept` marks the guesses still refined, `rounds` counts each one's.
+std::vector<Pose> LaserMapping::basin_merged(const ScanPoints& scan, const std::vector<Pose>& guesses,
+                                             const PoseGap& merge_gap, std::vector<char>& kept,
+                                             std::vector<int>& rounds) const {
+  const int n = int(guesses.size());
+  std::vector<Pose> at = guesses;
+  std::vector<char> moving(guesses.size(), 1);
+  for (int round = 0; round < cfg_.basin_rounds; ++round) {
+#pragma omp parallel for num_threads(cfg_.threads) schedule(dynamic, 1) if (cfg_.threads > 1)
+    for (int k = 0; k < n; ++k) {
+      const std::size_t i = std::size_t(k);
+      if (!kept[i] || !moving[i]) continue;
+      ++rounds[i];
+      if (basin_round(scan, round, at[i])) moving[i] = 0;
+    }
+    if (merge_gap.metres > 0 || merge_gap.degrees > 0)
+      for (std::size_t i = 1; i < at.size(); ++i)
+        for (std::size_t j = 0; j < i && kept[i]; ++j)
+          if (kept[j] && !pose_gap(at[i], at[j]).exceeds(merge_gap.metres, merge_gap.degrees)) kept[i] = 0;
+  }
+  return at;
+}
+
 MappingResult LaserMapping::decide(const ScanPoints& scan, const std::vector<Pose>& guesses, bool matchable,
-                                   bool wide) const {
+                                   bool wide, const PoseGap& merge_gap) const {
   const PointCloud& corners = scan.corners;
   const PointCloud& surfs = scan.surfs;
   const int n = int(guesses.size());
@@ -189,13 +214,18 @@ MappingResult LaserMapping::decide(const ScanPoints& scan, const std::vector<Pos
     const PointCloud& first_surfs = coarse_first ? scan.coarse_surfs : surfs;
     const std::size_t points = first_corners.size() + first_surfs.size();
     const bool widen = wide && cfg_.basin_rounds > 0;
+    std::vector<char> kept(guesses.size(), 1);
+    if (widen) starts = basin_merged(scan, guesses, merge_gap, kept, rounds);
+    else starts = guesses;
 #pragma omp parallel for num_threads(cfg_.threads) schedule(static, 1) if (cfg_.threads > 1)
     for (int k = 0; k < n; ++k) {
       const std::size_t i = std::size_t(k);
-      starts[i] = widen ? basin(scan, guesses[i], rounds[i]) : guesses[i];
+      if (!kept[i]) continue;
       found[i] = associate(first_corners, first_surfs, starts[i], cfg_.max_neighbour_dist_sq);
       cost[i] = truncated_cost(found[i], starts[i], points);
     }
+    for (int k = 0; k < n; ++k)
+      if (!kept[std::size_t(k)]) cost[std::size_t(k)] = std::numeric_limits<double>::infinity();
     const int best = int(std::min_element(cost.begin(), cost.end()) - cost.begin());  // ties: the earlier
     MappingResult r = refine(scan, starts[std::size_t(best)], matchable, false, &found[std::size_t(best)]);
     r.widened = widen;
@@ -248,11 +278,12 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   // refined and the refinement with the lower truncated cost is kept.
   std::vector<Pose> guesses{T_w_guess};
   if (matchable) guesses.insert(guesses.end(), g.others.begin(), g.others.end());
-  MappingResult r = decide(scan, guesses, matchable, g.wide);
+  const PoseGap merge_gap{g.merge_gap_m, g.merge_gap_deg};
+  MappingResult r = decide(scan, guesses, matchable, g.wide, merge_gap);
   if (matchable && r.poor_fit && !g.wide && !g.rescue.empty()) {
     guesses.insert(guesses.end(), g.rescue.begin(), g.rescue.end());
     if (basin) with_coarse_points();
-    const MappingResult widened = decide(scan, guesses, matchable, true);
+    const MappingResult widened = decide(scan, guesses, matchable, true, merge_gap);
     if (widened.score < r.score) r = widened;
     r.rescued = true;
   }
@@ -279,8 +310,16 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
 // basin's to the fine one (basin_rounds = 6, 25 -> 1 m^2: 25, 14.6, 8.5, 5.0, 2.9, 1.7), on the coarse
 // planes, until a round converges. Returns the pose they end at, a start for the fine rounds.
 Pose LaserMapping::basin(const ScanPoints& scan, const Pose& T_w_guess, int& rounds) const {
-  Eigen::Quaterniond q_w_curr(T_w_guess.rotation());
-  Eigen::Vector3d t_w_curr = T_w_guess.translation();
+  Pose T_w_curr = T_w_guess;
+  for (int round = 0; round < cfg_.basin_rounds; ++round) {
+    ++rounds;
+    if (basin_round(scan, round, T_w_curr)) break;
+  }
+  return T_w_curr;
+}
+
+// Coarse round `round` of the wider basin from T_w_curr (updated); true when it converged.
+bool LaserMapping::basin_round(const ScanPoints& scan, int round, Pose& T_w_curr) const {
   const int coarse = cfg_.basin_rounds;
   const double shrink = coarse > 0 ? std::pow(cfg_.max_neighbour_dist_sq / cfg_.basin_max_neighbour_dist_sq,
                                               1.0 / double(coarse))
@@ -289,21 +328,23 @@ Pose LaserMapping::basin(const ScanPoints& scan, const Pose& T_w_guess, int& rou
   const PointCloud& surfs = scan.coarse_surfs.empty() ? scan.surfs : scan.coarse_surfs;
   SolverConfig solver = cfg_.solver;
   solver.huber_delta = cfg_.basin_huber_delta;
-  for (int round = 0; round < coarse; ++round) {
-    const Pose T_w_curr = pose_from(q_w_curr, t_w_curr);
-    PoseProblem problem(q_w_curr, t_w_curr, solver);
-    add_to(problem, associate(corners, surfs, T_w_curr,
-                              cfg_.basin_max_neighbour_dist_sq * std::pow(shrink, double(round))));
-    problem.solve();
-    ++rounds;
-    if (converged(T_w_curr, pose_from(q_w_curr, t_w_curr))) break;
-  }
-  return pose_from(q_w_curr, t_w_curr);
+  Eigen::Quaterniond q_w_curr(T_w_curr.rotation());
+  Eigen::Vector3d t_w_curr = T_w_curr.translation();
+  PoseProblem problem(q_w_curr, t_w_curr, solver);
+  add_to(problem, associate(corners, surfs, T_w_curr,
+                            cfg_.basin_max_neighbour_dist_sq * std::pow(shrink, double(round))));
+  problem.solve();
+  const Pose before = T_w_curr;
+  T_w_curr = pose_from(q_w_curr, t_w_curr);
+  return converged(before, T_w_curr);
 }
 
 bool LaserMapping::converged(const Pose& before, const Pose& after) const {
-  return cfg_.converged_translation > 0 &&
-         !pose_gap(before, after).exceeds(cfg_.converged_translation, cfg_.converged_rotation_deg);
+  return converged(before, after, {cfg_.converged_translation, cfg_.converged_rotation_deg});
+}
+
+bool LaserMapping::converged(const Pose& before, const Pose& after, const PoseGap& tolerance) {
+  return tolerance.metres > 0 && !pose_gap(before, after).exceeds(tolerance.metres, tolerance.degrees);
 }
 
 bool LaserMapping::coarse_to_fine(const ScanPoints& scan) const {
@@ -314,7 +355,8 @@ bool LaserMapping::coarse_to_fine(const ScanPoints& scan) const {
 // converges or cfg_.rounds ran; `found` ends as the last round's associations, `first` (when given) is the
 // first round's at T_w_start.
 Pose LaserMapping::rounds_on(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_start,
-                             const Associations* first, Associations& found, int& rounds) const {
+                             const Associations* first, const PoseGap& tolerance, Associations& found,
+                             int& rounds) const {
   Eigen::Quaterniond q_w_curr(T_w_start.rotation());
   Eigen::Vector3d t_w_curr = T_w_start.translation();
   for (int round = 0; round < cfg_.rounds; ++round) {
@@ -327,7 +369,7 @@ Pose LaserMapping::rounds_on(const PointCloud& corners, const PointCloud& surfs,
     add_to(problem, found);
     problem.solve();
     ++rounds;
-    if (converged(T_w_curr, pose_from(q_w_curr, t_w_curr))) break;
+    if (converged(T_w_curr, pose_from(q_w_curr, t_w_curr), tolerance)) break;
   }
   return pose_from(q_w_curr, t_w_curr);
 }
@@ -349,10 +391,11 @@ MappingResult LaserMapping::refine(const ScanPoints& scan, const Pose& T_w_guess
   Associations found;
   if (coarse_first) {
     start = rounds_on(scan.coarse_corners.empty() ? corners : scan.coarse_corners, scan.coarse_surfs, start, first,
-                      found, r.rounds);
+                      {cfg_.coarse_converged_translation, cfg_.coarse_converged_rotation_deg}, found, r.rounds);
     first = nullptr;
   }
-  r.T_w_curr = rounds_on(corners, surfs, start, first, found, r.rounds);
+  r.T_w_curr = rounds_on(corners, surfs, start, first, {cfg_.converged_translation, cfg_.converged_rotation_deg},
+                         found, r.rounds);
   r.edge_matches = int(found.lines.size());
   r.plane_matches = int(found.planes.size());
   r.matched = true;

@@ -100,6 +100,11 @@ struct MappingConfig {
   // a fine one (its searches and residuals); the guesses are scored (preselect_guesses) on the points of
   // the rounds they start. false: only fine rounds. Evidence: docs/pipeline_robustness.md#large-steps.
   bool coarse_to_fine = true;
+  // The coarse rounds of coarse_to_fine hand over once one moved the pose less than these: the fine rounds
+  // converge from decimetres, and the coarse and the fine points' optima lie centimetres apart, so
+  // polishing the coarse fit to the fine tolerance (converged_*) buys nothing the fine rounds do not redo.
+  double coarse_converged_translation = 0.01;  // m
+  double coarse_converged_rotation_deg = 0.1;
   double basin_max_neighbour_dist_sq = 25.0;  // m^2: a 5 m radius first
   // The coarse rounds' Huber scale (m): A-LOAM's 0.1, not solver.huber_delta's 0.05. Their guess is metres
   // off and most residuals large; at 0.05 they pull with half the weight and the basin stops short (real
@@ -140,6 +145,8 @@ struct MappingConfig {
     v("basin_rounds", basin_rounds, {0, kMaxRounds});
     v("basin_leaf", basin_leaf, {0, 10});
     v("coarse_to_fine", coarse_to_fine);
+    v("coarse_converged_translation", coarse_converged_translation, {0, 10});
+    v("coarse_converged_rotation_deg", coarse_converged_rotation_deg, {0, 180});
     v("basin_max_neighbour_dist_sq", basin_max_neighbour_dist_sq, {0, 1e6});
     v("basin_huber_delta", basin_huber_delta, {1e-6, 100});
     v.section("solver", solver);
@@ -166,6 +173,9 @@ struct MappingGuesses {
   // When the kept refinement (not wide) fits the map poorly (MappingResult::poor_fit): guess 0, `others`
   // and these are refined again, widened, and the best of all is kept (a wrong guess the gates let through).
   std::vector<Pose> rescue;
+  // Widened guesses whose coarse rounds bring them within these of an earlier guess's are dropped there
+  // (0: none dropped); the gating's duplicate gap (pipeline/gating.hpp).
+  double merge_gap_m = 0, merge_gap_deg = 0;
 };
 
 struct MappingResult {
@@ -244,17 +254,22 @@ class LaserMapping {
                        const Associations* first = nullptr) const;
   // Refines every guess (in parallel) and returns the lowest score's, its index in MappingResult::hypothesis;
   // with preselect_guesses, scores each where its fine rounds start and refines the best alone.
-  MappingResult decide(const ScanPoints& scan, const std::vector<Pose>& guesses, bool matchable, bool wide) const;
+  MappingResult decide(const ScanPoints& scan, const std::vector<Pose>& guesses, bool matchable, bool wide,
+                       const PoseGap& merge_gap = {}) const;
+  std::vector<Pose> basin_merged(const ScanPoints& scan, const std::vector<Pose>& guesses, const PoseGap& merge_gap,
+                                 std::vector<char>& kept, std::vector<int>& rounds) const;
+  bool basin_round(const ScanPoints& scan, int round, Pose& T_w_curr) const;
   // MappingConfig::coarse_to_fine applies to this scan (it has coarse points).
   bool coarse_to_fine(const ScanPoints& scan) const;
-  // A-LOAM's rounds on these points from T_w_start until converged; `found`: the last round's associations,
-  // `first`: the first's when already found; `rounds` counts them.
+  // A-LOAM's rounds on these points from T_w_start until one moves the pose less than `tolerance`;
+  // `found`: the last round's associations, `first`: the first's when already found; `rounds` counts them.
   Pose rounds_on(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_start,
-                 const Associations* first, Associations& found, int& rounds) const;
+                 const Associations* first, const PoseGap& tolerance, Associations& found, int& rounds) const;
   // The wider basin's coarse rounds from T_w_guess: the pose they end at; `rounds` counts them.
   Pose basin(const ScanPoints& scan, const Pose& T_w_guess, int& rounds) const;
-  // A round moved the pose less than MappingConfig::converged_*.
+  // A round moved the pose less than MappingConfig::converged_* (or the tolerance; 0 m: never converged).
   bool converged(const Pose& before, const Pose& after) const;
+  static bool converged(const Pose& before, const Pose& after, const PoseGap& tolerance);
   void measure_observability(const NormalEquations& h, MappingResult& r) const;
 
   MappingConfig cfg_;

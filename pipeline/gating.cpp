@@ -30,6 +30,8 @@ MappingGuesses hypotheses(const HypothesisConfig& cfg, std::size_t frame_skip, c
                           const Pose& T_w_predicted) {
   MappingGuesses g;
   if (!cfg.enabled) return g;
+  // Guesses that the basin's coarse rounds bring together are duplicates from there on.
+  g.merge_gap_m = cfg.duplicate_gap_m, g.merge_gap_deg = cfg.duplicate_gap_deg;
   std::vector<Pose> all;
   add_distinct(cfg, in.T_w_guess, all, T_w_predicted);
   if (in.front_end != nullptr)
