@@ -4,6 +4,7 @@
 #include <omp.h>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "odometry/voxel_filter.hpp"
@@ -229,6 +230,7 @@ MappingResult LaserMapping::decide(const ScanPoints& scan, const std::vector<Pos
     const int best = int(std::min_element(cost.begin(), cost.end()) - cost.begin());  // ties: the earlier
     MappingResult r = refine(scan, starts[std::size_t(best)], matchable, false, &found[std::size_t(best)]);
     r.widened = widen;
+    r.merged_guesses = int(std::count(kept.begin(), kept.end(), 0));
     r.rounds += rounds[std::size_t(best)];
     r.hypothesis = best;
     r.second_guess_kept = best > 0;

@@ -195,6 +195,7 @@ struct MappingResult {
   bool widened = false;            // refined with the wider basin (MappingConfig::basin_rounds)
   bool rescued = false;            // refined again, widened, after a poor fit (MappingGuesses::rescue)
   int rounds = 0;                  // association rounds the kept guess ran (MappingConfig::converged_*)
+  int merged_guesses = 0;          // widened guesses dropped in the basin (MappingGuesses::merge_gap_*)
   NormalEquations normal_equations;  // of the last round
   // Where process() spent its time: selecting the neighbourhood (and downsampling the scan), refining the
   // guesses, adding the scan to the map and its search cells.

@@ -340,6 +340,31 @@ TEST(LoamMapping, TheBasinKeepsTheCoarseHuberScale) {
   EXPECT_LE(coarse, fine + 0.001);
 }
 
+// Widened guesses that the basin's coarse rounds bring within the merge gap of an earlier one are dropped
+// there (MappingGuesses::merge_gap_*): two guesses 0.8 m / 3 deg and 0.5 m / 2 deg off end as one, on the pose
+// that refining both reaches.
+TEST(LoamMapping, GuessesTheBasinBringsTogetherAreMerged) {
+  const auto [features_a, features_b, truth] = street_pair();
+  const sp::Pose first = truth * perturbation(0.8, 3.0), second = truth * perturbation(0.5, 2.0);
+  auto run = [&](double gap_m, double gap_deg) {
+    sp::MappingGuesses g;
+    g.wide = true;
+    g.others = {second};
+    g.merge_gap_m = gap_m, g.merge_gap_deg = gap_deg;
+    sp::LaserMapping mapping(sp::MappingConfig{});
+    mapping.process(features_a, sp::Pose::Identity());
+    return mapping.process(features_b, first, g);
+  };
+  const sp::MappingResult merged = run(0.02, 0.1), both = run(0, 0);
+  ASSERT_TRUE(merged.widened && both.widened);
+  EXPECT_EQ(merged.merged_guesses, 1);
+  EXPECT_EQ(both.merged_guesses, 0);
+  EXPECT_EQ(merged.hypothesis, 0) << "the later guess was dropped";
+  EXPECT_LT(sp::pose_gap(merged.T_w_curr, both.T_w_curr).metres, 0.001);
+  EXPECT_LT(sp::pose_gap(merged.T_w_curr, both.T_w_curr).degrees, 0.01);
+  EXPECT_LT(sp::pose_gap(merged.T_w_curr, truth).metres, 0.02);
+}
+
 // The wider basin (MappingConfig::basin_rounds): the guess 2 m / 8 deg off that A-LOAM's two
 // rounds do not recover (above) converges when its first six rounds search from 5 m down to 1.3 m; among
 // guesses (a wrong one first, as a refused matcher's constant-velocity fallback at a turn) the map keeps

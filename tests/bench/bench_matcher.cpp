@@ -3,6 +3,7 @@
 //   build/tests/bench/bench_matcher [--benchmark_filter=Inference]
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <random>
 
@@ -27,6 +28,20 @@ const sp::PointCloud& scan(int which) {
     return std::filesystem::exists(p) ? sp::read_velodyne_bin(p) : sp::PointCloud{};
   }();
   return which == 0 && !real.empty() ? real : sim;
+}
+
+// Real KITTI 00 frames 0 and `frame_b` when ../shared is present, else simulated urban frames 1 and 6
+// (about 4 m apart).
+std::pair<sp::PointCloud, sp::PointCloud> scan_pair(int frame_b) {
+  char name[16];
+  std::snprintf(name, sizeof name, "%06d.bin", frame_b);
+  const std::string dir = std::string(SP_SHARED_DIR) + "/kitti/sequences/00/velodyne/";
+  if (std::filesystem::exists(dir + name))
+    return std::make_pair(sp::read_velodyne_bin(dir + "000000.bin"), sp::read_velodyne_bin(dir + name));
+  sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
+  cfg.frames = 7;
+  const auto sim = sp::ScanSimulator::procedural(cfg);
+  return std::make_pair(sim->render(1), sim->render(6));
 }
 
 // selector 0: the paper's (smoothness, Eq. 1), 1: structure centres, 2: structure centres with the fill
@@ -160,15 +175,7 @@ void BM_MatchPairShipped(benchmark::State& state) {
     state.SkipWithError("no models/stickypillars.safetensors");
     return;
   }
-  static const std::pair<sp::PointCloud, sp::PointCloud> pair = [] {
-    const std::string dir = std::string(SP_SHARED_DIR) + "/kitti/sequences/00/velodyne/";
-    if (std::filesystem::exists(dir + "000002.bin"))
-      return std::make_pair(sp::read_velodyne_bin(dir + "000000.bin"), sp::read_velodyne_bin(dir + "000002.bin"));
-    sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
-    cfg.frames = 7;
-    const auto sim = sp::ScanSimulator::procedural(cfg);
-    return std::make_pair(sim->render(1), sim->render(6));
-  }();
+  static const std::pair<sp::PointCloud, sp::PointCloud> pair = scan_pair(2);
   sp::MatcherConfig cfg;
   cfg.threads = int(state.range(0));
   sp::StickyPillarsMatcher m(cfg, weights);
@@ -186,15 +193,7 @@ BENCHMARK(BM_MatchPairShipped)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->U
 // else a simulated pair 5 frames (~4 m) apart; the shipped weights when present, so that the candidates are
 // those of a trained network.
 void BM_Pose(benchmark::State& state) {
-  static const std::pair<sp::PointCloud, sp::PointCloud> pair = [] {
-    const std::string dir = std::string(SP_SHARED_DIR) + "/kitti/sequences/00/velodyne/";
-    if (std::filesystem::exists(dir + "000001.bin"))
-      return std::make_pair(sp::read_velodyne_bin(dir + "000000.bin"), sp::read_velodyne_bin(dir + "000001.bin"));
-    sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
-    cfg.frames = 7;
-    const auto sim = sp::ScanSimulator::procedural(cfg);
-    return std::make_pair(sim->render(1), sim->render(6));
-  }();
+  static const std::pair<sp::PointCloud, sp::PointCloud> pair = scan_pair(1);
   const std::string weights = sp::default_weights_path();
   sp::MatcherConfig cfg = config(1, 1);
   const sp::StickyPillarsMatcher m = weights.empty()
