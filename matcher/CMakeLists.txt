@@ -1,5 +1,5 @@
 sp_module(sp_matcher
-  SOURCES keypoints.cpp ground.cpp structure_keypoints.cpp pillars.cpp safetensors.cpp kernels.cpp linear.cpp model.cpp sinkhorn.cpp matches.cpp
+  SOURCES keypoints.cpp keypoint_selector.cpp ground.cpp structure_keypoints.cpp pillars.cpp safetensors.cpp kernels.cpp linear.cpp model.cpp sinkhorn.cpp matches.cpp
           rigid_fit.cpp consensus.cpp stickypillars.cpp
   DEPS sp_data Eigen3::Eigen)
 target_link_libraries(sp_matcher PRIVATE nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)

@@ -8,7 +8,6 @@
 #include "common/error.hpp"
 #include "common/kdtree.hpp"
 #include "data/rings.hpp"
-#include "matcher/structure_keypoints.hpp"
 
 namespace sp {
 
@@ -157,26 +156,6 @@ Candidates extreme_candidates(const std::vector<int>& usable, const std::vector<
 }
 
 }  // namespace
-
-void validate_keypoint_config(const KeypointConfig& cfg) {
-  if (cfg.selector != "auto" && cfg.selector != "smoothness" && cfg.selector != "structure")
-    throw Error("keypoints.selector: '" + cfg.selector +
-                "' is not a key-point selector (expected auto, smoothness or structure)");
-}
-
-std::string effective_selector(const KeypointConfig& cfg) {
-  validate_keypoint_config(cfg);
-  return cfg.selector == "auto" ? "smoothness" : cfg.selector;
-}
-
-Keypoints select_keypoints(const PointCloud& cloud, const KeypointConfig& cfg) {
-  return select_keypoints(cloud, split_rings_by_azimuth(cloud), cfg);
-}
-
-Keypoints select_keypoints(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg) {
-  return effective_selector(cfg) == "structure" ? select_structure_keypoints(cloud, rings, cfg)
-                                                : select_smoothness_keypoints(cloud, rings, cfg);
-}
 
 Keypoints select_smoothness_keypoints(const PointCloud& cloud, const KeypointConfig& cfg) {
   return select_smoothness_keypoints(cloud, split_rings_by_azimuth(cloud), cfg);

@@ -29,20 +29,10 @@ struct Keypoints {
 std::vector<float> smoothness(const PointCloud& cloud, const KeypointConfig& cfg);
 std::vector<float> smoothness(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg);
 
-// Throws sp::Error naming the value when cfg.selector is not "auto", "smoothness" or "structure".
-void validate_keypoint_config(const KeypointConfig& cfg);
-
-// The selector select_keypoints runs: cfg.selector, "smoothness" for "auto" (no weights to ask; the matcher
-// resolves "auto" from its weights first, StickyPillarsMatcher).
-std::string effective_selector(const KeypointConfig& cfg);
-
-// The key-points of effective_selector(cfg). "smoothness" (the paper's): exactly cfg.count key-points when
-// the scan has that many usable points, all usable ones otherwise. "structure": matcher/structure_keypoints.hpp.
-Keypoints select_keypoints(const PointCloud& cloud, const KeypointConfig& cfg);
-Keypoints select_keypoints(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg);
-
-// The paper's selector (Eq. 1) whatever cfg.selector says; with `eligible` (one flag a point, empty: all)
-// it picks among the flagged points only (the structure selector's fill off the ground).
+// The paper's selector (Eq. 1) whatever cfg.selector says: exactly cfg.count key-points when the scan has
+// that many usable points, all usable ones otherwise; with `eligible` (one flag a point, empty: all) it picks
+// among the flagged points only (the structure selector's fill off the ground). The selector by name
+// (cfg.selector): matcher/keypoint_selector.hpp.
 Keypoints select_smoothness_keypoints(const PointCloud& cloud, const KeypointConfig& cfg);
 Keypoints select_smoothness_keypoints(const PointCloud& cloud, const RingSplit& rings, const KeypointConfig& cfg,
                                       const std::vector<char>& eligible = {});

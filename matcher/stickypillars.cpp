@@ -8,6 +8,7 @@
 #include "common/log.hpp"
 #include "common/timing.hpp"
 #include "matcher/consensus.hpp"
+#include "matcher/keypoint_selector.hpp"
 #include "matcher/pillars.hpp"
 
 namespace sp {

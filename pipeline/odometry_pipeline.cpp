@@ -181,12 +181,14 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
     const MappingGuesses guesses = choose_guesses(
         gating_, {mapping_.guess(r.T_wodom_curr), T_w_last_, motion_.T_last_curr(), &fe, last_poor_fit_, mapped_frames_});
     const MappingResult m = mapping_.process(features, r.T_wodom_curr, guesses);
-    r.second_guess_tried = !guesses.others.empty();
+    // The second guess proper: the prediction beside an unwidened front-end pose (a widened frame's other
+    // guesses, and a rescue's, are counted as widened and rescued).
+    r.second_guess_tried = !guesses.wide && !guesses.others.empty();
     r.second_guess_kept = m.second_guess_kept;
     r.widened = guesses.wide && m.matched;
     r.rescued = m.rescued;
     second_guesses_ += r.second_guess_tried ? 1 : 0;
-    second_guesses_kept_ += m.second_guess_kept ? 1 : 0;
+    second_guesses_kept_ += r.second_guess_tried && m.second_guess_kept && !m.rescued ? 1 : 0;
     widened_ += r.widened ? 1 : 0;
     rescued_ += r.rescued ? 1 : 0;
     last_poor_fit_ = m.poor_fit;

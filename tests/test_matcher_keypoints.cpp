@@ -13,6 +13,7 @@
 #include "data/frames.hpp"
 #include "data/sequence.hpp"
 #include "matcher/ground.hpp"
+#include "matcher/keypoint_selector.hpp"
 #include "matcher/keypoints.hpp"
 #include "matcher/pillars.hpp"
 #include "matcher/structure_keypoints.hpp"

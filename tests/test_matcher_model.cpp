@@ -11,6 +11,7 @@
 
 #include "common/error.hpp"
 #include "matcher/kernels.hpp"
+#include "matcher/keypoint_selector.hpp"
 #include "matcher/model.hpp"
 #include "matcher/sinkhorn.hpp"
 #include "matcher/stickypillars.hpp"

@@ -2,6 +2,7 @@
 
 #include <random>
 
+#include "matcher/keypoint_selector.hpp"
 #include "matcher/pillars.hpp"
 
 namespace sp {

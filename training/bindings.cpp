@@ -15,6 +15,7 @@
 #include "data/kitti_io.hpp"
 #include "data/sequence.hpp"
 #include "matcher/analysis/ground_truth.hpp"
+#include "matcher/keypoint_selector.hpp"
 #include "matcher/keypoints.hpp"
 #include "matcher/model.hpp"
 #include "matcher/pillars.hpp"

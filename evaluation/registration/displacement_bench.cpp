@@ -15,6 +15,7 @@
 #include "data/sequence.hpp"
 #include "evaluation/registration_protocol.hpp"
 #include "matcher/analysis/ground_truth.hpp"
+#include "matcher/keypoint_selector.hpp"
 #include "matcher/keypoints.hpp"
 
 namespace sp {

@@ -9,6 +9,7 @@
 
 #include "data/kitti_io.hpp"
 #include "matcher/ground.hpp"
+#include "matcher/keypoint_selector.hpp"
 #include "matcher/keypoints.hpp"
 #include "matcher/pillars.hpp"
 #include "matcher/stickypillars.hpp"
