@@ -2,8 +2,8 @@
 // A-LOAM's map (laserMapping, ../shared/reference/aloam.md section 3): a fixed grid of cubes (21 x 21 x 11
 // of 50 m) that follows the sensor by shifting whole slices, each cube holding voxel-filtered edge and plane
 // points. Its size bounds the memory: shifted-out slices are cleared. Beyond A-LOAM, which copies the
-// neighbourhood and builds two k-d trees over it every frame (a fifth of a frame's CPU), each cube keeps its
-// points in cells updated as points arrive, and the nearest-neighbour searches run on those cells.
+// neighbourhood and builds two k-d trees over it every frame, each cube keeps its points in cells updated as
+// points arrive (mapping/cell_table.hpp), and the nearest-neighbour searches run on those cells.
 #include <Eigen/Core>
 #include <array>
 #include <cstddef>
@@ -24,21 +24,16 @@ struct CubeGridConfig {
   std::array<int, 3> initial_centre{10, 10, 5};  // grid cube of the world origin
   int shift_margin = 3;                     // shift when the sensor is within 3 cubes of a border
   std::array<int, 3> search_half{2, 2, 1};  // matching neighbourhood: 5 x 5 x 3 cubes
-  // Bound of the map's points (edges + planes; 16 bytes each, about 70 more with voxel_update "first": its
-  // voxel sets and the search cells; measured 91 against 73 MB peak on 21's 350 k points). A-LOAM keeps every cube of the grid, so its
-  // memory grows with the area driven (1050 x 1050 m here; 1.45 M points after 4000 simulated urban frames).
-  // Beyond this many points the cubes farthest from the sensor are emptied first; the matching
-  // neighbourhood is never emptied. 500 k points (8 MB) hold about 1200 frames, 850 m of urban road, with
-  // A-LOAM's leaves (423 k at 1000 frames): a revisit after more road than that finds no map. 0: no bound
-  // (A-LOAM).
+  // Bound of the map's points (edges + planes), beyond A-LOAM, whose memory grows with the area driven:
+  // beyond it the cubes farthest from the sensor are emptied first, never the matching neighbourhood; a
+  // revisit after more road than it holds finds no map. 0: no bound (A-LOAM). Sizes:
+  // docs/mapping_settings.md#max_points.
   int max_points = 500000;
   // How a voxel of the map takes new points (beyond A-LOAM):
-  // "first": a new point is added only where its voxel (edge or plane leaf) holds none yet, and a map point
-  //   never moves (KISS-ICP's voxel map). Measured on simulated sequence 21 (600 frames, delta 1,
-  //   scripts/heldout_table.sh): t_rel 0.18 -> 0.07 % (A-LOAM) and 0.18 -> 0.10 % (StickyPillars), the
-  //   steady pitch drift of step_bias.py halved.
+  // "first": a new point only where its voxel (edge or plane leaf) holds none yet, and a map point never
+  //   moves (KISS-ICP's voxel map), so the map does not follow the latest scans' errors;
   // "centroid": A-LOAM: each cube that received points is voxel-filtered again, a voxel becoming the
-  //   centroid of its old point and the new ones, so the map follows the latest scans and their errors.
+  //   centroid of its old point and the new ones.
   std::string voxel_update = "first";
   // Side of the cells of the neighbour search (m). A search within radius r visits the cells that its
   // bounding box overlaps: 2 x 2 x 2 for the fine radius (1 m) at 2 m.

@@ -18,103 +18,65 @@ namespace sp {
 struct MappingConfig {
   static constexpr int kMaxNeighbours = int(CubeMap::kMaxK);  // bound of `neighbours` (the searches' buffers)
   static constexpr int kMaxRounds = 100;     // bound of `rounds`
+  // Each key: one line of why; the evidence (worlds, numbers, before/after) is in docs/mapping_settings.md, by key.
   double line_leaf = 0.4;   // m; voxel leaf of the current less-sharp cloud and the map's edge points
   double plane_leaf = 0.8;  // m; A-LOAM's KITTI value; the StickyPillars paper uses 1.0
-  // m; beyond A-LOAM: the map's plane voxels, which take the scan's planar points downsampled at this leaf,
-  // while the scan's residuals keep plane_leaf (0: plane_leaf, A-LOAM). A map of fewer scans' points fits
-  // each step shorter (docs/pipeline_robustness.md); a 0.5 m map under a 0.8 m scan keeps more of every
-  // scan for 4-7 % of the rate, where a finer plane_leaf costs about 40 % of it (more residuals).
+  // m; beyond A-LOAM: the map's plane voxels take the scan's planar points at this leaf while the scan's
+  // residuals keep plane_leaf (0: plane_leaf, A-LOAM): a denser map for less than a finer scan costs.
   double map_plane_leaf = 0.0;
   int rounds = 2;           // association rounds, each followed by a Ceres solve
-  // Beyond A-LOAM: the rounds end early once one moved the pose less than both of these (converged: a
-  // round that moves it less re-associates nearly every point with the same neighbours, so the next solve
-  // repeats this one), and the wider basin's coarse rounds (basin_rounds) hand over to the fine ones.
-  // 1 mm and 0.01 deg (0.2 mm at the 1 m lever, 1.7 mm at 10 m) are a tenth of the 2 cm range noise
-  // averaged over a scan. 0: every round runs (A-LOAM). Evidence: docs/pipeline_robustness.md#rate.
+  // Beyond A-LOAM: the rounds end once one moved the pose less than both (the next would repeat it); a
+  // tenth of the range noise averaged over a scan. 0: every round runs (A-LOAM).
   double converged_translation = 0.001;  // m
   double converged_rotation_deg = 0.01;
-  // m; beyond A-LOAM: in a fine round a feature point that moved less than this since its last association
-  // keeps it (its neighbours, decimetres apart at the map's leaves, are nearly always the same ones), so
-  // that the late rounds of a slowly converging fit re-associate only the points that moved. A kept
-  // association is stale by up to this much, and the fit may settle that far short: a few times the
-  // convergence tolerance above, no more (evidence: docs/pipeline_robustness.md#rate). 0: every point
-  // every round (A-LOAM).
+  // m; beyond A-LOAM: a point that moved less than this since its association keeps it in the next fine
+  // round (its neighbours are the same); a few times the convergence tolerance. 0: re-associate all (A-LOAM).
   double reassociate_distance = 0.003;
   int neighbours = 5;       // map points fitted a line or plane
   double max_neighbour_dist_sq = 1.0;  // m^2; the farthest of the neighbours must be closer
   double edge_eigen_ratio = 3.0;       // a line when the largest eigenvalue > ratio x the middle one
   double edge_half_length = 0.1;       // m; the line residual uses centroid +- this x direction
   double plane_max_deviation = 0.2;    // m; any neighbour farther from the fitted plane rejects it
-  // Beyond A-LOAM: neighbours along one line (a far ring's row of points) fit any plane through that line,
-  // and the least-squares one tilts with the points' noise. Such a plane is rejected: the middle eigenvalue
-  // of the neighbours' covariance must reach plane_min_spread x the largest (0: no test). Measured in the
-  // simulated featureless tunnel (tests/test_reliability.cpp): a map that keeps its first points (grid
-  // voxel_update first) gave tilted row planes an apparent observability of the tunnel's axis (0.02-0.025 in
-  // 6 of 19 frames); with 0.02-0.1 all 19 stay below 0.01. Neutral on sequence 21 (t_rel 0.07 / 0.10 %).
+  // Beyond A-LOAM: neighbours nearly on one line (a far ring's row) fit any plane through it, tilted by
+  // noise; rejected when the covariance's middle eigenvalue is below this x the largest (0: no test).
   double plane_min_spread = 0.05;
   int min_map_edges = 10;              // matching only with more map edge points than this
   int min_map_planes = 50;             // ... and more map plane points than this
-  // Degeneracy (LOAM's mapping, after Zhang, Kaess & Singh 2016; A-LOAM dropped it): the eigenvalues of
-  // the normal equations J'J / rows of a round's point-to-plane residuals, the rotation columns divided by
-  // observability_lever (a typical range, so that both halves are unitless). A direction whose eigenvalue
-  // is below min_observability is not observed (a tunnel's axis, a lone wall's length): the frame is
-  // counted as geometry-degenerate and warned. Measured (docs/reliability.md): in a featureless tunnel
-  // <= 0.015; on 4000 simulated urban frames >= 0.058 (A-LOAM's 0.8 m plane leaf) and >= 0.021
-  // (the paper's 1.0 m leaf: fewer planes across the road). LOAM's solution remapping (keeping the guess
-  // along such directions) was tried and left out: with a wrong guess the few matches of the first round
-  // look degenerate too, and remapping then keeps the wrong guess (a 100-frame standstill drifted 1.5 m).
+  // Degeneracy (LOAM's mapping, Zhang, Kaess & Singh 2016; A-LOAM dropped it): an eigenvalue of the planes'
+  // J'J / rows (rotation columns / observability_lever, so both halves are unitless) below
+  // min_observability is an unobserved direction (a tunnel's axis): counted and warned, never remapped.
   double observability_lever = 10.0;   // m
   double min_observability = 0.02;
-  // A scan whose final round matched fewer than min_fit_ratio x the recent matched fraction of its
-  // (downsampled) feature points fits the map poorly: a wrong initial guess (a sudden large yaw: 0.32-0.34)
-  // or a changed scene; counted and warned. Normal driving, sequence 07: >= 0.75. The recent fraction is an
-  // exponential average with weight fit_smoothing over the frames that fit.
+  // A final round matching fewer than min_fit_ratio x the recent matched fraction (an exponential average,
+  // weight fit_smoothing) fits poorly: a wrong guess or a changed scene; counted, warned, rescued.
   double min_fit_ratio = 0.5;
   double fit_smoothing = 0.1;
   // Truncation of the cost that ranks two initial guesses (MappingResult::score); A-LOAM's Huber scale.
   double score_truncation = 0.1;  // m
   int threads = 2;  // the guesses, or one guess's associations, in parallel (1: one after the other; same result)
-  // Several guesses (StickyPillars' second guess beside the constant-velocity prediction, 0.1-0.6 m apart
-  // at delta 1; an uncertain frame's widened guesses): each is associated and scored (score_truncation)
-  // where its fine rounds start (widened: after the basin's coarse rounds, which decide the basin; the fine
-  // rounds then move it by centimetres), and only the best is refined, its association reused as the first
-  // round's. false: every guess is refined in full and the best refinement kept.
+  // Several guesses: each scored where its fine rounds start (widened: after the basin), only the best
+  // refined on, its association reused. false: every guess refined in full and the best kept.
   bool preselect_guesses = true;
-  // The wider basin (beyond A-LOAM): A-LOAM's association (5 neighbours within 1 m) converges
-  // from about a metre, so a guess farther off (a refused matcher at a turn, frames skipped) is never
-  // pulled back. An uncertain guess (process() with wide = true) is first refined with basin_rounds coarse
-  // rounds whose squared neighbour radius shrinks geometrically from basin_max_neighbour_dist_sq to
-  // max_neighbour_dist_sq (coarse to fine, like ICP with a decreasing threshold), then with the usual
-  // fine rounds; the score is the fine rounds' and so comparable with an unwidened guess's.
-  // Measured on two simulated scans 3.6 m apart (tests/test_loam_mapping.cpp): from 2 m / 8 deg off, 3 rounds
-  // from 4 m end 1.0 m off, 5 from 4 m 0.07 m, 6 from 5 m within 0.05 m / 0.1 deg.
+  // The wider basin (beyond A-LOAM, whose association converges from about a metre): an uncertain guess
+  // first runs basin_rounds coarse rounds whose squared radius shrinks geometrically from
+  // basin_max_neighbour_dist_sq to max_neighbour_dist_sq (ICP with a decreasing threshold).
   int basin_rounds = 6;
-  // m; the coarse rounds' edge and planar points at this leaf where it is coarser than line_leaf and
-  // plane_leaf (0: theirs): they only bring the guess into the fine rounds' basin, for which the scan's
-  // shape at A-LOAM's 0.8 m plane leaf serves, and each of their searches within metres costs the more
-  // the more points ask.
+  // m; the coarse rounds' points at this leaf where coarser than line_leaf / plane_leaf (0: theirs): they
+  // only bring the guess into the fine rounds' basin, and their searches within metres cost per point.
   double basin_leaf = 0.8;
-  // Beyond A-LOAM: where plane_leaf is finer than basin_leaf (the finer leaves at large frame deltas), the
-  // rounds run on the basin_leaf points until they converge, then on the fine points. The fine rounds then
-  // start centimetres from their optimum and converge in about two, and a coarse round costs a fraction of
-  // a fine one (its searches and residuals); the guesses are scored (preselect_guesses) on the points of
-  // the rounds they start. false: only fine rounds. Evidence: docs/pipeline_robustness.md#large-steps.
+  // Beyond A-LOAM: where plane_leaf is finer than basin_leaf, every refinement runs on the basin_leaf points
+  // first, then on the fine ones, which then start centimetres from their optimum. false: fine rounds only.
   bool coarse_to_fine = true;
-  // The coarse rounds of coarse_to_fine hand over once one moved the pose less than these: the fine rounds
-  // converge from decimetres, and the coarse and the fine points' optima lie centimetres apart, so
-  // polishing the coarse fit to the fine tolerance (converged_*) buys nothing the fine rounds do not redo.
+  // Those coarse rounds hand over once one moved the pose less than these: the fine rounds converge from
+  // decimetres, and the two optima lie centimetres apart.
   double coarse_converged_translation = 0.01;  // m
   double coarse_converged_rotation_deg = 0.1;
   double basin_max_neighbour_dist_sq = 25.0;  // m^2: a 5 m radius first
-  // The coarse rounds' Huber scale (m): A-LOAM's 0.1, not solver.huber_delta's 0.05. Their guess is metres
-  // off and most residuals large; at 0.05 they pull with half the weight and the basin stops short (real
-  // drive 82 at delta 10, the first step from rest: 1.13 m off against 0.72 m).
+  // m; the coarse rounds' Huber scale, A-LOAM's: their residuals are mostly large, and a smaller scale
+  // pulls them with less weight, so the basin stops short.
   double basin_huber_delta = 0.1;
-  // Not A-LOAM's Huber scale of 0.1 m: 0.05 m, 2.5 x the HDL-64E's 2 cm range noise. A residual beyond the
-  // scale pulls with the scale's weight, so points on the wrong surface (a plane fitted across an edge) pull
-  // half as hard against the true surfaces' residuals; they biased the step (simulated 22 at delta 1: 0.8 mm
-  // a step short; t_rel 0.23 -> 0.15 %, KISS-ICP 0.16 %; docs/pipeline_robustness.md). 0.03 m measured a
-  // little better on the simulator, no different on the real drives: 0.05 keeps a margin for real noise.
+  // Not A-LOAM's Huber scale of 0.1 m: 0.05 m, 2.5 x the HDL-64E's 2 cm range noise, so that points on the
+  // wrong surface pull half as hard against the true surfaces' residuals.
   SolverConfig solver{4, 0.05};
   CubeGridConfig grid;
 
@@ -157,8 +119,8 @@ struct MappingConfig {
 // J'J of a round's point-to-plane residuals in the 6-vector (dt, dtheta / lever) of a world-frame
 // perturbation x = exp(dtheta) R p + t + dt: a plane with normal n at R p contributes J = [n', (Rp x n)' / lever].
 // Edges are left out: where the world has no edges (a tunnel) A-LOAM's edge points are the rings' arcs on
-// the walls, which move with the sensor; measured in the simulated tunnel they give its axis an eigenvalue
-// of 0.2, as much as a street, while the planes alone give 0.01 (docs/reliability.md).
+// the walls, which move with the sensor and would make the tunnel's axis look observed
+// (docs/mapping_settings.md#observability).
 struct NormalEquations {
   Eigen::Matrix<double, 6, 6> JtJ = Eigen::Matrix<double, 6, 6>::Zero();
   int rows = 0;
