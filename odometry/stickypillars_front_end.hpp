@@ -18,99 +18,43 @@
 namespace sp {
 
 struct StickyPillarsFrontEndConfig {
+  // Each key: one line of why; what was measured for it (worlds, before/after) is in
+  // docs/frontend_settings.md, by key.
   std::string weights;             // safetensors file; "" = the shipped models/stickypillars.safetensors
   std::string fallback = "cv";     // cv (constant velocity) | loam (A-LOAM frame-to-frame step)
-  // The matcher's motion is distrusted when it differs from the constant-velocity prediction by more than
-  // this (once the motion model knows a motion; a KITTI car changes its per-frame motion by centimetres).
+  // The matcher's motion is distrusted beyond these from the constant-velocity prediction (once a motion is
+  // known): a car's motion changes by centimetres a frame, a wrong match by metres.
   double max_prediction_gap_m = 2.0;
   double max_prediction_gap_deg = 10.0;
-  // Beyond the paper: the kinematic gate (pipeline/gating.hpp). A matcher motion whose translation differs
-  // from the last refined motion by more than max(min_step_change_m, max_acceleration x dt^2), dt the time
-  // of one processed step, is refused: at 10 Hz 0.3 m at delta 1, 0.72 m at delta 3, 2 m at delta 5. On a
-  // highway the guard rails and the median barrier run with the car, and structure centres and ring points
-  // on them sit at the same place in the sensor frame from scan to scan: the matcher's motion came out near
-  // zero while the car drove 2.4 m a frame (a simulated KITTI 01-shaped highway, frames 125-167). 0: off.
+  // The kinematic gate (pipeline/gating.hpp): a motion whose translation changes from the last one by more
+  // than max(min_step_change_m, max_acceleration x dt^2) is refused, because guard rails that run with the
+  // car make the matcher's motion come out near zero on a highway. 0: off.
   double max_acceleration = 8.0;   // m/s^2, an emergency stop (as hypotheses.max_deceleration)
   double min_step_change_m = 0.3;  // m
-  // Beyond the paper: a pair the matcher refuses as ambiguous along the road (the guard rails' period:
-  // pose.consensus.ambiguity_*) is refitted from the constant-velocity prediction on the same candidates
-  // (StickyPillarsMatcher::refine_near) once the motion model knows a motion, and that pose is tracked
-  // when it stays within these of the prediction: the prior picks the branch, the key-points place it.
-  // Half of the alternatives' least spacing (ambiguity_min_shift 1.5 m) less a margin. 0: fall back as
-  // for any refusal. Measured on the highways 24 / 29 (scripts/heldout_table.sh, fallback cv): fallbacks at
-  // delta 1 125 / 113 -> 38 / 20 of 400 / 271, at delta 5 37 / 25 -> 2 / 1; t_rel at delta 5 0.191 / 0.178
-  // -> 0.159 / 0.157 %, at delta 1 0.146 / 0.102 -> 0.156 / 0.114 %; the rate at delta 5 +60 %. Keeping such
-  // frames uncertain (every hypothesis widened) gave delta 1 0.145 / 0.103 % back at 0.6-0.7 x the rate:
-  // not taken. The other nine held-out worlds: no such pair, unchanged.
+  // A pair refused as ambiguous along the road (pose.consensus.ambiguity_*) is refitted from the prediction
+  // (StickyPillarsMatcher::refine_near) and tracked within these of it: the prior picks the branch, the
+  // key-points place it; half the alternatives' least spacing (1.5 m) less a margin. 0: fall back.
   double ambiguity_gap_m = 0.5;
   double ambiguity_gap_deg = 2.0;
-  // m; the scan-to-map plane leaf with StickyPillars. The paper uses 1.0; with the first-point map
-  // (mapping.grid.voxel_update) A-LOAM's 0.8 measured better: simulated 21 at delta 1 t_rel 0.097 -> 0.068 %,
-  // 08 at delta 3 0.50 -> 0.25 %, for about 10 % of the rate.
-  double mapping_plane_leaf = 0.8;
-  // m; at delta 1 the map's plane leaf (mapping.map_plane_leaf) beside the scan's mapping_plane_leaf; at
-  // deltas > 1 the map takes the scan's. The scan's residuals stay at 0.8 m and the map keeps more of every
-  // scan: t_rel at delta 1 on the held-out worlds 20-30 -5 to -31 % (29 0.114 -> 0.109 %, 22 0.090 ->
-  // 0.067 %), for 4-7 % of the rate (21: 27.2 -> 26.1 Hz); the real drives' largest step errors within 4 mm
-  // (docs/pipeline_robustness.md). 0.4 m gained more (-8 to -36 %) but gave the featureless tunnel's axis
-  // an apparent observability of 0.024-0.030, above mapping.min_observability (0.02), so it was no longer
-  // flagged (tests/test_reliability.cpp); 0.5 m keeps it at 0.013-0.018. With 0.2 m under delta 5's
-  // 0.3 m scan leaf: 29 0.132 -> 0.131 %, so deltas > 1 keep one leaf.
+  double mapping_plane_leaf = 0.8;  // m; the scan-to-map plane leaf at delta 1 (A-LOAM's; the paper uses 1.0)
+  // m; the map's plane leaf at delta 1 (mapping.map_plane_leaf): a denser map under the 0.8 m scan; at
+  // deltas > 1 the map takes the scan's leaf.
   double mapping_map_plane_leaf = 0.5;
-  // m; the plane leaf at frame deltas > 1, which leave the mapping delta x 0.1 s a scan. Half the leaf, in
-  // the scan and the map, about halves t_rel at every delta (simulated 21-26, docs/pipeline_robustness.md:
-  // delta 5 0.07-0.64 -> 0.04-0.17 %, delta 1 0.04-0.31 -> 0.02-0.10 %) for twice the mapping's time: at
-  // delta 1 that is 16.5 Hz against 26.6 (KISS-ICP 34.6 in the same run), below the 0.7 x KISS-ICP rate
-  // target, so delta 1 keeps mapping_plane_leaf. Either half alone (the scan's or the map's leaf) gives
-  // about half the gain. 0.3 m (1.4 x the time again) takes half of delta 5's extra shortfall away: a map
-  // of fewer scans fits steps shorter (the highway 29 with an ideal sensor, delta 1: -0.077 % of step
-  // length, -0.107 % with every fifth scan mapped, delta 5 -0.103 %). Measured at deltas 3 / 5 / 10 on the
-  // held-out worlds 20-30 and the real drives (docs/pipeline_robustness.md): 0.4 -> 0.3 m gives t_rel -4 to
-  // -29 % at delta 3, -27 to +2 % at delta 5 (29: 0.157 -> 0.132 %), but mixed at delta 10 (-19 to +21 %) and
-  // the real drive 82 lost there (2.07 m off on its first step from rest), so the far deltas keep 0.4 m.
+  // m; the plane leaf at frame deltas 2 .. mapping_far_skip - 1 and from mapping_far_skip on: a skipped
+  // frame leaves the mapping more time, and a map of fewer scans needs more of each.
   double mapping_plane_leaf_skipping = 0.3;
-  double mapping_plane_leaf_far_skipping = 0.4;  // m; the plane leaf from frame delta mapping_far_skip on
+  double mapping_plane_leaf_far_skipping = 0.4;
   int mapping_far_skip = 6;
-  // Beyond the paper: mapping.rounds plus this many association rounds per skipped frame (delta 5: 2 + 4).
-  // A skipped frame leaves the mapping that much more time and a guess farther from the truth; measured on
-  // simulated 08 / 10 at delta 5: 1.42 / 1.45 % t_rel with 2 rounds, 0.19 / 1.08 % with 6.
+  // mapping.rounds plus this many rounds a skipped frame: its guess lies farther from the truth.
   int mapping_rounds_per_skip = 1;
-  // Beyond the paper: when the front-end's pose and the constant-velocity prediction differ by more than
-  // these, the map scores both by their truncated cost and refines the better (the map decides; with
-  // mapping.preselect_guesses false it refines both and keeps the better refinement). Measured on simulated
-  // 07 at delta 1: without it, a few frames of matcher error the mapping did not undo made 3.78 % t_rel.
+  // Beyond the paper: a front-end pose this far from the constant-velocity prediction is scored beside it
+  // by the map (the map decides), so that a few frames of matcher error do not pull the map along.
   bool second_guess = true;
   double second_guess_gap_m = 0.1;
   double second_guess_gap_deg = 0.3;
-  // The matcher, with RANSAC first and the consensus only where RANSAC refuses
-  // (pose.estimator ransac_then_consensus). The consensus costs ~11 ms a pair against ~0.3 ms, and
-  // consecutive scans rarely need it.
-  //
-  // Measured on simulated 22, t_rel at delta 1 / 5 / 10:
-  //   consensus everywhere: 0.12 / 0.35 / 0.34 %
-  //   ransac then consensus: 0.11 / 0.36 / 0.34 %
-  //   ransac alone: 0.10 / 0.35 / 45.6 % (lost)
-  // And without the pose's ground step (pose.ground, matcher/ground.hpp): the scan-to-map refinement sets
-  // roll, pitch and z after the front-end anyway. Measured with it on 21 / 22 (delta 1-10) and the real
-  // drives 81 / 82: t_rel the same within 0.01 %, the largest steps within 1 cm; it costs ~2.4 ms a scan.
-  // Four of sp_match's defaults are not taken:
-  // - RANSAC's pose from any number of inliers (pose.ransac_accept_inliers 8): here only with at least 12,
-  //   the consensus otherwise. With 8 the highway 24's first step at delta 3 / 5 is lost (1.57 / 4.02 %: a
-  //   zero motion and no prior yet to refuse it); with 12, 24 at delta 1 / 3 / 5 is 0.31 / 0.17 / 0.18 %
-  //   (before: 0.31 / 1.54 / 0.16).
-  // - RANSAC's refit on the candidates (pose.ransac_polish): on 24 at delta 1 the first motion came out near
-  //   zero on 13 RANSAC inliers, the refit gave it 184 (guard rails that sit still in the sensor frame), and
-  //   the map did not undo it (1.69 % against 0.23 %).
-  // - The key-points' fill off the ground (keypoints.structure.fill_off_ground). It costs nothing (the
-  //   paper's selector picks among the off-ground points), but t_rel at delta 1 of the held-out worlds goes
-  //   24 0.315 -> 0.221, 22 0.104 -> 0.096, 25 0.056 -> 0.050, 23 0.038 -> 0.035 % and 21 0.058 -> 0.064,
-  //   26 0.081 -> 0.102 %: behind KISS-ICP's 0.059 / 0.089 % on those two, ahead without it; delta 5 within
-  //   0.014 % (docs/pipeline_robustness.md). 22 and 26 built on held heights (simulator
-  //   route.pose_max_climb_deg): 0.079 -> 0.086 and 0.100 -> 0.098 %.
-  // - The last refits on the candidates within pose.final_inlier_distance (0.3 m) of the consensus' pose:
-  //   t_rel at delta 1 / 5 of 22 0.104 / 0.160 -> 0.118 / 0.160 %, 24 0.315 / 0.182 -> 0.316 / 0.187 %, 21
-  //   and 26 within 0.001 % (22 and 26 on held heights: within 0.001 %); the scan-to-map refinement sets
-  //   the pose after the front-end anyway.
+  // The matcher as the front-end runs it: RANSAC first and the consensus only where RANSAC refuses, no
+  // ground step (the map sets roll, pitch and z anyway), and four of sp_match's defaults changed (RANSAC's
+  // pose only from 12 inliers, no refit on the candidates, no fill off the ground, no last refits).
   MatcherConfig matcher = [] {
     MatcherConfig m;
     m.pose.estimator = "ransac_then_consensus";
