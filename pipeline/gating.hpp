@@ -20,20 +20,14 @@ namespace sp {
 
 struct HypothesisConfig {
   bool enabled = true;  // false: A-LOAM's single guess (plus StickyPillars' second guess)
-  // "Uncertain": the front-end's pose and the constant-velocity prediction differ by more than these. A
-  // car's per-frame motion changes by centimetres at delta 1 and by about a metre / a few degrees at
-  // delta 5 at the start or end of a turn, where the constant-velocity guess alone was measured to spin
-  // (an unseen world at delta 5: the turn's yaw rate kept, 101 of 140 frames fell back).
+  // Each key: one line of why; what was measured for it is in docs/frontend_settings.md#hypotheses.
+  // "Uncertain": the front-end's pose and the constant-velocity prediction differ by more than these: a
+  // car's motion changes by centimetres a frame, and at a turn's start or end constant velocity spins.
   double uncertain_gap_m = 0.3;
   double uncertain_gap_deg = 1.5;
   // ... at least what a car's motion changes by in one processed step at these accelerations (x dt^2, dt
-  // = frame_period_s x frame skip, at most uncertain_growth_until_s): 0.3 m / 1.5 deg at delta 1, 0.36 m /
-  // 1.5 deg at delta 3, 1 m / 3 deg at delta 5 and beyond. With the delta-1 gaps at delta 5 half the frames
-  // of a drive were "uncertain" only because the car sped up or slowed down, and each took the wider
-  // basin, 6-8 times a plain frame's mapping. Measured at delta 5 (simulated 21-24, 26;
-  // docs/pipeline_robustness.md): widened frames 64 -> 20 of 120 on 21, mapping 307 -> 155 ms a frame,
-  // t_rel unchanged (0.074 -> 0.075 %, 22 0.373 -> 0.353, 24 0.635 -> 0.307). Growing on to delta 10 (4 m
-  // / 12 deg) let a wrong pose through unwidened: 23 at delta 10 0.12 -> 4.8 %.
+  // = frame_period_s x frame skip, at most uncertain_growth_until_s), so that speeding up or slowing down
+  // alone does not widen a frame; beyond 0.5 s the bound would let a wrong pose through unwidened.
   double uncertain_acceleration = 4.0;           // m/s^2
   double uncertain_angular_acceleration = 12.0;  // deg/s^2
   double uncertain_growth_until_s = 0.5;         // s: delta 5 at 10 Hz
@@ -42,12 +36,10 @@ struct HypothesisConfig {
   bool constant_translation = true;
   // Zero motion (the last pose): a stop, or a fresh run whose prior is zero anyway (deduplicated then).
   bool zero_motion = true;
-  // ... only when a car can stop within one processed step: the last step is at most
-  // max_deceleration x (frame_period x frame skip)^2 long (8 m/s^2, an emergency stop; KITTI's 10 Hz: 0.08 m
-  // at delta 1, 2 m at delta 5). In a corridor-like stretch the map cannot tell an along-track shift, and
-  // zero motion, which puts the scan onto the last scan just added to the map, was measured to win there:
-  // simulated 10 at delta 5 stood still for 9 steps of 6 m (t_rel 11.6 %).
-  double max_deceleration = 8.0;  // m/s^2
+  // ... only when a car can stop within one processed step (the last step at most max_deceleration x
+  // (frame_period x frame skip)^2 long): in a corridor the map cannot tell an along-track shift, and zero
+  // motion, which lays the scan onto the last one mapped, wins there when it is offered.
+  double max_deceleration = 8.0;  // m/s^2, an emergency stop
   double frame_period_s = 0.1;    // s between two frames of the sequence (KITTI: 10 Hz)
   // Guesses closer than these to an earlier one are dropped (refining both would give the same pose).
   double duplicate_gap_m = 0.02;
