@@ -24,11 +24,9 @@ struct PipelineConfig {
   // a second core; 1: one after the other (the same poses).
   int threads = 2;
   // The constant-velocity prior gates the front-end (its prediction gap, the kinematic gate) once this many
-  // motions were refined. The first motion is the front-end's alone, with nothing to check it against; a
-  // wrong one (the matcher's zero motion in a highway's corridor of guard rails, the map unable to correct
-  // it along the road) then held every later, right motion off as disagreeing with it: held-out 24 at
-  // delta 3 (3-7 m a step) was lost, 92.67 % t_rel; with 2 it is 1.54 % (KISS-ICP 7.65 %), the other
-  // held-out runs unchanged (docs/pipeline_robustness.md). 1: the prior gates from the first motion on.
+  // motions were refined: the first motion is the front-end's alone, with nothing to check it against, and
+  // a wrong one would otherwise hold every later, right motion off as disagreeing with it. 1: the prior
+  // gates from the first motion on. Evidence: docs/frontend_settings.md#prior_known_after.
   int prior_known_after = 2;
   FeatureConfig features;
   LaserOdometryConfig odometry;
