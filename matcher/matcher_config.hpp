@@ -1,5 +1,7 @@
 #pragma once
-// Every number of the StickyPillars pipeline (configs/matcher.yaml lists them with their defaults).
+// Every number of the StickyPillars pipeline (configs/matcher.yaml lists them with their defaults). Each
+// key: one line of why; what was measured for it (worlds, pairs, before/after) is in
+// docs/matcher_settings.md, by key.
 // The network's own dimensions are NOT here: they live in the weight file's metadata (matcher/model.hpp),
 // so larger and smaller models load without code or config changes.
 #include <string>
@@ -20,33 +22,23 @@ struct StructureKeypointConfig {
   double ground_inlier = 0.25;   // m; cells farther from the plane are dropped between the fit's rounds
                                  // (cars and walls fill whole cells and have no ground in them)
   double min_height_span = 0.6;  // m of z spanned by the off-ground points around a cell (3 x 3 cells, about
-                                 // 0.3 m): a vertical structure. Measured on kitti_raw 81 (x-y counterparts
-                                 // < 0.1 m at 10-15 m, suppression 0.3): 1.0 m 57, 0.6 m 74
+                                 // 0.3 m): a vertical structure
   double shift_radius = 0.4;     // m, x-y radius of the mean-shift window: a trunk or pole fits in it, so
                                  // the mode is the structure's centre whatever side the rings sampled
   int shift_steps = 5;           // mean-shift iterations (prototype: converged after ~3 at 0.4 m)
   double min_support = 8;        // column points within shift_radius of a mode: fewer are noise
-  double suppression = 0.25;     // m, x-y; modes closer than this are one structure. Measured on kitti_raw 81
-                                 // (3-D counterparts at 12 m): 0.5 m 33, 0.3 m 57, 0.25 m 77 (with span 0.6);
-                                 // 0.2 / 0.15 m count more (73 / 97 at 10-12 m against 57) but are not taken:
-                                 // above 2 x the 0.1 m label radius every point is within 0.1 m of at most one
-                                 // key-point, so the training labels stay unambiguous (models/README.md)
-                                 // Modes on walls are kept: dropping anisotropic ones (a straight wall) cost
-                                 // two thirds of them (windows, doors and wall ends repeat)
+  double suppression = 0.25;     // m, x-y; modes closer than this are one structure; above 2 x the 0.1 m
+                                 // label radius, so that the training labels stay unambiguous
   double height = 1.0;           // m above the fitted ground: the key-point's z. A structure taller than
                                  // min_height_span spans it, and a fixed height does not depend on which
                                  // rings reached the structure from this viewpoint
   bool quadratic_ground = true;  // the height is above a quadratic through the plane fit's cells (three rounds
                                  // within ground_inlier, from the plane) instead of the plane: a road's crest,
-                                 // sag and cross slope, which one plane takes differently from every
-                                 // viewpoint. Counterparts < 0.1 m on kitti_raw 81 at 10-12 / 12-14 m 45 / 42
-                                 // with the plane, 71 / 65 with it (docs/generalization.md)
+                                 // sag and cross slope, which one plane takes differently from every viewpoint
   // m; > 0: the height is above a smooth height field through the same cells instead (matcher/ground.hpp
   // GroundGrid: nodes this far apart, bilinear, started from the quadratic, or from the plane when
-  // quadratic_ground is false). Rolling country bends more than one quadratic over 80 m: counterparts
-  // < 0.1 m at 12-14 m on the held-out country worlds 25 / 27 42 / 41 with the quadratic, 65 / 59 with the
-  // grid, kitti_raw 81 65 -> 68 (sp_register_bench --by-displacement, docs/generalization.md; spacing and
-  // smoothing chosen there among 8-20 m and 0.3-10). 0: the quadratic (or the plane).
+  // quadratic_ground is false): rolling country bends more than one quadratic over 80 m. 0: the quadratic
+  // (or the plane).
   double ground_grid_spacing = 12.0;
   double ground_grid_smoothing = 3.0;  // weight of the grid's second differences against one cell's height
   bool local_ground = false;     // z above the local ground instead of above the plane: the median offset
@@ -60,13 +52,9 @@ struct StructureKeypointConfig {
                                  // a near cluttered side does not take all n (strongest support first)
   bool fill_with_smoothness = true;  // the rest of the n from the paper's selector (Eq. 1), away from the
                                      // structure key-points: the network sees n key-points as trained
-  bool fill_off_ground = true;   // the fill takes no pick below plane + ground_clearance. A ring on the ground
-                                 // is a circle about the sensor, the same in the sensor frame from every
-                                 // viewpoint, so its picks agree with no motion at all: on the held-out highway
-                                 // (few structures, about half its key-points on the ground) registration from
-                                 // identity came out near zero motion (docs/generalization.md, section 6).
-                                 // The paper's selector then picks among the off-ground points only; fewer
-                                 // than n key-points where a scan has too few of them
+  bool fill_off_ground = true;   // the fill takes no pick below plane + ground_clearance: a ring on the
+                                 // ground is a circle about the sensor, the same from every viewpoint, so its
+                                 // picks agree with no motion at all (fewer than n where a scan lacks them)
 
   template <class V>
   void visit(V& v) {
@@ -105,19 +93,15 @@ struct KeypointConfig {
   int half_window = 5;           // |S| = 2 * half_window ring neighbours around each point
   double min_range = 3.0;        // m; closer points are the car or noise
   double max_range = 40.0;       // m; beyond, rings are too sparse for a key-point to be found again within
-                                 // 0.1 m (measured: repeatability drops)
+                                 // 0.1 m
   double max_neighbour_gap = 0.5;  // relative range jump between ring neighbours that marks an occlusion
                                    // border: c there measures the gap, not the surface, so it is unusable
   double sharp_fraction = 0.9;   // share of the n key-points taken from the sharp end (c > c_max); sharp
-                                 // points repeat about twice as often as planar ones (measured)
-  double suppression_radius = 0.1;  // m; non-maximum suppression against exact duplicates along one edge.
-                                    // Measured with the training ground truth (mutual NN < 0.1 m, 28-pair
-                                    // means, simulated 00-06, delta 1 / 5 / 10): 0.3 m gives 56 / 33 / 24
-                                    // matchable key-points a pair, 0.1 m 99 / 60 / 39; 0.05 m no more.
+                                 // points repeat more often than planar ones
+  double suppression_radius = 0.1;  // m; non-maximum suppression against exact duplicates along one edge
   double radius_shrink = 0.5;    // when too few survive suppression, the radius shrinks by this factor
   int shrink_steps = 3;          // ... at most this often, then the rest is filled without suppression
-  double candidate_factor = 6;   // candidates kept a side before sorting: candidate_factor * n (measured:
-                                 // repeatability is unchanged from 4 up, drops at 2)
+  double candidate_factor = 6;   // candidates kept a side before sorting: candidate_factor * n
   StructureKeypointConfig structure;  // selector "structure" only
 
   template <class V>
@@ -151,8 +135,7 @@ struct PillarConfig {
 struct SinkhornConfig {
   int iterations = 100;           // T = 100 (paper): the most iterations
   // Beyond the paper: the scaling iteration stops once every row of P sums to its marginal within this
-  // relative error (the columns do after each iteration by construction). On the shipped weights the error
-  // falls a decade every 10 iterations: 1e-3 at 30, 1e-4 at 40, float's resolution by 60. 0: always T.
+  // relative error (the columns do after each iteration by construction). 0: always T.
   double tolerance = 1e-4;
   double max_scaling_range = 80;  // max Z - min Z above which exp(Z - max) underflows float: log domain
   bool force_log_domain = false;  // for comparisons and tests
@@ -168,17 +151,15 @@ struct SinkhornConfig {
 
 // Matches: mutual argmax over the inner block of P, kept at P >= min_confidence.
 struct MatchingConfig {
-  // The paper keeps P >= 0.6. The shipped weights (CPU-trained, models/README.md) spread their probability
-  // wider: at 0.6 they keep ~1 match a pair; 0.1 gave the best registration success on the validation pairs
-  // (0.05 / 0.1 / 0.2: 59 / 66 / 47 % over delta 1-10), RANSAC removing the wrong ones.
+  // The paper keeps P >= 0.6; the shipped weights spread their probability wider, and RANSAC removes the
+  // wrong matches that a lower bound lets in.
   double min_confidence = 0.1;
 
   template <class V>
   void visit(V& v) { v("min_confidence", min_confidence, {0, 1}); }
 };
 
-// The compatibility-graph estimator (matcher/consensus.hpp), pose.estimator consensus. Measured by
-// `sp_register_bench --by-displacement` (docs/generalization.md).
+// The compatibility-graph estimator (matcher/consensus.hpp), pose.estimator consensus.
 struct ConsensusConfig {
   int candidates = 3;           // partners a key-point, from each side: the right one is among the best
                                 // three in log P for 3-5x as many key-points as the argmax at 10-16 m
@@ -186,39 +167,25 @@ struct ConsensusConfig {
                                 // Structure centres repeat to ~0.1 m, so two right ones differ by < 0.2-0.3 m
   int seeds = 80;               // cliques grown, each from the best-connected candidate not yet explained by
                                 // an earlier hypothesis (walls parallel to the motion make one wrong,
-                                // well-connected cluster: the right clique can rank far below it). Measured
-                                // on all 231 pairs of kitti_raw 81: 40 seeds 222 registered, 80 seeds 227
-                                // (14-16 m: 2 -> 6 of 6 a bin), none wrong either way
+                                // well-connected cluster: the right clique can rank far below it)
   int max_seeds = 1000;         // while no hypothesis reaches seed_overlap after `seeds`, more seeds up to this
-                                // many in all: only pairs about to be refused pay for them (kitti_raw 81's
-                                // four 15.3-16.8 m pairs need 300-1000)
+                                // many in all: only pairs about to be refused pay for them
   double overlap_distance = 0.3;  // m; a hypothesis is verified by the share of B's key-points that land
                                   // within this of one of A's (all key-points, not only the candidates)
   int max_candidates = 6000;    // the most confident this many at most (n = m = 500 and 3 a side give ~2300;
                                 // the graph takes max_candidates^2 / 8 bytes: 4.5 MB)
-  double stop_overlap = 0.5;   // the seeds stop once a hypothesis overlays this share: pairs close enough for
-                               // it (0.5-0.7 at 0-10 m) need no second look; no wrong pose measured above 0.24
-                               // where the key-points' heights are sound
-                               // (and RANSAC's pose stands without the consensus from this share)
+  double stop_overlap = 0.5;   // the seeds stop once a hypothesis overlays this share: close pairs need no
+                               // second look (and RANSAC's pose stands without the consensus from it)
   // A weak pose: below seed_overlap the consensus searches on past `seeds` (up to max_seeds), and
   // RANSAC's pose (ransac_then_consensus) is handed to the consensus, whose along-road ambiguity test it
-  // then meets. Poses are kept down to min_overlap. Measured on ten worlds, 1059 pairs
-  // (scripts/pair_sweep.py, docs/generalization.md): min_overlap 0.25 -> 0.2 with the search bound kept at
-  // 0.25 registered 7 more pairs at 10-17 m and none wrong off the highways (lowering the bound with it
-  // stopped the search early: kitti_raw 81's 15-17 m pairs lost 2 of 6); seed_overlap 0.3 then refused a
-  // 2.9 deg pose and a wrong one on the highway 24 (0.35: 2 right pairs fewer).
+  // then meets. Poses are kept down to min_overlap.
   double seed_overlap = 0.3;
-  double min_overlap = 0.2;  // below it, no pose (status too_little_overlap). The refused poses of that
-                             // sweep lie at 0.06-0.24, all wrong; the right ones down to 0.20
+  double min_overlap = 0.2;  // below it, no pose (status too_little_overlap)
   // Along-road ambiguity (beyond the paper): the pose shifted along A's x by ambiguity_min_shift to
   // ambiguity_reach (steps of ambiguity_step), at a local maximum of the overlap laying at least
   // ambiguity_ratio of the pose's own overlap, makes the pose ambiguous (status ambiguous; 0: no test).
   // On a highway, guard rails with a post every 2 m and a barrier run along the road, and ring points and
-  // structure centres on them sit at the same place in the sensor frame scan after scan: on 94 pairs of a
-  // simulated KITTI 01-shaped highway the pose came out near zero motion on 73 (wrong, at overlaps of
-  // 0.3-0.85), and their 2 m shifts overlaid 0.87-1.03 as much. With 0.85: 8 wrong, 71 ambiguous, 10 right
-  // (0.9: 22 wrong); every pose of kitti_raw 81 (231 pairs) and of four held-out worlds (373) unchanged
-  // (scripts/pair_sweep.py, docs/generalization.md).
+  // structure centres on them sit at the same place in the sensor frame scan after scan.
   double ambiguity_ratio = 0.85;
   double ambiguity_min_shift = 1.5;  // m
   double ambiguity_reach = 16.0;     // m, the farthest shift (pairs up to ~16 m apart)
@@ -263,13 +230,11 @@ struct GroundAlignConfig {
   double initial_inlier = 1.0;
   int iterations = 4;              // rounds of the 3-parameter fit (it is linearised about the last pose)
   int min_cells = 30;              // overlapped cells needed; fewer: the key-point pose is kept
-  // A larger roll / pitch correction is not the same ground: not applied. The held-out world 22's right
-  // pairs needed up to 3 deg / 1.4 m (structure key-point heights above two different planes).
+  // A larger roll / pitch correction is not the same ground: not applied.
   double max_correction_deg = 5.0;
   double max_correction_z = 2.0;   // m, likewise
   // A pose whose ground needs a larger correction, or whose overlapped cells (>= min_cells) do not fit as
-  // one surface, is refused (PoseStatus::ground_disagrees) rather than kept. Over pair_sweep.py's 417 pairs
-  // every right pose had its ground laid, and each of the 4 wrong ones (world 22, 3-10 deg off) disagreed.
+  // one surface, is refused (PoseStatus::ground_disagrees) rather than kept.
   bool refuse_disagreement = true;
 
   template <class V>
@@ -296,36 +261,26 @@ struct PoseConfig {
   // "consensus": a compatibility graph over every key-point's best candidates (ConsensusConfig).
   // "ransac": RANSAC over the mutual matches kept at matching.min_confidence.
   // "ransac_then_consensus": RANSAC, and the consensus only where RANSAC refuses (the cheap path first).
-  // The default: on the held-out highway (guard-rail posts every 2 m, barriers along the road) the
-  // consensus' overlap prefers a pose some post periods off, while the network's mutual matches hold the
-  // right one (95 pairs over 0-16 m: consensus 37 right / 2 wrong, this 58 / 2; kitti_raw 81 and held-out
-  // worlds 20, 22, 23, 25 the same pairs registered, errors within 0.01 deg / 0.01 m; docs/matcher.md).
-  // A RANSAC pose overlaying less than consensus.stop_overlap is compared with the consensus' (the one
-  // that overlays more is taken): the highway's first step from rest, near zero motion by RANSAC.
+  // The default: along guard-rail posts the consensus' overlap prefers a pose some post periods off, while
+  // the network's mutual matches hold the right one. A RANSAC pose overlaying less than
+  // consensus.stop_overlap is compared with the consensus' (the one that overlays more is taken).
   std::string estimator = "ransac_then_consensus";
   int ransac_accept_inliers = 8;  // ransac_then_consensus: RANSAC's pose stands only with at least this many
                                   // inliers, the consensus runs otherwise; 8 = min_inliers: any pose RANSAC
-                                  // finds, refitted and checked (ransac_polish). Measured over 706 pairs of
-                                  // kitti_raw 81 and held-out worlds 20-25 (0-16 m): 8 registers 13 more pairs
-                                  // of the highway 24 than 12 (71 against 58 of 95), the same 2 wrong, the
-                                  // other worlds the same pairs. sp_odom takes 12 (odometry/stickypillars_front_end.hpp)
+                                  // finds, refitted and checked (ransac_polish). sp_odom takes 12
   bool ransac_polish = true;     // ransac_then_consensus: RANSAC's pose refitted on the consensus' candidates
                                  // (matcher/consensus.hpp), as precise as the consensus' own
   int min_matches = 8;           // fewer kept matches: no pose ("too_few_matches")
   int min_inliers = 8;           // fewer inliers: no pose ("too_few_inliers")
-  // inliers / kept matches below this: no pose. 0.3 refused two more highway pairs of pair_sweep.py's 706
-  // (73 against 75 right of 95, the same 2 wrong), the other worlds and sp_odom the same within 0.001 deg / 0.001 %
+  // inliers / kept matches below this: no pose
   double min_inlier_ratio = 0.15;
   double inlier_distance = 0.5;  // m; |a - T b| below this is an inlier (key-points are not the same
                                  // laser returns in both scans, so this is wider than the 0.1 m ground truth)
   int ransac_iterations = 200;
   int refinement_steps = 3;      // weighted refits on the inlier set
   // The consensus' pose (and RANSAC's refitted one): after the refits at inlier_distance, as many on the
-  // candidates within this of the pose, while they support min_inliers key-points (0: none). Candidates
-  // 0.3-0.5 m off are mostly neighbours on one edge or rail, and pull the yaw. Over pair_sweep.py's 706
-  // pairs the same pairs register; kitti_raw 81 0.076 / 0.041 -> 0.063 deg / 0.026 m, the highway 24 0.158 /
-  // 0.055 -> 0.153 / 0.050, the three real KITTI 00 pairs 0.055 / 0.024 -> 0.054 / 0.016 (0.25 / 0.2: within
-  // 0.01 deg of 0.3, 24 and the real pairs worse; docs/matcher.md)
+  // candidates within this of the pose, while they support min_inliers key-points (0: none): candidates
+  // 0.3-0.5 m off are mostly neighbours on one edge or rail, and pull the yaw.
   double final_inlier_distance = 0.3;
   double min_spread = 0.5;       // m; second singular value of the inliers' spread below this: degenerate
   int seed = 1;                  // RANSAC sampling is deterministic
