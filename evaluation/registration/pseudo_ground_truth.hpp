@@ -27,12 +27,10 @@ struct PseudoGroundTruthConfig {
   // correspondences up to 2 m, which converges from a guess a frame of acceleration off (peers.md: GICP
   // from identity is < 5 cm on real KITTI pairs up to delta 5).
   BaselineConfig chain;
-  // The pair refinement: each consecutive pair registered again from the chained pose. Off by default:
-  // measured against true poses (docs/generalization.md, section 5) it cut the error of consecutive pairs
-  // (6 -> 3 mm after sp_odom's A-LOAM chain) but added a rotation bias a pair that the chain does not have
-  // (15 frames apart 0.019 -> 0.195 deg), and on a real drive creeping at 0.1-0.2 m a frame (kitti_raw 82)
-  // it shortened every step towards zero motion (7.1 -> 5.1 m in all): a voxel grid fixed to the sensor
-  // pulls two scans a fraction of a voxel apart onto each other where little else constrains the shift.
+  // The pair refinement: each consecutive pair registered again from the chained pose. Off by default: it
+  // adds a rotation bias a pair that the chain does not have, and on a creeping drive a voxel grid fixed to
+  // the sensor pulls two scans a fraction of a voxel apart onto each other (measured against true poses:
+  // docs/generalization.md, section 5).
   bool refine_pairs = false;
   BaselineConfig refine = pair_refinement_config();  // from the chained pair pose
   std::string method = "gicp";   // PCL method of the GICP chain and the refinement (registration_method.hpp)
