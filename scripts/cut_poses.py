@@ -10,22 +10,11 @@ packages needed.
 """
 import sys
 
+from kitti_poses import read_pose_rows
+
 
 def read_poses(path):
-    poses = []
-    with open(path) as f:
-        for n, line in enumerate(f, 1):
-            if not line.strip():
-                continue
-            v = line.split()
-            if len(v) != 12:
-                sys.exit(f"cut_poses.py: {path}:{n}: expected 12 numbers, got {len(v)}")
-            try:
-                m = [float(x) for x in v]
-            except ValueError as e:
-                sys.exit(f"cut_poses.py: {path}:{n}: {e}")
-            poses.append([m[0:4], m[4:8], m[8:12]])
-    return poses
+    return [[m[0:4], m[4:8], m[8:12]] for m in read_pose_rows(path, "cut_poses.py")]
 
 
 def inverse(P):  # [R | t] -> [R^T | -R^T t]

@@ -23,24 +23,18 @@ import tempfile
 
 import numpy as np
 
+from kitti_poses import read_pose_rows
+
 
 def read_poses(path):
-    if not os.path.exists(path):
-        sys.exit(f"{path}: no such pose file")
-    rows = []
-    with open(path) as f:
-        for n, line in enumerate(f, 1):
-            v = line.split()
-            if not v:
-                continue
-            if len(v) != 12:
-                sys.exit(f"{path}:{n}: expected 12 numbers, got {len(v)}")
-            T = np.eye(4)
-            T[:3, :4] = np.array([float(x) for x in v]).reshape(3, 4)
-            rows.append(T)
-    if not rows:
-        sys.exit(f"{path}: no poses")
-    return rows
+    poses = []
+    for row in read_pose_rows(path, "reference_floor.py"):
+        T = np.eye(4)
+        T[:3, :4] = np.array(row).reshape(3, 4)
+        poses.append(T)
+    if not poses:
+        sys.exit(f"reference_floor.py: {path}: no poses")
+    return poses
 
 
 def write_poses(path, poses):

@@ -12,22 +12,11 @@ usage: scripts/step_bias.py GT.txt RESULT.txt [FRAMES.txt]
 import math
 import sys
 
+from kitti_poses import read_pose_rows
+
 
 def load(path):
-    poses = []
-    with open(path) as f:
-        for n, line in enumerate(f, 1):
-            v = line.split()
-            if not v:
-                continue
-            if len(v) != 12:
-                sys.exit(f"step_bias.py: {path}:{n}: expected 12 numbers, got {len(v)}")
-            try:
-                a = [float(x) for x in v]
-            except ValueError:
-                sys.exit(f"step_bias.py: {path}:{n}: not a number")
-            poses.append([a[0:4], a[4:8], a[8:12], [0.0, 0.0, 0.0, 1.0]])
-    return poses
+    return [[a[0:4], a[4:8], a[8:12], [0.0, 0.0, 0.0, 1.0]] for a in read_pose_rows(path, "step_bias.py")]
 
 
 def mul(A, B):
