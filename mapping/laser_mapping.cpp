@@ -204,10 +204,9 @@ MappingResult LaserMapping::decide(const ScanPoints& scan, const std::vector<Pos
   if (n > 1 && matchable && cfg_.preselect_guesses) {
     // Each guess (widened: through the basin's coarse rounds first) associated and scored where it starts
     // the fine rounds (side by side); the best alone is refined.
-    std::vector<Pose> starts(guesses.size());
     std::vector<int> rounds(guesses.size(), 0);
     std::vector<Associations> found(guesses.size());
-    std::vector<double> cost(guesses.size());
+    std::vector<double> cost(guesses.size(), std::numeric_limits<double>::infinity());  // dropped: never best
     // The points of the first round the best guess goes on with: the coarse ones when it starts coarse.
     const bool coarse_first = coarse_to_fine(scan);
     const PointCloud& first_corners =
@@ -215,9 +214,8 @@ MappingResult LaserMapping::decide(const ScanPoints& scan, const std::vector<Pos
     const PointCloud& first_surfs = coarse_first ? scan.coarse_surfs : surfs;
     const std::size_t points = first_corners.size() + first_surfs.size();
     const bool widen = wide && cfg_.basin_rounds > 0;
-    std::vector<char> kept(guesses.size(), 1);
-    if (widen) starts = basin_merged(scan, guesses, merge_gap, kept, rounds);
-    else starts = guesses;
+    std::vector<char> kept(guesses.size(), 1);  // 0: merged in the basin
+    const std::vector<Pose> starts = widen ? basin_merged(scan, guesses, merge_gap, kept, rounds) : guesses;
 #pragma omp parallel for num_threads(cfg_.threads) schedule(static, 1) if (cfg_.threads > 1)
     for (int k = 0; k < n; ++k) {
       const std::size_t i = std::size_t(k);
@@ -225,8 +223,6 @@ MappingResult LaserMapping::decide(const ScanPoints& scan, const std::vector<Pos
       found[i] = associate(first_corners, first_surfs, starts[i], cfg_.max_neighbour_dist_sq);
       cost[i] = truncated_cost(found[i], starts[i], points);
     }
-    for (int k = 0; k < n; ++k)
-      if (!kept[std::size_t(k)]) cost[std::size_t(k)] = std::numeric_limits<double>::infinity();
     const int best = int(std::min_element(cost.begin(), cost.end()) - cost.begin());  // ties: the earlier
     MappingResult r = refine(scan, starts[std::size_t(best)], matchable, false, &found[std::size_t(best)]);
     r.widened = widen;

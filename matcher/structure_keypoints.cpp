@@ -18,7 +18,7 @@ namespace {
 // and the suppressions'); beyond those an index gets a private array.
 class OccupiedCells {
  public:
-  explicit OccupiedCells(std::size_t cells) {
+  explicit OccupiedCells(std::size_t cells) : grid_cells_(cells) {
     for (Scratch& s : pool())
       if (!s.busy) {
         scratch_ = &s;
@@ -52,10 +52,10 @@ class OccupiedCells {
   }
   std::size_t size() const { return cells_.size(); }
   // The occupied cells in ascending cell order, as (cell, slot).
-  std::vector<std::pair<int, int>> in_order(std::size_t cells) const {
+  std::vector<std::pair<int, int>> in_order() const {
     std::vector<std::pair<int, int>> out;
     out.reserve(cells_.size());
-    for (std::size_t c = 0; c < cells; ++c)
+    for (std::size_t c = 0; c < grid_cells_; ++c)
       if ((*slot_)[c] >= 0) out.emplace_back(int(c), (*slot_)[c]);
     return out;
   }
@@ -72,6 +72,7 @@ class OccupiedCells {
   Scratch* scratch_ = nullptr;
   std::vector<int> own_;
   std::vector<int>* slot_ = nullptr;
+  std::size_t grid_cells_;  // the grid's cells (the shared index may be longer)
   std::vector<int> cells_;  // cell of each slot
 };
 
@@ -158,7 +159,7 @@ StructureCentres structure_centres(const PointCloud& cloud, const KeypointConfig
   // Tall columns: the 3 x 3 neighbourhood's z span (interior cells, in ascending cell order).
   std::vector<int> column;  // slots
   std::vector<char> is_column(cells.size(), 0);
-  for (const auto& [c, k] : cells.in_order(g.size())) {
+  for (const auto& [c, k] : cells.in_order()) {
     const int i = c % g.n, j = c / g.n;
     if (i < 1 || j < 1 || i + 1 >= g.n || j + 1 >= g.n) continue;
     float lo = std::numeric_limits<float>::infinity(), hi = -lo;
