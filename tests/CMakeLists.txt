@@ -12,6 +12,7 @@ sp_test(test_kitti_io sp_data)
 sp_test(test_sequence sp_data)
 sp_test(test_simulator sp_simulator)
 sp_test(test_real_kitti sp_data)
+sp_test(test_surface_stats sp_data)
 
 # Command-line contracts: a short run succeeds, bad flags fail with a message.
 add_test(NAME cli_simulate_short COMMAND sp_simulate --output ${CMAKE_BINARY_DIR}/test_cli_sim --seq 00 --frames 2 --quiet)
