@@ -1,7 +1,7 @@
 add_executable(sp_simulate sp_simulate.cpp)
 target_link_libraries(sp_simulate PRIVATE sp_simulator CLI11::CLI11 sp_warnings)
 add_executable(sp_scan_stats sp_scan_stats.cpp)
-target_link_libraries(sp_scan_stats PRIVATE sp_data CLI11::CLI11 sp_warnings)
+target_link_libraries(sp_scan_stats PRIVATE sp_data sp_evaluation CLI11::CLI11 sp_warnings)
 add_executable(sp_odom sp_odom.cpp)
 target_link_libraries(sp_odom PRIVATE sp_pipeline sp_simulator sp_cloud_file CLI11::CLI11 sp_warnings)
 add_executable(sp_eval sp_eval.cpp)

@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
     if (by_displacement) {
       if (selectors.empty()) selectors = {cfg.bench.methods.matcher.keypoints.selector};
       for (const auto& id : ids) {
-        sp::KittiSequence seq(data_root, id);
+        sp::KittiSequence seq(data_root, id, sp::BinFormat::xyzi, sp::PoseSource::exact);  // the method, not the reference
         std::vector<sp::Pose> poses;
         if (!poses_file.empty()) {
           poses = sp::lidar_poses_from_camera(sp::read_poses(poses_file), seq.Tr());

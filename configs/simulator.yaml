@@ -1,7 +1,11 @@
 # Simulator defaults (the urban profile). sp_simulate --config configs/simulator.yaml
 # 'profile' picks the world/route preset (urban | residential | highway | country); any world/route
-# key given here overrides the preset. Regenerate: sp_simulate --print-config --profile urban
+# key given here overrides the preset. Every key with its value: sp_simulate --print-config --profile urban
 profile: urban
+# clean | basic | kitti: the preset of the sensor's error keys and of the reference section (simulator/realism.cpp,
+# docs/realism.md). They are left out here so that the level decides; a key given here overrides it.
+# See a level's values: sp_simulate --print-config --realism kitti
+realism: basic
 frames: 200
 seed: 1
 threads: 0
@@ -11,18 +15,11 @@ sensor:
   upper_bottom_deg: -8.33
   lower_top_deg: -8.87
   lower_bottom_deg: -24.87
-  elevation_jitter_deg: 0.04
-  azimuth_jitter_deg: 0.01
   mount_height: 1.73
   min_range: 1
   max_range: 120
-  range_noise_sigma: 0.02
-  dropout_probability: 0.004
   detection_reference: 1.1
   detection_softness: 0.25
-  intensity_noise: 0.2
-  laser_gain_spread: 0.15
-  elevation_bias_deg: 0.205
   ego_half_width: 0.9
   ego_hood_front: 2.5
   ego_hood_rear: 0.9
@@ -32,6 +29,7 @@ sensor:
   ego_trunk_top: -0.75
   rate_hz: 10
   motion_distortion: false
+  unit_seed: 1                # which sensor unit: its per-laser calibration errors (laser_height_error, by realism)
 world:
   lane_width: 3.5
   lanes_same: 1

@@ -10,7 +10,7 @@
 namespace sp {
 namespace fs = std::filesystem;
 
-KittiSequence::KittiSequence(std::string root, std::string id, BinFormat format)
+KittiSequence::KittiSequence(std::string root, std::string id, BinFormat format, PoseSource source)
     : root_(std::move(root)), id_(std::move(id)), format_(format) {
   seq_dir_ = (fs::path(root_) / "sequences" / id_).string();
   const fs::path velo = fs::path(seq_dir_) / "velodyne";
@@ -43,7 +43,8 @@ KittiSequence::KittiSequence(std::string root, std::string id, BinFormat format)
   const fs::path calib = fs::path(seq_dir_) / "calib.txt";
   if (fs::exists(calib)) calib_ = read_calib(calib.string());
 
-  const fs::path poses = fs::path(root_) / "poses" / (id_ + ".txt");
+  const fs::path truth = fs::path(root_) / "truth" / (id_ + ".txt");
+  const fs::path poses = source == PoseSource::exact && fs::exists(truth) ? truth : fs::path(root_) / "poses" / (id_ + ".txt");
   if (fs::exists(poses)) {
     gt_camera_ = read_poses(poses.string());
     if (gt_camera_.size() < frame_count_) {

@@ -8,11 +8,17 @@
 
 namespace sp {
 
+// Which trajectory a sequence's ground truth is: the reference of poses/NN.txt (what KITTI gives and the
+// devkit evaluates against), or the exact one of truth/NN.txt where a simulated reference has errors
+// (sim_config.hpp's ReferenceConfig), for training labels and pair errors; poses/ where truth/ is absent.
+enum class PoseSource { reference, exact };
+
 class KittiSequence {
  public:
   // root: the dataset root holding sequences/ and poses/; id: "00".."21" (or any directory name).
   // Throws when the velodyne directory is missing, empty, or has a gap in its frame numbering.
-  KittiSequence(std::string root, std::string id, BinFormat format = BinFormat::xyzi);
+  KittiSequence(std::string root, std::string id, BinFormat format = BinFormat::xyzi,
+                PoseSource source = PoseSource::reference);
 
   const std::string& id() const { return id_; }
   const std::string& root() const { return root_; }

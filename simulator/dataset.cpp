@@ -32,7 +32,7 @@ int simulate_dataset(const DatasetRequest& req) {
     SequenceRequest sr;
     sr.output_root = req.output_root;
     sr.sequence = s.id;
-    sr.config = load_simulator_config(req.config_file, s.profile);
+    sr.config = load_simulator_config(req.config_file, s.profile, req.realism);
     sr.config.frames = req.frames > 0 ? req.frames : (req.full ? s.kitti_frames : std::min(kDefaultDatasetFrames, s.kitti_frames));
     sr.config.seed = req.seed * 100 + std::stoi(s.id);
     sr.progress = req.progress;

@@ -25,6 +25,7 @@ struct DatasetRequest {
   int seed = 1;
   std::string kitti_poses_dir;    // optional: drive each sequence along the real poses/NN.txt
   std::string config_file;        // optional simulator YAML (sensor and overrides)
+  std::string realism;            // optional realism level over the config's (clean | basic | kitti)
   std::vector<std::string> only;  // optional subset of sequence ids
   bool progress = true;
 };

@@ -42,6 +42,22 @@ Hdl64Model::Hdl64Model(const SensorConfig& c) : cfg_(c) {
     gain_.push_back(1.0 + c.laser_gain_spread * rng.uniform(-1.0, 1.0));
   }
   detection_threshold_ = c.detection_reference / (c.max_range * c.max_range);
+  // A stream of its own, so that the beams above stay those of every earlier unit.
+  Rng unit(hash_combine(0x756e6974ull, std::uint64_t(c.unit_seed)));
+  for (int i = 0; i < kLasers; ++i) height_error_.push_back(float(c.laser_height_error * unit.normal()));
+}
+
+Eigen::Vector3f Hdl64Model::reported(int laser, const Eigen::Vector3f& p) const {
+  Eigen::Vector3f q = p;
+  if (cfg_.elevation_bias_deg != 0.0) {  // KITTI's intrinsic artefact: every point reported slightly too low
+    const float bias = float(cfg_.elevation_bias_deg * M_PI / 180.0);
+    const float h = std::hypot(q.x(), q.y()), r = q.norm();
+    const float el = std::atan2(q.z(), h) - bias;
+    const float k = h > 1e-6f ? r * std::cos(el) / h : 0.f;
+    q = Eigen::Vector3f(q.x() * k, q.y() * k, r * std::sin(el));
+  }
+  q.z() += height_error_[std::size_t(laser)];
+  return q;
 }
 
 Eigen::Vector3f Hdl64Model::direction(int laser, int column, std::uint64_t key) const {

@@ -32,11 +32,16 @@ class Hdl64Model {
   std::optional<Return> measure(int laser, float range, float cos_incidence, float albedo, Material material,
                                 std::uint64_t ray_key) const;
 
+  // Where the sensor reports a point that lies at p (sensor frame) on the beam of `laser`: its intrinsic
+  // calibration errors, KITTI's common elevation artefact and this unit's per-laser offsets.
+  Eigen::Vector3f reported(int laser, const Eigen::Vector3f& p) const;
+
   const SensorConfig& config() const { return cfg_; }
 
  private:
   SensorConfig cfg_;
   std::vector<double> elevation_, gain_;
+  std::vector<float> height_error_;  // per laser (m), drawn from unit_seed
   double detection_threshold_;
 };
 

@@ -36,6 +36,12 @@ struct SensorConfig {
   double ego_trunk_front = -0.9, ego_trunk_rear = -2.6, ego_trunk_top = -0.75;
   double rate_hz = 10.0;
   bool motion_distortion = false;     // per-point sensor motion along the sweep
+  // Intrinsic calibration errors of one sensor unit, fixed per laser and drawn per unit (unit_seed): the
+  // reported point differs from where the beam hit, unlike elevation_jitter_deg, which moves the beam
+  // itself. laser_height_error: the std of a per-laser vertical offset (a residual of the factory's
+  // vertOffsetCorrection), docs/realism.md "Per-laser offsets".
+  double laser_height_error = 0.0;
+  int unit_seed = 1;
 
   template <class V>
   void visit(V& v) {
@@ -65,6 +71,40 @@ struct SensorConfig {
     v("ego_trunk_top", ego_trunk_top, {-10, 10});
     v("rate_hz", rate_hz, {0.1, 100});
     v("motion_distortion", motion_distortion);
+    v("laser_height_error", laser_height_error, {0, 0.5});
+    v("unit_seed", unit_seed, {0, 2147483647});
+  }
+};
+
+// How the written reference (poses/NN.txt) departs from the exact trajectory, as a GPS/IMU reference moved
+// into the camera frame through a calibration does (docs/realism.md "The reference"); the exact trajectory
+// is then written to truth/NN.txt for training labels. All drawn per sequence from the seed; 0: exact.
+struct ReferenceConfig {
+  // A rotation between the LiDAR and the frame the reference is given in: yaw about the vertical, tilt
+  // about each horizontal axis (standard deviations of the draw).
+  double calibration_yaw_sigma_deg = 0.0;
+  double calibration_tilt_sigma_deg = 0.0;
+  double scale_sigma = 0.0;  // the reference's lengths against the scans' (relative)
+  // Noise on each absolute pose: heading, roll / pitch and position, correlated from frame to frame with
+  // the lag-1 coefficient noise_correlation (a first-order autoregression, stationary at these sigmas).
+  double heading_noise_deg = 0.0;
+  double tilt_noise_deg = 0.0;
+  double position_noise = 0.0;
+  double noise_correlation = 0.0;
+
+  bool exact() const {
+    return calibration_yaw_sigma_deg == 0 && calibration_tilt_sigma_deg == 0 && scale_sigma == 0 &&
+           heading_noise_deg == 0 && tilt_noise_deg == 0 && position_noise == 0;
+  }
+  template <class V>
+  void visit(V& v) {
+    v("calibration_yaw_sigma_deg", calibration_yaw_sigma_deg, {0, 5});
+    v("calibration_tilt_sigma_deg", calibration_tilt_sigma_deg, {0, 5});
+    v("scale_sigma", scale_sigma, {0, 0.1});
+    v("heading_noise_deg", heading_noise_deg, {0, 5});
+    v("tilt_noise_deg", tilt_noise_deg, {0, 5});
+    v("position_noise", position_noise, {0, 1});
+    v("noise_correlation", noise_correlation, {0, 0.99});
   }
 };
 
@@ -218,22 +258,28 @@ struct RouteConfig {
 
 struct SimulatorConfig {
   std::string profile = "urban";  // urban | residential | highway | country
+  // clean | basic | kitti: a preset of the sensor's and the reference's error keys (simulator/realism.cpp),
+  // under any key the file gives explicitly.
+  std::string realism = "basic";
   int frames = 200;
   int seed = 1;
   int threads = 0;                // 0: all cores
   SensorConfig sensor;
   WorldConfig world;
   RouteConfig route;
+  ReferenceConfig reference;
 
   template <class V>
   void visit(V& v) {
     v("profile", profile);
+    v("realism", realism);
     v("frames", frames, {1, 1000000});
     v("seed", seed, {0, 2147483647});
     v("threads", threads, {0, 256});
     v.section("sensor", sensor);
     v.section("world", world);
     v.section("route", route);
+    v.section("reference", reference);
   }
 };
 
@@ -241,5 +287,11 @@ struct SimulatorConfig {
 // defaults); throws sp::Error on an unknown name.
 void apply_profile(const std::string& profile, WorldConfig& world, RouteConfig& route);
 bool is_known_profile(const std::string& profile);
+
+// The sensor and reference keys of a realism level (simulator/realism.cpp): clean (exact geometry: no
+// noise, no dropouts, no calibration artefacts), basic (the sensor's noise and KITTI's elevation artefact),
+// kitti (basic and the measured errors of the real sensor and reference); sp::Error on an unknown name.
+void apply_realism(const std::string& level, SensorConfig& sensor, ReferenceConfig& reference);
+bool is_known_realism(const std::string& level);
 
 }  // namespace sp

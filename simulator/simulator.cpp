@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "common/error.hpp"
 #include "common/log.hpp"
@@ -12,20 +13,25 @@
 #include "common/timing.hpp"
 #include "data/frames.hpp"
 #include "simulator/random.hpp"
+#include "simulator/reference_error.hpp"
 
 namespace sp {
 namespace fs = std::filesystem;
 
-SimulatorConfig load_simulator_config(const std::string& path, const std::string& profile_override) {
+SimulatorConfig load_simulator_config(const std::string& path, const std::string& profile_override,
+                                      const std::string& realism_override) {
   SimulatorConfig cfg;
   if (!path.empty()) cfg = load_config<SimulatorConfig>(path);  // validates keys and ranges once
   const std::string profile = profile_override.empty() ? cfg.profile : profile_override;
+  const std::string realism = realism_override.empty() ? cfg.realism : realism_override;
   apply_profile(profile, cfg.world, cfg.route);
-  if (!path.empty()) {  // the file's explicit world / route values override the preset
+  apply_realism(realism, cfg.sensor, cfg.reference);
+  if (!path.empty()) {  // the file's explicit values override the presets
     ConfigReader reader = ConfigReader::from_file(path);
     cfg.visit(reader);
   }
   cfg.profile = profile;
+  cfg.realism = realism;
   return cfg;
 }
 
@@ -105,7 +111,6 @@ PointCloud ScanSimulator::render(std::size_t frame) {
   const int columns = sensor_.columns();
   const float t_near = float(cfg_.sensor.min_range), t_far = float(cfg_.sensor.max_range);
   const std::uint64_t frame_key = hash_combine(std::uint64_t(cfg_.seed), frame);
-  const float elevation_bias = float(cfg_.sensor.elevation_bias_deg * M_PI / 180.0);
   std::vector<PointCloud> rings(Hdl64Model::kLasers);
 
 #pragma omp parallel for schedule(dynamic, 1) num_threads(cfg_.threads > 0 ? cfg_.threads : omp_get_max_threads())
@@ -147,12 +152,7 @@ PointCloud ScanSimulator::render(std::size_t frame) {
       } else {
         p = dir_s * ret->range;
       }
-      if (elevation_bias != 0.f) {  // KITTI's intrinsic artefact: the point is reported slightly too low
-        const float h = std::hypot(p.x(), p.y()), r = p.norm();
-        const float el = std::atan2(p.z(), h) - elevation_bias;
-        const float k = h > 1e-6f ? r * std::cos(el) / h : 0.f;
-        p = Eigen::Vector3f(p.x() * k, p.y() * k, r * std::sin(el));
-      }
+      p = sensor_.reported(laser, p);
       ring.push_back({p.x(), p.y(), p.z(), ret->intensity});
     }
   }
@@ -202,16 +202,31 @@ SequenceResult simulate_sequence(const SequenceRequest& req) {
   write_times((seq_dir / "times.txt").string(), sim.route().times);
   write_text_file((seq_dir / "simulator.yaml").string(), config_to_yaml(cfg));
 
-  // Ground truth in KITTI's convention: camera-0 poses relative to frame 0.
+  // Ground truth in KITTI's convention: camera-0 poses relative to frame 0. A reference with errors
+  // (cfg.reference) goes to poses/, as KITTI's does, and the exact trajectory to truth/ for training labels.
   const Pose T0_inv = sim.route().T_w_lidar.front().inverse();
   PoseFileWriter gt((fs::path(req.output_root) / "poses" / (req.sequence + ".txt")).string());
+  const fs::path truth_path = fs::path(req.output_root) / "truth" / (req.sequence + ".txt");
+  std::optional<PoseFileWriter> truth;
+  std::optional<ReferenceErrors> reference;
+  if (cfg.reference.exact()) {
+    fs::remove(truth_path);  // a stale one of an earlier run would contradict poses/
+  } else {
+    fs::create_directories(truth_path.parent_path());
+    truth.emplace(truth_path.string());
+    reference.emplace(cfg.reference, seed);
+  }
   ProgressBar bar("simulate " + req.sequence, sim.frames(), req.progress);
   Stopwatch scans;
   for (std::size_t i = 0; i < sim.frames(); ++i) {
-    const PointCloud cloud = sim.render(i);
-    write_velodyne_bin((seq_dir / "velodyne" / frame_file_name(i)).string(), cloud);
-    gt.write(camera_pose_from_lidar(T0_inv * sim.route().T_w_lidar[i], calib.Tr));
-    res.points += cloud.size();
+    if (req.scans) {
+      const PointCloud cloud = sim.render(i);
+      write_velodyne_bin((seq_dir / "velodyne" / frame_file_name(i)).string(), cloud);
+      res.points += cloud.size();
+    }
+    const Pose exact = camera_pose_from_lidar(T0_inv * sim.route().T_w_lidar[i], calib.Tr);
+    gt.write(reference ? reference->next(exact) : exact);
+    if (truth) truth->write(exact);
     bar.update(i + 1);
   }
   bar.finish();

@@ -13,9 +13,10 @@
 
 namespace sp {
 
-// Loads a simulator config: defaults, then the profile preset (CLI profile wins over the file's), then
-// the file's world / route / sensor overrides. An empty path gives the defaults of `profile`.
-SimulatorConfig load_simulator_config(const std::string& path, const std::string& profile_override = "");
+// Loads a simulator config: defaults, then the profile's and the realism level's presets (the CLI's
+// names win over the file's), then the file's explicit keys. An empty path gives the defaults of `profile`.
+SimulatorConfig load_simulator_config(const std::string& path, const std::string& profile_override = "",
+                                      const std::string& realism_override = "");
 
 // The simulator's own KITTI-like calibration (velodyne -> camera 0 with a small mounting rotation).
 Calibration simulator_calibration();
@@ -59,6 +60,7 @@ struct SequenceRequest {
   std::string poses_file;   // KITTI camera-frame poses to drive the car (empty: procedural route)
   std::string calib_file;   // Tr for converting poses_file (empty: the simulator's calibration)
   bool progress = true;
+  bool scans = true;        // false: the trajectory files only (poses/, truth/, calib.txt, times.txt)
 };
 
 struct SequenceResult {

@@ -11,6 +11,7 @@ sp_test(test_worker sp_common)
 sp_test(test_kitti_io sp_data)
 sp_test(test_sequence sp_data)
 sp_test(test_simulator sp_simulator)
+sp_test(test_realism sp_simulator)
 sp_test(test_real_kitti sp_data)
 sp_test(test_surface_stats sp_data)
 

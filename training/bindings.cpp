@@ -202,7 +202,12 @@ PYBIND11_MODULE(_spcore, m) {
   py::register_exception<Error>(m, "Error", PyExc_ValueError);
 
   py::class_<KittiSequence>(m, "Sequence")
-      .def(py::init<std::string, std::string>(), py::arg("root"), py::arg("id"))
+      // Training labels and pair errors want the exact trajectory (truth/NN.txt where a simulated
+      // reference has errors); exact=False reads the reference of poses/NN.txt.
+      .def(py::init([](const std::string& root, const std::string& id, bool exact) {
+             return KittiSequence(root, id, BinFormat::xyzi, exact ? PoseSource::exact : PoseSource::reference);
+           }),
+           py::arg("root"), py::arg("id"), py::arg("exact") = true)
       .def("__len__", &KittiSequence::size)
       .def("has_ground_truth", &KittiSequence::has_ground_truth)
       .def("cloud", [](const KittiSequence& s, std::size_t i) { return cloud_to_numpy(s.cloud(i)); })

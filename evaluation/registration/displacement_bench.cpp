@@ -110,7 +110,7 @@ DisplacementReport run_displacement_bench(const std::string& root, const std::st
     validate_keypoint_config(k);
     kcfg.push_back(k);
   }
-  KittiSequence seq(root, seq_id);
+  KittiSequence seq(root, seq_id, BinFormat::xyzi, PoseSource::exact);  // the method, not the reference
   if (poses.size() != seq.size())
     throw Error("sequence " + seq_id + " under " + root + " has " + std::to_string(seq.size()) + " scans but " +
                 std::to_string(poses.size()) + " poses");

@@ -65,7 +65,7 @@ std::vector<BenchRow> run_registration_bench(const std::string& root, const std:
   std::map<std::string, std::vector<PairResult>> results;
   for (double s : cfg.sequences) {
     const std::string id = seq_id(s);
-    KittiSequence seq(root, id);
+    KittiSequence seq(root, id, BinFormat::xyzi, PoseSource::exact);  // the method, not the reference
     if (!seq.has_ground_truth()) throw Error("sequence " + id + " under " + root + " has no ground truth");
     std::vector<Pose> gt;
     for (std::size_t i = 0; i < seq.size(); ++i) gt.push_back(seq.gt_lidar(i));

@@ -1,0 +1,155 @@
+#!/usr/bin/env python3
+"""The check of the simulator's `kitti` level against the published real results (issue [realism] item 2):
+worlds along the real KITTI trajectories 00-10 (each with its KITTI character), simulated at several
+realism levels with the same world and seed, and every system run on each. Each run is evaluated against
+the written reference (poses/NN.txt, what KITTI's devkit compares with) and against the exact trajectory
+(truth/NN.txt where the reference has errors), so that the scan side and the reference side of the gap
+are apart:
+  basic              the scans of the `basic` level, exact reference;
+  kitti scans        the `kitti` level's scans against the exact trajectory (the scan-side effects);
+  kitti              the same run against its reference (scan side and reference side).
+
+  scripts/realism_check.py [--seqs 00,01,...,10] [--frames 600] [--deltas 1] [--levels basic,kitti]
+                           [--systems stickypillars,loam,kiss] [--out build/realism_check] [--build build]
+                           [--kiss /tmp/sp-peers/kiss_kitti] [--poses-dir ../shared/kitti/poses] [--seed 3800]
+
+Rows go to OUT/rows.jsonl as each run ends; a second call skips the runs that are there (resumable).
+Prints a Markdown table of t_rel (%) per sequence and the mean over the sequences.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# The character of each KITTI sequence (simulator/dataset.cpp's kitti_like_sequences).
+PROFILE = {"00": "urban", "01": "highway", "02": "country", "03": "country", "04": "residential",
+           "05": "residential", "06": "residential", "07": "urban", "08": "residential", "09": "country",
+           "10": "country"}
+
+
+def run(cmd, log):
+    with open(log, "w") as f:
+        r = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT)
+    if r.returncode != 0:
+        sys.exit(f"realism_check.py: failed (see {log}): {' '.join(cmd)}")
+
+
+def evaluate(build, gt, poses, frames, out_json):
+    run([os.path.join(build, "apps", "sp_eval"), "--gt", gt, "--result", poses, "--frames", frames, "--json", out_json],
+        out_json + ".log")
+    with open(out_json) as f:
+        j = json.load(f)
+    return j["t_rel"], j["r_rel"]
+
+
+def simulate(a, level, seq, root):
+    velo = os.path.join(root, "sequences", seq, "velodyne")
+    done = os.path.join(root, "sequences", seq, "done")
+    if os.path.exists(done):
+        return
+    os.makedirs(root, exist_ok=True)
+    poses = os.path.join(a.poses_dir, seq + ".txt")
+    if not os.path.exists(poses):
+        sys.exit(f"realism_check.py: {poses}: no such pose file (--poses-dir)")
+    run([os.path.join(a.build, "apps", "sp_simulate"), "--output", root, "--seq", seq, "--frames", str(a.frames),
+         "--profile", PROFILE[seq], "--seed", str(a.seed + int(seq)), "--poses", poses, "--realism", level,
+         "--quiet"], os.path.join(root, f"simulate_{seq}.log"))
+    if not os.listdir(velo):
+        sys.exit(f"realism_check.py: {velo}: no scans written")
+    open(done, "w").close()
+
+
+def odometry(a, system, root, seq, delta, out):
+    os.makedirs(out, exist_ok=True)
+    poses, frames = os.path.join(out, seq + ".txt"), os.path.join(out, seq + "_frames.txt")
+    if system == "kiss":
+        run([a.kiss, "--root", root, "--seq", seq, "--skip", str(delta), "--out", poses, "--frames", frames],
+            out + ".log")
+    else:
+        run([os.path.join(a.build, "apps", "sp_odom"), "--kitti-root", root, "--seq", seq, "--skip", str(delta),
+             "--frontend", system, "--output", out, "--quiet"], out + ".log")
+    return poses, frames
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--seqs", default=",".join(sorted(PROFILE)))
+    ap.add_argument("--frames", type=int, default=600)
+    ap.add_argument("--deltas", default="1")
+    ap.add_argument("--levels", default="basic,kitti")
+    ap.add_argument("--systems", default="stickypillars,loam,kiss")
+    ap.add_argument("--out", default=os.path.join(REPO, "build", "realism_check"))
+    ap.add_argument("--build", default=os.path.join(REPO, "build"))
+    ap.add_argument("--kiss", default="/tmp/sp-peers/kiss_kitti")
+    ap.add_argument("--poses-dir", default=os.path.join(REPO, "..", "shared", "kitti", "poses"))
+    ap.add_argument("--seed", type=int, default=3800, help="world seed of sequence NN: SEED + NN")
+    a = ap.parse_args()
+    seqs = a.seqs.split(",")
+    for s in seqs:
+        if s not in PROFILE:
+            sys.exit(f"realism_check.py: --seqs: '{s}' is not a KITTI sequence 00-10")
+    systems = a.systems.split(",")
+    if "kiss" in systems and not os.access(a.kiss, os.X_OK):
+        sys.exit(f"realism_check.py: {a.kiss}: no KISS-ICP binary (bash ../shared/peers/build.sh /tmp/sp-peers)")
+    os.makedirs(a.out, exist_ok=True)
+    rows_path = os.path.join(a.out, "rows.jsonl")
+    rows = []
+    if os.path.exists(rows_path):
+        with open(rows_path) as f:
+            rows = [json.loads(line) for line in f if line.strip()]
+    have = {(r["seq"], r["level"], r["system"], r["delta"]) for r in rows}
+    for seq in seqs:
+        for level in a.levels.split(","):
+            root = os.path.join(a.out, level)
+            for delta in [int(d) for d in a.deltas.split()]:
+                for system in systems:
+                    if (seq, level, system, delta) in have:
+                        continue
+                    simulate(a, level, seq, root)
+                    out = os.path.join(root, "runs", seq, f"{system}_d{delta}")
+                    poses, frames = odometry(a, system, root, seq, delta, out)
+                    row = {"seq": seq, "level": level, "system": system, "delta": delta, "frames": a.frames}
+                    row["t_rel"], row["r_rel"] = evaluate(a.build, os.path.join(root, "poses", seq + ".txt"), poses,
+                                                          frames, out + ".reference.json")
+                    truth = os.path.join(root, "truth", seq + ".txt")
+                    if os.path.exists(truth):
+                        row["t_rel_truth"], row["r_rel_truth"] = evaluate(a.build, truth, poses, frames,
+                                                                          out + ".truth.json")
+                    rows.append(row)
+                    with open(rows_path, "a") as f:
+                        f.write(json.dumps(row) + "\n")
+                    print(json.dumps(row), file=sys.stderr)
+    print_table(rows, seqs, systems, a.levels.split(","), [int(d) for d in a.deltas.split()])
+
+
+def print_table(rows, seqs, systems, levels, deltas):
+    by = {(r["seq"], r["level"], r["system"], r["delta"]): r for r in rows}
+    columns = []  # (label, level, key)
+    for level in levels:
+        if level == "kitti":
+            columns += [("kitti scans", level, "t_rel_truth"), ("kitti", level, "t_rel")]
+        else:
+            columns.append((level, level, "t_rel"))
+    for delta in deltas:
+        print(f"\nt_rel % at delta {delta} (KITTI trajectories, first frames of each)\n")
+        print("| seq | " + " | ".join(f"{s}: {c[0]}" for s in systems for c in columns) + " |")
+        print("|---|" + "---|" * (len(systems) * len(columns)))
+        sums = {}
+        for seq in seqs:
+            cells = []
+            for s in systems:
+                for label, level, key in columns:
+                    r = by.get((seq, level, s, delta))
+                    v = r.get(key) if r else None
+                    cells.append("-" if v is None else f"{v:.2f}")
+                    if v is not None:
+                        sums.setdefault((s, label), []).append(v)
+            print(f"| {seq} | " + " | ".join(cells) + " |")
+        means = [sums.get((s, c[0])) for s in systems for c in columns]
+        print("| mean | " + " | ".join("-" if not m else f"{sum(m) / len(m):.2f}" for m in means) + " |")
+
+
+if __name__ == "__main__":
+    main()
