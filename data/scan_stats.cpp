@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-
 #include "data/rings.hpp"
+#include "data/stats_table.hpp"
 
 namespace sp {
 namespace {
@@ -62,16 +61,8 @@ std::string format_scan_stats(const std::vector<std::string>& names, const std::
   out += "\n|---|";
   for (std::size_t i = 0; i < names.size(); ++i) out += "---|";
   out += "\n";
-  char buf[64];
-  auto row = [&](const std::string& label, auto value_of) {
-    out += "| " + label + " |";
-    for (const auto& s : stats) out += " " + value_of(s) + " |";
-    out += "\n";
-  };
-  auto fmt = [&](const char* f, double v) {
-    std::snprintf(buf, sizeof buf, f, v);
-    return std::string(buf);
-  };
+  using stats_table::fmt;
+  auto row = [&](const std::string& label, auto value_of) { stats_table::row(out, label, stats, value_of); };
   row("points", [&](const ScanStats& s) { return std::to_string(s.points); });
   row("rings", [&](const ScanStats& s) { return std::to_string(s.rings); });
   row("points/ring min / median / max", [&](const ScanStats& s) {

@@ -3,10 +3,9 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-
 #include "common/kdtree.hpp"
 #include "data/rings.hpp"
+#include "data/stats_table.hpp"
 
 namespace sp {
 
@@ -207,16 +206,8 @@ SurfaceStats compute_surface_stats(const PointCloud& cloud, const SurfaceStatsCo
 
 std::string format_surface_stats(const std::vector<SurfaceStats>& stats) {
   std::string out;
-  char buf[64];
-  auto row = [&](const std::string& label, auto value_of) {
-    out += "| " + label + " |";
-    for (const auto& s : stats) out += " " + value_of(s) + " |";
-    out += "\n";
-  };
-  auto fmt = [&](const char* f, double v) {
-    std::snprintf(buf, sizeof buf, f, v);
-    return std::string(buf);
-  };
+  using stats_table::fmt;
+  auto row = [&](const std::string& label, auto value_of) { stats_table::row(out, label, stats, value_of); };
   for (std::size_t b = 0; b < SurfaceStats::kRangeBins; ++b) {
     const std::string at = std::string(" at ") + SurfaceStats::kRangeBinNames[b];
     row("plane residual median (cm)" + at, [&](const SurfaceStats& s) { return fmt("%.2f", 100 * s.plane_residual_median[b]); });

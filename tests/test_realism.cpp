@@ -124,15 +124,22 @@ TEST(ReferenceErrors, ExactWithoutErrorsAndOfTheConfiguredSizeWith) {
   EXPECT_NEAR(scale, 1.0, 4 * c.scale_sigma + 1e-3);
 }
 
+// A quiet request for `frames` frames of a `profile` world at realism `level` under `root`.
+SequenceRequest request(const std::string& seq, const std::string& profile, const std::string& level, int frames,
+                        const std::filesystem::path& root) {
+  SequenceRequest req;
+  req.sequence = seq;
+  req.config = load_simulator_config("", profile, level);
+  req.config.frames = frames;
+  req.progress = false;
+  req.output_root = root.string();
+  return req;
+}
+
 TEST(ReferenceErrors, TheReferenceGoesToPosesAndTheExactTrajectoryToTruth) {
   const auto root = temp_dir("realism_ref");
-  SequenceRequest req;
-  req.sequence = "03";
-  req.config = load_simulator_config("", "residential", "kitti");
-  req.config.frames = 30;
-  req.progress = false;
+  SequenceRequest req = request("03", "residential", "kitti", 30, root);
   req.scans = false;
-  req.output_root = root.string();
   simulate_sequence(req);
   const auto truth_file = root / "truth" / "03.txt";
   ASSERT_TRUE(std::filesystem::exists(truth_file));
@@ -145,21 +152,14 @@ TEST(ReferenceErrors, TheReferenceGoesToPosesAndTheExactTrajectoryToTruth) {
   EXPECT_GT(apart, 0.005);
   EXPECT_LT(apart, 0.5);
   // Written without errors the reference is the truth, and a stale truth/ is gone.
-  req.config = load_simulator_config("", "residential", "basic");
-  req.config.frames = 30;
+  req.config = request("03", "residential", "basic", 30, root).config;
   simulate_sequence(req);
   EXPECT_FALSE(std::filesystem::exists(truth_file));
 }
 
 TEST(ReferenceErrors, TrainingReadsTheExactTrajectoryEvaluationTheReference) {
   const auto root = temp_dir("realism_seq");
-  SequenceRequest req;
-  req.sequence = "04";
-  req.config = load_simulator_config("", "urban", "kitti");
-  req.config.frames = 3;
-  req.progress = false;
-  req.output_root = root.string();
-  simulate_sequence(req);
+  simulate_sequence(request("04", "urban", "kitti", 3, root));
   const KittiSequence reference(root.string(), "04");
   const KittiSequence exact(root.string(), "04", BinFormat::xyzi, PoseSource::exact);
   const std::vector<Pose> truth = read_poses((root / "truth" / "04.txt").string());
