@@ -19,8 +19,9 @@ Prints a Markdown table of t_rel (%) per sequence and the mean over the sequence
 import argparse
 import json
 import os
-import subprocess
 import sys
+
+import odometry_runs
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # The character of each KITTI sequence (simulator/dataset.cpp's kitti_like_sequences).
@@ -29,19 +30,11 @@ PROFILE = {"00": "urban", "01": "highway", "02": "country", "03": "country", "04
            "10": "country"}
 
 
+PROG = "realism_check.py"
+
+
 def run(cmd, log):
-    with open(log, "w") as f:
-        r = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT)
-    if r.returncode != 0:
-        sys.exit(f"realism_check.py: failed (see {log}): {' '.join(cmd)}")
-
-
-def evaluate(build, gt, poses, frames, out_json):
-    run([os.path.join(build, "apps", "sp_eval"), "--gt", gt, "--result", poses, "--frames", frames, "--json", out_json],
-        out_json + ".log")
-    with open(out_json) as f:
-        j = json.load(f)
-    return j["t_rel"], j["r_rel"]
+    odometry_runs.run(cmd, log, PROG)
 
 
 def simulate(a, level, seq, root):
@@ -59,18 +52,6 @@ def simulate(a, level, seq, root):
     if not os.listdir(velo):
         sys.exit(f"realism_check.py: {velo}: no scans written")
     open(done, "w").close()
-
-
-def odometry(a, system, root, seq, delta, out):
-    os.makedirs(out, exist_ok=True)
-    poses, frames = os.path.join(out, seq + ".txt"), os.path.join(out, seq + "_frames.txt")
-    if system == "kiss":
-        run([a.kiss, "--root", root, "--seq", seq, "--skip", str(delta), "--out", poses, "--frames", frames],
-            out + ".log")
-    else:
-        run([os.path.join(a.build, "apps", "sp_odom"), "--kitti-root", root, "--seq", seq, "--skip", str(delta),
-             "--frontend", system, "--output", out, "--quiet"], out + ".log")
-    return poses, frames
 
 
 def main():
@@ -109,14 +90,14 @@ def main():
                         continue
                     simulate(a, level, seq, root)
                     out = os.path.join(root, "runs", seq, f"{system}_d{delta}")
-                    poses, frames = odometry(a, system, root, seq, delta, out)
+                    poses, frames = odometry_runs.odometry(a.build, a.kiss, system, root, seq, delta, out, PROG)
                     row = {"seq": seq, "level": level, "system": system, "delta": delta, "frames": a.frames}
-                    row["t_rel"], row["r_rel"] = evaluate(a.build, os.path.join(root, "poses", seq + ".txt"), poses,
-                                                          frames, out + ".reference.json")
+                    row["t_rel"], row["r_rel"] = odometry_runs.evaluate(
+                        a.build, os.path.join(root, "poses", seq + ".txt"), poses, frames, out + ".reference.json", PROG)
                     truth = os.path.join(root, "truth", seq + ".txt")
                     if os.path.exists(truth):
-                        row["t_rel_truth"], row["r_rel_truth"] = evaluate(a.build, truth, poses, frames,
-                                                                          out + ".truth.json")
+                        row["t_rel_truth"], row["r_rel_truth"] = odometry_runs.evaluate(
+                            a.build, truth, poses, frames, out + ".truth.json", PROG)
                     rows.append(row)
                     with open(rows_path, "a") as f:
                         f.write(json.dumps(row) + "\n")

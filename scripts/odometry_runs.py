@@ -1,0 +1,38 @@
+"""Shared steps of the experiment scripts that simulate worlds and run every system on them
+(realism_check.py, test_set.py): a command with its log, sp_eval's t_rel / r_rel, and one odometry run
+(sp_odom with a front-end, or KISS-ICP) at a frame delta."""
+import json
+import os
+import subprocess
+import sys
+
+
+def run(cmd, log, prog):
+    """Runs cmd with its output in `log`; exits naming the command and the log when it fails."""
+    with open(log, "w") as f:
+        r = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT)
+    if r.returncode != 0:
+        sys.exit(f"{prog}: failed (see {log}): {' '.join(cmd)}")
+
+
+def evaluate(build, gt, poses, frames, out_json, prog):
+    """sp_eval of `poses` (with its frames file) against `gt`: (t_rel %, r_rel deg/100 m)."""
+    run([os.path.join(build, "apps", "sp_eval"), "--gt", gt, "--result", poses, "--frames", frames, "--json", out_json],
+        out_json + ".log", prog)
+    with open(out_json) as f:
+        j = json.load(f)
+    return j["t_rel"], j["r_rel"]
+
+
+def odometry(build, kiss, system, root, seq, delta, out, prog):
+    """One run of `system` (stickypillars, loam: sp_odom's front-ends; kiss: KISS-ICP) on ROOT/SEQ at
+    frame delta `delta`, into directory `out`; returns (poses file, frames file)."""
+    os.makedirs(out, exist_ok=True)
+    poses, frames = os.path.join(out, seq + ".txt"), os.path.join(out, seq + "_frames.txt")
+    if system == "kiss":
+        run([kiss, "--root", root, "--seq", seq, "--skip", str(delta), "--out", poses, "--frames", frames],
+            out + ".log", prog)
+    else:
+        run([os.path.join(build, "apps", "sp_odom"), "--kitti-root", root, "--seq", seq, "--skip", str(delta),
+             "--frontend", system, "--output", out, "--quiet"], out + ".log", prog)
+    return poses, frames
