@@ -36,3 +36,18 @@ def odometry(build, kiss, system, root, seq, delta, out, prog):
         run([os.path.join(build, "apps", "sp_odom"), "--kitti-root", root, "--seq", seq, "--skip", str(delta),
              "--frontend", system, "--output", out, "--quiet"], out + ".log", prog)
     return poses, frames
+
+
+def load_rows(path):
+    """The rows of a JSON-lines results file (none when it does not exist yet)."""
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+def append_row(path, row):
+    """Appends one result row as it is produced, so that an interrupted run loses nothing finished."""
+    with open(path, "a") as f:
+        f.write(json.dumps(row) + "\n")
+    print(json.dumps(row), file=sys.stderr)

@@ -327,15 +327,32 @@ def run_sp(args, sname, S, rows, state):
         state["seqs"][key] = c.Sequence(S["root"], S["seq"])
     q = state["seqs"][key]
     for s, t, d in todo:
-        cached = rows.estimates.get((S["root"], S["seq"], "sp", s, t))
-        if cached:
-            ok, status, T, sec = cached
-            rows.add(make_row(sname, S, "sp", s, t, d, ok, status, np.array(T).reshape(4, 4), seconds=sec))
+        if reuse_estimate(rows, sname, S, "sp", s, t, d):
             continue
         t0 = time.time()
         r = m.match(q.cloud(s), q.cloud(t))
         sec = time.time() - t0
         rows.add(make_row(sname, S, "sp", s, t, d, r["status"] == "ok", r["status"], np.asarray(r["T_a_b"]), seconds=round(sec, 3)))
+
+
+def binned_pairs(args, sets):
+    """(set name, set, bin index, the set's pairs in that bin) for every non-empty bin, in table order."""
+    for sname in args.sets:
+        S = sets[sname]
+        for k in range(len(args.bins) - 1):
+            pairs = [p for p in S["pairs"] if bin_index(p[2], args.bins) == k]
+            if pairs:
+                yield sname, S, k, pairs
+
+
+def reuse_estimate(rows, sname, S, method, s, t, d):
+    """Adds the row of pair (s, t) from an estimate an earlier run made of the same scans; False if none."""
+    cached = rows.estimates.get((S["root"], S["seq"], method, s, t))
+    if not cached:
+        return False
+    ok, status, T, sec = cached
+    rows.add(make_row(sname, S, method, s, t, d, ok, status, np.array(T).reshape(4, 4), seconds=sec))
+    return True
 
 
 def run_kiss(args, sname, S, rows):
@@ -346,10 +363,7 @@ def run_kiss(args, sname, S, rows):
     tmp = os.path.join(args.out, "kiss_pair.txt")
     Ti = np.linalg.inv(S["Tr"])
     for s, t, d in todo:
-        cached = rows.estimates.get((S["root"], S["seq"], "kiss", s, t))
-        if cached:
-            ok, status, T, sec = cached
-            rows.add(make_row(sname, S, "kiss", s, t, d, ok, status, np.array(T).reshape(4, 4), seconds=sec))
+        if reuse_estimate(rows, sname, S, "kiss", s, t, d):
             continue
         if os.path.exists(tmp):
             os.remove(tmp)
@@ -401,19 +415,14 @@ def table(args, sets, rows):
     head = "| pair set | bin | pairs | mean d [m] |" + "".join(
         f" {METHOD_NAMES[m]}: right | t [cm] | r [deg] |" for m in methods)
     lines = [head, "|" + "---|" * (4 + 3 * len(methods))]
-    for sname in args.sets:
-        S = sets[sname]
-        for k in range(len(args.bins) - 1):
-            pairs = [p for p in S["pairs"] if bin_index(p[2], args.bins) == k]
-            if not pairs:
-                continue
-            cells = []
-            for m in methods:
-                rr = [rows.rows[(sname, m, s, t)] for s, t, _ in pairs if (sname, m, s, t) in rows.rows]
-                right, total, tcm, rdeg = summarize(rr)
-                cells.append(f" {right}/{total} | {fmt(tcm, '.1f')} | {fmt(rdeg, '.3f')} |")
-            dm = sum(p[2] for p in pairs) / len(pairs)
-            lines.append(f"| {SET_NAMES[sname]} | {bin_label(args.bins, k)} | {len(pairs)} | {dm:.1f} |" + "".join(cells))
+    for sname, S, k, pairs in binned_pairs(args, sets):
+        cells = []
+        for m in methods:
+            rr = [rows.rows[(sname, m, s, t)] for s, t, _ in pairs if (sname, m, s, t) in rows.rows]
+            right, total, tcm, rdeg = summarize(rr)
+            cells.append(f" {right}/{total} | {fmt(tcm, '.1f')} | {fmt(rdeg, '.3f')} |")
+        dm = sum(p[2] for p in pairs) / len(pairs)
+        lines.append(f"| {SET_NAMES[sname]} | {bin_label(args.bins, k)} | {len(pairs)} | {dm:.1f} |" + "".join(cells))
     return "\n".join(lines) + "\n"
 
 
@@ -430,29 +439,24 @@ def split_table(args, sets, rows):
             head += " length [%] | yaw [deg] | tilt [deg] | pitch [deg] |"
             n += 4
     lines = [head, "|" + "---|" * n]
-    for sname in args.sets:
-        S = sets[sname]
-        for k in range(len(args.bins) - 1):
-            pairs = [p for p in S["pairs"] if bin_index(p[2], args.bins) == k]
-            if not pairs:
+    for sname, S, k, pairs in binned_pairs(args, sets):
+        line = f"| {SET_NAMES[sname]} | {bin_label(args.bins, k)} |"
+        for m in methods:
+            rr = [rows.rows[(sname, m, s, t)] for s, t, _ in pairs if (sname, m, s, t) in rows.rows]
+            near = sum(1 for r in rr if r["ok"] and r["trans_err_m"] < NEAR_M and r["rot_err_deg"] < RIGHT_R_DEG)
+            line += f" {near}/{len(rr)} |"
+            if m == "gicp":
                 continue
-            line = f"| {SET_NAMES[sname]} | {bin_label(args.bins, k)} |"
-            for m in methods:
-                rr = [rows.rows[(sname, m, s, t)] for s, t, _ in pairs if (sname, m, s, t) in rows.rows]
-                near = sum(1 for r in rr if r["ok"] and r["trans_err_m"] < NEAR_M and r["rot_err_deg"] < RIGHT_R_DEG)
-                line += f" {near}/{len(rr)} |"
-                if m == "gicp":
-                    continue
-                right = [r for r in rr if r["right"] and r.get("T_est")]
-                if not right:
-                    line += " - | - | - | - |"
-                    continue
-                E = [np.array(r["T_est"]).reshape(4, 4) for r in right]
-                G = [relative(S["L"][r["source"]], S["L"][r["target"]]) for r in right]
-                yt = [yaw_and_tilt_error_deg(a, b) for a, b in zip(E, G)]
-                line += (f" {length_bias_percent(E, G):+.2f} | {np.mean([y for y, _ in yt]):.3f} |"
-                         f" {np.mean([t for _, t in yt]):.3f} | {np.mean([signed_pitch_deg(a, b) for a, b in zip(E, G)]):+.3f} |")
-            lines.append(line)
+            right = [r for r in rr if r["right"] and r.get("T_est")]
+            if not right:
+                line += " - | - | - | - |"
+                continue
+            E = [np.array(r["T_est"]).reshape(4, 4) for r in right]
+            G = [relative(S["L"][r["source"]], S["L"][r["target"]]) for r in right]
+            yt = [yaw_and_tilt_error_deg(a, b) for a, b in zip(E, G)]
+            line += (f" {length_bias_percent(E, G):+.2f} | {np.mean([y for y, _ in yt]):.3f} |"
+                     f" {np.mean([t for _, t in yt]):.3f} | {np.mean([signed_pitch_deg(a, b) for a, b in zip(E, G)]):+.3f} |")
+        lines.append(line)
     return "\n".join(lines) + "\n"
 
 

@@ -17,7 +17,6 @@ Rows go to OUT/rows.jsonl as each run ends; a second call skips the runs that ar
 Prints a Markdown table of t_rel (%) per sequence and the mean over the sequences.
 """
 import argparse
-import json
 import os
 import sys
 
@@ -76,10 +75,7 @@ def main():
         sys.exit(f"realism_check.py: {a.kiss}: no KISS-ICP binary (bash ../shared/peers/build.sh /tmp/sp-peers)")
     os.makedirs(a.out, exist_ok=True)
     rows_path = os.path.join(a.out, "rows.jsonl")
-    rows = []
-    if os.path.exists(rows_path):
-        with open(rows_path) as f:
-            rows = [json.loads(line) for line in f if line.strip()]
+    rows = odometry_runs.load_rows(rows_path)
     have = {(r["seq"], r["level"], r["system"], r["delta"]) for r in rows}
     for seq in seqs:
         for level in a.levels.split(","):
@@ -99,9 +95,7 @@ def main():
                         row["t_rel_truth"], row["r_rel_truth"] = odometry_runs.evaluate(
                             a.build, truth, poses, frames, out + ".truth.json", PROG)
                     rows.append(row)
-                    with open(rows_path, "a") as f:
-                        f.write(json.dumps(row) + "\n")
-                    print(json.dumps(row), file=sys.stderr)
+                    odometry_runs.append_row(rows_path, row)
     print_table(rows, seqs, systems, a.levels.split(","), [int(d) for d in a.deltas.split()])
 
 

@@ -16,7 +16,6 @@ delta, each system's t_rel against the reference (poses/, what the devkit compar
 exact trajectory (truth/), and whether it was lost (a step more than 1 m off the exact trajectory).
 """
 import argparse
-import json
 import os
 import subprocess
 import sys
@@ -93,10 +92,7 @@ def main():
         sys.exit(f"{PROG}: {a.kiss}: no KISS-ICP binary (bash ../shared/peers/build.sh /tmp/sp-peers)")
     os.makedirs(a.out, exist_ok=True)
     rows_path = os.path.join(a.out, "rows.jsonl")
-    rows = []
-    if os.path.exists(rows_path):
-        with open(rows_path) as f:
-            rows = [json.loads(line) for line in f if line.strip()]
+    rows = odometry_runs.load_rows(rows_path)
     have = {(r["world"], r["system"], r["delta"], r["realism"]) for r in rows}
     root = os.path.join(a.out, "worlds", a.realism)
     for wid in ids if not a.table_only else []:
@@ -117,9 +113,7 @@ def main():
                                                                                  out + ".truth.json", PROG)
                 row["max_step_m"] = largest_step_error(poses, frames, truth)
                 rows.append(row)
-                with open(rows_path, "a") as f:
-                    f.write(json.dumps(row) + "\n")
-                print(json.dumps(row), file=sys.stderr)
+                odometry_runs.append_row(rows_path, row)
     print_table([r for r in rows if r["realism"] == a.realism], ids, systems, deltas)
 
 
