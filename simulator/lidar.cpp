@@ -30,6 +30,12 @@ bool ray_hits_box(const Eigen::Vector3f& d, const Eigen::Vector3f& lo, const Eig
 Hdl64Model::Hdl64Model(const SensorConfig& c) : cfg_(c) {
   if (c.upper_top_deg <= c.upper_bottom_deg || c.lower_top_deg <= c.lower_bottom_deg)
     throw Error("sensor config: each laser block needs top_deg > bottom_deg");
+  if (c.ego_occluders_deg.size() % 4 != 0)
+    throw Error("sensor config: ego_occluders_deg holds " + std::to_string(c.ego_occluders_deg.size()) +
+                " numbers; it needs groups of four (azimuth_min, azimuth_max, elevation_min, elevation_max)");
+  for (std::size_t k = 0; k < c.ego_occluders_deg.size(); k += 4)
+    if (c.ego_occluders_deg[k] >= c.ego_occluders_deg[k + 1] || c.ego_occluders_deg[k + 2] >= c.ego_occluders_deg[k + 3])
+      throw Error("sensor config: ego_occluders_deg window " + std::to_string(k / 4) + " needs min < max in both angles");
   Rng rng(0x68646c3634ull);  // fixed: the "calibration" of this unit, the same for every sequence
   for (int i = 0; i < kLasers; ++i) {
     const bool upper = i < 32;
@@ -69,6 +75,14 @@ Eigen::Vector3f Hdl64Model::direction(int laser, int column, std::uint64_t key) 
 
 bool Hdl64Model::hits_ego_vehicle(const Eigen::Vector3f& d) const {
   if (d.z() >= 0) return false;
+  if (!cfg_.ego_occluders_deg.empty()) {
+    double az = std::atan2(double(d.y()), double(d.x())) / kDeg;
+    if (az < 0) az += 360.0;
+    const double el = std::asin(std::clamp(double(d.z()), -1.0, 1.0)) / kDeg;
+    const auto& w = cfg_.ego_occluders_deg;
+    for (std::size_t k = 0; k < w.size(); k += 4)
+      if (az >= w[k] && az <= w[k + 1] && el >= w[k + 2] && el <= w[k + 3]) return true;
+  }
   const float w = float(cfg_.ego_half_width), ground = float(-cfg_.mount_height);
   const Eigen::Vector3f hood_lo(float(cfg_.ego_hood_rear), -w, ground), hood_hi(float(cfg_.ego_hood_front), w, float(cfg_.ego_hood_top));
   const Eigen::Vector3f trunk_lo(float(cfg_.ego_trunk_rear), -w, ground), trunk_hi(float(cfg_.ego_trunk_front), w, float(cfg_.ego_trunk_top));

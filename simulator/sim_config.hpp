@@ -2,6 +2,7 @@
 // Every tunable number of the KITTI-format LiDAR simulator, with KITTI / HDL-64E defaults.
 // Loadable from YAML (configs/simulator.yaml); each run writes its effective config beside the sequence.
 #include <string>
+#include <vector>
 
 #include "common/config.hpp"
 
@@ -34,6 +35,10 @@ struct SensorConfig {
   double ego_half_width = 0.9;
   double ego_hood_front = 2.5, ego_hood_rear = 0.9, ego_hood_top = -0.9;
   double ego_trunk_front = -0.9, ego_trunk_rear = -2.6, ego_trunk_top = -0.75;
+  // Other fixed occluders on the car (masts, camera housings), as windows of the sensor's view: groups of
+  // four numbers azimuth_min, azimuth_max, elevation_min, elevation_max in degrees (azimuth from the front
+  // towards the left, 0-360). Empty: none. docs/realism.md, "The car's own shadow".
+  std::vector<double> ego_occluders_deg;
   double rate_hz = 10.0;
   bool motion_distortion = false;     // per-point sensor motion along the sweep
   // Intrinsic calibration errors of one sensor unit, fixed per laser and drawn per unit (unit_seed): the
@@ -69,6 +74,7 @@ struct SensorConfig {
     v("ego_trunk_front", ego_trunk_front, {-10, 10});
     v("ego_trunk_rear", ego_trunk_rear, {-10, 10});
     v("ego_trunk_top", ego_trunk_top, {-10, 10});
+    v("ego_occluders_deg", ego_occluders_deg, {-90, 360});
     v("rate_hz", rate_hz, {0.1, 100});
     v("motion_distortion", motion_distortion);
     v("laser_height_error", laser_height_error, {0, 0.5});

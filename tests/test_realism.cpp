@@ -10,6 +10,7 @@
 #include "data/kitti_io.hpp"
 #include "data/sequence.hpp"
 #include "data/surface_stats.hpp"
+#include "simulator/lidar.hpp"
 #include "simulator/reference_error.hpp"
 #include "simulator/simulator.hpp"
 #include "test_helpers.hpp"
@@ -88,6 +89,32 @@ TEST(RealismLevels, PerLaserOffsetsAreWhatTheRealismReportMeasures) {
   double moved = 0;
   for (std::size_t i = 0; i < a.size(); ++i) moved = std::max(moved, double(std::abs(a[i].z - b[i].z)));
   EXPECT_GT(moved, 0.005);
+}
+
+TEST(RealismLevels, OccluderWindowsHideTheirBeamsAndNothingElse) {
+  SensorConfig sensor = load_simulator_config("", "urban", "clean").sensor;
+  const PointCloud open = flat_road_scan(sensor);
+  sensor.ego_occluders_deg = {283, 303, -30, -17, 158, 165, -19.5, -13.5};
+  const PointCloud masked = flat_road_scan(sensor);
+  auto inside = [](const PointXYZI& p, double az0, double az1, double el0, double el1) {
+    double az = std::atan2(double(p.y), double(p.x)) * 180.0 / M_PI;
+    if (az < 0) az += 360.0;
+    const double el = std::atan2(double(p.z), std::hypot(double(p.x), double(p.y))) * 180.0 / M_PI;
+    return az > az0 && az < az1 && el > el0 && el < el1;
+  };
+  std::size_t open_inside = 0, masked_inside = 0;
+  for (const auto& p : open) open_inside += inside(p, 284, 302, -29, -18) || inside(p, 159, 164, -19, -14);
+  for (const auto& p : masked) masked_inside += inside(p, 284, 302, -29, -18) || inside(p, 159, 164, -19, -14);
+  EXPECT_GT(open_inside, 500u);
+  EXPECT_EQ(masked_inside, 0u);
+  // The windows cover about 20 x 13 and 7 x 6 degrees of the lower block: that many beams, no more.
+  const double lost = double(open.size() - masked.size());
+  EXPECT_GT(lost, 0.8 * double(open_inside));
+  EXPECT_LT(lost, 1.3 * double(open_inside) + 200);
+  sensor.ego_occluders_deg = {283, 303, -30};
+  EXPECT_THROW(Hdl64Model{sensor}, Error);
+  sensor.ego_occluders_deg = {303, 283, -30, -17};
+  EXPECT_THROW(Hdl64Model{sensor}, Error);
 }
 
 TEST(ReferenceErrors, ExactWithoutErrorsAndOfTheConfiguredSizeWith) {
