@@ -40,8 +40,9 @@ int main(int argc, char** argv) {
   app.add_option("--only", only, "with --dataset: a subset of sequences")->delimiter(',');
   app.add_flag("--quiet", quiet, "no progress bar");
   bool print_config = false, no_scans = false;
-  app.add_flag("--no-scans", no_scans, "write the trajectory files only (poses/, truth/, calib.txt, times.txt): a "
-               "reference's own error against the exact trajectory in seconds");
+  app.add_flag("--no-scans", no_scans, "write the trajectory files only (poses/, truth/, calib.txt, times.txt; scans "
+               "already there are kept): a reference's own error against the exact trajectory in seconds, or "
+               "another reference for the same scans");
   app.add_flag("--print-config", print_config, "print the effective config (YAML) and exit");
   CLI11_PARSE(app, argc, argv);
 

@@ -51,3 +51,13 @@ def append_row(path, row):
     with open(path, "a") as f:
         f.write(json.dumps(row) + "\n")
     print(json.dumps(row), file=sys.stderr)
+
+
+def write_rows(path, rows):
+    """Rewrites a results file whole (after a re-evaluation), through a temporary file and a rename, so
+    that an interruption leaves the old file or the new one."""
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        for row in rows:
+            f.write(json.dumps(row) + "\n")
+    os.replace(tmp, path)

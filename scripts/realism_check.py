@@ -36,10 +36,12 @@ def run(cmd, log):
     odometry_runs.run(cmd, log, PROG)
 
 
-def simulate(a, level, seq, root):
+def simulate(a, level, seq, root, scans=True):
+    """The world of SEQ at `level` under ROOT, once; scans=False writes its trajectory files anew (the
+    reference of the present model) and keeps the scans."""
     velo = os.path.join(root, "sequences", seq, "velodyne")
     done = os.path.join(root, "sequences", seq, "done")
-    if os.path.exists(done):
+    if scans and os.path.exists(done):
         return
     os.makedirs(root, exist_ok=True)
     poses = os.path.join(a.poses_dir, seq + ".txt")
@@ -47,7 +49,7 @@ def simulate(a, level, seq, root):
         sys.exit(f"realism_check.py: {poses}: no such pose file (--poses-dir)")
     run([os.path.join(a.build, "apps", "sp_simulate"), "--output", root, "--seq", seq, "--frames", str(a.frames),
          "--profile", PROFILE[seq], "--seed", str(a.seed + int(seq)), "--poses", poses, "--realism", level,
-         "--quiet"], os.path.join(root, f"simulate_{seq}.log"))
+         "--quiet"] + ([] if scans else ["--no-scans"]), os.path.join(root, f"simulate_{seq}.log"))
     if not os.listdir(velo):
         sys.exit(f"realism_check.py: {velo}: no scans written")
     open(done, "w").close()
@@ -65,6 +67,9 @@ def main():
     ap.add_argument("--kiss", default="/tmp/sp-peers/kiss_kitti")
     ap.add_argument("--poses-dir", default=os.path.join(REPO, "..", "shared", "kitti", "poses"))
     ap.add_argument("--seed", type=int, default=3800, help="world seed of sequence NN: SEED + NN")
+    ap.add_argument("--refresh-reference", action="store_true",
+                    help="write each finished world's reference anew with the present model (sp_simulate "
+                         "--no-scans, the scans kept) and evaluate its runs against it again; runs nothing new")
     a = ap.parse_args()
     seqs = a.seqs.split(",")
     for s in seqs:
@@ -76,6 +81,10 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     rows_path = os.path.join(a.out, "rows.jsonl")
     rows = odometry_runs.load_rows(rows_path)
+    if a.refresh_reference:
+        refresh_reference(a, rows, rows_path)
+        print_table(rows, seqs, systems, a.levels.split(","), [int(d) for d in a.deltas.split()])
+        return
     have = {(r["seq"], r["level"], r["system"], r["delta"]) for r in rows}
     for seq in seqs:
         for level in a.levels.split(","):
@@ -97,6 +106,23 @@ def main():
                     rows.append(row)
                     odometry_runs.append_row(rows_path, row)
     print_table(rows, seqs, systems, a.levels.split(","), [int(d) for d in a.deltas.split()])
+
+
+def refresh_reference(a, rows, rows_path):
+    """Every finished world whose reference has errors gets the present model's reference; its runs'
+    t_rel / r_rel against the reference are evaluated again (those against the exact trajectory stay)."""
+    worlds = sorted({(r["seq"], r["level"]) for r in rows if "t_rel_truth" in r})
+    for seq, level in worlds:
+        root = os.path.join(a.out, level)
+        simulate(a, level, seq, root, scans=False)
+        for r in rows:
+            if (r["seq"], r["level"]) != (seq, level):
+                continue
+            out = os.path.join(root, "runs", seq, f"{r['system']}_d{r['delta']}")
+            r["t_rel"], r["r_rel"] = odometry_runs.evaluate(
+                a.build, os.path.join(root, "poses", seq + ".txt"), os.path.join(out, seq + ".txt"),
+                os.path.join(out, seq + "_frames.txt"), out + ".reference.json", PROG)
+    odometry_runs.write_rows(rows_path, rows)
 
 
 def print_table(rows, seqs, systems, levels, deltas):

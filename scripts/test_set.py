@@ -42,14 +42,16 @@ WORLDS = [
 ]
 
 
-def simulate(a, world, root):
+def simulate(a, world, root, scans=True):
+    """The world under ROOT, once; scans=False writes its trajectory files anew (the reference of the
+    present model) and keeps the scans."""
     wid, profile, trajectory, first, seed = world
     done = os.path.join(root, "sequences", wid, "done")
-    if os.path.exists(done):
+    if scans and os.path.exists(done):
         return
     os.makedirs(os.path.join(root, "cuts"), exist_ok=True)
     cmd = [os.path.join(a.build, "apps", "sp_simulate"), "--output", root, "--seq", wid, "--frames", str(FRAMES),
-           "--profile", profile, "--seed", str(seed), "--realism", a.realism, "--quiet"]
+           "--profile", profile, "--seed", str(seed), "--realism", a.realism, "--quiet"] + ([] if scans else ["--no-scans"])
     if trajectory is not None:
         src = os.path.join(a.poses_dir, trajectory + ".txt")
         if not os.path.exists(src):
@@ -81,6 +83,9 @@ def main():
     ap.add_argument("--poses-dir", default=os.path.join(REPO, "..", "shared", "kitti", "poses"))
     ap.add_argument("--realism", default="kitti", choices=["clean", "basic", "kitti"])
     ap.add_argument("--table-only", action="store_true", help="print the table of the rows there, run nothing")
+    ap.add_argument("--refresh-reference", action="store_true",
+                    help="write each finished world's reference anew with the present model (sp_simulate "
+                         "--no-scans, the scans kept) and evaluate its runs against it again; runs nothing new")
     a = ap.parse_args()
     by_id = {w[0]: w for w in WORLDS}
     ids = a.worlds.split(",")
@@ -95,6 +100,17 @@ def main():
     rows = odometry_runs.load_rows(rows_path)
     have = {(r["world"], r["system"], r["delta"], r["realism"]) for r in rows}
     root = os.path.join(a.out, "worlds", a.realism)
+    if a.refresh_reference:
+        for wid in sorted({r["world"] for r in rows if r["realism"] == a.realism}):
+            simulate(a, by_id[wid], root, scans=False)
+            for r in rows:
+                if (r["world"], r["realism"]) == (wid, a.realism):
+                    out = os.path.join(root, "runs", wid, f"{r['system']}_d{r['delta']}")
+                    r["t_rel"], r["r_rel"] = odometry_runs.evaluate(
+                        a.build, os.path.join(root, "poses", wid + ".txt"), os.path.join(out, wid + ".txt"),
+                        os.path.join(out, wid + "_frames.txt"), out + ".reference.json", PROG)
+        odometry_runs.write_rows(rows_path, rows)
+        a.table_only = True
     for wid in ids if not a.table_only else []:
         for delta in deltas:
             for system in systems:

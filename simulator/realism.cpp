@@ -33,10 +33,10 @@ reference:
   calibration_yaw_sigma_deg: 0.255 # SemanticKITTI against the official 00 (scripts/reference_gap.py)
   calibration_tilt_sigma_deg: 0.026
   scale_sigma: 0.0028
-  heading_noise_deg: 0.117
-  tilt_noise_deg: 0.043
-  position_noise: 0.015
-  noise_correlation: 0.6
+  heading_noise_deg: 0.42          # the wander over 100 frames; the correlation from the steps' spread
+  tilt_noise_deg: 0.10
+  position_noise: 0.083
+  noise_correlation: 0.97
 )"},
   };
   return table;

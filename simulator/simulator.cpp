@@ -195,9 +195,11 @@ SequenceResult simulate_sequence(const SequenceRequest& req) {
   const fs::path seq_dir = fs::path(req.output_root) / "sequences" / req.sequence;
   fs::create_directories(seq_dir / "velodyne");
   fs::create_directories(fs::path(req.output_root) / "poses");
-  // Stale scans of a longer earlier run would make the sequence inconsistent.
-  for (const auto& e : fs::directory_iterator(seq_dir / "velodyne"))
-    if (e.path().extension() == ".bin") fs::remove(e.path());
+  // Stale scans of a longer earlier run would make the sequence inconsistent. Without scans the ones there
+  // stay: the trajectory files of the same world are written anew (a reference with other errors).
+  if (req.scans)
+    for (const auto& e : fs::directory_iterator(seq_dir / "velodyne"))
+      if (e.path().extension() == ".bin") fs::remove(e.path());
   write_calib((seq_dir / "calib.txt").string(), calib);
   write_times((seq_dir / "times.txt").string(), sim.route().times);
   write_text_file((seq_dir / "simulator.yaml").string(), config_to_yaml(cfg));

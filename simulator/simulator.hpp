@@ -60,7 +60,8 @@ struct SequenceRequest {
   std::string poses_file;   // KITTI camera-frame poses to drive the car (empty: procedural route)
   std::string calib_file;   // Tr for converting poses_file (empty: the simulator's calibration)
   bool progress = true;
-  bool scans = true;        // false: the trajectory files only (poses/, truth/, calib.txt, times.txt)
+  bool scans = true;        // false: the trajectory files only (poses/, truth/, calib.txt, times.txt); scans
+                            // already there are kept
 };
 
 struct SequenceResult {
