@@ -25,7 +25,8 @@ def evaluate(build, gt, poses, frames, out_json, prog):
 
 
 def odometry(build, kiss, system, root, seq, delta, out, prog):
-    """One run of `system` (stickypillars, loam: sp_odom's front-ends; kiss: KISS-ICP) on ROOT/SEQ at
+    """One run of `system` (stickypillars, loam: sp_odom's front-ends, with -raw: without the elevation
+    correction; kiss: KISS-ICP) on ROOT/SEQ at
     frame delta `delta`, into directory `out`; returns (poses file, frames file)."""
     os.makedirs(out, exist_ok=True)
     poses, frames = os.path.join(out, seq + ".txt"), os.path.join(out, seq + "_frames.txt")
@@ -33,8 +34,17 @@ def odometry(build, kiss, system, root, seq, delta, out, prog):
         run([kiss, "--root", root, "--seq", seq, "--skip", str(delta), "--out", poses, "--frames", frames],
             out + ".log", prog)
     else:
+        # NAME-raw: the front-end NAME on the scans as stored, without KITTI's 0.205 deg elevation
+        # correction (which A-LOAM itself does not make; KISS-ICP and sp_odom do).
+        frontend, extra = system, []
+        if system.endswith("-raw"):
+            frontend = system[:-len("-raw")]
+            raw = os.path.join(out, "raw.yaml")
+            with open(raw, "w") as f:
+                f.write("elevation_correction_deg: 0\n")
+            extra = ["--config", raw]
         run([os.path.join(build, "apps", "sp_odom"), "--kitti-root", root, "--seq", seq, "--skip", str(delta),
-             "--frontend", system, "--output", out, "--quiet"], out + ".log", prog)
+             "--frontend", frontend, "--output", out, "--quiet"] + extra, out + ".log", prog)
     return poses, frames
 
 
