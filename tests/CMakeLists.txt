@@ -32,6 +32,18 @@ add_test(NAME cli_scan_stats_names COMMAND sp_scan_stats
          ${CMAKE_BINARY_DIR}/test_cli_sim/sequences/00/velodyne/000001.bin --name second)
 set_tests_properties(cli_scan_stats_names PROPERTIES DEPENDS cli_simulate_short
                      PASS_REGULAR_EXPRESSION "[|] statistic [|] first [|] second [|]")
+# The registration statistics follow the table, and --range-image writes the picture (a path that cannot
+# be written is an error naming it).
+add_test(NAME cli_scan_stats_surface_and_range_image COMMAND sp_scan_stats
+         ${CMAKE_BINARY_DIR}/test_cli_sim/sequences/00/velodyne/000000.bin --range-image ${CMAKE_BINARY_DIR}/test_cli_sim/range.png)
+set_tests_properties(cli_scan_stats_surface_and_range_image PROPERTIES DEPENDS cli_simulate_short
+                     PASS_REGULAR_EXPRESSION "road: per-laser height offset")
+add_test(NAME cli_scan_stats_range_image_unwritable COMMAND sp_scan_stats
+         ${CMAKE_BINARY_DIR}/test_cli_sim/sequences/00/velodyne/000000.bin --range-image ${CMAKE_BINARY_DIR}/no_such_dir/range.png)
+set_tests_properties(cli_scan_stats_range_image_unwritable PROPERTIES DEPENDS cli_simulate_short
+                     PASS_REGULAR_EXPRESSION "error: .*no_such_dir/range.png")
+add_test(NAME cli_simulate_bad_realism COMMAND sp_simulate --output ${CMAKE_BINARY_DIR}/test_cli_sim_bad --realism moon)
+set_tests_properties(cli_simulate_bad_realism PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_scan_stats_more_names_than_scans COMMAND sp_scan_stats
          ${CMAKE_BINARY_DIR}/test_cli_sim/sequences/00/velodyne/000000.bin --name first --name second)
 set_tests_properties(cli_scan_stats_more_names_than_scans PROPERTIES DEPENDS cli_simulate_short
