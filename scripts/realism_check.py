@@ -12,6 +12,9 @@ are apart:
   scripts/realism_check.py [--seqs 00,01,...,10] [--frames 600] [--deltas 1] [--levels basic,kitti]
                            [--systems stickypillars,loam,kiss] [--out build/realism_check] [--build build]
                            [--kiss /tmp/sp-peers/kiss_kitti] [--poses-dir ../shared/kitti/poses] [--seed 3800]
+                           [--table-only] [--refresh-reference]
+  systems: stickypillars, loam (sp_odom's front-ends), NAME-raw (the same without the 0.205 deg elevation
+  correction, as A-LOAM itself runs), kiss (KISS-ICP)
 
 Rows go to OUT/rows.jsonl as each run ends; a second call skips the runs that are there (resumable).
 Prints a Markdown table of t_rel (%) per sequence and the mean over the sequences.
@@ -67,6 +70,7 @@ def main():
     ap.add_argument("--kiss", default="/tmp/sp-peers/kiss_kitti")
     ap.add_argument("--poses-dir", default=os.path.join(REPO, "..", "shared", "kitti", "poses"))
     ap.add_argument("--seed", type=int, default=3800, help="world seed of sequence NN: SEED + NN")
+    ap.add_argument("--table-only", action="store_true", help="print the table of the rows there, run nothing")
     ap.add_argument("--refresh-reference", action="store_true",
                     help="write each finished world's reference anew with the present model (sp_simulate "
                          "--no-scans, the scans kept) and evaluate its runs against it again; runs nothing new")
@@ -76,7 +80,7 @@ def main():
         if s not in PROFILE:
             sys.exit(f"realism_check.py: --seqs: '{s}' is not a KITTI sequence 00-10")
     systems = a.systems.split(",")
-    if "kiss" in systems and not os.access(a.kiss, os.X_OK):
+    if "kiss" in systems and not a.table_only and not os.access(a.kiss, os.X_OK):
         sys.exit(f"realism_check.py: {a.kiss}: no KISS-ICP binary (bash ../shared/peers/build.sh /tmp/sp-peers)")
     os.makedirs(a.out, exist_ok=True)
     rows_path = os.path.join(a.out, "rows.jsonl")
@@ -86,7 +90,7 @@ def main():
         print_table(rows, seqs, systems, a.levels.split(","), [int(d) for d in a.deltas.split()])
         return
     have = {(r["seq"], r["level"], r["system"], r["delta"]) for r in rows}
-    for seq in seqs:
+    for seq in seqs if not a.table_only else []:
         for level in a.levels.split(","):
             root = os.path.join(a.out, level)
             for delta in [int(d) for d in a.deltas.split()]:
