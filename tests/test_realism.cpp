@@ -184,6 +184,27 @@ TEST(ReferenceErrors, TheReferenceGoesToPosesAndTheExactTrajectoryToTruth) {
   EXPECT_FALSE(std::filesystem::exists(truth_file));
 }
 
+// --no-scans writes another reference for scans already there and leaves them as they are.
+TEST(ReferenceErrors, ANewReferenceKeepsTheScans) {
+  const auto root = temp_dir("realism_keep");
+  SequenceRequest req = request("06", "urban", "kitti", 3, root);
+  simulate_sequence(req);
+  const auto scan = root / "sequences" / "06" / "velodyne" / "000002.bin";
+  const PointCloud before = read_velodyne_bin(scan.string());
+  const std::vector<Pose> first = read_poses((root / "poses" / "06.txt").string());
+  req.scans = false;
+  req.config.reference.heading_noise_deg *= 2;  // another reference model, the same world
+  simulate_sequence(req);
+  ASSERT_TRUE(std::filesystem::exists(scan));
+  const PointCloud after = read_velodyne_bin(scan.string());
+  ASSERT_EQ(before.size(), after.size());
+  for (std::size_t i = 0; i < before.size(); i += 997) EXPECT_EQ(before[i].x, after[i].x);
+  const std::vector<Pose> second = read_poses((root / "poses" / "06.txt").string());
+  EXPECT_FALSE(first[2].isApprox(second[2], 1e-9));
+  const KittiSequence exact(root.string(), "06", BinFormat::xyzi, PoseSource::exact);
+  EXPECT_TRUE(read_poses((root / "truth" / "06.txt").string())[2].isApprox(exact.gt_camera(2), 1e-12));
+}
+
 TEST(ReferenceErrors, TrainingReadsTheExactTrajectoryEvaluationTheReference) {
   const auto root = temp_dir("realism_seq");
   simulate_sequence(request("04", "urban", "kitti", 3, root));
