@@ -6,6 +6,17 @@ import os
 import subprocess
 import sys
 
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def add_run_arguments(ap, out_default):
+    """The flags every such script has: the systems, where results go, the binaries and the real poses."""
+    ap.add_argument("--systems", default="stickypillars,loam,kiss")
+    ap.add_argument("--out", default=os.path.join(REPO, "build", out_default))
+    ap.add_argument("--build", default=os.path.join(REPO, "build"))
+    ap.add_argument("--kiss", default="/tmp/sp-peers/kiss_kitti")
+    ap.add_argument("--poses-dir", default=os.path.join(REPO, "..", "shared", "kitti", "poses"))
+
 
 def run(cmd, log, prog):
     """Runs cmd with its output in `log`; exits naming the command and the log when it fails."""

@@ -64,11 +64,7 @@ def main():
     ap.add_argument("--frames", type=int, default=600)
     ap.add_argument("--deltas", default="1")
     ap.add_argument("--levels", default="basic,kitti")
-    ap.add_argument("--systems", default="stickypillars,loam,kiss")
-    ap.add_argument("--out", default=os.path.join(REPO, "build", "realism_check"))
-    ap.add_argument("--build", default=os.path.join(REPO, "build"))
-    ap.add_argument("--kiss", default="/tmp/sp-peers/kiss_kitti")
-    ap.add_argument("--poses-dir", default=os.path.join(REPO, "..", "shared", "kitti", "poses"))
+    odometry_runs.add_run_arguments(ap, "realism_check")
     ap.add_argument("--seed", type=int, default=3800, help="world seed of sequence NN: SEED + NN")
     ap.add_argument("--table-only", action="store_true", help="print the table of the rows there, run nothing")
     ap.add_argument("--refresh-reference", action="store_true",

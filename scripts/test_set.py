@@ -76,11 +76,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--worlds", default=",".join(w[0] for w in WORLDS))
     ap.add_argument("--deltas", default="1 3 5 10")
-    ap.add_argument("--systems", default="stickypillars,loam,kiss")
-    ap.add_argument("--out", default=os.path.join(REPO, "build", "testset"))
-    ap.add_argument("--build", default=os.path.join(REPO, "build"))
-    ap.add_argument("--kiss", default="/tmp/sp-peers/kiss_kitti")
-    ap.add_argument("--poses-dir", default=os.path.join(REPO, "..", "shared", "kitti", "poses"))
+    odometry_runs.add_run_arguments(ap, "testset")
     ap.add_argument("--realism", default="kitti", choices=["clean", "basic", "kitti"])
     ap.add_argument("--table-only", action="store_true", help="print the table of the rows there, run nothing")
     ap.add_argument("--refresh-reference", action="store_true",
