@@ -416,7 +416,9 @@ def rel(path):
 
 def dataset_name(args, root):
     if not args.real_kitti:
-        return f"simulated KITTI-like sequences (`sp_simulate`) under `{rel(root)}`"
+        return (f"simulated KITTI-like sequences (`sp_simulate`, `basic` realism: an exact reference) under "
+                f"`{rel(root)}`; development-set results (the odometry's settings were chosen on held-out "
+                f"worlds of the same kind; the test set and the `kitti` level are docs/test_set.md and docs/realism.md)")
     return f"real KITTI odometry at `{rel(root)}`"
 
 
