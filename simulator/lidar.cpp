@@ -73,6 +73,24 @@ Eigen::Vector3f Hdl64Model::direction(int laser, int column, std::uint64_t key) 
   return Eigen::Vector3f(float(std::cos(el) * std::cos(az)), float(std::cos(el) * std::sin(az)), float(std::sin(el)));
 }
 
+void Hdl64Model::mix_depth_edges(PointCloud& ring, const std::vector<int>& columns,
+                                 const std::vector<std::uint64_t>& keys) const {
+  if (cfg_.mixed_pixel_probability <= 0.0) return;
+  auto range = [](const PointXYZI& p) { return std::sqrt(double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z); };
+  for (std::size_t i = 0; i + 1 < ring.size(); ++i) {
+    if (columns[i + 1] - columns[i] != 1) continue;
+    const double ra = range(ring[i]), rb = range(ring[i + 1]);
+    if (std::abs(ra - rb) <= cfg_.mixed_pixel_jump) continue;
+    const std::size_t far = ra > rb ? i : i + 1;
+    if (ray_uniform(keys[far], 401) >= cfg_.mixed_pixel_probability) continue;
+    const double near_r = std::min(ra, rb), far_r = std::max(ra, rb);
+    const double mixed = near_r + (0.25 + 0.5 * ray_uniform(keys[far], 402)) * (far_r - near_r);
+    const float k = float(mixed / far_r);
+    ring[far].x *= k, ring[far].y *= k, ring[far].z *= k;
+    ++i;  // the moved point is no edge's far side again
+  }
+}
+
 bool Hdl64Model::hits_ego_vehicle(const Eigen::Vector3f& d) const {
   if (d.z() >= 0) return false;
   if (!cfg_.ego_occluders_deg.empty()) {

@@ -6,6 +6,7 @@
 #include <optional>
 #include <vector>
 
+#include "common/point_cloud.hpp"
 #include "simulator/mesh.hpp"
 #include "simulator/sim_config.hpp"
 
@@ -35,6 +36,10 @@ class Hdl64Model {
   // Where the sensor reports a point that lies at p (sensor frame) on the beam of `laser`: its intrinsic
   // calibration errors, KITTI's common elevation artefact and this unit's per-laser offsets.
   Eigen::Vector3f reported(int laser, const Eigen::Vector3f& p) const;
+  // Mixed pixels along one ring in firing order (`columns`: each point's column; `keys`: each point's ray
+  // key): at a depth edge between neighbouring columns the far point is, with mixed_pixel_probability,
+  // moved along its beam to a range in the middle half of the jump.
+  void mix_depth_edges(PointCloud& ring, const std::vector<int>& columns, const std::vector<std::uint64_t>& keys) const;
 
   const SensorConfig& config() const { return cfg_; }
 

@@ -47,6 +47,11 @@ struct SensorConfig {
   // vertOffsetCorrection), docs/realism.md "Per-laser offsets".
   double laser_height_error = 0.0;
   int unit_seed = 1;
+  // Mixed pixels: the share of depth edges (a jump of more than mixed_pixel_jump between neighbouring
+  // columns of a ring) where the beam on the far side also sees the near surface and reports a range in
+  // between. docs/realism.md, "The scans".
+  double mixed_pixel_probability = 0.0;
+  double mixed_pixel_jump = 1.0;
 
   template <class V>
   void visit(V& v) {
@@ -79,6 +84,8 @@ struct SensorConfig {
     v("motion_distortion", motion_distortion);
     v("laser_height_error", laser_height_error, {0, 0.5});
     v("unit_seed", unit_seed, {0, 2147483647});
+    v("mixed_pixel_probability", mixed_pixel_probability, {0, 1});
+    v("mixed_pixel_jump", mixed_pixel_jump, {0.01, 100});
   }
 };
 

@@ -117,6 +117,8 @@ PointCloud ScanSimulator::render(std::size_t frame) {
   for (int laser = 0; laser < Hdl64Model::kLasers; ++laser) {
     PointCloud& ring = rings[std::size_t(laser)];
     ring.reserve(std::size_t(columns));
+    std::vector<int> column_of;
+    std::vector<std::uint64_t> key_of;
     for (int c = 0; c < columns; ++c) {
       const std::uint64_t key = hash_combine(frame_key, std::uint64_t(laser) * 100000u + std::uint64_t(c));
       const Eigen::Vector3f dir_s = sensor_.direction(laser, c, key);
@@ -154,7 +156,10 @@ PointCloud ScanSimulator::render(std::size_t frame) {
       }
       p = sensor_.reported(laser, p);
       ring.push_back({p.x(), p.y(), p.z(), ret->intensity});
+      column_of.push_back(c);
+      key_of.push_back(key);
     }
+    sensor_.mix_depth_edges(ring, column_of, key_of);
   }
   PointCloud out;
   std::size_t total = 0;

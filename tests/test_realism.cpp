@@ -117,6 +117,37 @@ TEST(RealismLevels, OccluderWindowsHideTheirBeamsAndNothingElse) {
   EXPECT_THROW(Hdl64Model{sensor}, Error);
 }
 
+// A sensor on an endless road before a row of posts 8 m ahead and to the sides: many depth edges.
+PointCloud posts_scan(const SensorConfig& sensor) {
+  SimulatorConfig cfg;
+  cfg.sensor = sensor;
+  cfg.frames = 1;
+  Pose T = Pose::Identity();
+  T.translation().z() = sensor.mount_height;
+  World world;
+  world.static_meshes.add_quad(Material::asphalt, {-300, -300, 0}, {300, -300, 0}, {300, 300, 0}, {-300, 300, 0}, 0.3f);
+  for (int k = -10; k <= 10; ++k) {  // 0.4 m wide posts every 1.5 m along a line 8 m ahead
+    const float y = 1.5f * float(k);
+    world.static_meshes.add_quad(Material::concrete, {8, y - 0.2f, 0}, {8, y + 0.2f, 0}, {8, y + 0.2f, 4}, {8, y - 0.2f, 4}, 0.4f);
+  }
+  ScanSimulator sim(cfg, route_from_lidar_poses({T}, sensor), std::move(world));
+  return sim.render(0);
+}
+
+TEST(RealismLevels, MixedPixelsPutEdgePointsBetweenTheSurfaces) {
+  SensorConfig sensor = load_simulator_config("", "urban", "clean").sensor;
+  const SurfaceStats none = compute_surface_stats(posts_scan(sensor));
+  sensor.mixed_pixel_probability = 1.0;
+  const SurfaceStats all = compute_surface_stats(posts_scan(sensor));
+  ASSERT_GT(none.depth_edges, 0.0);
+  EXPECT_LT(none.mixed_pixel_share, 0.05);
+  EXPECT_GT(all.mixed_pixel_share, 0.5);
+  sensor.mixed_pixel_probability = 0.3;
+  const SurfaceStats some = compute_surface_stats(posts_scan(sensor));
+  EXPECT_GT(some.mixed_pixel_share, none.mixed_pixel_share + 0.05);
+  EXPECT_LT(some.mixed_pixel_share, all.mixed_pixel_share - 0.1);
+}
+
 TEST(ReferenceErrors, ExactWithoutErrorsAndOfTheConfiguredSizeWith) {
   std::vector<Pose> truth;
   for (int i = 0; i < 2000; ++i) {  // camera frame: 1 m a frame forward (z), a slow turn
