@@ -27,8 +27,10 @@ sensor:
   ego_trunk_front: -0.9
   ego_trunk_rear: -2.6
   ego_trunk_top: -0.75
+  ego_occluders_deg: []       # other occluders on the car: [az_min, az_max, el_min, el_max, ...] degrees
   rate_hz: 10
   motion_distortion: false
+  mixed_pixel_jump: 1         # a depth edge for mixed_pixel_probability (set by realism): a jump of more (m)
   unit_seed: 1                # which sensor unit: its per-laser calibration errors (laser_height_error, by realism)
 world:
   lane_width: 3.5
