@@ -59,18 +59,21 @@ TEST(RealismLevels, PresetsUnderTheFilesExplicitKeys) {
   }
 }
 
-// One scan of a sensor standing 1.73 m above an endless flat road.
-PointCloud flat_road_scan(const SensorConfig& sensor) {
+// One scan of a sensor standing at its mount height above an endless flat road, with `extra` in the scene.
+PointCloud road_scan(const SensorConfig& sensor, const MeshSet& extra = {}) {
   SimulatorConfig cfg;
   cfg.sensor = sensor;
   cfg.frames = 1;
   Pose T = Pose::Identity();
   T.translation().z() = sensor.mount_height;
   World world;
+  world.static_meshes = extra;
   world.static_meshes.add_quad(Material::asphalt, {-300, -300, 0}, {300, -300, 0}, {300, 300, 0}, {-300, 300, 0}, 0.3f);
   ScanSimulator sim(cfg, route_from_lidar_poses({T}, sensor), std::move(world));
   return sim.render(0);
 }
+
+PointCloud flat_road_scan(const SensorConfig& sensor) { return road_scan(sensor); }
 
 TEST(RealismLevels, PerLaserOffsetsAreWhatTheRealismReportMeasures) {
   const SimulatorConfig kitti = load_simulator_config("", "urban", "kitti");
@@ -117,21 +120,14 @@ TEST(RealismLevels, OccluderWindowsHideTheirBeamsAndNothingElse) {
   EXPECT_THROW(Hdl64Model{sensor}, Error);
 }
 
-// A sensor on an endless road before a row of posts 8 m ahead and to the sides: many depth edges.
+// The road with a row of posts 8 m ahead and to the sides: many depth edges.
 PointCloud posts_scan(const SensorConfig& sensor) {
-  SimulatorConfig cfg;
-  cfg.sensor = sensor;
-  cfg.frames = 1;
-  Pose T = Pose::Identity();
-  T.translation().z() = sensor.mount_height;
-  World world;
-  world.static_meshes.add_quad(Material::asphalt, {-300, -300, 0}, {300, -300, 0}, {300, 300, 0}, {-300, 300, 0}, 0.3f);
+  MeshSet posts;
   for (int k = -10; k <= 10; ++k) {  // 0.4 m wide posts every 1.5 m along a line 8 m ahead
     const float y = 1.5f * float(k);
-    world.static_meshes.add_quad(Material::concrete, {8, y - 0.2f, 0}, {8, y + 0.2f, 0}, {8, y + 0.2f, 4}, {8, y - 0.2f, 4}, 0.4f);
+    posts.add_quad(Material::concrete, {8, y - 0.2f, 0}, {8, y + 0.2f, 0}, {8, y + 0.2f, 4}, {8, y - 0.2f, 4}, 0.4f);
   }
-  ScanSimulator sim(cfg, route_from_lidar_poses({T}, sensor), std::move(world));
-  return sim.render(0);
+  return road_scan(sensor, posts);
 }
 
 TEST(RealismLevels, MixedPixelsPutEdgePointsBetweenTheSurfaces) {
