@@ -87,6 +87,15 @@ T load_config(const std::string& path) {
   return cfg;
 }
 
+// Reads the YAML text `yaml` (named `origin` in errors) into cfg over the values it holds; a key cfg does not
+// visit is an error (presets written as YAML: the simulator's profiles and realism levels).
+template <class T>
+void read_config_string(const std::string& yaml, const std::string& origin, T& cfg) {
+  ConfigReader reader = ConfigReader::from_string(yaml, origin);
+  cfg.visit(reader);
+  reader.finish();
+}
+
 template <class T>
 std::string config_to_yaml(T cfg) {
   ConfigWriter writer;

@@ -10,11 +10,7 @@ namespace {
 constexpr int kRangeBins = 8;    // 10 m each, the last open-ended
 constexpr int kReflBins = 10;
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
+using stats_table::median;
 }  // namespace
 
 ScanStats compute_scan_stats(const PointCloud& cloud, double ground_z) {

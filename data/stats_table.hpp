@@ -1,10 +1,19 @@
 #pragma once
-// The realism report's Markdown rows: one column per scan (data/scan_stats.hpp, data/surface_stats.hpp).
+// The realism report's helpers (data/scan_stats.hpp, data/surface_stats.hpp): a median and the Markdown
+// rows with one column per scan.
+#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <vector>
 
 namespace sp::stats_table {
+
+// The median of v (the upper one of an even count); 0 for none.
+inline double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
 
 // printf-style formatting of one number.
 inline std::string fmt(const char* format, double v) {

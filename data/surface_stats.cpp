@@ -15,11 +15,7 @@ namespace {
 
 int range_bin(double r) { return r < 10 ? 0 : r < 20 ? 1 : r < 40 ? 2 : 3; }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
+using stats_table::median;
 
 double range_of(const PointXYZI& p) { return std::sqrt(double(p.x) * p.x + double(p.y) * p.y + double(p.z) * p.z); }
 
@@ -106,15 +102,13 @@ void road_ring_stats(const PointCloud& cloud, const std::vector<int>& ring_of, i
     if (A(0, 0) < 20) return;
     plane = A.ldlt().solve(rhs);
   }
-  std::vector<std::vector<double>> by_ring(static_cast<std::size_t>(ring_count));
+  std::vector<std::vector<double>> by_ring(static_cast<std::size_t>(ring_count)), distance_by_ring(by_ring.size());
   for (auto i : road) {
     const double e = residual(i);
-    if (std::abs(e) <= cfg.inlier_band) by_ring[std::size_t(ring_of[i])].push_back(e);
+    if (std::abs(e) > cfg.inlier_band) continue;
+    by_ring[std::size_t(ring_of[i])].push_back(e);
+    distance_by_ring[std::size_t(ring_of[i])].push_back(std::hypot(double(cloud[i].x), double(cloud[i].y)));
   }
-  std::vector<std::vector<double>> distance_by_ring(by_ring.size());
-  for (auto i : road)
-    if (std::abs(residual(i)) <= cfg.inlier_band)
-      distance_by_ring[std::size_t(ring_of[i])].push_back(std::hypot(double(cloud[i].x), double(cloud[i].y)));
   std::vector<double> offsets, distances, spreads;
   for (std::size_t k = 0; k < by_ring.size(); ++k) {
     const auto& v = by_ring[k];

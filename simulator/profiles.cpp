@@ -172,11 +172,8 @@ void apply_profile(const std::string& profile, WorldConfig& w, RouteConfig& r) {
     throw Error("unknown profile '" + profile + "' (expected urban, residential, highway or country)");
   w = WorldConfig{};
   r = RouteConfig{};
-  if (it->second.empty()) return;
   ProfileSections sections{w, r};
-  ConfigReader reader = ConfigReader::from_string(it->second, "profile " + profile);
-  sections.visit(reader);
-  reader.finish();
+  read_config_string(it->second, "profile " + profile, sections);
 }
 
 }  // namespace sp

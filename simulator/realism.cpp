@@ -61,11 +61,8 @@ void apply_realism(const std::string& level, SensorConfig& sensor, ReferenceConf
   if (it == levels().end()) throw Error("unknown realism level '" + level + "' (expected clean, basic or kitti)");
   sensor = SensorConfig{};
   reference = ReferenceConfig{};
-  if (it->second.empty()) return;
   RealismSections sections{sensor, reference};
-  ConfigReader reader = ConfigReader::from_string(it->second, "realism " + level);
-  sections.visit(reader);
-  reader.finish();
+  read_config_string(it->second, "realism " + level, sections);
 }
 
 }  // namespace sp
