@@ -59,6 +59,18 @@ def odometry(build, kiss, system, root, seq, delta, out, prog):
     return poses, frames
 
 
+def run_dir(root, seq, system, delta):
+    """Where one run of `system` at `delta` on ROOT/SEQ keeps its outputs."""
+    return os.path.join(root, "runs", seq, f"{system}_d{delta}")
+
+
+def reevaluate_against_reference(build, root, seq, row, prog):
+    """Sets row's t_rel / r_rel anew from its run's poses against ROOT/poses/SEQ.txt (a rewritten reference)."""
+    out = run_dir(root, seq, row["system"], row["delta"])
+    row["t_rel"], row["r_rel"] = evaluate(build, os.path.join(root, "poses", seq + ".txt"), os.path.join(out, seq + ".txt"),
+                                          os.path.join(out, seq + "_frames.txt"), out + ".reference.json", prog)
+
+
 def load_rows(path):
     """The rows of a JSON-lines results file (none when it does not exist yet)."""
     if not os.path.exists(path):

@@ -94,7 +94,7 @@ def main():
                     if (seq, level, system, delta) in have:
                         continue
                     simulate(a, level, seq, root)
-                    out = os.path.join(root, "runs", seq, f"{system}_d{delta}")
+                    out = odometry_runs.run_dir(root, seq, system, delta)
                     poses, frames = odometry_runs.odometry(a.build, a.kiss, system, root, seq, delta, out, PROG)
                     row = {"seq": seq, "level": level, "system": system, "delta": delta, "frames": a.frames}
                     row["t_rel"], row["r_rel"] = odometry_runs.evaluate(
@@ -116,12 +116,8 @@ def refresh_reference(a, rows, rows_path):
         root = os.path.join(a.out, level)
         simulate(a, level, seq, root, scans=False)
         for r in rows:
-            if (r["seq"], r["level"]) != (seq, level):
-                continue
-            out = os.path.join(root, "runs", seq, f"{r['system']}_d{r['delta']}")
-            r["t_rel"], r["r_rel"] = odometry_runs.evaluate(
-                a.build, os.path.join(root, "poses", seq + ".txt"), os.path.join(out, seq + ".txt"),
-                os.path.join(out, seq + "_frames.txt"), out + ".reference.json", PROG)
+            if (r["seq"], r["level"]) == (seq, level):
+                odometry_runs.reevaluate_against_reference(a.build, root, seq, r, PROG)
     odometry_runs.write_rows(rows_path, rows)
 
 

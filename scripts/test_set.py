@@ -101,10 +101,7 @@ def main():
             simulate(a, by_id[wid], root, scans=False)
             for r in rows:
                 if (r["world"], r["realism"]) == (wid, a.realism):
-                    out = os.path.join(root, "runs", wid, f"{r['system']}_d{r['delta']}")
-                    r["t_rel"], r["r_rel"] = odometry_runs.evaluate(
-                        a.build, os.path.join(root, "poses", wid + ".txt"), os.path.join(out, wid + ".txt"),
-                        os.path.join(out, wid + "_frames.txt"), out + ".reference.json", PROG)
+                    odometry_runs.reevaluate_against_reference(a.build, root, wid, r, PROG)
         odometry_runs.write_rows(rows_path, rows)
         a.table_only = True
     for wid in ids if not a.table_only else []:
@@ -113,7 +110,7 @@ def main():
                 if (wid, system, delta, a.realism) in have:
                     continue
                 simulate(a, by_id[wid], root)
-                out = os.path.join(root, "runs", wid, f"{system}_d{delta}")
+                out = odometry_runs.run_dir(root, wid, system, delta)
                 poses, frames = odometry_runs.odometry(a.build, a.kiss, system, root, wid, delta, out, PROG)
                 truth = os.path.join(root, "truth", wid + ".txt")
                 if not os.path.exists(truth):  # an exact reference (clean, basic): the poses are the truth
