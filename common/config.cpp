@@ -121,6 +121,10 @@ void ConfigReader::operator()(const char* key, std::vector<double>& value, Range
   value = std::move(out);
 }
 
+void ConfigReader::moved(const char* key, const char* instead) const {
+  if (has(key)) throw Error(describe(*state_, key) + " is no longer read: " + instead);
+}
+
 void ConfigReader::finish() const {
   for (const auto& kv : state_->node) {
     const std::string key = kv.first.as<std::string>();

@@ -38,6 +38,10 @@ class ConfigReader {
     child.finish();
   }
 
+  // A key that is no longer read: its presence is an error that says where it went (`instead`: the new
+  // key, or why it is gone), so that an old config never runs silently with a changed meaning.
+  void moved(const char* key, const char* instead) const;
+
   // Throws when the node holds keys no visit() asked for (typos must not pass silently).
   void finish() const;
 
@@ -59,6 +63,7 @@ class ConfigWriter {
   void operator()(const char* key, const bool& value, Range = {});
   void operator()(const char* key, const std::string& value, Range = {});
   void operator()(const char* key, const std::vector<double>& value, Range = {});
+  void moved(const char*, const char*) const {}  // an old key is not written
 
   template <class T>
   void section(const char* key, T& sub) {

@@ -14,7 +14,6 @@ min_feature_points: 100  # fewer less-sharp + less-flat points: degenerate scan,
 elevation_correction_deg: 0.205  # not A-LOAM: KITTI's HDL-64E reports points too low by this elevation (IMLS-SLAM,
                        # KISS-ICP); every scan is corrected first (data/elevation_correction.hpp). 0: another sensor
 threads: 2             # 2: the front-end's preparation (StickyPillars' key-points, pillars) beside feature extraction
-prior_known_after: 2    # refined motions before the constant-velocity prior gates the front-end (1: from the first)
 
 features:              # scan registration (section 1)
   minimum_range: 5     # m, KITTI launch value (the code default is 0.1)
@@ -50,8 +49,10 @@ odometry:              # laserOdometry (section 2)
 mapping:               # laserMapping (section 3); every frame is mapped
   line_leaf: 0.4       # m
   plane_leaf: 0.8      # m, A-LOAM's KITTI value; the StickyPillars paper uses 1.0
-  map_plane_leaf: 0.0  # m; beyond A-LOAM: the map's plane voxels at a finer leaf than the scan's residuals (0: plane_leaf)
+  map_plane_leaf: 0.5  # m; beyond A-LOAM: the map's plane voxels at a finer leaf than the scan's residuals (0: plane_leaf)
+  min_plane_leaf: 0.3  # m; at a step of D frames both plane leaves / D, down to this (plane_leaf: A-LOAM's at every delta)
   rounds: 2
+  rounds_per_skipped_frame: 1  # beyond A-LOAM: this many more rounds a skipped frame (0: A-LOAM's rounds at every delta)
   converged_translation: 0.001  # m; not A-LOAM: the rounds end once one moves the pose less than this ...
   converged_rotation_deg: 0.01  # ... and this (0 translation: every round runs)
   reassociate_distance: 0.003   # m; not A-LOAM: a point moved less than this since its association keeps it (0: never)
@@ -95,16 +96,20 @@ mapping:               # laserMapping (section 3); every frame is mapped
     max_points: 500000       # map bound (16 B a point, ~70 more for the voxel sets and search cells): the farthest cubes are emptied first; 0: none (A-LOAM)
     voxel_update: first      # first: a voxel keeps its first point (KISS-ICP) | centroid: A-LOAM's re-filtered cubes
 
-hypotheses:            # the guesses the map decides among (beyond A-LOAM; pipeline/gating.hpp)
-  enabled: true        # false: the front-end's pose alone (plus StickyPillars' second guess)
-  uncertain_gap_m: 0.3       # front-end pose this far from constant velocity: uncertain, all guesses widened
-  uncertain_gap_deg: 1.5     # (also uncertain: a fallback, a refused matcher motion, the last scan's poor fit)
-  uncertain_acceleration: 4.0           # m/s^2: the gap is at least this x (period x skip)^2 (1 m at delta 5)
-  uncertain_angular_acceleration: 12.0  # deg/s^2: ... and this x (period x skip)^2 (3 deg at delta 5)
-  uncertain_growth_until_s: 0.5         # s: (period x skip) at most this (the delta-5 gaps beyond)
+gate:                  # the motion gate: every decision against the constant-velocity prediction (beyond A-LOAM;
+                       # pipeline/motion_gate.hpp), the same for every front-end; dt = frame_period_s x frame delta
+  enabled: true        # false: every measured motion taken as it is (no refusal, no second guess, no refit)
+  frame_period_s: 0.1  # s between two frames of the sequence (KITTI: 10 Hz)
+  max_acceleration: 8.0  # m/s^2: a motion changes by at most this x dt^2 in a step (beyond: held to the prediction);
+                       # zero motion is a guess only when the car could stop within the step
+  noise_m: 0.1         # the estimates' noise: beyond it the map scores the prediction beside (second guess) ...
+  noise_deg: 0.5
+  deviation_sigmas: 3  # ... beyond this x max(noise, the learnt RMS deviation of the refined motions) the frame is
+                       # uncertain: all guesses widened (KISS-ICP's adaptive threshold)
+
+hypotheses:            # the guesses the map decides among when the gate widens a frame or rescues a poor fit
+  enabled: true        # false: the front-end's pose alone (plus the gate's second guess)
   constant_translation: true # guess: the last translation without its rotation (a turn's end)
-  zero_motion: true          # guess: the last pose (a stop) ...
-  max_deceleration: 8.0      # m/s^2: ... when a car can stop within one step (last step <= a (period x skip)^2)
-  frame_period_s: 0.1        # s between two frames of the sequence (KITTI: 10 Hz)
+  zero_motion: true          # guess: the last pose (a stop)
   duplicate_gap_m: 0.02      # guesses closer than this to an earlier one are dropped
   duplicate_gap_deg: 0.1

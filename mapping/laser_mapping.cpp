@@ -165,6 +165,17 @@ void LaserMapping::measure_observability(const NormalEquations& h, MappingResult
     ++r.degenerate_directions;
 }
 
+MappingConfig for_step(const MappingConfig& cfg, double frames) {
+  MappingConfig out = cfg;
+  if (frames <= 1) return out;
+  const auto shrunk = [&](double leaf) { return std::min(leaf, std::max(cfg.min_plane_leaf, leaf / frames)); };
+  out.map_plane_leaf = shrunk(cfg.map_plane_leaf > 0 ? cfg.map_plane_leaf : cfg.plane_leaf);
+  out.plane_leaf = shrunk(cfg.plane_leaf);
+  const double rounds = cfg.rounds + cfg.rounds_per_skipped_frame * (frames - 1);
+  out.rounds = int(std::min<double>(MappingConfig::kMaxRounds, std::round(rounds)));
+  return out;
+}
+
 MappingResult LaserMapping::process(const Features& features, const Pose& T_wodom_curr, const Pose* T_w_second) {
   MappingGuesses g;
   if (T_w_second != nullptr) g.others.push_back(*T_w_second);

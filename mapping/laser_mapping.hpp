@@ -20,11 +20,20 @@ struct MappingConfig {
   static constexpr int kMaxRounds = 100;     // bound of `rounds`
   // Each key: one line of why; the evidence (worlds, numbers, before/after) is in docs/mapping_settings.md, by key.
   double line_leaf = 0.4;   // m; voxel leaf of the current less-sharp cloud and the map's edge points
+  // The settings below are for a step of one frame; for_step() gives them for a step of D frames (the
+  // frame delta: sp_odom --skip), continuous in D (docs/mapping_settings.md#step-time).
   double plane_leaf = 0.8;  // m; A-LOAM's KITTI value; the StickyPillars paper uses 1.0
   // m; beyond A-LOAM: the map's plane voxels take the scan's planar points at this leaf while the scan's
   // residuals keep plane_leaf (0: plane_leaf, A-LOAM): a denser map for less than a finer scan costs.
-  double map_plane_leaf = 0.0;
+  double map_plane_leaf = 0.5;
+  // m; at a step of D frames both plane leaves shrink as 1 / D, down to this: a step of D frames leaves the
+  // mapping D frames' time, and a map of D times fewer scans needs more of each; one frame's leaf is what the
+  // rate at 10 Hz allows. At least plane_leaf: A-LOAM's leaf at every delta (docs/mapping_settings.md#step-time).
+  double min_plane_leaf = 0.3;
   int rounds = 2;           // association rounds, each followed by a Ceres solve
+  // Beyond A-LOAM: this many more rounds a skipped frame, as the guess of a longer step lies farther from
+  // the truth (the rounds end early once converged). 0: A-LOAM's rounds at every delta.
+  int rounds_per_skipped_frame = 1;
   // Beyond A-LOAM: the rounds end once one moved the pose less than both (the next would repeat it); a
   // tenth of the range noise averaged over a scan. 0: every round runs (A-LOAM).
   double converged_translation = 0.001;  // m
@@ -85,7 +94,9 @@ struct MappingConfig {
     v("line_leaf", line_leaf, {0, 10});
     v("plane_leaf", plane_leaf, {0, 10});
     v("map_plane_leaf", map_plane_leaf, {0, 10});
+    v("min_plane_leaf", min_plane_leaf, {0, 10});
     v("rounds", rounds, {1, kMaxRounds});
+    v("rounds_per_skipped_frame", rounds_per_skipped_frame, {0, kMaxRounds});
     v("converged_translation", converged_translation, {0, 10});
     v("converged_rotation_deg", converged_rotation_deg, {0, 180});
     v("reassociate_distance", reassociate_distance, {0, 10});
@@ -116,6 +127,11 @@ struct MappingConfig {
   }
 };
 
+// The settings for a step of `frames` frames (at least 1): plane_leaf and map_plane_leaf over frames,
+// neither below min_plane_leaf (nor above its one-frame value), and rounds_per_skipped_frame more rounds a
+// skipped frame (at most kMaxRounds). A step of one frame returns cfg unchanged.
+MappingConfig for_step(const MappingConfig& cfg, double frames);
+
 // J'J of a round's point-to-plane residuals in the 6-vector (dt, dtheta / lever) of a world-frame
 // perturbation x = exp(dtheta) R p + t + dt: a plane with normal n at R p contributes J = [n', (Rp x n)' / lever].
 // Edges are left out: where the world has no edges (a tunnel) A-LOAM's edge points are the rings' arcs on
@@ -136,7 +152,7 @@ struct MappingGuesses {
   // and these are refined again, widened, and the best of all is kept (a wrong guess the gates let through).
   std::vector<Pose> rescue;
   // Widened guesses whose coarse rounds bring them within these of an earlier guess's are dropped there
-  // (0: none dropped); the gating's duplicate gap (pipeline/gating.hpp).
+  // (0: none dropped); the hypotheses' duplicate gap (pipeline/motion_gate.hpp).
   double merge_gap_m = 0, merge_gap_deg = 0;
 };
 

@@ -2,9 +2,9 @@
 
 namespace sp {
 
-FrontEndResult ConstantVelocityFrontEnd::estimate(const Scan& /*scan*/, const MotionPrior& prior) {
-  FrontEndResult r = FrontEndResult::from_motion(prior.T_last_curr);
-  r.status = has_last_ ? FrontEndStatus::tracked : FrontEndStatus::initialising;
+FrontEndResult ConstantVelocityFrontEnd::estimate(const Scan& /*scan*/) {
+  FrontEndResult r;
+  r.status = has_last_ ? FrontEndStatus::predicted : FrontEndStatus::initialising;
   has_last_ = true;
   return r;
 }

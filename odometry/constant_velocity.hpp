@@ -1,6 +1,7 @@
 #pragma once
-// Constant-velocity front-end (F-LOAM, ../shared/reference/aloam.md section 6): the relative motion of the
-// current scan is the motion model's prior (the last refined one); scan-to-map mapping registers it.
+// Constant-velocity front-end (F-LOAM, ../shared/reference/aloam.md section 6): it measures nothing, and the
+// motion gate takes the prediction (the last refined motion) as the scan's motion; scan-to-map mapping
+// registers it.
 #include "odometry/front_end.hpp"
 
 namespace sp {
@@ -8,8 +9,8 @@ namespace sp {
 class ConstantVelocityFrontEnd : public FrontEnd {
  public:
   std::string name() const override { return "cv"; }
-  FrontEndResult estimate(const Scan& scan, const MotionPrior& prior) override;
-  void reset() override {}
+  FrontEndResult estimate(const Scan& scan) override;
+  void reset() override {}  // no reference scan to drop
 
  private:
   bool has_last_ = false;

@@ -7,8 +7,15 @@ const char* to_string(FrontEndStatus status) {
     case FrontEndStatus::tracked: return "tracked";
     case FrontEndStatus::few_correspondences: return "few_correspondences";
     case FrontEndStatus::initialising: return "initialising";
+    case FrontEndStatus::ambiguous: return "ambiguous";
+    case FrontEndStatus::refused: return "refused";
+    case FrontEndStatus::predicted: return "predicted";
   }
   return "?";
+}
+
+bool measured(FrontEndStatus status) {
+  return status == FrontEndStatus::tracked || status == FrontEndStatus::few_correspondences;
 }
 
 Pose FrontEndResult::T_last_curr() const {

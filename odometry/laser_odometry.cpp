@@ -41,18 +41,19 @@ RingIndex::Hit nearest_on_other_rings(const RingIndex& rings, int ring, int span
 
 // Edge correspondences (section 2): the nearest last less-sharp point a, then the nearest point b on
 // another ring within +-nearby_rings.
-int LaserOdometry::add_edges(const PointCloud& sharp, PoseProblem& problem) const {
+int LaserOdometry::add_edges(const Reference& ref, const PointCloud& sharp, const Eigen::Quaterniond& q,
+                             const Eigen::Vector3d& t, PoseProblem& problem) const {
   int added = 0;
   const int span = int(std::floor(cfg_.nearby_rings));
   for (const PointXYZI& point : sharp) {
     const Eigen::Vector3d p = point.xyzd();
-    const Eigen::Vector3d x = q_last_curr_ * p + t_last_curr_;
-    const Nearest a = nearest_within(corner_tree_, x.cast<float>(), cfg_.max_neighbour_dist_sq);
+    const Eigen::Vector3d x = q * p + t;
+    const Nearest a = nearest_within(ref.corner_tree, x.cast<float>(), cfg_.max_neighbour_dist_sq);
     if (!a.found) continue;
     const RingIndex::Hit b =
-        nearest_on_other_rings(corner_rings_, ring_of(corner_last_[a.index]), span, x, cfg_.max_neighbour_dist_sq);
+        nearest_on_other_rings(ref.corner_rings, ring_of(ref.corners[a.index]), span, x, cfg_.max_neighbour_dist_sq);
     if (!b.found) continue;
-    problem.add_point_to_line(p, corner_last_[a.index].xyzd(), corner_last_[b.index].xyzd());
+    problem.add_point_to_line(p, ref.corners[a.index].xyzd(), ref.corners[b.index].xyzd());
     ++added;
   }
   return added;
@@ -60,33 +61,53 @@ int LaserOdometry::add_edges(const PointCloud& sharp, PoseProblem& problem) cons
 
 // Plane correspondences (section 2): the nearest last less-flat point j, then l, the nearest other point
 // on j's ring, and m, the nearest on another ring within +-nearby_rings.
-int LaserOdometry::add_planes(const PointCloud& flat, PoseProblem& problem) const {
+int LaserOdometry::add_planes(const Reference& ref, const PointCloud& flat, const Eigen::Quaterniond& q,
+                              const Eigen::Vector3d& t, PoseProblem& problem) const {
   int added = 0;
   const int span = int(std::floor(cfg_.nearby_rings));
   for (const PointXYZI& point : flat) {
     const Eigen::Vector3d p = point.xyzd();
-    const Eigen::Vector3d x = q_last_curr_ * p + t_last_curr_;
-    const Nearest j = nearest_within(surf_tree_, x.cast<float>(), cfg_.max_neighbour_dist_sq);
+    const Eigen::Vector3d x = q * p + t;
+    const Nearest j = nearest_within(ref.surf_tree, x.cast<float>(), cfg_.max_neighbour_dist_sq);
     if (!j.found) continue;
-    const int ring_j = ring_of(surf_last_[j.index]);
-    const RingIndex::Hit l = surf_rings_.nearest(ring_j, x, cfg_.max_neighbour_dist_sq, j.index);
+    const int ring_j = ring_of(ref.surfs[j.index]);
+    const RingIndex::Hit l = ref.surf_rings.nearest(ring_j, x, cfg_.max_neighbour_dist_sq, j.index);
     if (!l.found) continue;
-    const RingIndex::Hit m = nearest_on_other_rings(surf_rings_, ring_j, span, x, cfg_.max_neighbour_dist_sq);
+    const RingIndex::Hit m = nearest_on_other_rings(ref.surf_rings, ring_j, span, x, cfg_.max_neighbour_dist_sq);
     if (!m.found) continue;
-    problem.add_point_to_plane(p, surf_last_[j.index].xyzd(), surf_last_[l.index].xyzd(), surf_last_[m.index].xyzd());
+    problem.add_point_to_plane(p, ref.surfs[j.index].xyzd(), ref.surfs[l.index].xyzd(), ref.surfs[m.index].xyzd());
     ++added;
   }
   return added;
 }
 
-void LaserOdometry::set_last(const Features& curr) {
-  corner_last_ = curr.less_sharp;
-  surf_last_ = curr.less_flat;
-  corner_tree_.build(corner_last_);
-  surf_tree_.build(surf_last_);
-  corner_rings_.build(corner_last_);
-  surf_rings_.build(surf_last_);
-  has_last_ = true;
+void LaserOdometry::Reference::build(const Features& f) {
+  corners = f.less_sharp;
+  surfs = f.less_flat;
+  corner_tree.build(corners);
+  surf_tree.build(surfs);
+  corner_rings.build(corners);
+  surf_rings.build(surfs);
+}
+
+FrontEndResult LaserOdometry::solve(const Reference& ref, const PointCloud& sharp, const PointCloud& flat,
+                                    Eigen::Quaterniond& q, Eigen::Vector3d& t) const {
+  FrontEndResult r;
+  r.status = FrontEndStatus::tracked;
+  for (int round = 0; round < cfg_.association_rounds; ++round) {
+    PoseProblem problem(q, t, cfg_.solver);
+    r.edge_correspondences = add_edges(ref, sharp, q, t, problem);
+    r.plane_correspondences = add_planes(ref, flat, q, t, problem);
+    if (r.edge_correspondences + r.plane_correspondences < cfg_.min_correspondences)
+      r.status = FrontEndStatus::few_correspondences;
+    problem.solve();
+  }
+  if (r.status == FrontEndStatus::few_correspondences)
+    log_warn("laser odometry: only " + std::to_string(r.edge_correspondences + r.plane_correspondences) +
+             " correspondences");
+  r.q_last_curr = q;
+  r.t_last_curr = t;
+  return r;
 }
 
 void LaserOdometry::match(const Scan& scan) {
@@ -94,33 +115,31 @@ void LaserOdometry::match(const Scan& scan) {
   has_matched_ = true;
 }
 
-FrontEndResult LaserOdometry::estimate(const Scan& scan, const MotionPrior& /*prior*/) {
+FrontEndResult LaserOdometry::estimate(const Scan& scan) {
   if (!has_matched_) match(scan);
   has_matched_ = false;
   return std::move(matched_);
 }
 
 FrontEndResult LaserOdometry::estimate(const Features& curr) {
-  FrontEndResult r;
-  if (has_last_) {
-    r.status = FrontEndStatus::tracked;
-    for (int round = 0; round < cfg_.association_rounds; ++round) {
-      PoseProblem problem(q_last_curr_, t_last_curr_, cfg_.solver);
-      r.edge_correspondences = add_edges(curr.sharp, problem);
-      r.plane_correspondences = add_planes(curr.flat, problem);
-      if (r.edge_correspondences + r.plane_correspondences < cfg_.min_correspondences)
-        r.status = FrontEndStatus::few_correspondences;
-      problem.solve();
-    }
-    if (r.status == FrontEndStatus::few_correspondences)
-      log_warn("laser odometry: only " + std::to_string(r.edge_correspondences + r.plane_correspondences) +
-               " correspondences");
-  } else {
-    r.status = FrontEndStatus::initialising;
-  }
-  r.q_last_curr = q_last_curr_;
-  r.t_last_curr = t_last_curr_;
-  set_last(curr);
+  FrontEndResult r = FrontEndResult::from_motion(Pose::Identity());  // initialising
+  has_pair_ = has_last_;
+  if (has_last_) r = solve(last_, curr.sharp, curr.flat, q_last_curr_, t_last_curr_);
+  else r.q_last_curr = q_last_curr_, r.t_last_curr = t_last_curr_;
+  std::swap(before_last_, last_);
+  last_.build(curr);
+  sharp_ = curr.sharp;
+  flat_ = curr.flat;
+  has_last_ = true;
+  return r;
+}
+
+FrontEndResult LaserOdometry::refit_near(const Pose& T_last_curr) {
+  if (!has_pair_) return FrontEnd::refit_near(T_last_curr);
+  Eigen::Quaterniond q(T_last_curr.rotation());
+  Eigen::Vector3d t = T_last_curr.translation();
+  FrontEndResult r = solve(before_last_, sharp_, flat_, q, t);
+  q_last_curr_ = q.normalized(), t_last_curr_ = t;  // the next step starts from the latest answer
   return r;
 }
 

@@ -30,24 +30,37 @@ class LaserOdometry : public FrontEnd {
  public:
   explicit LaserOdometry(const LaserOdometryConfig& cfg) : cfg_(cfg) {}
   std::string name() const override { return "loam"; }
-  // A-LOAM starts from its own previous frame-to-frame estimate, not from the refined motion: the prior is
-  // not used.
-  FrontEndResult estimate(const Scan& scan, const MotionPrior& prior) override;
-  void match(const Scan& scan) override;  // the whole step (it needs no prior)
+  // A-LOAM starts from its own previous frame-to-frame estimate, not from the refined motion.
+  FrontEndResult estimate(const Scan& scan) override;
+  void match(const Scan& scan) override;  // the whole step
   // The same on the features alone (the registration benchmark, the StickyPillars fallback).
   FrontEndResult estimate(const Features& curr);
-  void reset() override { has_last_ = has_matched_ = false; }
+  // The last pair's step again, from T_last_curr (the gate's prediction) instead of the previous estimate;
+  // the next step starts from its result. Refused when there was no pair.
+  FrontEndResult refit_near(const Pose& T_last_curr) override;
+  void reset() override { has_last_ = has_pair_ = has_matched_ = false; }
 
  private:
-  int add_edges(const PointCloud& sharp, PoseProblem& problem) const;
-  int add_planes(const PointCloud& flat, PoseProblem& problem) const;
-  void set_last(const Features& curr);
+  // A scan as the next one's reference: its less-sharp and less-flat clouds, their trees for the first
+  // correspondence point and their rings for the second and third.
+  struct Reference {
+    PointCloud corners, surfs;
+    KdTree corner_tree, surf_tree;
+    RingIndex corner_rings, surf_rings;
+    void build(const Features& f);
+  };
+  // The association rounds of the current sharp / flat points against `ref` from (q, t), solved in place.
+  FrontEndResult solve(const Reference& ref, const PointCloud& sharp, const PointCloud& flat,
+                       Eigen::Quaterniond& q, Eigen::Vector3d& t) const;
+  int add_edges(const Reference& ref, const PointCloud& sharp, const Eigen::Quaterniond& q, const Eigen::Vector3d& t,
+                PoseProblem& problem) const;
+  int add_planes(const Reference& ref, const PointCloud& flat, const Eigen::Quaterniond& q, const Eigen::Vector3d& t,
+                 PoseProblem& problem) const;
 
   LaserOdometryConfig cfg_;
-  bool has_last_ = false;
-  PointCloud corner_last_, surf_last_;  // the last scan's less-sharp and less-flat clouds
-  KdTree corner_tree_, surf_tree_;     // the first correspondence point
-  RingIndex corner_rings_, surf_rings_;  // the second and third, ring by ring
+  bool has_last_ = false, has_pair_ = false;
+  Reference last_, before_last_;  // the last scan, and the one before it (the last pair's reference, for refits)
+  PointCloud sharp_, flat_;        // the last scan's sharp and flat points (the last pair's, for refits)
   // The estimate, kept between frames: each frame starts from the previous relative motion.
   Eigen::Quaterniond q_last_curr_ = Eigen::Quaterniond::Identity();
   Eigen::Vector3d t_last_curr_ = Eigen::Vector3d::Zero();

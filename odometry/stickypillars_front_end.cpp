@@ -41,52 +41,28 @@ void StickyPillarsFrontEnd::match(const Scan& scan) {
   has_matched_ = true;
 }
 
-FrontEndResult StickyPillarsFrontEnd::fall_back(const FrontEndResult& predicted, const std::string& why) const {
-  FrontEndResult r = loam_ ? loam_result_ : predicted;
-  r.status = FrontEndStatus::tracked;
-  r.fallback = true;
-  r.fallback_reason = why;
+FrontEndResult StickyPillarsFrontEnd::estimate(const Scan& scan) {
+  if (!has_matched_) match(scan);
+  has_matched_ = false;
+  // The first scan, or the first after a reset: nothing to match (the A-LOAM step has taken this scan as
+  // its reference).
+  if (!had_last_) return FrontEndResult{};
+  if (last_match_.ok()) return tracked(Pose(last_match_.T_a_b), last_match_.inliers);  // T_a_b: T_last_curr
+  FrontEndResult r;
+  r.status = last_match_.status == PoseStatus::ambiguous ? FrontEndStatus::ambiguous : FrontEndStatus::refused;
+  r.reason = "matcher: " + to_string(last_match_.status);
+  r.matches = int(last_match_.matches.size());
+  if (loam_) r.alternatives.push_back(loam_result_.T_last_curr());
   return r;
 }
 
-FrontEndResult StickyPillarsFrontEnd::estimate(const Scan& scan, const MotionPrior& prior) {
-  if (!has_matched_) match(scan);
-  has_matched_ = false;
-  const FrontEndResult predicted = FrontEndResult::from_motion(prior.T_last_curr);  // the last refined motion
-  if (!had_last_) {
-    // The first scan, or the first after a reset: nothing to match. The prediction stands in (identity at
-    // the start), and the A-LOAM fallback has taken this scan as its reference.
-    FrontEndResult r = predicted;
-    r.status = FrontEndStatus::initialising;
-    return r;
-  }
-  if (last_match_.status == PoseStatus::ambiguous && prior.known && cfg_.ambiguity_gap_m > 0) {
-    const MatchResult near = matcher_.refine_near(before_last_, last_, predicted.T_last_curr());
-    if (near.ok() && !pose_gap(predicted.T_last_curr(), Pose(near.T_a_b))
-                          .exceeds(cfg_.ambiguity_gap_m, cfg_.ambiguity_gap_deg)) {
-      FrontEndResult r = tracked(Pose(near.T_a_b), near.inliers);
-      r.placed_by_prior = true;
-      return r;
-    }
-  }
-  if (!last_match_.ok()) {
-    FrontEndResult r = fall_back(predicted, "matcher: " + to_string(last_match_.status));
-    r.ambiguous = last_match_.status == PoseStatus::ambiguous;
-    return r;
-  }
-
-  const Pose T(last_match_.T_a_b);  // maps the current scan (B) into the last one (A): T_last_curr
-  if (prior.known) {
-    const PoseGap gap = pose_gap(predicted.T_last_curr(), T);
-    if (gap.exceeds(cfg_.max_prediction_gap_m, cfg_.max_prediction_gap_deg)) {
-      FrontEndResult r = fall_back(predicted, "matcher disagrees with the motion prediction by " +
-                                                  std::to_string(gap.metres) + " m, " + std::to_string(gap.degrees) +
-                                                  " deg");
-      r.alternatives.push_back(T);  // the map may still find the matcher right (a wrong prediction at a turn)
-      return r;
-    }
-  }
-  return tracked(T, last_match_.inliers);
+FrontEndResult StickyPillarsFrontEnd::refit_near(const Pose& T_last_curr) {
+  const MatchResult near = matcher_.refine_near(before_last_, last_, T_last_curr);
+  if (near.ok()) return tracked(Pose(near.T_a_b), near.inliers);
+  FrontEndResult r;
+  r.status = FrontEndStatus::refused;
+  r.reason = "matcher near the prediction: " + to_string(near.status);
+  return r;
 }
 
 FrontEndResult StickyPillarsFrontEnd::tracked(const Pose& T_last_curr, int inliers) const {

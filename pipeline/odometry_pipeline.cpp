@@ -1,5 +1,6 @@
 #include "pipeline/odometry_pipeline.hpp"
 
+#include <algorithm>
 #include <exception>
 #include <future>
 #include <string>
@@ -16,25 +17,41 @@ bool needs_azimuth_split(const FeatureConfig& features, const FrontEnd& front_en
 }
 
 OdometryPipeline::OdometryPipeline(const PipelineConfig& cfg, std::size_t frame_skip)
-    : OdometryPipeline(cfg, make_front_end(cfg, frame_skip)) {}
+    : OdometryPipeline(cfg, make_front_end(cfg.frontend, cfg.odometry, cfg.stickypillars), frame_skip) {}
 
-OdometryPipeline::OdometryPipeline(const PipelineConfig& cfg, FrontEndSetup setup)
+OdometryPipeline::OdometryPipeline(const PipelineConfig& cfg, std::unique_ptr<FrontEnd> front_end,
+                                   std::size_t frame_skip)
     : cfg_(cfg),
-      front_end_(std::move(setup.front_end)),
-      gating_(setup.gating),
-      mapping_(setup.mapping),
-      motion_(cfg.prior_known_after) {
+      front_end_(std::move(front_end)),
+      gate_(cfg.gate, cfg.hypotheses, frame_skip),
+      mapping_(for_step(cfg.mapping, double(std::max<std::size_t>(frame_skip, 1)))) {
+  if (!front_end_) throw Error("odometry pipeline: no front-end given");
   validate(cfg.features);
   split_rings_ = needs_azimuth_split(cfg_.features, *front_end_);
+}
+
+void RunTally::add(const FrameResult& r) {
+  ++frames;
+  warnings += std::size_t(r.warnings);
+  fallbacks += r.fallback ? 1 : 0;
+  ambiguous_placed += r.placed_by_prior ? 1 : 0;
+  geometry_degenerate += r.degenerate_directions > 0 ? 1 : 0;
+  poor_fits += r.poor_fit ? 1 : 0;
+  second_guesses += r.second_guess_tried ? 1 : 0;
+  second_guesses_kept += r.second_guess_tried && r.second_guess_kept && !r.rescued ? 1 : 0;
+  widened += r.widened ? 1 : 0;
+  rescued += r.rescued ? 1 : 0;
+  ++decisions[to_string(r.gate.decision)];
+  if (r.mapped) ++kept[r.gate.kept];
 }
 
 OdometryPipeline::~OdometryPipeline() = default;
 
 void OdometryPipeline::keep_map(double leaf) { kept_map_.emplace(leaf); }
 
-void OdometryPipeline::warn(const std::string& message) {
-  ++warnings_;
-  log_warn("frame " + std::to_string(frames_) + ": " + message);
+void OdometryPipeline::warn(FrameResult& r, const std::string& message) {
+  ++r.warnings;
+  log_warn("frame " + std::to_string(tally_.frames) + ": " + message);
 }
 
 OdometryPipeline::ScanId OdometryPipeline::ScanId::of(const PointCloud& cloud) {
@@ -91,48 +108,96 @@ OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud) {
   return w;
 }
 
+OdometryPipeline::ScanWork OdometryPipeline::take_work(const PointCloud& cloud) {
+  if (!ahead_) return work_on(cloud);
+  ScanWork work = std::move(*ahead_);
+  ahead_.reset();
+  if (work.failure) std::rethrow_exception(work.failure);
+  if (!(work.id == ScanId::of(cloud)))
+    throw Error("odometry pipeline: scan " + std::to_string(tally_.frames) + " is not the `next` scan given with scan " +
+                std::to_string(tally_.frames - 1) + " (" + std::to_string(cloud.size()) + " points, expected " +
+                std::to_string(work.id.size) + ")");
+  return work;
+}
+
+MotionGate::Decision OdometryPipeline::decide(const ScanWork& work, FrameResult& r) {
+  Stopwatch stage;
+  // Matched already (frame pipelining): the front-end only reports, and the gate decides.
+  const FrontEndResult measured =
+      front_end_->estimate(Scan{work.points, work.features, split_rings_ ? &work.rings : nullptr});
+  MotionGate::Decision d = gate_.decide(*front_end_, measured);
+  r.front_end = measured.status == FrontEndStatus::initialising || measured.status == FrontEndStatus::few_correspondences
+                    ? measured.status
+                    : FrontEndStatus::tracked;
+  r.fallback = d.record.fallback();
+  r.placed_by_prior = d.record.decision == GateDecision::placed_by_prior;
+  if (r.fallback)
+    log_warn("frame " + std::to_string(tally_.frames) + ": " + front_end_->name() + " fell back (" + d.record.why + ")");
+  if (measured.status == FrontEndStatus::few_correspondences) warn(r, "front-end found few correspondences");
+  r.ms_front_end = work.ms_match + stage.elapsed_ms();
+  return d;
+}
+
+void OdometryPipeline::predict_degenerate(const PointCloud& cloud, FrameResult& r) {
+  // Degenerate scan (empty, tiny, or blinded): the constant-velocity prediction from the refined motion;
+  // the front-end restarts its reference on the next good scan.
+  r.degenerate = true;
+  warn(r, "degenerate scan (" + std::to_string(cloud.size()) + " points, " +
+              std::to_string(r.less_sharp + r.less_flat) + " feature points): pose predicted");
+  r.T_w_curr = gate_.predict(T_w_last_);
+  r.T_wodom_curr = mapping_.T_wmap_wodom().inverse() * r.T_w_curr;
+  gate_.observe_unmapped(T_w_last_, r.T_w_curr);
+}
+
+void OdometryPipeline::map_scan(const ScanWork& work, MotionGate::Decision& d, FrameResult& r) {
+  Stopwatch stage;
+  r.T_wodom_curr = T_wodom_last_ * d.T_last_curr;  // the first result is the identity
+  const MappingGuesses guesses = gate_.guesses(d, mapping_.guess(r.T_wodom_curr), T_w_last_, mapped_frames_);
+  const MappingResult m = mapping_.process(work.features, r.T_wodom_curr, guesses);
+  gate_.observe(d, T_w_last_, m);
+  r.gate = d.record;
+  r.second_guess_tried = d.record.decision == GateDecision::second_guess && !guesses.wide;
+  r.second_guess_kept = m.second_guess_kept;
+  r.widened = guesses.wide && m.matched;
+  r.rescued = m.rescued;
+  r.ms_mapping = stage.elapsed_ms();
+  timings_.map_gather.add(m.ms_gather);
+  timings_.map_refine.add(m.ms_refine);
+  timings_.map_insert.add(m.ms_insert);
+  r.T_w_curr = m.T_w_curr;
+  r.mapped = m.matched;
+  if (!m.matched && mapped_frames_ > 0)
+    warn(r, "map too small to match (" + std::to_string(m.map_edges) + " edge, " + std::to_string(m.map_planes) +
+                " plane points)");
+  r.degenerate_directions = m.degenerate_directions;
+  r.observability = m.observability;
+  r.fit_fraction = m.fit_fraction;
+  r.poor_fit = m.poor_fit;
+  if (m.degenerate_directions > 0)
+    warn(r, "geometry degenerate: " + std::to_string(m.degenerate_directions) +
+                " unobserved direction(s) in the scan-to-map fit");
+  if (m.poor_fit)
+    warn(r, "poor fit to the map: " + std::to_string(int(100 * m.fit_fraction)) + " % of the feature points matched");
+  ++mapped_frames_;
+  if (kept_map_) {
+    kept_map_->insert(work.features.less_sharp, r.T_w_curr);
+    kept_map_->insert(work.features.less_flat, r.T_w_curr);
+  }
+}
+
 FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud* next) {
   FrameResult r;
-  Stopwatch total, stage;
-  ScanWork work;
-  if (ahead_) {
-    work = std::move(*ahead_);
-    ahead_.reset();
-    if (work.failure) std::rethrow_exception(work.failure);
-    if (!(work.id == ScanId::of(cloud)))
-      throw Error("odometry pipeline: scan " + std::to_string(frames_) + " is not the `next` scan given with scan " +
-                  std::to_string(frames_ - 1) + " (" + std::to_string(cloud.size()) + " points, expected " +
-                  std::to_string(work.id.size) + ")");
-  } else {
-    work = work_on(cloud);
-  }
-  const Features& features = work.features;
+  Stopwatch total;
+  ScanWork work = take_work(cloud);
   r.ms_features = work.ms_features;
-  r.sharp = features.sharp.size();
-  r.flat = features.flat.size();
-  r.less_sharp = features.less_sharp.size();
-  r.less_flat = features.less_flat.size();
-
-  FrontEndResult fe;
-  // A trusted prediction stood in for a front-end pose that disagreed with it, or for one the front-end
-  // refused as ambiguous: the prediction stays trusted.
-  bool held_to_prediction = false;
-  if (!work.degenerate) {
-    stage.reset();
-    const MotionPrior prior = motion_.prior();
-    // Matched already (frame pipelining): the front-end only decides with the prior.
-    fe = front_end_->estimate(Scan{work.points, features, split_rings_ ? &work.rings : nullptr}, prior);
-    if (prior.known && motion_trusted_) {
-      const bool refused = fe.fallback;
-      // Refused for disagreeing with the prediction: the front-end's own gate offers its motion as an alternative.
-      const bool disagreed = refused && !fe.alternatives.empty();
-      fe = gate_kinematics(gating_, fe, prior.T_last_curr, last_poor_fit_);
-      held_to_prediction = disagreed || fe.ambiguous || (fe.fallback && !refused);
-    }
-    r.ms_front_end = work.ms_match + stage.elapsed_ms();
-  }
-  // The next scan's own work beside this one's mapping; the front-end has decided on this scan, so the next
-  // one's match may replace its state. Should the mapping throw, the guard waits for the work before
+  r.sharp = work.features.sharp.size();
+  r.flat = work.features.flat.size();
+  r.less_sharp = work.features.less_sharp.size();
+  r.less_flat = work.features.less_flat.size();
+  MotionGate::Decision decision;
+  if (!work.degenerate) decision = decide(work, r);
+  // The next scan's own work beside this one's mapping; the front-end has been read for this scan, so the
+  // next one's match may replace its state. Should the mapping throw, the guard waits for the work before
   // `next_work` goes out of scope.
   std::optional<ScanWork> next_work;
   std::future<void> next_done;
@@ -154,78 +219,12 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
       }
     });
   }
-
-  if (work.degenerate) {
-    // Degenerate scan (empty, tiny, or blinded): keep the constant-velocity prediction from the refined
-    // motion, and restart the front-end's reference on the next good scan.
-    r.degenerate = true;
-    motion_trusted_ = false;
-    warn("degenerate scan (" + std::to_string(cloud.size()) + " points, " +
-         std::to_string(r.less_sharp + r.less_flat) + " feature points): pose predicted");
-    r.T_w_curr = motion_.predict(T_w_last_);
-    r.T_wodom_curr = mapping_.T_wmap_wodom().inverse() * r.T_w_curr;
-  } else {
-    r.front_end = fe.status;
-    r.fallback = fe.fallback;
-    r.placed_by_prior = fe.placed_by_prior;
-    ambiguous_placed_ += fe.placed_by_prior ? 1 : 0;
-    if (fe.fallback) {
-      ++fallbacks_;
-      log_warn("frame " + std::to_string(frames_) + ": " + front_end_->name() + " fell back (" + fe.fallback_reason + ")");
-    }
-    if (fe.status == FrontEndStatus::few_correspondences) warn("front-end found few correspondences");
-    r.T_wodom_curr = T_wodom_last_ * fe.T_last_curr();  // the first result is the identity
-
-    stage.reset();
-    // The map decides among the gating policy's guesses (pipeline/gating.hpp).
-    const MappingGuesses guesses = choose_guesses(
-        gating_, {mapping_.guess(r.T_wodom_curr), T_w_last_, motion_.T_last_curr(), &fe, last_poor_fit_, mapped_frames_});
-    const MappingResult m = mapping_.process(features, r.T_wodom_curr, guesses);
-    // The second guess proper: the prediction beside an unwidened front-end pose (a widened frame's other
-    // guesses, and a rescue's, are counted as widened and rescued).
-    r.second_guess_tried = !guesses.wide && !guesses.others.empty();
-    r.second_guess_kept = m.second_guess_kept;
-    r.widened = guesses.wide && m.matched;
-    r.rescued = m.rescued;
-    second_guesses_ += r.second_guess_tried ? 1 : 0;
-    second_guesses_kept_ += r.second_guess_tried && m.second_guess_kept && !m.rescued ? 1 : 0;
-    widened_ += r.widened ? 1 : 0;
-    rescued_ += r.rescued ? 1 : 0;
-    last_poor_fit_ = m.poor_fit;
-    motion_trusted_ = (!fe.fallback || held_to_prediction) && !m.poor_fit;
-    r.ms_mapping = stage.elapsed_ms();
-    timings_.map_gather.add(m.ms_gather);
-    timings_.map_refine.add(m.ms_refine);
-    timings_.map_insert.add(m.ms_insert);
-    r.T_w_curr = m.T_w_curr;
-    r.mapped = m.matched;
-    if (!m.matched && mapped_frames_ > 0) warn("map too small to match (" + std::to_string(m.map_edges) + " edge, " +
-                                        std::to_string(m.map_planes) + " plane points)");
-    r.degenerate_directions = m.degenerate_directions;
-    r.observability = m.observability;
-    r.fit_fraction = m.fit_fraction;
-    r.poor_fit = m.poor_fit;
-    if (m.degenerate_directions > 0) {
-      ++geometry_degenerate_;
-      warn("geometry degenerate: " + std::to_string(m.degenerate_directions) +
-           " unobserved direction(s) in the scan-to-map fit");
-    }
-    if (m.poor_fit) {
-      ++poor_fits_;
-      warn("poor fit to the map: " + std::to_string(int(100 * m.fit_fraction)) + " % of the feature points matched");
-    }
-    ++mapped_frames_;
-    if (kept_map_) {
-      kept_map_->insert(features.less_sharp, r.T_w_curr);
-      kept_map_->insert(features.less_flat, r.T_w_curr);
-    }
-  }
-  if (frames_ > 0) motion_.observe(T_w_last_, r.T_w_curr);
+  if (work.degenerate) predict_degenerate(cloud, r);
+  else map_scan(work, decision, r);
   r.map_points = mapping_.map().points();
   T_wodom_last_ = r.T_wodom_curr;
   T_w_last_ = r.T_w_curr;
-  ++frames_;
-
+  tally_.add(r);
   timings_.features.add(r.ms_features);
   timings_.front_end.add(r.ms_front_end);
   timings_.mapping.add(r.ms_mapping);

@@ -1,10 +1,12 @@
 #pragma once
 // The whole LiDAR odometry, one scan at a time: feature extraction, a front-end (A-LOAM frame-to-frame,
-// constant velocity, StickyPillars) for the odometry pose from the motion model's prior, the gating policy's
-// guesses, and A-LOAM scan-to-map mapping for the refined pose T_w_curr (../shared/reference/aloam.md).
+// constant velocity, StickyPillars) that measures the motion, the motion gate that decides on it against
+// the prediction and picks the map's guesses, and A-LOAM scan-to-map mapping for the refined pose T_w_curr
+// (../shared/reference/aloam.md). Every front-end gets the same gate and the same map.
 #include <cstddef>
 #include <exception>
 #include <memory>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -14,8 +16,7 @@
 #include "mapping/point_map.hpp"
 #include "odometry/front_end.hpp"
 #include "pipeline/front_end_factory.hpp"
-#include "pipeline/gating.hpp"
-#include "pipeline/motion_model.hpp"
+#include "pipeline/motion_gate.hpp"
 #include "pipeline/pipeline_config.hpp"
 
 namespace sp {
@@ -31,21 +32,33 @@ struct FrameResult {
   Pose T_wodom_curr = Pose::Identity(); // front-end (odometry) pose
   bool degenerate = false;
   bool mapped = false;                  // matched against the map
+  // The front-end's status as the odometry took it: tracked (also when the gate's prediction stood in),
+  // few_correspondences or initialising; what it measured itself is gate.measured.
   FrontEndStatus front_end = FrontEndStatus::initialising;
-  bool fallback = false;                // the front-end used its fallback (counted in fallbacks())
-  bool placed_by_prior = false;         // an ambiguous pair placed from the prediction (ambiguous_placed())
+  bool fallback = false;                // the gate's prediction stood in (held or refused)
+  bool placed_by_prior = false;         // an ambiguous pair placed from the prediction
+  GateRecord gate;                      // the motion gate's record of this frame
   // Scan-to-map quality (MappingResult): unobserved directions, matched fraction of the feature points.
   int degenerate_directions = 0;
   double observability = 0, fit_fraction = 0;
   bool poor_fit = false;
-  // StickyPillars' second guess (StickyPillarsFrontEndConfig::second_guess): tried, and kept by the map.
+  // The gate's second guess (the prediction beside the front-end's motion): tried, and kept by the map.
   bool second_guess_tried = false, second_guess_kept = false;
   // The map decided among several guesses with the wider basin (uncertain), or after a poor fit (rescued).
   bool widened = false, rescued = false;
   std::size_t map_points = 0;           // held by the map after this scan
+  int warnings = 0;                     // warnings logged for this frame
   std::size_t sharp = 0, flat = 0, less_sharp = 0, less_flat = 0;
   // ms_features: A-LOAM's features, and beside them (PipelineConfig::threads) the front-end's preparation.
   double ms_features = 0, ms_front_end = 0, ms_mapping = 0;
+};
+
+// The frames' records summed (NN_summary.json): every count of the run comes from here.
+struct RunTally {
+  std::size_t frames = 0, warnings = 0, fallbacks = 0, ambiguous_placed = 0, geometry_degenerate = 0, poor_fits = 0;
+  std::size_t second_guesses = 0, second_guesses_kept = 0, widened = 0, rescued = 0;
+  std::map<std::string, std::size_t> decisions, kept;  // GateDecision names; the map's kept guesses by name
+  void add(const FrameResult& r);
 };
 
 struct PipelineTimings {
@@ -56,11 +69,10 @@ struct PipelineTimings {
 class OdometryPipeline {
  public:
   // Throws sp::Error for an unknown or unavailable front-end or an unusable feature config. frame_skip: the
-  // frame delta between processed scans (sp_odom --skip; StickyPillars maps with more rounds when > 1).
+  // frame delta between processed scans (sp_odom --skip): the gate's and the map's step time.
   explicit OdometryPipeline(const PipelineConfig& cfg, std::size_t frame_skip = 1);
-  // With a front-end of the caller's own (setup from make_front_end, its front_end replaced), for pipelines
-  // that embed another registration.
-  OdometryPipeline(const PipelineConfig& cfg, FrontEndSetup setup);
+  // With a front-end of the caller's own (another registration), under the same gate and map.
+  OdometryPipeline(const PipelineConfig& cfg, std::unique_ptr<FrontEnd> front_end, std::size_t frame_skip = 1);
   ~OdometryPipeline();
 
   // The pose of `cloud`, the scan after the last one processed. With `next` (the scan the following call will
@@ -69,20 +81,22 @@ class OdometryPipeline {
   // nodes overlap): the same poses, in less time. Throws sp::Error when the following call gets another scan.
   FrameResult process(const PointCloud& cloud, const PointCloud* next = nullptr);
 
-  std::size_t frames() const { return frames_; }
+  std::size_t frames() const { return tally_.frames; }
   // Degenerate scans, front-end frames with few correspondences, and scans (after the first mapped one)
   // whose map neighbourhood was too small to match.
-  std::size_t warnings() const { return warnings_; }
-  // Frames where the front-end's own estimate was refused and its fallback's used (StickyPillars).
-  std::size_t fallbacks() const { return fallbacks_; }
-  std::size_t ambiguous_placed() const { return ambiguous_placed_; }  // FrontEndResult::placed_by_prior
+  std::size_t warnings() const { return tally_.warnings; }
+  // Frames where the gate's prediction stood in for the front-end's motion (held or refused).
+  std::size_t fallbacks() const { return tally_.fallbacks; }
+  std::size_t ambiguous_placed() const { return tally_.ambiguous_placed; }  // GateDecision::placed_by_prior
   // Mapped scans with an unobserved direction (a tunnel), and scans that fit the map poorly (a sudden yaw).
-  std::size_t geometry_degenerate() const { return geometry_degenerate_; }
-  std::size_t poor_fits() const { return poor_fits_; }
-  std::size_t second_guesses() const { return second_guesses_; }
-  std::size_t second_guesses_kept() const { return second_guesses_kept_; }
-  std::size_t widened() const { return widened_; }  // frames refined with the wider basin (uncertain guess)
-  std::size_t rescued() const { return rescued_; }  // frames refined again after a poor fit
+  std::size_t geometry_degenerate() const { return tally_.geometry_degenerate; }
+  std::size_t poor_fits() const { return tally_.poor_fits; }
+  std::size_t second_guesses() const { return tally_.second_guesses; }
+  std::size_t second_guesses_kept() const { return tally_.second_guesses_kept; }
+  std::size_t widened() const { return tally_.widened; }  // frames refined with the wider basin (uncertain guess)
+  std::size_t rescued() const { return tally_.rescued; }  // frames refined again after a poor fit
+  const RunTally& tally() const { return tally_; }
+  const MotionGate& gate() const { return gate_; }
   const PipelineTimings& timings() const { return timings_; }
   const FrontEnd& front_end() const { return *front_end_; }
   const LaserMapping& mapping() const { return mapping_; }
@@ -113,24 +127,20 @@ class OdometryPipeline {
     std::exception_ptr failure;  // thrown by the work ahead; rethrown where the scan is processed
   };
   ScanWork work_on(const PointCloud& cloud);
-  void warn(const std::string& message);
+  ScanWork take_work(const PointCloud& cloud);  // worked ahead (checked to be this scan) or now
+  // The front-end's measurement of a good scan and the gate's decision on it.
+  MotionGate::Decision decide(const ScanWork& work, FrameResult& r);
+  void map_scan(const ScanWork& work, MotionGate::Decision& decision, FrameResult& r);
+  void predict_degenerate(const PointCloud& cloud, FrameResult& r);
+  void warn(FrameResult& r, const std::string& message);
 
   PipelineConfig cfg_;
   std::unique_ptr<FrontEnd> front_end_;
   bool split_rings_ = true;  // needs_azimuth_split: fixed by the config and the front-end
-  GatingPolicy gating_;
+  MotionGate gate_;
   LaserMapping mapping_;
-  MotionModel motion_;
   Pose T_wodom_last_ = Pose::Identity(), T_w_last_ = Pose::Identity();
-  std::size_t frames_ = 0, warnings_ = 0, fallbacks_ = 0, geometry_degenerate_ = 0, poor_fits_ = 0;
-  std::size_t second_guesses_ = 0, second_guesses_kept_ = 0, widened_ = 0, rescued_ = 0, ambiguous_placed_ = 0;
-  bool last_poor_fit_ = false;  // the last mapped scan fit poorly: the next guess is uncertain
-  // The last refined motion is one the kinematic gate may hold the front-end to: that scan was tracked by
-  // the front-end, or its pose disagreed with a trusted prediction that stood in (or it found the scans
-  // ambiguous along the road), and it fit the map. After the front-end found no pose for another reason
-  // (the matcher refused), a degenerate scan or a poor fit the motion may be wrong (a scan after a
-  // featureless one), and the gate waits for the front-end's next accepted pose.
-  bool motion_trusted_ = false;
+  RunTally tally_;
   std::size_t mapped_frames_ = 0;  // scans added to the map
   std::optional<PointMap> kept_map_;  // keep_map()
   std::optional<ScanWork> ahead_;  // the next scan's work, done beside this one's mapping

@@ -7,7 +7,7 @@
 #include "odometry/feature_extraction.hpp"
 #include "odometry/laser_odometry.hpp"
 #include "odometry/stickypillars_front_end.hpp"
-#include "pipeline/gating.hpp"
+#include "pipeline/motion_gate.hpp"
 
 namespace sp {
 
@@ -23,20 +23,12 @@ struct PipelineConfig {
   // 2: the front-end's preparation (StickyPillars: key-points and pillars) runs beside feature extraction, on
   // a second core; 1: one after the other (the same poses).
   int threads = 2;
-  // The constant-velocity prior gates the front-end (its prediction gap, the kinematic gate) once this many
-  // motions were refined: the first motion is the front-end's alone, with nothing to check it against, and
-  // a wrong one would otherwise hold every later, right motion off as disagreeing with it. 1: the prior
-  // gates from the first motion on. Evidence: docs/frontend_settings.md#prior_known_after.
-  int prior_known_after = 2;
   FeatureConfig features;
   LaserOdometryConfig odometry;
   MappingConfig mapping;
-  HypothesisConfig hypotheses;  // which guesses the map decides among (pipeline/gating.hpp)
-  // With frontend stickypillars; its mapping_plane_leaf (delta 1), mapping_plane_leaf_skipping (deltas 2 to
-  // mapping_far_skip - 1) or mapping_plane_leaf_far_skipping (from mapping_far_skip on) replaces
-  // mapping.plane_leaf (the paper's setting), its mapping_rounds_per_skip adds rounds at frame deltas > 1
-  // and its second_guess* set the gating's second guess (pipeline/front_end_factory.hpp).
-  StickyPillarsFrontEndConfig stickypillars;
+  MotionGateConfig gate;        // every decision against the prediction (pipeline/motion_gate.hpp)
+  HypothesisConfig hypotheses;  // which guesses the map decides among when the gate widens a frame
+  StickyPillarsFrontEndConfig stickypillars;  // with frontend stickypillars: its weights and matcher
 
   template <class V>
   void visit(V& v) {
@@ -44,10 +36,11 @@ struct PipelineConfig {
     v("min_feature_points", min_feature_points, {0, 10000000});
     v("elevation_correction_deg", elevation_correction_deg, {-2, 2});
     v("threads", threads, {1, 2});
-    v("prior_known_after", prior_known_after, {1, 1000});
+    v.moved("prior_known_after", "the motion gate trusts a motion once it was checked against a refined one");
     v.section("features", features);
     v.section("odometry", odometry);
     v.section("mapping", mapping);
+    v.section("gate", gate);
     v.section("hypotheses", hypotheses);
     v.section("stickypillars", stickypillars);
   }

@@ -55,7 +55,9 @@ RunWriter::RunWriter(const std::string& dir, const RunInfo& info, const std::str
   open_or_throw(frames_, frames_path_);
   open_or_throw(diagnostics_, diagnostics_path_);
   diagnostics_ << "frame\tdegenerate_scan\tfront_end\tfallback\tmapped\tdegenerate_directions\tobservability"
-                  "\tfit_fraction\tsecond_guess\tmap_points\tms_features\tms_front_end\tms_mapping\n";
+                  "\tfit_fraction\tsecond_guess\tmap_points\tms_features\tms_front_end\tms_mapping"
+                  "\tgate\tmeasured\tdeviation_m\tdeviation_deg\tbound_m\tbound_deg\tkinematic_bound_m\ttrusted"
+                  "\tguesses\tkept\twhy\n";
 }
 
 void RunWriter::write_frame(std::size_t frame, double time, const Pose& T_out, const FrameResult& r,
@@ -66,12 +68,17 @@ void RunWriter::write_frame(std::size_t frame, double time, const Pose& T_out, c
   map_points_max_ = std::max(map_points_max_, r.map_points);
   poses_.write(T_out, time);
   frames_ << frame << '\n' << std::flush;
-  char line[256];
-  std::snprintf(line, sizeof line, "%zu\t%d\t%s\t%d\t%d\t%d\t%.4f\t%.3f\t%s\t%zu\t%.2f\t%.2f\t%.2f\n", frame,
+  char line[512];
+  const GateRecord& g = r.gate;
+  std::snprintf(line, sizeof line,
+                "%zu\t%d\t%s\t%d\t%d\t%d\t%.4f\t%.3f\t%s\t%zu\t%.2f\t%.2f\t%.2f\t%s\t%s\t%.4f\t%.3f\t%.4f\t%.3f\t%.4f\t%d"
+                "\t%d\t%s\t",
+                frame,
                 int(r.degenerate), to_string(r.front_end), int(r.fallback), int(r.mapped), r.degenerate_directions,
                 r.observability, r.fit_fraction, guess_label(r), r.map_points, r.ms_features, r.ms_front_end,
-                r.ms_mapping);
-  diagnostics_ << line << std::flush;
+                r.ms_mapping, to_string(g.decision), to_string(g.measured), g.deviation.metres, g.deviation.degrees,
+                g.bound.metres, g.bound.degrees, g.kinematic_bound_m, int(g.trusted), g.guesses, g.kept.c_str());
+  diagnostics_ << line << (g.why.empty() ? "-" : g.why) << '\n' << std::flush;
 }
 
 void RunWriter::write_summary(const OdometryPipeline& pipeline, double wall_s) {
@@ -87,6 +94,11 @@ void RunWriter::write_summary(const OdometryPipeline& pipeline, double wall_s) {
       {"map_evicted_cubes", pipeline.mapping().map().evicted_cubes()},
       {"second_guesses", pipeline.second_guesses()}, {"second_guesses_kept", pipeline.second_guesses_kept()},
       {"widened_frames", pipeline.widened()}, {"rescued_frames", pipeline.rescued()},
+      {"gate_decisions", pipeline.tally().decisions}, {"kept_guesses", pipeline.tally().kept},
+      {"gate", {{"step_time_s", pipeline.gate().step_time_s()},
+                {"deviation_bound_m", pipeline.gate().deviation_bound().metres},
+                {"deviation_bound_deg", pipeline.gate().deviation_bound().degrees},
+                {"kinematic_bound_m", pipeline.gate().kinematic_bound_m()}}},
       {"stages", {{"features", stage_json(t.features)}, {"front_end", stage_json(t.front_end)},
                   {"mapping", stage_json(t.mapping)}, {"total", stage_json(t.total)},
                   {"map_gather", stage_json(t.map_gather)},

@@ -17,7 +17,7 @@
 #include "odometry/ring_index.hpp"
 #include "odometry/stickypillars_front_end.hpp"
 #include "pipeline/front_end_factory.hpp"
-#include "pipeline/motion_model.hpp"
+#include "pipeline/motion_gate.hpp"
 #include "simulator/simulator.hpp"
 
 namespace {
@@ -37,7 +37,7 @@ std::vector<sp::Pose> estimate_motions(sp::FrontEnd& fe, const std::vector<sp::P
   std::vector<sp::Pose> motions;
   for (std::size_t i = 0; i < scans.size(); ++i) {
     const sp::Features f = sp::extract_features(scans[i], features);
-    const sp::FrontEndResult r = fe.estimate(sp::Scan{scans[i], f}, sp::MotionPrior{});
+    const sp::FrontEndResult r = fe.estimate(sp::Scan{scans[i], f});
     EXPECT_EQ(r.status, i == 0 ? sp::FrontEndStatus::initialising : sp::FrontEndStatus::tracked);
     if (i == 0) continue;
     EXPECT_GT(r.edge_correspondences, 50);
@@ -107,25 +107,34 @@ TEST(LoamOdometry, RecoversRealKittiMotion) {
   EXPECT_LT(r12, 0.1);
 }
 
-TEST(LoamOdometry, ConstantVelocityPredictsTheRefinedMotion) {
+// Constant velocity measures nothing: the gate takes its prediction, the last refined motion.
+TEST(LoamOdometry, ConstantVelocityTakesThePredictionOfTheRefinedMotion) {
   sp::ConstantVelocityFrontEnd cv;
-  sp::MotionModel model;
+  sp::MotionGate gate({}, {}, 1);
   const sp::PointCloud no_points;
   const sp::Features none;
-  EXPECT_FALSE(model.prior().known);
-  EXPECT_EQ(cv.estimate(sp::Scan{no_points, none}, model.prior()).status, sp::FrontEndStatus::initialising);
+  const sp::FrontEndResult first = cv.estimate(sp::Scan{no_points, none});
+  EXPECT_EQ(first.status, sp::FrontEndStatus::initialising);
+  sp::MotionGate::Decision d = gate.decide(cv, first);
+  EXPECT_EQ(d.record.decision, sp::GateDecision::initialising);
+  sp::MappingResult mapped;
+  gate.observe(d, sp::Pose::Identity(), mapped);
   sp::Pose motion = sp::Pose::Identity();
   motion.translation() = Eigen::Vector3d(1.0, 0.1, 0);
   motion.linear() = Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   sp::Pose T_w_last = sp::Pose::Identity();
   T_w_last.translation() = Eigen::Vector3d(5, -2, 0.5);
   T_w_last.linear() = Eigen::AngleAxisd(1.1, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  model.observe(T_w_last, T_w_last * motion);  // the motion model holds the refined motion
-  EXPECT_TRUE(model.prior().known);
-  const sp::FrontEndResult r = cv.estimate(sp::Scan{no_points, none}, model.prior());
-  EXPECT_EQ(r.status, sp::FrontEndStatus::tracked);
-  EXPECT_LT(pose_error(r.T_last_curr(), motion).first, 1e-12);
-  EXPECT_LT(pose_error(r.T_last_curr(), motion).second, 1e-6);
+  mapped.T_w_curr = T_w_last * motion;  // the map refined this motion
+  d = gate.decide(cv, cv.estimate(sp::Scan{no_points, none}));
+  gate.observe(d, T_w_last, mapped);
+  const sp::FrontEndResult r = cv.estimate(sp::Scan{no_points, none});
+  EXPECT_EQ(r.status, sp::FrontEndStatus::predicted);
+  d = gate.decide(cv, r);
+  EXPECT_EQ(d.record.decision, sp::GateDecision::predicted);
+  EXPECT_FALSE(d.record.fallback());
+  EXPECT_LT(pose_error(d.T_last_curr, motion).first, 1e-12);
+  EXPECT_LT(pose_error(d.T_last_curr, motion).second, 1e-6);
 }
 
 TEST(LoamOdometry, FrontEndFactory) {

@@ -146,11 +146,11 @@ TEST(StickyPillarsPipeline, FallbackOnAFeaturelessScan) {
 }
 
 // A simulated highway (guard rails with a post every 2 m, vehicles alongside) driven along the real KITTI 01
-// (../shared; the held-out world 24 of docs/pipeline_robustness.md, frames 130-160, where the matcher refuses
-// most pairs as ambiguous along the road): such a pair is refitted from the prediction (the true motion
-// 0.25 m and 0.5 deg off, a constant-velocity error) and tracked within centimetres of the truth; with
-// ambiguity_gap_m 0 the same pairs fall back. A prediction a post period off (2 m) is not pulled onto the
-// truth.
+// (../shared; the development world 24 of docs/pipeline_robustness.md, frames 130-160, where the matcher
+// refuses most pairs as ambiguous along the road): such a pair, refitted from the prediction (the true motion
+// 0.25 m and 0.5 deg off, a constant-velocity error), lands within centimetres of the truth and within the
+// gate's delta-1 bound of the prediction, so the gate places it. A prediction a post period off (2 m) is not
+// pulled onto the truth.
 TEST(StickyPillarsPipeline, AnAmbiguousHighwayPairIsPlacedFromThePrediction) {
   const std::string kitti = sp::test::shared_kitti_root();
   if (kitti.empty()) GTEST_SKIP() << "../shared/kitti absent";
@@ -161,10 +161,8 @@ TEST(StickyPillarsPipeline, AnAmbiguousHighwayPairIsPlacedFromThePrediction) {
   cam.resize(400);
   auto sim = sp::ScanSimulator::along(sim_cfg, sp::route_along_camera_poses(cam, sp::simulator_calibration().Tr, sim_cfg));
   const auto& T = sim->route().T_w_lidar;
-  sp::StickyPillarsFrontEndConfig on, off;
-  off.ambiguity_gap_m = 0;
-  sp::StickyPillarsFrontEnd with(on, sp::LaserOdometryConfig{}), without(off, sp::LaserOdometryConfig{}),
-      period_off(on, sp::LaserOdometryConfig{});
+  sp::StickyPillarsFrontEnd front_end(sp::StickyPillarsFrontEndConfig{}, sp::LaserOdometryConfig{});
+  const sp::PoseGap bound = sp::MotionGate({}, {}, 1).deviation_bound();
   const sp::Features none;
   int ambiguous = 0, placed = 0, placed_from_far = 0;
   double worst = 0, sum = 0;
@@ -175,22 +173,22 @@ TEST(StickyPillarsPipeline, AnAmbiguousHighwayPairIsPlacedFromThePrediction) {
     rough.translation().x() += 0.25;
     rough.linear() = rough.linear() * Eigen::AngleAxisd(0.5 * M_PI / 180, Eigen::Vector3d::UnitZ()).matrix();
     wrong.translation().x() -= 2.0;
-    const bool known = i > 131;
-    const sp::FrontEndResult a = with.estimate(sp::Scan{scan, none}, sp::MotionPrior{rough, known});
-    const sp::FrontEndResult b = without.estimate(sp::Scan{scan, none}, sp::MotionPrior{rough, known});
-    const sp::FrontEndResult c = period_off.estimate(sp::Scan{scan, none}, sp::MotionPrior{wrong, known});
-    if (!known || without.last_match().status != sp::PoseStatus::ambiguous) continue;
+    if (front_end.estimate(sp::Scan{scan, none}).status != sp::FrontEndStatus::ambiguous || i == 130) continue;
     ++ambiguous;
-    EXPECT_TRUE(b.fallback) << "frame " << i;
-    EXPECT_EQ(a.placed_by_prior, !a.fallback) << "frame " << i;
-    if (!a.fallback) {
-      const double e = sp::pose_gap(a.T_last_curr(), truth).metres;
+    const auto placed_near = [&](const sp::Pose& prediction, sp::Pose& T_placed) {
+      const sp::FrontEndResult near = front_end.refit_near(prediction);
+      T_placed = near.T_last_curr();
+      return sp::measured(near.status) && !sp::pose_gap(prediction, T_placed).exceeds(bound.metres, bound.degrees);
+    };
+    sp::Pose from_rough, from_wrong;
+    if (placed_near(rough, from_rough)) {
+      const double e = sp::pose_gap(from_rough, truth).metres;
       ++placed, worst = std::max(worst, e), sum += e;
     }
-    if (!c.fallback && sp::pose_gap(c.T_last_curr(), truth).metres < 1.0) ++placed_from_far;
+    if (placed_near(wrong, from_wrong) && sp::pose_gap(from_wrong, truth).metres < 1.0) ++placed_from_far;
   }
   const double mean = placed > 0 ? sum / placed : 0;
-  std::printf("highway 24, frames 130-160: %d ambiguous, %d placed from the prediction 0.25 m off (mean %.3f m, worst %.3f m)\n",
+  std::printf("highway 24, frames 131-160: %d ambiguous, %d placed from the prediction 0.25 m off (mean %.3f m, worst %.3f m)\n",
               ambiguous, placed, mean, worst);
   ASSERT_GE(ambiguous, 5) << "the highway gave too few ambiguous pairs to test";
   EXPECT_GE(placed, ambiguous * 3 / 4);
@@ -207,7 +205,7 @@ class ScriptedFrontEnd : public sp::FrontEnd {
  public:
   ScriptedFrontEnd(const sp::ScanSimulator& sim, std::string script) : sim_(sim), script_(std::move(script)) {}
   std::string name() const override { return "scripted"; }
-  sp::FrontEndResult estimate(const sp::Scan&, const sp::MotionPrior& prior) override {
+  sp::FrontEndResult estimate(const sp::Scan&) override {
     const std::size_t i = frame_++;
     const auto& T = sim_.route().T_w_lidar;
     sp::FrontEndResult r = sp::FrontEndResult::from_motion(i == 0 ? sp::Pose::Identity() : T[i - 1].inverse() * T[i]);
@@ -216,11 +214,9 @@ class ScriptedFrontEnd : public sp::FrontEnd {
     const char c = i < script_.size() ? script_[i] : '.';
     if (c == 'z') r = sp::FrontEndResult::from_motion(sp::Pose::Identity()), r.status = sp::FrontEndStatus::tracked;
     if (c == 'r' || c == 'a') {
-      r = sp::FrontEndResult::from_motion(prior.T_last_curr);
-      r.status = sp::FrontEndStatus::tracked;
-      r.fallback = true;
-      r.ambiguous = c == 'a';
-      r.fallback_reason = "scripted refusal";
+      r = sp::FrontEndResult{};
+      r.status = c == 'a' ? sp::FrontEndStatus::ambiguous : sp::FrontEndStatus::refused;
+      r.reason = "scripted refusal";
     }
     return r;
   }
@@ -232,7 +228,7 @@ class ScriptedFrontEnd : public sp::FrontEnd {
   std::size_t frame_ = 0;
 };
 
-// The kinematic gate (pipeline/gating.hpp) with StickyPillars' settings: a front-end that reports zero motion
+// The kinematic bound (pipeline/motion_gate.hpp): a front-end that reports zero motion
 // while the car drives ~0.5 m a frame is refused for the prediction, frame after frame, and the poses stay on
 // the ground truth; after a refusal (no pose) the gate waits for the front-end's next pose, after a refusal
 // as ambiguous it does not.
@@ -240,14 +236,9 @@ TEST(StickyPillarsPipeline, TheKinematicGateRefusesAStalledFrontEnd) {
   sp::set_log_level(sp::LogLevel::error);
   auto sim = urban_simulator(24);
   const std::string script = "........rz.az.zzzzz.....";
-  // frame 8 refused, 9 zero (accepted: the gate waits), 11 ambiguous, 12 zero (refused), 14-18 zero (refused)
-  sp::PipelineConfig cfg;
-  cfg.frontend = "stickypillars";
-  cfg.stickypillars.weights = std::string(SP_SOURCE_DIR) + "/models/stickypillars.safetensors";
-  sp::FrontEndSetup setup = sp::make_front_end(cfg, 1);
-  ASSERT_TRUE(setup.gating.kinematics.enabled);
-  setup.front_end = std::make_unique<ScriptedFrontEnd>(*sim, script);
-  sp::OdometryPipeline pipeline(cfg, std::move(setup));
+  // frame 8 refused, 9 zero (uncertain: the gate waits), 11 ambiguous (held), 12 zero (held), 14-18 zero (held)
+  const sp::PipelineConfig cfg;
+  sp::OdometryPipeline pipeline(cfg, std::make_unique<ScriptedFrontEnd>(*sim, script));
   const auto& T = sim->route().T_w_lidar;
   std::vector<bool> fell_back;
   double worst = 0;

@@ -1,0 +1,11 @@
+# A-LOAM as the tables' baseline: its frame-to-frame step with every measured motion taken as it is and
+# A-LOAM's mapping settings at every frame delta (one plane leaf, two rounds), the map's hypotheses kept as a
+# rescue. Beside it, `--frontend loam` alone runs the same front-end under the gate and the map StickyPillars
+# gets, so that a table shows what the matcher adds. Use: sp_odom --config configs/aloam_baseline.yaml
+frontend: loam
+gate:
+  enabled: false       # no refusal, no second guess (pipeline/motion_gate.hpp)
+mapping:
+  map_plane_leaf: 0    # the map's planes at the scan's leaf
+  min_plane_leaf: 0.8  # = plane_leaf: the leaf does not shrink with the step
+  rounds_per_skipped_frame: 0

@@ -1,0 +1,208 @@
+#include "pipeline/motion_gate.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sp {
+
+const char* to_string(GateDecision decision) {
+  switch (decision) {
+    case GateDecision::none: return "none";
+    case GateDecision::initialising: return "initialising";
+    case GateDecision::predicted: return "predicted";
+    case GateDecision::accepted: return "accepted";
+    case GateDecision::second_guess: return "second_guess";
+    case GateDecision::uncertain: return "uncertain";
+    case GateDecision::placed_by_prior: return "placed_by_prior";
+    case GateDecision::held: return "held";
+    case GateDecision::refused: return "refused";
+  }
+  return "?";
+}
+
+MotionGate::MotionGate(const MotionGateConfig& cfg, const HypothesisConfig& hypotheses, std::size_t frame_skip)
+    : cfg_(cfg), hypotheses_(hypotheses), step_time_s_(cfg.frame_period_s * double(std::max<std::size_t>(frame_skip, 1))) {}
+
+PoseGap MotionGate::deviation_bound() const {
+  const double n = double(std::max<std::size_t>(deviations_, 1));
+  return {cfg_.deviation_sigmas * std::max(cfg_.noise_m, std::sqrt(deviation_sq_m_ / n)),
+          cfg_.deviation_sigmas * std::max(cfg_.noise_deg, std::sqrt(deviation_sq_deg_ / n))};
+}
+
+double MotionGate::kinematic_bound_m() const {
+  return std::max(deviation_bound().metres, cfg_.max_acceleration * step_time_s_ * step_time_s_);
+}
+
+void MotionGate::refit_near_prediction(FrontEnd& front_end, Decision& d) const {
+  // A front-end that starts from its own last estimate (A-LOAM) stays in a wrong basin once it has left the
+  // right one; its step again from the prediction is one more hypothesis for the map.
+  if (!cfg_.enabled) return;
+  const FrontEndResult near = front_end.refit_near(T_last_curr_);
+  if (sp::measured(near.status)) d.refit = near.T_last_curr();
+}
+
+MotionGate::Decision MotionGate::decide(FrontEnd& front_end, const FrontEndResult& measured) const {
+  Decision d;
+  GateRecord& rec = d.record;
+  rec.measured = measured.status;
+  rec.bound = deviation_bound();
+  rec.kinematic_bound_m = kinematic_bound_m();
+  rec.trusted = cfg_.enabled && trusted_;
+  d.alternatives = measured.alternatives;
+  const auto stand_in = [&](GateDecision decision, const std::string& why) {
+    d.T_last_curr = T_last_curr_;
+    rec.decision = decision;
+    rec.why = why;
+    return d;
+  };
+  switch (measured.status) {
+    case FrontEndStatus::initialising: return stand_in(GateDecision::initialising, "");
+    case FrontEndStatus::predicted: return stand_in(GateDecision::predicted, "");
+    case FrontEndStatus::refused: return stand_in(GateDecision::refused, measured.reason);
+    case FrontEndStatus::ambiguous: {
+      // The prediction picks the branch, the scans place it; within the bound it is as good as a measured
+      // motion, else the trusted prediction stands in, still trusted (the scans did not contradict it).
+      if (!rec.trusted) return stand_in(GateDecision::refused, measured.reason);
+      const FrontEndResult near = front_end.refit_near(T_last_curr_);
+      const PoseGap gap = pose_gap(T_last_curr_, near.T_last_curr());
+      if (!sp::measured(near.status) || gap.exceeds(rec.bound.metres, rec.bound.degrees))
+        return stand_in(GateDecision::held, measured.reason + ", not placed near the prediction");
+      d.T_last_curr = near.T_last_curr();
+      rec.deviation = gap;
+      rec.decision = GateDecision::placed_by_prior;
+      return d;
+    }
+    case FrontEndStatus::tracked:
+    case FrontEndStatus::few_correspondences: break;
+  }
+  d.T_last_curr = measured.T_last_curr();
+  if (predicts()) rec.deviation = pose_gap(T_last_curr_, d.T_last_curr);
+  const PoseGap noise{rec.bound.metres / cfg_.deviation_sigmas, rec.bound.degrees / cfg_.deviation_sigmas};
+  if (rec.trusted && rec.deviation.metres > rec.kinematic_bound_m) {
+    // Guard rails that run with the car make a matcher's motion come out near zero on a highway: metres
+    // off a trusted prediction within one step, which no car can do.
+    d.alternatives.push_back(d.T_last_curr);
+    refit_near_prediction(front_end, d);
+    return stand_in(GateDecision::held, "motion changes by " + std::to_string(rec.deviation.metres) +
+                                            " m in one step (at most " + std::to_string(rec.kinematic_bound_m) + " m)");
+  }
+  if (rec.deviation.exceeds(rec.bound.metres, rec.bound.degrees)) {
+    rec.decision = GateDecision::uncertain;
+    refit_near_prediction(front_end, d);
+  } else if (cfg_.enabled && rec.deviation.exceeds(noise.metres, noise.degrees)) {
+    rec.decision = GateDecision::second_guess;
+    refit_near_prediction(front_end, d);
+  }
+  else rec.decision = GateDecision::accepted;
+  return d;
+}
+
+namespace {
+
+// Appends T (named) unless it is within the duplicate gap of guess 0 or of one already listed.
+void add_distinct(const HypothesisConfig& cfg, const Pose& first, std::vector<Pose>& list,
+                  std::vector<std::string>& names, const Pose& T, const char* name) {
+  if (!pose_gap(first, T).exceeds(cfg.duplicate_gap_m, cfg.duplicate_gap_deg)) return;
+  for (const Pose& other : list)
+    if (!pose_gap(other, T).exceeds(cfg.duplicate_gap_m, cfg.duplicate_gap_deg)) return;
+  list.push_back(T);
+  names.push_back(name);
+}
+
+bool stood_in(GateDecision decision) {
+  return decision == GateDecision::initialising || decision == GateDecision::predicted ||
+         decision == GateDecision::held || decision == GateDecision::refused;
+}
+
+}  // namespace
+
+MappingGuesses MotionGate::guesses(Decision& d, const Pose& T_w_guess, const Pose& T_w_last,
+                                   std::size_t mapped_frames) const {
+  d.guess_names = {stood_in(d.record.decision) ? "prediction" : "front-end"};
+  MappingGuesses g;
+  if (mapped_frames == 0) return g;  // the first scan starts the map
+  GateRecord& rec = d.record;
+  const Pose T_w_predicted = predict(T_w_last);
+  // The first motion is the front-end's alone, with no refined motion to check it against: the map refines it
+  // with the wider basin, from it alone (the hypotheses predict nothing yet, and zero motion, which lays the
+  // scan onto the first, is what guard rails that run with the car favour).
+  const bool first_motion = !predicts();
+  rec.wide = hypotheses_.enabled &&
+             (first_motion || rec.fallback() || rec.decision == GateDecision::uncertain || last_poor_fit_);
+  if (first_motion) {
+    g.wide = rec.wide;
+    return g;
+  }
+  if (!rec.wide && rec.decision == GateDecision::second_guess) {
+    g.others.push_back(T_w_predicted);
+    d.guess_names.push_back("prediction");
+    if (d.refit && pose_gap(T_w_last * *d.refit, T_w_guess).exceeds(hypotheses_.duplicate_gap_m, hypotheses_.duplicate_gap_deg)) {
+      g.others.push_back(T_w_last * *d.refit);
+      d.guess_names.push_back("refit");
+    }
+  }
+  if (!hypotheses_.enabled) return g;
+  g.merge_gap_m = hypotheses_.duplicate_gap_m, g.merge_gap_deg = hypotheses_.duplicate_gap_deg;
+  std::vector<Pose> all;
+  std::vector<std::string> names;
+  add_distinct(hypotheses_, T_w_guess, all, names, T_w_predicted, "prediction");
+  // A refused motion beyond the kinematic bound is offered only after a poor fit, where the last motion
+  // itself may be wrong.
+  const double bound = rec.kinematic_bound_m;
+  if (d.refit) add_distinct(hypotheses_, T_w_guess, all, names, T_w_last * *d.refit, "refit");
+  for (const Pose& T : d.alternatives)
+    if (!rec.trusted || last_poor_fit_ || (T.translation() - T_last_curr_.translation()).norm() <= bound)
+      add_distinct(hypotheses_, T_w_guess, all, names, T_w_last * T, "alternative");
+  if (hypotheses_.constant_translation) {
+    Pose straight = Pose::Identity();
+    straight.translation() = T_last_curr_.translation();
+    add_distinct(hypotheses_, T_w_guess, all, names, T_w_last * straight, "straight");
+  }
+  // In a corridor the map cannot tell an along-track shift, and zero motion, which lays the scan onto the
+  // last one mapped, would win there: offered only when a car could have stopped within the step.
+  const double stop_m = cfg_.max_acceleration * step_time_s_ * step_time_s_;
+  if (hypotheses_.zero_motion && T_last_curr_.translation().norm() <= stop_m)
+    add_distinct(hypotheses_, T_w_guess, all, names, T_w_last, "zero");
+  (rec.wide ? g.others : g.rescue) = std::move(all);
+  g.wide = rec.wide;
+  d.guess_names.insert(d.guess_names.end(), names.begin(), names.end());
+  return g;
+}
+
+void MotionGate::learn(const PoseGap& deviation) {
+  deviation_sq_m_ += deviation.metres * deviation.metres;
+  deviation_sq_deg_ += deviation.degrees * deviation.degrees;
+  ++deviations_;
+}
+
+void MotionGate::observe(Decision& d, const Pose& T_w_last, const MappingResult& m) {
+  GateRecord& rec = d.record;
+  rec.rescued = m.rescued;
+  rec.guesses = int(d.guess_names.size());
+  if (m.matched && std::size_t(m.hypothesis) < d.guess_names.size()) rec.kept = d.guess_names[std::size_t(m.hypothesis)];
+  if (frames_ > 0) {
+    // A motion is trusted once it was checked against a prediction of a refined motion (the first motion
+    // is the front-end's alone), the front-end did not refuse, and the scan fit the map.
+    const bool checked = predicts() && rec.decision != GateDecision::initialising;
+    const Pose motion = T_w_last.inverse() * m.T_w_curr;
+    // Learnt from trusted predictions only: a wrong one (after a wrong first step) is no deviation of a car.
+    if (checked && trusted_ && m.matched && !m.poor_fit) learn(pose_gap(T_last_curr_, motion));
+    trusted_ = checked && rec.decision != GateDecision::refused && !m.poor_fit;
+    T_last_curr_ = motion;
+    ++motions_;
+  }
+  last_poor_fit_ = m.poor_fit;
+  ++frames_;
+}
+
+void MotionGate::observe_unmapped(const Pose& T_w_last, const Pose& T_w_curr) {
+  // The scan after an unmapped one may be anywhere (a scan after a featureless one): nothing is trusted.
+  trusted_ = false;
+  if (frames_ > 0) {
+    T_last_curr_ = T_w_last.inverse() * T_w_curr;
+    ++motions_;
+  }
+  ++frames_;
+}
+
+}  // namespace sp

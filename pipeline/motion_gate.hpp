@@ -1,0 +1,162 @@
+#pragma once
+// The motion gate: the odometry's one motion model (constant velocity in the refined trajectory) and every
+// decision that compares a measured motion with its prediction. Front-ends measure (odometry/front_end.hpp);
+// the gate decides which motion the odometry takes, whether the map scores the prediction beside it, when
+// the map decides among all hypotheses with the wider basin, and when the prediction stands in. The same gate
+// serves every front-end. Evidence for each key: docs/frontend_settings.md#the-motion-gate.
+//
+// It works in step time dt = frame_period_s x frame delta, with two bounds on the deviation of a measured
+// motion from the prediction (T_pred^-1 T_measured):
+// - the deviation bound: deviation_sigmas x the deviation it has learnt online (the RMS deviation of the
+//   refined motions from their predictions, KISS-ICP's adaptive threshold), never below that many times the
+//   estimates' own noise (noise_m, noise_deg). Beyond it a frame is uncertain; beyond the noise alone the
+//   map scores the prediction beside the front-end's motion (the second guess);
+// - the kinematic bound on the translation: max(deviation bound, max_acceleration x dt^2), what a car can
+//   change its motion by within one step. A motion beyond it is refused once the prediction is trusted.
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/config.hpp"
+#include "common/pose.hpp"
+#include "mapping/laser_mapping.hpp"
+#include "odometry/front_end.hpp"
+
+namespace sp {
+
+struct MotionGateConfig {
+  // false: every measured motion is taken as it is (A-LOAM): no refusal, no second guess, no refit of an
+  // ambiguous pair; the map's hypotheses still widen an uncertain frame and rescue a poor fit.
+  bool enabled = true;
+  double frame_period_s = 0.1;  // s between two frames of the sequence (KITTI: 10 Hz)
+  // m/s^2, an emergency stop: a car's motion over one step changes by at most this x dt^2, and a car moving
+  // a step longer than that cannot stand still one step later (zero motion is then no hypothesis).
+  double max_acceleration = 8.0;
+  // The estimates' noise, the deviation bound's unit until it has learnt more: the matcher's error on a
+  // pair (a few centimetres, a tenth of a degree) with a margin; a car's motion changes by less in a frame.
+  double noise_m = 0.1;
+  double noise_deg = 0.5;
+  double deviation_sigmas = 3.0;  // the deviation bound in learnt deviations (KISS-ICP: 3 sigma)
+
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled);
+    v("frame_period_s", frame_period_s, {1e-6, 1e3});
+    v("max_acceleration", max_acceleration, {0, 1e6});
+    v("noise_m", noise_m, {1e-6, 1e6});
+    v("noise_deg", noise_deg, {1e-6, 360});
+    v("deviation_sigmas", deviation_sigmas, {1, 100});
+  }
+};
+
+// The hypotheses the map decides among when the gate widens a frame or rescues a poor fit.
+struct HypothesisConfig {
+  bool enabled = true;  // false: A-LOAM's single guess (plus the gate's second guess)
+  // The last motion's translation without its rotation: at the end of a turn constant velocity keeps
+  // turning, this guess stops.
+  bool constant_translation = true;
+  // Zero motion (the last pose): a stop, or a fresh run whose prior is zero anyway (deduplicated then), when
+  // a car can stop within the step (MotionGateConfig::max_acceleration).
+  bool zero_motion = true;
+  // Guesses closer than these to an earlier one are dropped (refining both would give the same pose).
+  double duplicate_gap_m = 0.02;
+  double duplicate_gap_deg = 0.1;
+
+  template <class V>
+  void visit(V& v) {
+    v("enabled", enabled);
+    v("constant_translation", constant_translation);
+    v("zero_motion", zero_motion);
+    v("duplicate_gap_m", duplicate_gap_m, {0, 1e6});
+    v("duplicate_gap_deg", duplicate_gap_deg, {0, 360});
+    for (const char* key : {"uncertain_gap_m", "uncertain_gap_deg", "uncertain_acceleration",
+                            "uncertain_angular_acceleration", "uncertain_growth_until_s"})
+      v.moved(key, "an uncertain frame is one beyond the motion gate's deviation bound (gate.noise_m, gate.noise_deg, "
+                   "gate.deviation_sigmas)");
+    v.moved("max_deceleration", "use gate.max_acceleration");
+    v.moved("frame_period_s", "use gate.frame_period_s");
+  }
+};
+
+// What the gate decided for a frame.
+enum class GateDecision {
+  none,             // no decision: the first scan, or a degenerate one (its pose predicted)
+  initialising,     // the front-end had no reference scan: the prediction is the motion
+  predicted,        // the front-end measures nothing (constant velocity): the prediction is the motion
+  accepted,         // the measured motion agrees with the prediction within the estimates' noise
+  second_guess,     // ... beyond the noise: the map scores the prediction beside it
+  uncertain,        // ... beyond the deviation bound: the map decides among all hypotheses, widened
+  placed_by_prior,  // an ambiguous pair refitted near the prediction (FrontEnd::refit_near), within the bound
+  held,             // the prediction stands in for a motion beyond the kinematic bound or an ambiguous pair
+  refused,          // the front-end found no motion: the prediction stands in, and is no longer trusted
+};
+const char* to_string(GateDecision decision);
+
+// One frame's record (NN_diagnostics.tsv; summed in NN_summary.json): what was measured, how far from the
+// prediction, what the gate decided and why, and which guess the map kept.
+struct GateRecord {
+  GateDecision decision = GateDecision::none;
+  FrontEndStatus measured = FrontEndStatus::initialising;  // the front-end's own status
+  std::string why;          // for held and refused: the reason
+  PoseGap deviation;        // of the measured motion from the prediction (0: none measured or no prediction)
+  PoseGap bound;            // the deviation bound of this frame
+  double kinematic_bound_m = 0;
+  bool trusted = false;     // the prediction was trusted (a refusal possible)
+  bool wide = false;        // the map decided among the hypotheses with the wider basin
+  bool rescued = false;     // refined again, widened, after a poor fit
+  std::string kept = "-";   // the guess the map kept: front-end, prediction, alternative, straight, zero
+  int guesses = 0;          // guesses the map was given (the first one included; 0: not mapped)
+
+  bool fallback() const { return decision == GateDecision::held || decision == GateDecision::refused; }
+};
+
+class MotionGate {
+ public:
+  MotionGate(const MotionGateConfig& cfg, const HypothesisConfig& hypotheses, std::size_t frame_skip);
+
+  double step_time_s() const { return step_time_s_; }
+  PoseGap deviation_bound() const;
+  double kinematic_bound_m() const;
+  // The prediction of the next scan's motion (the last refined motion; the identity before the first).
+  const Pose& T_last_curr() const { return T_last_curr_; }
+  Pose predict(const Pose& T_w_last) const { return T_w_last * T_last_curr_; }
+
+  struct Decision {
+    Pose T_last_curr = Pose::Identity();  // the motion the odometry takes
+    std::vector<Pose> alternatives;       // other motions offered to the map when widened
+    std::optional<Pose> refit;            // the front-end's step again from the prediction (refit_near)
+    GateRecord record;
+    // The guesses given to the map, by name, in LaserMapping::process's order (guess 0 first).
+    std::vector<std::string> guess_names;
+  };
+  // Decides on the front-end's measurement of this scan (the front-end's refit_near may be called).
+  Decision decide(FrontEnd& front_end, const FrontEndResult& measured) const;
+  // The guesses for LaserMapping::process: the decision's guess 0 is T_w_guess (the map-corrected odometry
+  // pose); none for the first scan of the map.
+  MappingGuesses guesses(Decision& d, const Pose& T_w_guess, const Pose& T_w_last, std::size_t mapped_frames) const;
+  // After mapping: records the kept guess, learns the deviation and whether the next prediction is trusted.
+  void observe(Decision& d, const Pose& T_w_last, const MappingResult& m);
+  // A scan that was neither matched nor mapped (degenerate): its pose T_w_curr (the prediction) stands.
+  void observe_unmapped(const Pose& T_w_last, const Pose& T_w_curr);
+
+ private:
+  bool predicts() const { return motions_ > 0; }  // a motion has been refined: the prediction predicts
+  // For a measured motion beyond the deviation bound: the front-end's refit from the prediction (Decision::refit).
+  void refit_near_prediction(FrontEnd& front_end, Decision& d) const;
+  void learn(const PoseGap& deviation);
+
+  MotionGateConfig cfg_;
+  HypothesisConfig hypotheses_;
+  double step_time_s_ = 0.1;
+  Pose T_last_curr_ = Pose::Identity();
+  std::size_t frames_ = 0;    // scans observed
+  std::size_t motions_ = 0;   // refined motions observed
+  bool trusted_ = false;      // the last refined motion was checked against a prediction and fit the map
+  bool last_poor_fit_ = false;
+  // The learnt deviation: sums of squared deviations of trusted refined motions from their predictions.
+  double deviation_sq_m_ = 0, deviation_sq_deg_ = 0;
+  std::size_t deviations_ = 0;
+};
+
+}  // namespace sp
