@@ -11,6 +11,7 @@ class ConstantVelocityFrontEnd : public FrontEnd {
   std::string name() const override { return "cv"; }
   FrontEndResult estimate(const Scan& scan) override;
   void reset() override {}  // no reference scan to drop
+  bool reads_features() const override { return false; }
 
  private:
   bool has_last_ = false;

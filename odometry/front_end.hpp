@@ -77,6 +77,9 @@ class FrontEnd {
   // the pipeline runs ahead, beside the previous scan's mapping (frame pipelining); the next estimate(), of
   // the same scan, then only reports it. Without it estimate() does it all.
   virtual void match(const Scan& /*scan*/) {}
+  // Whether estimate() reads Scan::features (A-LOAM's step does; StickyPillars only for its loam fallback):
+  // a caller that registers single pairs extracts them only then.
+  virtual bool reads_features() const { return true; }
   // Whether prepare() or match() read the scan's ring split (StickyPillars' key-points): without such a
   // front-end and with A-LOAM's vertical-angle rings the pipeline does not split the scan by azimuth.
   virtual bool reads_rings() const { return false; }

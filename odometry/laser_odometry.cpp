@@ -110,6 +110,12 @@ FrontEndResult LaserOdometry::solve(const Reference& ref, const PointCloud& shar
   return r;
 }
 
+void LaserOdometry::reset() {
+  has_last_ = has_pair_ = has_matched_ = false;
+  q_last_curr_ = Eigen::Quaterniond::Identity();
+  t_last_curr_ = Eigen::Vector3d::Zero();
+}
+
 void LaserOdometry::match(const Scan& scan) {
   matched_ = estimate(scan.features);
   has_matched_ = true;

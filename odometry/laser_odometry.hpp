@@ -38,7 +38,8 @@ class LaserOdometry : public FrontEnd {
   // The last pair's step again, from T_last_curr (the gate's prediction) instead of the previous estimate;
   // the next step starts from its result. Refused when there was no pair.
   FrontEndResult refit_near(const Pose& T_last_curr) override;
-  void reset() override { has_last_ = has_pair_ = has_matched_ = false; }
+  // Drops the reference scan and the estimate the next step would start from (the identity, as a fresh start).
+  void reset() override;
 
  private:
   // A scan as the next one's reference: its less-sharp and less-flat clouds, their trees for the first

@@ -15,7 +15,7 @@
 #include "mapping/laser_mapping.hpp"
 #include "mapping/point_map.hpp"
 #include "odometry/front_end.hpp"
-#include "pipeline/front_end_factory.hpp"
+#include "odometry/front_end_factory.hpp"
 #include "pipeline/motion_gate.hpp"
 #include "pipeline/pipeline_config.hpp"
 

@@ -16,7 +16,7 @@
 #include "odometry/laser_odometry.hpp"
 #include "odometry/ring_index.hpp"
 #include "odometry/stickypillars_front_end.hpp"
-#include "pipeline/front_end_factory.hpp"
+#include "odometry/front_end_factory.hpp"
 #include "pipeline/motion_gate.hpp"
 #include "simulator/simulator.hpp"
 

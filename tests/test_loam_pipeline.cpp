@@ -15,7 +15,7 @@
 #include "common/log.hpp"
 #include "data/kitti_io.hpp"
 #include "odometry/stickypillars_front_end.hpp"
-#include "pipeline/front_end_factory.hpp"
+#include "odometry/front_end_factory.hpp"
 #include "pipeline/odometry_pipeline.hpp"
 #include "simulator/simulator.hpp"
 #include "test_helpers.hpp"

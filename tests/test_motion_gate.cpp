@@ -9,7 +9,7 @@
 
 #include "common/config.hpp"
 #include "common/error.hpp"
-#include "pipeline/front_end_factory.hpp"
+#include "odometry/front_end_factory.hpp"
 #include "pipeline/motion_gate.hpp"
 #include "pipeline/odometry_pipeline.hpp"
 #include "pipeline/pipeline_config.hpp"

@@ -1,4 +1,4 @@
-#include "pipeline/front_end_factory.hpp"
+#include "odometry/front_end_factory.hpp"
 
 #include "common/error.hpp"
 #include "odometry/constant_velocity.hpp"
