@@ -165,6 +165,11 @@ void LaserMapping::measure_observability(const NormalEquations& h, MappingResult
     ++r.degenerate_directions;
 }
 
+PoseGap fine_basin(const MappingConfig& cfg) {
+  const double radius = std::sqrt(cfg.max_neighbour_dist_sq);
+  return {radius, radius / cfg.observability_lever * 180.0 / M_PI};
+}
+
 MappingConfig for_step(const MappingConfig& cfg, double frames) {
   MappingConfig out = cfg;
   if (frames <= 1) return out;

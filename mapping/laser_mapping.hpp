@@ -127,6 +127,10 @@ struct MappingConfig {
   }
 };
 
+// The fine rounds' basin: a guess farther off than the neighbour radius (sqrt(max_neighbour_dist_sq)), or
+// turned by more than that radius at observability_lever, finds its points' own surfaces out of reach.
+PoseGap fine_basin(const MappingConfig& cfg);
+
 // The settings for a step of `frames` frames (at least 1): plane_leaf and map_plane_leaf over frames,
 // neither below min_plane_leaf (nor above its one-frame value), and rounds_per_skipped_frame more rounds a
 // skipped frame (at most kMaxRounds). A step of one frame returns cfg unchanged.

@@ -57,6 +57,9 @@ FrontEndResult StickyPillarsFrontEnd::estimate(const Scan& scan) {
 }
 
 FrontEndResult StickyPillarsFrontEnd::refit_near(const Pose& T_last_curr) {
+  // The match starts from no pose, so a refit from the prediction finds the same motion, except for a pair
+  // ambiguous along the road, where the prediction picks the branch.
+  if (last_match_.status != PoseStatus::ambiguous) return FrontEnd::refit_near(T_last_curr);
   const MatchResult near = matcher_.refine_near(before_last_, last_, T_last_curr);
   if (near.ok()) return tracked(Pose(near.T_a_b), near.inliers);
   FrontEndResult r;

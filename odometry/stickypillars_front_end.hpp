@@ -62,7 +62,8 @@ class StickyPillarsFrontEnd : public FrontEnd {
 
   std::string name() const override { return "stickypillars"; }
   FrontEndResult estimate(const Scan& scan) override;
-  FrontEndResult refit_near(const Pose& T_last_curr) override;  // StickyPillarsMatcher::refine_near
+  // An ambiguous pair refitted from T_last_curr (StickyPillarsMatcher::refine_near); any other is refused.
+  FrontEndResult refit_near(const Pose& T_last_curr) override;
   void prepare(const PointCloud& points, const RingSplit& rings) override;  // describes the scan (key-points + pillars)
   void match(const Scan& scan) override;             // matches it with the last scan (and runs the fallback)
   bool reads_rings() const override { return true; }  // the key-points are selected along the rings

@@ -20,13 +20,19 @@ const char* to_string(GateDecision decision) {
   return "?";
 }
 
-MotionGate::MotionGate(const MotionGateConfig& cfg, const HypothesisConfig& hypotheses, std::size_t frame_skip)
-    : cfg_(cfg), hypotheses_(hypotheses), step_time_s_(cfg.frame_period_s * double(std::max<std::size_t>(frame_skip, 1))) {}
+MotionGate::MotionGate(const MotionGateConfig& cfg, const HypothesisConfig& hypotheses, std::size_t frame_skip,
+                       const PoseGap& basin)
+    : cfg_(cfg),
+      hypotheses_(hypotheses),
+      step_time_s_(cfg.frame_period_s * double(std::max<std::size_t>(frame_skip, 1))),
+      basin_(basin) {}
 
 PoseGap MotionGate::deviation_bound() const {
   const double n = double(std::max<std::size_t>(deviations_, 1));
-  return {cfg_.deviation_sigmas * std::max(cfg_.noise_m, std::sqrt(deviation_sq_m_ / n)),
-          cfg_.deviation_sigmas * std::max(cfg_.noise_deg, std::sqrt(deviation_sq_deg_ / n))};
+  const double k = cfg_.deviation_sigmas;
+  // The floor wins over the cap: the noise is what a measurement cannot do better than.
+  return {std::max(k * cfg_.noise_m, std::min(k * std::sqrt(deviation_sq_m_ / n), basin_.metres)),
+          std::max(k * cfg_.noise_deg, std::min(k * std::sqrt(deviation_sq_deg_ / n), basin_.degrees))};
 }
 
 double MotionGate::kinematic_bound_m() const {

@@ -9,11 +9,13 @@
 // motion from the prediction (T_pred^-1 T_measured):
 // - the deviation bound: deviation_sigmas x the deviation it has learnt online (the RMS deviation of the
 //   refined motions from their predictions, KISS-ICP's adaptive threshold), never below that many times the
-//   estimates' own noise (noise_m, noise_deg). Beyond it a frame is uncertain; beyond the noise alone the
-//   map scores the prediction beside the front-end's motion (the second guess);
+//   estimates' own noise (noise_m, noise_deg) nor above the map's fine basin. Beyond it a frame is
+//   uncertain; beyond a deviation_sigmas-th of it the map scores the prediction beside the front-end's
+//   motion (the second guess);
 // - the kinematic bound on the translation: max(deviation bound, max_acceleration x dt^2), what a car can
 //   change its motion by within one step. A motion beyond it is refused once the prediction is trusted.
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -113,7 +115,10 @@ struct GateRecord {
 
 class MotionGate {
  public:
-  MotionGate(const MotionGateConfig& cfg, const HypothesisConfig& hypotheses, std::size_t frame_skip);
+  // basin: the map's fine basin (fine_basin of the mapping config): a deviation beyond it is uncertain
+  // whatever the learnt deviation, because the fine rounds cannot pull a guess that far (infinite: no cap).
+  MotionGate(const MotionGateConfig& cfg, const HypothesisConfig& hypotheses, std::size_t frame_skip,
+             const PoseGap& basin = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()});
 
   double step_time_s() const { return step_time_s_; }
   PoseGap deviation_bound() const;
@@ -149,6 +154,7 @@ class MotionGate {
   MotionGateConfig cfg_;
   HypothesisConfig hypotheses_;
   double step_time_s_ = 0.1;
+  PoseGap basin_;
   Pose T_last_curr_ = Pose::Identity();
   std::size_t frames_ = 0;    // scans observed
   std::size_t motions_ = 0;   // refined motions observed

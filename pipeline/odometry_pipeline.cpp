@@ -23,7 +23,7 @@ OdometryPipeline::OdometryPipeline(const PipelineConfig& cfg, std::unique_ptr<Fr
                                    std::size_t frame_skip)
     : cfg_(cfg),
       front_end_(std::move(front_end)),
-      gate_(cfg.gate, cfg.hypotheses, frame_skip),
+      gate_(cfg.gate, cfg.hypotheses, frame_skip, fine_basin(cfg.mapping)),
       mapping_(for_step(cfg.mapping, double(std::max<std::size_t>(frame_skip, 1)))) {
   if (!front_end_) throw Error("odometry pipeline: no front-end given");
   validate(cfg.features);

@@ -247,6 +247,28 @@ TEST(MotionGate, TheDeviationBoundLearnsHowWellConstantVelocityPredicts) {
   EXPECT_NEAR(run.gate.kinematic_bound_m(), 8.0, 1e-9);  // 8 m/s^2 x 1 s^2 > the bound
 }
 
+// The deviation bound stops at the map's fine basin: a guess farther off than the fine rounds' neighbour
+// radius cannot be pulled onto its surfaces, however poorly constant velocity predicts.
+TEST(MotionGate, TheDeviationBoundStopsAtTheMapsFineBasin) {
+  const sp::PoseGap basin = sp::fine_basin(sp::MappingConfig{});
+  EXPECT_NEAR(basin.metres, 1.0, 1e-12);                   // sqrt(max_neighbour_dist_sq 1 m^2)
+  EXPECT_NEAR(basin.degrees, 0.1 * 180 / M_PI, 1e-9);      // 1 m at the 10 m lever
+  GateRun run(10, {}, {});
+  run.gate = sp::MotionGate({}, {}, 10, basin);
+  run.frame(result(sp::FrontEndStatus::initialising));
+  run.frame(tracked(motion(10.0, 0)));
+  double x = 10.0, yaw = 0;
+  for (int i = 0; i < 8; ++i) {
+    x += 1.0, yaw += 2.0;
+    const sp::Pose refined = motion(x, yaw);
+    run.frame(tracked(refined), &refined);
+  }
+  EXPECT_NEAR(run.gate.deviation_bound().metres, 1.0, 1e-9);  // 3 x 1 m learnt, capped
+  EXPECT_NEAR(run.gate.deviation_bound().degrees, basin.degrees, 1e-9);
+  // The noise floor wins over a smaller cap.
+  EXPECT_NEAR(sp::MotionGate({}, {}, 1, {0.1, 0.2}).deviation_bound().metres, 0.3, 1e-12);
+}
+
 TEST(MotionGate, ARefusalStandsInWithThePredictionWidenedAndIsNotTrusted) {
   GateRun run(1);
   const sp::Pose step = motion(1.0, 0.5);
