@@ -15,7 +15,7 @@ paper's Figure 4) and, by default on the default set (simulated 07-10, deltas 1,
 with its figures under docs/figures/ (SVG, PNG copies via rsvg-convert when installed).
 
   scripts/run_experiments.py [--kitti-root ROOT] [--seqs 07,08,09,10] [--deltas 1,3,5]
-                             [--frontends loam,stickypillars] [--jobs N] [--output DIR] [--build DIR]
+                             [--frontends aloam,loam,cv,stickypillars] [--jobs N] [--output DIR] [--build DIR]
                              [--doc PATH | --no-doc] [--shared DIR] [--peers-build DIR] [--weights FILE]
                              [--reg-pairs N] [--reg-methods LIST | --no-registration]
                              [--real-seqs 81] [--real-deltas 1,5,10]
@@ -36,14 +36,28 @@ import subprocess
 import sys
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-DEFAULT_SEQS, DEFAULT_DELTAS, DEFAULT_FRONTENDS = "07,08,09,10", "1,3,5", "loam,stickypillars"
+DEFAULT_SEQS, DEFAULT_DELTAS, DEFAULT_FRONTENDS = "07,08,09,10", "1,3,5", "aloam,loam,cv,stickypillars"
 REG_SEQS = ("08", "09", "10")  # KITTI's registration test sequences (the paper's Table 1)
 PAPER_TABLE3 = {  # mean over KITTI 00-10, real data (../shared/reference/kitti.md)
-    "loam": {1: (1.14, 0.40), 3: (9.83, 0.53), 5: (39.47, 8.39)},
+    "aloam": {1: (1.14, 0.40), 3: (9.83, 0.53), 5: (39.47, 8.39)},
     "stickypillars": {1: (0.82, 0.30), 3: (0.85, 0.34), 5: (1.02, 0.40)},
 }
-LABELS = {"loam": "A-LOAM", "cv": "constant velocity + mapping", "stickypillars": "A-LOAM + StickyPillars",
-          "kiss": "KISS-ICP"}
+LABELS = {"aloam": "A-LOAM", "loam": "A-LOAM front-end, same gate and map",
+          "cv": "constant velocity, same gate and map", "stickypillars": "A-LOAM + StickyPillars", "kiss": "KISS-ICP"}
+# The odometry systems: the sp_odom front-end each runs and a config beside it. A-LOAM as the baseline runs
+# its step without the motion gate and with A-LOAM's mapping at every delta; "loam" and "cv" run under the
+# gate and map StickyPillars gets, so that the tables show what the matcher adds (docs/motion_gate.md).
+SYSTEMS = {"aloam": ("loam", os.path.join(REPO, "configs", "aloam_baseline.yaml"))}
+
+
+def system_frontend(system):
+    return SYSTEMS.get(system, (system, None))[0]
+
+
+def system_config(system):
+    """The YAML text of the system's config ("" for sp_odom's defaults)."""
+    path = SYSTEMS.get(system, (system, None))[1]
+    return open(path).read() if path else ""
 KISS = "kiss"
 
 
@@ -68,17 +82,20 @@ def run_dir(args, system, delta, real=False):
     return os.path.join(args.output, "real" if real else "runs", system, f"d{delta}")
 
 
-def odom_cmd(args, root, frontend, seq, delta, out):
-    cmd = [app(args, "sp_odom"), "--kitti-root", root, "--seq", seq, "--skip", str(delta), "--frontend", frontend,
-           "--output", out, "--quiet"]
+def odom_cmd(args, root, system, seq, delta, out):
+    cmd = [app(args, "sp_odom"), "--kitti-root", root, "--seq", seq, "--skip", str(delta),
+           "--frontend", system_frontend(system), "--output", out, "--quiet"]
+    config_text = system_config(system)
     # sp_odom corrects KITTI's 0.205 deg elevation artefact by default (elevation_correction_deg); on a sequence
     # simulated with another bias it undoes exactly that one, as KISS-ICP's correction is switched off there.
     bias = KITTI_ELEVATION_BIAS_DEG if args.real_kitti or root == args.real_root else simulated_bias_deg(root, seq)
     if bias != KITTI_ELEVATION_BIAS_DEG:
-        config = os.path.join(out, "elevation.yaml")
+        config_text += f"\nelevation_correction_deg: {bias}\n"
+    if config_text:
+        config = os.path.join(out, "system.yaml")
         os.makedirs(out, exist_ok=True)
         with open(config, "w") as f:
-            f.write(f"elevation_correction_deg: {bias}\n")
+            f.write(config_text)
         cmd += ["--config", config]
     return cmd + (["--weights", args.weights] if args.weights_flag else [])
 
@@ -274,9 +291,8 @@ def probe_frontends(args, root, seq, frontends):
     """Front-ends that cannot run here (e.g. StickyPillars without weights) are reported, not fatal."""
     available = []
     for f in frontends:
-        probe = subprocess.run([app(args, "sp_odom"), "--kitti-root", root, "--seq", seq, "--frontend", f, "--last", "0",
-                                "--output", os.path.join(args.output, "probe"), "--quiet"]
-                               + (["--weights", args.weights] if args.weights_flag else []),
+        probe_dir = os.path.join(args.output, "probe")
+        probe = subprocess.run(odom_cmd(args, root, f, seq, 1, probe_dir) + ["--last", "0"],
                                capture_output=True, text=True)
         if probe.returncode == 0:
             available.append(f)

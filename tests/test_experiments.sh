@@ -9,20 +9,20 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 shared=$(cd "$src/.." && pwd)/shared
 "$build/apps/sp_simulate" --output "$work/root" --seq 10 --frames 40 --profile country --quiet >/dev/null
-python3 "$src/scripts/run_experiments.py" --kitti-root "$work/root" --seqs 10 --deltas 1,3 --frontends loam,nonsense \
+python3 "$src/scripts/run_experiments.py" --kitti-root "$work/root" --seqs 10 --deltas 1,3 --frontends aloam,nonsense \
   --build "$build" --output "$work/exp" --jobs 2 --doc "$work/doc/results.md" --reg-pairs 2 \
   --reg-methods icp_p2plane,loam > "$work/first.txt"
 grep -q "front-end nonsense unavailable" "$work/first.txt"
-grep -q "loam seq 10 delta 1: done" "$work/first.txt"
-grep -q "loam seq 10 delta 3: done" "$work/first.txt"
+grep -q "aloam seq 10 delta 1: done" "$work/first.txt"
+grep -q "aloam seq 10 delta 3: done" "$work/first.txt"
 test -s "$work/exp/tables.md" && grep -q "## Table 3: frame skipping" "$work/exp/tables.md"
 test -s "$work/exp/plots/10_d3.svg"
-test "$(wc -l < "$work/exp/runs/loam/d3/10_frames.txt")" -eq 14   # frames 0, 3, ..., 39
+test "$(wc -l < "$work/exp/runs/aloam/d3/10_frames.txt")" -eq 14   # frames 0, 3, ..., 39
 python3 - "$work/exp/summary.json" <<'PY'
 import json, sys
 runs = json.load(open(sys.argv[1]))["runs"]
-assert {r["frontend"] for r in runs} <= {"loam", "kiss"}, runs
-assert len([r for r in runs if r["frontend"] == "loam"]) == 2, runs
+assert {r["frontend"] for r in runs} <= {"aloam", "kiss"}, runs
+assert len([r for r in runs if r["frontend"] == "aloam"]) == 2, runs
 PY
 
 # The results document: provenance header, the three tables with every system, figures beside it.
@@ -35,7 +35,7 @@ for key in "| command |" "| commit |" "| weights | \`models/stickypillars.safete
 done
 grep -q "^| Seq. | A-LOAM | KISS-ICP |" "$doc" || grep -q "^| Seq. | A-LOAM |$" "$doc"
 test -s "$work/doc/figures/10_d1.svg"
-test -s "$work/doc/figures/10_d3_tl_loam.svg"
+test -s "$work/doc/figures/10_d3_tl_aloam.svg"
 if command -v rsvg-convert >/dev/null; then test -s "$work/doc/figures/trajectory_10.png"; fi
 if [ -x "$shared/peers/build.sh" ] || [ -f "$shared/peers/build.sh" ]; then
   grep -q "kiss seq 10 delta 1: done" "$work/first.txt"
@@ -53,7 +53,7 @@ fi
 grep -q "comma-separated integers" "$work/bad.txt"
 
 # Resumed, without ../shared: nothing recomputed, the peer and the real drive reported as not measured.
-python3 "$src/scripts/run_experiments.py" --kitti-root "$work/root" --seqs 10 --deltas 1,3 --frontends loam \
+python3 "$src/scripts/run_experiments.py" --kitti-root "$work/root" --seqs 10 --deltas 1,3 --frontends aloam \
   --build "$build" --output "$work/exp" --shared "$work/no-shared" --no-registration --doc "$work/doc2.md" \
   > "$work/second.txt"
 test "$(grep -c ': cached' "$work/second.txt")" -eq 2
@@ -65,9 +65,9 @@ grep -q "not measured: --no-registration" "$work/doc2.md"
 # Other weights (or a rebuilt program) change the runs' stamps: nothing stale is reported as cached.
 cp "$src/models/stickypillars.safetensors" "$work/other.safetensors"
 printf 'x' >> "$work/other.safetensors"
-python3 "$src/scripts/run_experiments.py" --kitti-root "$work/root" --seqs 10 --deltas 1,3 --frontends loam \
+python3 "$src/scripts/run_experiments.py" --kitti-root "$work/root" --seqs 10 --deltas 1,3 --frontends aloam \
   --build "$build" --output "$work/exp" --shared "$work/no-shared" --no-registration --no-doc \
   --weights "$work/other.safetensors" > "$work/third.txt"
 test "$(grep -c ': cached' "$work/third.txt")" -eq 0
-grep -q "loam seq 10 delta 3: done" "$work/third.txt"
+grep -q "aloam seq 10 delta 3: done" "$work/third.txt"
 echo "experiment runner: ok"
