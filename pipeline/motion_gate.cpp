@@ -98,8 +98,9 @@ MotionGate::Decision MotionGate::decide(FrontEnd& front_end, const FrontEndResul
   } else if (cfg_.enabled && rec.deviation.exceeds(noise.metres, noise.degrees)) {
     rec.decision = GateDecision::second_guess;
     refit_near_prediction(front_end, d);
+  } else {
+    rec.decision = GateDecision::accepted;
   }
-  else rec.decision = GateDecision::accepted;
   return d;
 }
 
@@ -142,7 +143,8 @@ MappingGuesses MotionGate::guesses(Decision& d, const Pose& T_w_guess, const Pos
   if (!rec.wide && rec.decision == GateDecision::second_guess) {
     g.others.push_back(T_w_predicted);
     d.guess_names.push_back("prediction");
-    if (d.refit && pose_gap(T_w_last * *d.refit, T_w_guess).exceeds(hypotheses_.duplicate_gap_m, hypotheses_.duplicate_gap_deg)) {
+    const PoseGap duplicate{hypotheses_.duplicate_gap_m, hypotheses_.duplicate_gap_deg};
+    if (d.refit && pose_gap(T_w_last * *d.refit, T_w_guess).exceeds(duplicate.metres, duplicate.degrees)) {
       g.others.push_back(T_w_last * *d.refit);
       d.guess_names.push_back("refit");
     }
@@ -152,10 +154,10 @@ MappingGuesses MotionGate::guesses(Decision& d, const Pose& T_w_guess, const Pos
   std::vector<Pose> all;
   std::vector<std::string> names;
   add_distinct(hypotheses_, T_w_guess, all, names, T_w_predicted, "prediction");
+  if (d.refit) add_distinct(hypotheses_, T_w_guess, all, names, T_w_last * *d.refit, "refit");
   // A refused motion beyond the kinematic bound is offered only after a poor fit, where the last motion
   // itself may be wrong.
   const double bound = rec.kinematic_bound_m;
-  if (d.refit) add_distinct(hypotheses_, T_w_guess, all, names, T_w_last * *d.refit, "refit");
   for (const Pose& T : d.alternatives)
     if (!rec.trusted || last_poor_fit_ || (T.translation() - T_last_curr_.translation()).norm() <= bound)
       add_distinct(hypotheses_, T_w_guess, all, names, T_w_last * T, "alternative");

@@ -68,7 +68,11 @@ def run(cmd, log):
     with open(log, "a") as f:
         f.write("$ " + " ".join(cmd) + "\n")
         f.flush()
-        return subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT).returncode
+        try:
+            return subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT).returncode
+        except OSError as e:  # a program missing or being rebuilt: this run fails, the others go on
+            f.write(f"run_experiments: cannot run {cmd[0]}: {e}\n")
+            return 127
 
 
 KITTI_ELEVATION_BIAS_DEG = 0.205  # the HDL-64E artefact KISS-ICP and sp_odom correct by default
