@@ -30,13 +30,15 @@ real=()
 mkdir -p "$OUT"
 table="| front-end | delta | frames | t_rel [%] | r_rel [deg/100 m] | segments | fallbacks | pipeline rate |\n|---|---|---|---|---|---|---|---|\n"
 plot_args=()
+# A-LOAM as the baseline: its step without the motion gate, A-LOAM's mapping at every delta.
 for frontend in stickypillars loam; do
   label=$([[ $frontend == loam ]] && echo "A-LOAM" || echo "A-LOAM + StickyPillars")
+  config=$([[ $frontend == loam ]] && echo "configs/aloam_baseline.yaml" || echo "configs/stickypillars.yaml")
   for delta in 1 5; do
     dir="$OUT/${frontend}_d$delta"
-    echo "== sp_odom --seq $SEQ --skip $delta --frontend $frontend"
+    echo "== sp_odom --seq $SEQ --skip $delta --config $config"
     # Each run keeps its map (map.pcd, the frame of the poses), which sp_eval draws under the paths (plots/map.png).
-    "$BUILD_DIR/apps/sp_odom" --kitti-root "$ROOT" --seq $SEQ --skip $delta --frontend $frontend --output "$dir" --quiet \
+    "$BUILD_DIR/apps/sp_odom" --kitti-root "$ROOT" --seq $SEQ --skip $delta --config "$config" --output "$dir" --quiet \
       --save-map "$dir/map.pcd" > "$dir.log" 2>&1 || { cat "$dir.log"; exit 1; }
     "$BUILD_DIR/apps/sp_eval" --gt "$ROOT/poses/$SEQ.txt" --result "$dir/$SEQ.txt" --frames "$dir/${SEQ}_frames.txt" \
       --json "$dir/${SEQ}_eval.json" --plots "$dir/plots" --map "$dir/map.pcd" > "$dir/${SEQ}_eval.txt"
