@@ -2,7 +2,7 @@
 // The odometry front-end interface: from the current scan to the measured relative pose (q_last_curr,
 // t_last_curr) that maps current points into the last frame. The A-LOAM frame-to-frame
 // estimator ("loam"), a constant-velocity predictor ("cv", F-LOAM style) and the StickyPillars matcher
-// ("stickypillars", odometry/stickypillars_front_end.hpp) implement it; pipeline/front_end_factory.hpp
+// ("stickypillars", odometry/stickypillars_front_end.hpp) implement it; odometry/front_end_factory.hpp
 // builds them by name.
 #include <Eigen/Geometry>
 #include <memory>
@@ -61,9 +61,10 @@ class FrontEnd {
   virtual std::string name() const = 0;
   // Measures the motion from the last scan given to estimate() to `scan`, which becomes the last scan.
   virtual FrontEndResult estimate(const Scan& scan) = 0;
-  // The last estimate() found the pair ambiguous: its motion refitted near T_last_curr (the prediction),
-  // which picks the branch while the scans place it (StickyPillarsMatcher::refine_near). The gate calls it;
-  // a front-end without such a refit returns its refusal.
+  // The last pair's motion refitted from T_last_curr (the gate's prediction): for a pair found ambiguous the
+  // prediction picks the branch while the scans place it (StickyPillarsMatcher::refine_near); a step that
+  // starts from its own last estimate (A-LOAM's) starts from the prediction instead. The gate calls it; a
+  // front-end without such a refit returns its refusal.
   virtual FrontEndResult refit_near(const Pose& /*T_last_curr*/) {
     FrontEndResult r;
     r.status = FrontEndStatus::refused;
