@@ -13,7 +13,8 @@ class FrontEndRegistration : public RegistrationMethod {
  public:
   FrontEndRegistration(const std::string& name, std::string label, const RegistrationMethodsConfig& cfg)
       : name_(name), label_(std::move(label)), features_(cfg.features),
-        front_end_(make_front_end(name, cfg.loam, stickypillars_config(cfg))) {}
+        front_end_(make_front_end(name, cfg.loam, name == "stickypillars" ? stickypillars_config(cfg)
+                                                                          : StickyPillarsFrontEndConfig{})) {}
   std::string name() const override { return name_; }
   std::string label() const override { return label_; }
   RegistrationOutput align(const PointCloud& source, const PointCloud& target) override {
@@ -30,10 +31,11 @@ class FrontEndRegistration : public RegistrationMethod {
   }
 
  private:
-  // The matcher alone as sp_match runs it (the benchmark's matcher config), its refusals counted as such.
+  // The matcher alone as sp_match runs it (the benchmark's matcher config), its refusals counted as such;
+  // missing weights are named by the benchmark's own key.
   static StickyPillarsFrontEndConfig stickypillars_config(const RegistrationMethodsConfig& cfg) {
     StickyPillarsFrontEndConfig c;
-    c.weights = cfg.stickypillars_weights;
+    c.weights = weights_or_default(cfg.stickypillars_weights, "bench.methods.stickypillars_weights");
     c.matcher = cfg.matcher;
     return c;
   }
