@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   app.add_option("--poses", poses, "KITTI ground-truth pose file to drive along")->check(CLI::ExistingFile);
   app.add_option("--calib", calib, "calib.txt whose Tr converts --poses (default: the simulator's)")->check(CLI::ExistingFile);
   app.add_option("--realism", realism,
-                 "error preset of the sensor and the reference (default: the config's, basic): clean (exact "
+                 "error preset of the sensor and the reference (default: the config's, kitti): clean (exact "
                  "geometry), basic, kitti (the measured errors of KITTI's sensor and reference; docs/realism.md)")
       ->check(CLI::IsMember({"clean", "basic", "kitti"}));
   app.add_option("--config", config, "simulator YAML (see configs/simulator.yaml)")->check(CLI::ExistingFile);

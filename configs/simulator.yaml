@@ -5,7 +5,7 @@ profile: urban
 # clean | basic | kitti: the preset of the sensor's error keys and of the reference section (simulator/realism.cpp,
 # docs/realism.md). They are left out here so that the level decides; a key given here overrides it.
 # See a level's values: sp_simulate --print-config --realism kitti
-realism: basic
+realism: kitti
 frames: 200
 seed: 1
 threads: 0
@@ -20,14 +20,7 @@ sensor:
   max_range: 120
   detection_reference: 1.1
   detection_softness: 0.25
-  ego_half_width: 0.9
-  ego_hood_front: 2.5
-  ego_hood_rear: 0.9
-  ego_hood_top: -0.9
-  ego_trunk_front: -0.9
-  ego_trunk_rear: -2.6
-  ego_trunk_top: -0.75
-  ego_occluders_deg: []       # other occluders on the car: [az_min, az_max, el_min, el_max, ...] degrees
+  # The car's own shadow (ego_half_width, ego_hood_*, ego_trunk_*, ego_occluders_deg) is set by the level too.
   rate_hz: 10
   motion_distortion: false
   mixed_pixel_jump: 1         # a depth edge for mixed_pixel_probability (set by realism): a jump of more (m)

@@ -16,19 +16,28 @@ cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$BUILD_DIR" -j"$(nproc)" --target sp_simulate sp_scan_stats sp_odom sp_eval sp_plot_trajectories
 echo "== build: $(( $(date +%s) - start )) s"
 
-# The same sequence as `sp_simulate --dataset` writes (and sp_odom / run_experiments.py reuse).
-if [[ ! -f "$ROOT/poses/$SEQ.txt" ]]; then
+# The same sequence as `sp_simulate --dataset` writes (and sp_odom / run_experiments.py reuse), at the
+# default realism level (`kitti`: the measured errors of KITTI's sensor and reference, docs/realism.md).
+LEVEL=$("$BUILD_DIR/apps/sp_simulate" --print-config | awk '/^realism:/ {print $2}')
+if [[ ! -f "$ROOT/poses/$SEQ.txt" ]] || ! grep -q "^realism: $LEVEL" "$ROOT/sequences/$SEQ/simulator.yaml" 2>/dev/null; then
   "$BUILD_DIR/apps/sp_simulate" --output "$ROOT" --dataset --only $SEQ
 else
-  echo "== $ROOT/sequences/$SEQ exists ($(wc -l < "$ROOT/poses/$SEQ.txt") frames), not regenerated"
+  echo "== $ROOT/sequences/$SEQ exists ($(wc -l < "$ROOT/poses/$SEQ.txt") frames, realism $LEVEL), not regenerated"
 fi
+# poses/ is the reference as KITTI's devkit reads it (with the reference's own errors at `kitti`); truth/
+# is the exact trajectory, each system's own error.
+TRUTH="$ROOT/truth/$SEQ.txt"; [[ -f $TRUTH ]] || TRUTH="$ROOT/poses/$SEQ.txt"
+exact() {  # DIR: t_rel against the exact trajectory
+  "$BUILD_DIR/apps/sp_eval" --gt "$TRUTH" --result "$1/$SEQ.txt" --frames "$1/${SEQ}_frames.txt" --json "$1/${SEQ}_eval_exact.json" >/dev/null
+  python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['t_rel'])" "$1/${SEQ}_eval_exact.json"
+}
 echo "== scan statistics$( [[ -f ../shared/kitti/sequences/00/velodyne/000000.bin ]] && echo ' beside a real KITTI scan'):"
 real=()
 [[ -f ../shared/kitti/sequences/00/velodyne/000000.bin ]] && real=(../shared/kitti/sequences/00/velodyne/000000.bin --name "real KITTI 00")
 "$BUILD_DIR/apps/sp_scan_stats" "${real[@]}" "$ROOT/sequences/$SEQ/velodyne/000000.bin" --name "sim $SEQ" | head -6
 
 mkdir -p "$OUT"
-table="| front-end | delta | frames | t_rel [%] | r_rel [deg/100 m] | segments | fallbacks | pipeline rate |\n|---|---|---|---|---|---|---|---|\n"
+table="| front-end | delta | frames | t_rel [%] | r_rel [deg/100 m] | t_rel against the exact trajectory [%] | segments | fallbacks | pipeline rate |\n|---|---|---|---|---|---|---|---|---|\n"
 plot_args=()
 # A-LOAM as the baseline: its step without the motion gate, A-LOAM's mapping at every delta.
 for frontend in stickypillars loam; do
@@ -43,7 +52,7 @@ for frontend in stickypillars loam; do
     "$BUILD_DIR/apps/sp_eval" --gt "$ROOT/poses/$SEQ.txt" --result "$dir/$SEQ.txt" --frames "$dir/${SEQ}_frames.txt" \
       --json "$dir/${SEQ}_eval.json" --plots "$dir/plots" --map "$dir/map.pcd" > "$dir/${SEQ}_eval.txt"
     read -r t r n f fb hz < <(python3 -c "import json,sys; j=json.load(open(sys.argv[1])); s=json.load(open(sys.argv[2])); print(j['t_rel'], j['r_rel'], j['segments'], j['frames'], s['fallbacks'], s['pipeline_hz'])" "$dir/${SEQ}_eval.json" "$dir/${SEQ}_summary.json")
-    table+=$(printf '| %s | %d | %d | %.2f | %.2f | %d | %d | %.1f Hz |' "$label" "$delta" "$f" "$t" "$r" "$n" "$fb" "$hz")"\n"
+    table+=$(printf '| %s | %d | %d | %.2f | %.2f | %.2f | %d | %d | %.1f Hz |' "$label" "$delta" "$f" "$t" "$r" "$(exact "$dir")" "$n" "$fb" "$hz")"\n"
     plot_args+=(--result "$dir/$SEQ.txt" --label "$label delta $delta")
   done
 done
@@ -64,7 +73,7 @@ if [[ -n $PEERS ]]; then
       --json "$dir/${SEQ}_eval.json" > "$dir/${SEQ}_eval.txt"
     ms=$(awk '/^mean_ms_per_frame/ {print $2}' "$dir.log")
     read -r t r n f < <(python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print(j['t_rel'], j['r_rel'], j['segments'], j['frames'])" "$dir/${SEQ}_eval.json")
-    table+=$(printf '| %s | %d | %d | %.2f | %.2f | %d | - | %.1f Hz |' "KISS-ICP (peer)" "$delta" "$f" "$t" "$r" "$n" "$(python3 -c "print(1000 / $ms)")")"\n"
+    table+=$(printf '| %s | %d | %d | %.2f | %.2f | %.2f | %d | - | %.1f Hz |' "KISS-ICP (peer)" "$delta" "$f" "$t" "$r" "$(exact "$dir")" "$n" "$(python3 -c "print(1000 / $ms)")")"\n"
     plot_args+=(--result "$dir/$SEQ.txt" --label "KISS-ICP delta $delta")
   done
 fi

@@ -8,6 +8,9 @@ are apart:
   basic              the scans of the `basic` level, exact reference;
   kitti scans        the `kitti` level's scans against the exact trajectory (the scan-side effects);
   kitti              the same run against its reference (scan side and reference side).
+  kitti-no-EFFECT    the `kitti` level with one scan-side effect set back to its `basic` value (the
+                     ablation: what that effect costs each system, against the exact trajectory); EFFECT is
+                     one of ABLATIONS' names.
 
   scripts/realism_check.py [--seqs 00,01,...,10] [--frames 600] [--deltas 1] [--levels basic,kitti]
                            [--systems stickypillars,loam,kiss] [--out build/realism_check] [--build build]
@@ -21,7 +24,10 @@ Prints a Markdown table of t_rel (%) per sequence and the mean over the sequence
 """
 import argparse
 import os
+import subprocess
 import sys
+
+import yaml
 
 import odometry_runs
 
@@ -33,6 +39,31 @@ PROFILE = {"00": "urban", "01": "highway", "02": "country", "03": "country", "04
 
 
 PROG = "realism_check.py"
+# The scan-side effects of the `kitti` level (simulator/realism.cpp), each the sensor keys it sets.
+ABLATIONS = {
+    "laser-heights": ("laser_height_error",),
+    "mixed-pixels": ("mixed_pixel_probability",),
+    "ego-shadow": ("ego_half_width", "ego_hood_front", "ego_trunk_rear", "ego_occluders_deg"),
+}
+
+
+def level_flags(a, level, root):
+    """sp_simulate's flags for a level: `kitti-no-EFFECT` is `kitti` with EFFECT's keys at their `basic`
+    values (read from sp_simulate --print-config, so no value is written twice), in ROOT/ablation.yaml."""
+    if not level.startswith("kitti-no-"):
+        return ["--realism", level]
+    effect = level[len("kitti-no-"):]
+    if effect not in ABLATIONS:
+        sys.exit(f"realism_check.py: --levels: '{level}': no effect '{effect}' (one of {', '.join(ABLATIONS)})")
+    exe = os.path.join(a.build, "apps", "sp_simulate")
+    p = subprocess.run([exe, "--realism", "basic", "--print-config"], capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit(f"realism_check.py: {exe} --print-config failed: {p.stderr.strip()}")
+    basic = yaml.safe_load(p.stdout)["sensor"]
+    path = os.path.join(root, "ablation.yaml")
+    with open(path, "w") as f:
+        yaml.safe_dump({"sensor": {k: basic[k] for k in ABLATIONS[effect]}}, f)
+    return ["--realism", "kitti", "--config", path]
 
 
 def run(cmd, log):
@@ -51,8 +82,8 @@ def simulate(a, level, seq, root, scans=True):
     if not os.path.exists(poses):
         sys.exit(f"realism_check.py: {poses}: no such pose file (--poses-dir)")
     run([os.path.join(a.build, "apps", "sp_simulate"), "--output", root, "--seq", seq, "--frames", str(a.frames),
-         "--profile", PROFILE[seq], "--seed", str(a.seed + int(seq)), "--poses", poses, "--realism", level,
-         "--quiet"] + ([] if scans else ["--no-scans"]), os.path.join(root, f"simulate_{seq}.log"))
+         "--profile", PROFILE[seq], "--seed", str(a.seed + int(seq)), "--poses", poses,
+         "--quiet"] + level_flags(a, level, root) + ([] if scans else ["--no-scans"]), os.path.join(root, f"simulate_{seq}.log"))
     if not os.listdir(velo):
         sys.exit(f"realism_check.py: {velo}: no scans written")
     open(done, "w").close()
@@ -127,6 +158,8 @@ def print_table(rows, seqs, systems, levels, deltas):
     for level in levels:
         if level == "kitti":
             columns += [("kitti scans", level, "t_rel_truth"), ("kitti", level, "t_rel")]
+        elif level.startswith("kitti-no-"):
+            columns.append((level + " scans", level, "t_rel_truth"))
         else:
             columns.append((level, level, "t_rel"))
     for delta in deltas:

@@ -434,9 +434,28 @@ def rel(path):
     return os.path.relpath(a, REPO) if a.startswith(REPO + os.sep) else path
 
 
+REALISM_MEANING = {"clean": "exact geometry and reference", "basic": "an exact reference",
+                   "kitti": "KITTI's measured sensor and reference errors, evaluated against the reference as KITTI's devkit is"}
+
+
+def simulated_levels(root, seqs):
+    """The realism level of each simulated sequence (its sequences/NN/simulator.yaml), by level."""
+    levels = {}
+    for seq in seqs:
+        path, level = os.path.join(root, "sequences", seq, "simulator.yaml"), "unknown"
+        if os.path.exists(path):
+            with open(path) as f:
+                level = next((line.split(":", 1)[1].split("#")[0].strip() for line in f if line.startswith("realism:")),
+                             "basic")  # files written before the key existed were the basic level
+        levels.setdefault(level, []).append(seq)
+    return levels
+
+
 def dataset_name(args, root):
     if not args.real_kitti:
-        return (f"simulated KITTI-like sequences (`sp_simulate`, `basic` realism: an exact reference) under "
+        levels = "; ".join(f"`{level}` realism ({REALISM_MEANING.get(level, 'not recorded')}): {', '.join(seqs)}"
+                           for level, seqs in sorted(simulated_levels(root, args.seq_list).items()))
+        return (f"simulated KITTI-like sequences (`sp_simulate`; {levels}) under "
                 f"`{rel(root)}`; development-set results (the odometry's settings were chosen on held-out "
                 f"worlds of the same kind; the test set and the `kitti` level are docs/test_set.md and docs/realism.md)")
     return f"real KITTI odometry at `{rel(root)}`"

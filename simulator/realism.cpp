@@ -29,6 +29,11 @@ sensor:
       {"kitti", R"(
 sensor:
   laser_height_error: 0.006        # per-laser road offsets of real scans (sp_scan_stats): 0.63-0.72 cm
+  mixed_pixel_probability: 0.09    # mixed share of real depth edges 8-12 % (sp_scan_stats)
+  ego_half_width: 0.75             # the car's shadow of 13 real scans (scripts/ego_shadow.py)
+  ego_hood_front: 2.25
+  ego_trunk_rear: -2.1
+  ego_occluders_deg: [279, 304, -30, -16.6, 156, 165, -19.7, -14.0, 196, 205, -19.7, -14.0]
 reference:
   calibration_yaw_sigma_deg: 0.255 # SemanticKITTI against the official 00 (scripts/reference_gap.py)
   calibration_tilt_sigma_deg: 0.026

@@ -272,8 +272,9 @@ struct RouteConfig {
 struct SimulatorConfig {
   std::string profile = "urban";  // urban | residential | highway | country
   // clean | basic | kitti: a preset of the sensor's and the reference's error keys (simulator/realism.cpp),
-  // under any key the file gives explicitly.
-  std::string realism = "basic";
+  // under any key the file gives explicitly. The default is `kitti`, the worlds as hard as the road; the
+  // sensor and reference structs' own defaults are the `basic` level, which load_simulator_config replaces.
+  std::string realism = "kitti";
   int frames = 200;
   int seed = 1;
   int threads = 0;                // 0: all cores

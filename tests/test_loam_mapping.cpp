@@ -46,8 +46,10 @@ struct StreetPair {
   sp::Pose truth;
 };
 
+// The `basic` level: the tests below isolate one effect each (a bias they add, a leaf), which the `kitti`
+// level's own edge errors (mixed pixels) would blur.
 StreetPair street_pair() {
-  sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban");
+  sp::SimulatorConfig cfg = sp::load_simulator_config("", "urban", "basic");
   cfg.frames = 24;
   cfg.seed = 5;
   auto sim = sp::ScanSimulator::procedural(cfg);

@@ -8,7 +8,8 @@ set -euo pipefail
 build=$1 src=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-"$build/apps/sp_simulate" --output "$work/root" --seq 00 --frames 30 --profile urban --seed 31 --quiet > /dev/null
+"$build/apps/sp_simulate" --output "$work/root" --seq 00 --frames 30 --profile urban --seed 31 \
+  --realism basic --quiet > /dev/null  # basic: poses/ is the exact trajectory
 gt="$work/root/poses/00.txt"
 n=$(wc -l < "$gt")
 awk 'END { exit !(sqrt($4 * $4 + $8 * $8 + $12 * $12) > 5) }' "$gt"  # the route covers more than 5 m

@@ -26,13 +26,18 @@ TEST(RealismLevels, PresetsUnderTheFilesExplicitKeys) {
   EXPECT_EQ(clean.sensor.elevation_bias_deg, 0.0);
   EXPECT_EQ(clean.sensor.dropout_probability, 0.0);
   EXPECT_TRUE(clean.reference.exact());
-  const SimulatorConfig basic = load_simulator_config("", "urban");
+  const SimulatorConfig basic = load_simulator_config("", "urban", "basic");
   EXPECT_EQ(basic.realism, "basic");
   EXPECT_EQ(config_to_yaml(basic.sensor), config_to_yaml(SensorConfig{}));
   EXPECT_TRUE(basic.reference.exact());
+  // `kitti` is the default level, and it is every measured effect at once.
+  EXPECT_EQ(load_simulator_config("", "urban").realism, "kitti");
   const SimulatorConfig kitti = load_simulator_config("", "highway", "kitti");
   EXPECT_EQ(kitti.realism, "kitti");
   EXPECT_DOUBLE_EQ(kitti.sensor.laser_height_error, 0.006);
+  EXPECT_DOUBLE_EQ(kitti.sensor.mixed_pixel_probability, 0.09);
+  EXPECT_DOUBLE_EQ(kitti.sensor.ego_hood_front, 2.25);
+  EXPECT_EQ(kitti.sensor.ego_occluders_deg.size(), 12u);
   EXPECT_DOUBLE_EQ(kitti.sensor.range_noise_sigma, SensorConfig{}.range_noise_sigma);
   EXPECT_FALSE(kitti.reference.exact());
   EXPECT_DOUBLE_EQ(kitti.world.median_width, load_simulator_config("", "highway").world.median_width);
@@ -78,7 +83,7 @@ PointCloud flat_road_scan(const SensorConfig& sensor) { return road_scan(sensor)
 TEST(RealismLevels, PerLaserOffsetsAreWhatTheRealismReportMeasures) {
   const SimulatorConfig kitti = load_simulator_config("", "urban", "kitti");
   const SurfaceStats with = compute_surface_stats(flat_road_scan(kitti.sensor));
-  const SurfaceStats without = compute_surface_stats(flat_road_scan(load_simulator_config("", "urban").sensor));
+  const SurfaceStats without = compute_surface_stats(flat_road_scan(load_simulator_config("", "urban", "basic").sensor));
   ASSERT_GE(with.road_rings, 20);
   // 0.6 cm a laser, drawn over ~35 road rings: the estimate scatters by about 1 / sqrt(2 x 35).
   EXPECT_GT(with.per_laser_offset_std, 0.0042);

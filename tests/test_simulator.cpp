@@ -318,7 +318,8 @@ TEST(Simulator, DrivesAlongAKittiPoseFile) {
   req.poses_file = (dir / "in.txt").string();
   const auto r = simulate_sequence(req);
   EXPECT_EQ(r.frames, 15u);
-  const auto out = read_poses((dir / "out" / "poses" / "09.txt").string());
+  // The default level's poses/ is a reference with KITTI's errors; the trajectory driven is truth/.
+  const auto out = read_poses((dir / "out" / "truth" / "09.txt").string());
   ASSERT_EQ(out.size(), cam.size());
   for (std::size_t i = 0; i < cam.size(); ++i) EXPECT_TRUE(out[i].isApprox(cam[i], 1e-6)) << i;
 }
@@ -365,7 +366,7 @@ TEST(SimulatorRoute, AStepThatClimbsAboveTheCarsPitchIsAHeightGlitch) {
   SequenceRequest req = short_request("09", "country", 1000, dir / "out");
   req.poses_file = (dir / "in.txt").string();
   simulate_sequence(req);
-  const auto gt = read_poses((dir / "out" / "poses" / "09.txt").string());
+  const auto gt = read_poses((dir / "out" / "truth" / "09.txt").string());  // the exact trajectory
   ASSERT_EQ(gt.size(), 12u);
   const Eigen::Vector3d lift_in = lidar_poses_from_camera(cam, calib.Tr)[9].translation();
   const Eigen::Vector3d lift_out = lidar_poses_from_camera(gt, calib.Tr)[9].translation();

@@ -12,6 +12,12 @@ ids from 500), and ROOT/worlds.json (id, split, profile, seed, route) as each wo
 skips finished worlds, so an interrupted run resumes. The disk budget (--max-gb) is checked before each
 world: a world that would exceed it is not started, and the run says so. Real pose files are read by the
 C++ reader (_spcore), which checks every line and rotation.
+
+Every world is simulated at a realism level (--realism, default `kitti`: docs/realism.md) and, with
+--vary-realism (the default), its own sensor unit and scene: the per-laser offsets come from a unit seed of
+its own, and the sizes of the errors and of the scene's clutter are drawn per world around the level's
+measured values (REALISM_SPREAD), so that the weights learn no one sensor and no one street. The drawn
+values are written to ROOT/sim_NNN.yaml (the world's --config) and recorded in worlds.json.
 """
 import argparse
 import json
@@ -22,6 +28,7 @@ import subprocess
 import sys
 
 import numpy as np
+import yaml
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from sptrain import core  # noqa: E402
@@ -30,6 +37,17 @@ PROFILES = ("urban", "residential", "highway", "country")
 TRAIN_TRAJECTORIES = ("00", "01", "02", "03", "04", "05", "06")
 VAL_TRAJECTORIES = ("07", "08", "09", "10")
 BYTES_PER_FRAME = 1.9e6  # a simulated HDL-64E scan: ~115k points of 16 bytes, plus a little
+# Per-world spread of the realism level: each key is multiplied by a factor drawn uniformly in [lo, hi].
+# The sensor's factors span what separates units and datasheets (the HDL-64E's range noise is "< 2 cm",
+# the per-laser offsets of two real drives 0.63-0.72 cm, the mixed share of real depth edges 8-12 %); the
+# scene's span the density of vegetation and traffic between streets of one kind.
+REALISM_SPREAD = {
+    "sensor": {"range_noise_sigma": (0.5, 1.5), "dropout_probability": (0.5, 2.0),
+               "laser_height_error": (0.5, 1.5), "mixed_pixel_probability": (0.5, 1.5)},
+    "world": {"trees_per_100m": (0.5, 1.5), "bushes_per_100m": (0.5, 1.5), "forest_density": (0.5, 1.5),
+              "parked_cars_per_100m": (0.5, 1.5), "oncoming_per_km": (0.5, 1.5),
+              "same_direction_per_km": (0.5, 1.5)},
+}
 
 
 def parse():
@@ -45,6 +63,9 @@ def parse():
     ap.add_argument("--max-gb", type=float, default=20.0, help="disk budget of ROOT")
     ap.add_argument("--build", default="build")
     ap.add_argument("--threads", type=int, default=0, help="sp_simulate threads (0: all cores)")
+    ap.add_argument("--realism", default="kitti", choices=("clean", "basic", "kitti"), help="sp_simulate's level")
+    ap.add_argument("--vary-realism", action=argparse.BooleanOptionalAction, default=True,
+                    help="draw each world's sensor unit and error and clutter sizes around the level's")
     a = ap.parse_args()
     if a.worlds < 0 or a.val_worlds < 0 or a.frames < 2:
         sys.exit("make_worlds: --worlds and --val-worlds must be >= 0 and --frames >= 2")
@@ -78,6 +99,27 @@ def plan(a):
     return worlds
 
 
+def effective_config(exe, profile, realism):
+    """The simulator's effective config of a profile at a realism level (sp_simulate --print-config)."""
+    p = subprocess.run([exe, "--profile", profile, "--realism", realism, "--print-config"], capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit(f"make_worlds: {exe} --print-config failed: {p.stderr.strip()}")
+    return yaml.safe_load(p.stdout)
+
+
+def varied_realism(exe, w, realism, cache):
+    """The keys of one world's sensor unit and scene, drawn from its seed around the level's values."""
+    if (w["profile"], realism) not in cache:
+        cache[(w["profile"], realism)] = effective_config(exe, w["profile"], realism)
+    base = cache[(w["profile"], realism)]
+    rng = random.Random(w["seed"] * 7919 + 17)
+    drawn = {"sensor": {"unit_seed": w["seed"]}, "world": {}}
+    for section, keys in REALISM_SPREAD.items():
+        for key, (lo, hi) in keys.items():
+            drawn[section][key] = round(float(base[section][key]) * rng.uniform(lo, hi), 6)
+    return drawn
+
+
 def du_bytes(path):
     total = 0
     for d, _, files in os.walk(path):
@@ -97,6 +139,7 @@ def main():
         with open(manifest_path) as f:
             done = {w["id"]: w for w in json.load(f)["worlds"]}
     budget = a.max_gb * 1e9
+    base_configs = {}
     for w in plan(a):
         if w["id"] in done:
             continue
@@ -106,7 +149,14 @@ def main():
                   "and the rest not generated", file=sys.stderr)
             break
         cmd = [exe, "--output", a.root, "--seq", w["id"], "--profile", w["profile"], "--seed", str(w["seed"]),
-               "--frames", str(a.frames), "--threads", str(a.threads), "--quiet"]
+               "--frames", str(a.frames), "--threads", str(a.threads), "--realism", a.realism, "--quiet"]
+        w["realism"] = a.realism
+        if a.vary_realism:
+            w["varied"] = varied_realism(exe, w, a.realism, base_configs)
+            config = os.path.join(a.root, f"sim_{w['id']}.yaml")
+            with open(config, "w") as f:
+                yaml.safe_dump(w["varied"], f, sort_keys=True)
+            cmd += ["--config", config]
         if w["trajectory"]:
             rng = random.Random(w["seed"])
             sliced = os.path.join(a.root, f"route_{w['id']}.txt")

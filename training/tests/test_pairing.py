@@ -161,6 +161,25 @@ def test_make_worlds_holds_out_by_world_and_resumes(tmp_path):
     assert "--train 100,101 --val 500,501" in r.stdout
     for w in worlds:
         assert len((root / "poses" / f"{w['id']}.txt").read_text().splitlines()) == 3
+    # Every world its own sensor unit and error sizes, drawn within the spread around the `kitti` level's,
+    # and simulated with them (the sequence's effective config).
+    import yaml
+    sys.path.insert(0, os.path.join(HERE, ".."))
+    from make_worlds import REALISM_SPREAD
+    base = yaml.safe_load(subprocess.run([os.path.join(build_dir(), "apps", "sp_simulate"), "--profile", "urban",
+                                          "--realism", "kitti", "--print-config"], capture_output=True, text=True,
+                                         check=True).stdout)
+    assert len({w["varied"]["sensor"]["unit_seed"] for w in worlds}) == 4
+    assert len({w["varied"]["sensor"]["range_noise_sigma"] for w in worlds}) == 4
+    urban = worlds[0]
+    assert urban["profile"] == "urban" and urban["realism"] == "kitti"
+    effective = yaml.safe_load((root / "sequences" / "100" / "simulator.yaml").read_text())
+    for section, keys in REALISM_SPREAD.items():
+        for key, (lo, hi) in keys.items():
+            v, b = urban["varied"][section][key], base[section][key]
+            assert lo * b - 1e-9 <= v <= hi * b + 1e-9, (key, v, b)
+            assert abs(effective[section][key] - v) < 1e-9, key
+    assert effective["realism"] == "kitti" and effective["sensor"]["unit_seed"] == urban["varied"]["sensor"]["unit_seed"]
     if os.path.isdir(kitti):  # the odd worlds follow real trajectories, training and validation disjoint
         real = {w["split"]: w["trajectory"] for w in worlds if w["trajectory"]}
         assert real["train"] in ("00", "01", "02", "03", "04", "05", "06")
