@@ -134,6 +134,18 @@ def eval_cmd(args, root, out, seq, json_path):
             "--plots", os.path.join(out, f"{seq}_plots")]
 
 
+def has_truth(root, seq):
+    """A simulated sequence whose poses/ is a reference with errors (the `kitti` level) has its exact
+    trajectory in truth/NN.txt."""
+    return os.path.exists(os.path.join(root, "truth", f"{seq}.txt"))
+
+
+def exact_eval_cmd(args, root, out, seq, json_path):
+    """sp_eval against the exact trajectory (truth/NN.txt)."""
+    return [app(args, "sp_eval"), "--gt", os.path.join(root, "truth", f"{seq}.txt"), "--result", os.path.join(out, f"{seq}.txt"),
+            "--frames", os.path.join(out, f"{seq}_frames.txt"), "--json", json_path]
+
+
 def run_kiss(cmd, out, seq, log):
     """KISS-ICP (kiss_cmd) on one sequence; its printed timing goes to out/NN_kiss.json. Returns an error or
     None."""
@@ -195,10 +207,12 @@ def one_run(args, root, system, seq, delta):
     eval_json = os.path.join(out, f"{seq}_eval.json")
     cmd = kiss_cmd(args, root, seq, delta, out) if system == KISS else odom_cmd(args, root, system, seq, delta, out)
     evaluate = eval_cmd(args, root, out, seq, eval_json + ".tmp")
-    want = stamp(args, cmd, evaluate)
+    exact_json = os.path.join(out, f"{seq}_eval_exact.json")
+    evaluate_exact = exact_eval_cmd(args, root, out, seq, exact_json) if has_truth(root, seq) else None
+    want = stamp(args, cmd, evaluate, *([evaluate_exact] if evaluate_exact else []))
     stamp_path = os.path.join(out, f"{seq}_stamp.txt")
     if not stamped(stamp_path, want):
-        remove_stale(eval_json, stamp_path)
+        remove_stale(eval_json, exact_json, stamp_path)
     if os.path.exists(eval_json) and os.path.isdir(os.path.join(out, f"{seq}_plots")):
         return system, seq, delta, "cached"
     log = os.path.join(out, f"{seq}.log")
@@ -209,7 +223,7 @@ def one_run(args, root, system, seq, delta):
                 return system, seq, delta, err
         elif run(cmd, log) != 0:
             return system, seq, delta, f"sp_odom failed (see {log})"
-    if run(evaluate, log) != 0:
+    if run(evaluate, log) != 0 or (evaluate_exact and run(evaluate_exact, log) != 0):
         return system, seq, delta, f"sp_eval failed (see {log})"
     os.replace(eval_json + ".tmp", eval_json)  # only a complete evaluation marks the run finished
     write_stamp(stamp_path, want)
@@ -484,10 +498,14 @@ def cell(res, system, s, d, absent):
     return pair(res.get((system, s, d)))
 
 
-def odometry_tables(res, systems, seqs, deltas, kiss_absent, heading="##"):
-    """Tables 2 and 3 in the paper's layout (t_rel [%] / r_rel [deg/100 m])."""
+EXACT_TITLE = " (against the exact trajectory)"
+
+
+def odometry_tables(res, systems, seqs, deltas, kiss_absent, heading="##", against=""):
+    """Tables 2 and 3 in the paper's layout (t_rel [%] / r_rel [deg/100 m]); `against` names a ground
+    truth other than poses/ in the titles."""
     cols = [LABELS.get(f, f) for f in systems]
-    lines = [f"{heading} Table 2: odometry at delta 1", "", "| Seq. | " + " | ".join(cols) + " |",
+    lines = [f"{heading} Table 2: odometry at delta 1{against}", "", "| Seq. | " + " | ".join(cols) + " |",
              "|---|" + "---|" * len(systems)]
     for s in seqs:
         lines.append(f"| {s} | " + " | ".join(cell(res, f, s, 1, kiss_absent) for f in systems) + " |")
@@ -495,7 +513,7 @@ def odometry_tables(res, systems, seqs, deltas, kiss_absent, heading="##"):
                                         for f in systems) + " |")
     lines.append("| paper mean 00-10 (real KITTI) | " + " | ".join(
         pair(PAPER_TABLE3[f][1]) if f in PAPER_TABLE3 else "-" for f in systems) + " |")
-    lines += ["", f"{heading} Table 3: frame skipping", "",
+    lines += ["", f"{heading} Table 3: frame skipping{against}", "",
               "| Seq. | " + " | ".join(f"{LABELS.get(f, f)} d={d}" for f in systems for d in deltas) + " |",
               "|---|" + "---|" * (len(systems) * len(deltas))]
     for s in seqs:
@@ -647,6 +665,12 @@ def write_doc(args, ctx):
           "the same way. ROOT: " + rel(ctx["root"]) + ", OUT: " + rel(args.output) + "/runs/SYSTEM/dD. Every "
           "system runs with its default threads (at most 2).", ""]
     o += odometry_tables(ctx["res"], systems, seqs, deltas, ctx["kiss_absent"], heading="###")
+    if ctx["res_exact"]:
+        o += ["", "The same runs against the exact trajectory (`truth/NN.txt`, which the `kitti` level writes beside "
+              "its reference): each system's own error, without the reference's (docs/realism.md). Per run: `"
+              + show(args, exact_eval_cmd(args, "ROOT", "OUT", "NN", "OUT/NN_eval_exact.json"))
+              + "`.", ""]
+        o += odometry_tables(ctx["res_exact"], systems, seqs, deltas, ctx["kiss_absent"], heading="###", against=EXACT_TITLE)
     o += ["", "### Pipeline rate at delta 1", "",
           "Frames a second without I/O: `pipeline_hz` of sp_odom's `NN_summary.json` (features, front-end, "
           "mapping), KISS-ICP's printed `mean_ms_per_frame` (RegisterFrame); each system's rate as a ratio to "
@@ -883,16 +907,19 @@ def main():
             what = "registration benchmark" if f == "registration" else f"{f} seq {s} delta {d}"
             print(f"[{k}/{total}] {what}: {st}", flush=True)
 
-    res = {}
+    res, res_exact = {}, {}
     for f, s, d in jobs:
-        j = load_json(os.path.join(run_dir(args, f, d), f"{s}_eval.json"))
-        if j:
-            res[(f, s, d)] = (j["t_rel"], j["r_rel"], j["segments"])
+        for table, name in ((res, "eval"), (res_exact, "eval_exact")):
+            j = load_json(os.path.join(run_dir(args, f, d), f"{s}_{name}.json"))
+            if j:
+                table[(f, s, d)] = (j["t_rel"], j["r_rel"], j["segments"])
 
     lines = [f"# Experiments on {root}", "",
              "t_rel [%] / r_rel [deg/100 m] by the KITTI devkit metric (100-800 m segments); the mean is the "
              "average of the sequences' values, as in the paper's tables.", ""]
     lines += odometry_tables(res, systems, seqs, deltas, "")
+    if res_exact:
+        lines += [""] + odometry_tables(res_exact, systems, seqs, deltas, "", against=EXACT_TITLE)
     rate_lines, rates = rate_table(args, systems, seqs, kiss_absent) if 1 in deltas else (["delta 1 not run"], {})
     lines += ["", "## Pipeline rate at delta 1", ""] + rate_lines
     failed = [f"{f} {s} d{d}: {st}" for (f, s, d), st in sorted(status.items()) if st not in ("done", "cached")]
@@ -903,7 +930,9 @@ def main():
     real = {s: real_agreement(args, systems, s, real_deltas(args, s)) for s in real_seqs} if real_jobs else {}
     with open(os.path.join(args.output, "summary.json"), "w") as fh:
         json.dump({"root": root,
-                   "runs": [{"frontend": f, "sequence": s, "delta": d, "t_rel": v[0], "r_rel": v[1], "segments": v[2]}
+                   "runs": [dict({"frontend": f, "sequence": s, "delta": d, "t_rel": v[0], "r_rel": v[1], "segments": v[2]},
+                                 **({"t_rel_exact": res_exact[(f, s, d)][0], "r_rel_exact": res_exact[(f, s, d)][1]}
+                                    if (f, s, d) in res_exact else {}))
                             for (f, s, d), v in sorted(res.items())],
                    "rates_hz_delta1": rates,
                    "registration": load_json(os.path.join(args.output, "registration", "registration.json")),
@@ -916,6 +945,7 @@ def main():
     print(f"\nwritten: {args.output}/tables.md, summary.json, plots/*.svg")
     if args.doc:
         ctx = {"prov": provenance(args, root), "root": root, "seqs": seqs, "deltas": deltas, "systems": systems, "res": res,
+               "res_exact": res_exact,
                "kiss_absent": kiss_absent, "reg_cmd": reg_cmd, "reg_absent": reg_absent, "reg_seqs": reg_seqs,
                "rate_lines": rate_lines, "rates": rates, "real": real, "real_absent": real_absent, "failed": failed,
                "match": match_picture(args)}

@@ -23,7 +23,10 @@ import json, sys
 runs = json.load(open(sys.argv[1]))["runs"]
 assert {r["frontend"] for r in runs} <= {"aloam", "kiss"}, runs
 assert len([r for r in runs if r["frontend"] == "aloam"]) == 2, runs
+# The default (kitti) level writes a reference with errors and the exact trajectory: both evaluated.
+assert all(r["t_rel_exact"] >= 0 for r in runs), runs  # 40 frames: no 100 m segment, both 0
 PY
+grep -q "## Table 3: frame skipping (against the exact trajectory)" "$work/exp/tables.md"
 
 # The results document: provenance header, the three tables with every system, figures beside it.
 doc=$work/doc/results.md
