@@ -137,6 +137,45 @@ def main():
                     rows.append(row)
                     odometry_runs.append_row(rows_path, row)
     print_table(rows, seqs, systems, a.levels.split(","), [int(d) for d in a.deltas.split()])
+    if any(level.startswith("kitti-no-") for level in a.levels.split(",")):
+        print_ablation(rows, seqs, systems, [int(d) for d in a.deltas.split()])
+
+
+def print_ablation(rows, seqs, systems, deltas):
+    """What each effect costs each system (mean over the sequences that have every run): t_rel against the
+    exact trajectory of the `kitti` scans less that of the scans without the effect; the reference's share
+    is the `kitti` run against its reference less the same run against the exact trajectory."""
+    by = {(r["seq"], r["level"], r["system"], r["delta"]): r for r in rows}
+    effects = [("kitti-no-" + e, e) for e in ABLATIONS]
+    for delta in deltas:
+        print(f"\nWhat each effect costs, t_rel % at delta {delta} (sequences {', '.join(seqs)}; kitti less the "
+              "level without it)\n")
+        print("| effect | " + " | ".join(systems) + " |")
+        print("|---|" + "---|" * len(systems))
+
+        def mean(system, fn):
+            vals = [fn(seq) for seq in seqs]
+            return None if any(v is None for v in vals) else sum(vals) / len(vals)
+
+        def key(seq, level, system, k):
+            r = by.get((seq, level, system, delta))
+            return r.get(k) if r else None
+
+        def diff(x, y):
+            return None if x is None or y is None else x - y
+
+        def fmt(v):
+            return "-" if v is None else f"{v:+.3f}"
+        lines = [("all scan-side effects (kitti scans less basic)",
+                  lambda s, seq: diff(key(seq, "kitti", s, "t_rel_truth"), key(seq, "basic", s, "t_rel")))]
+        lines += [(name, lambda s, seq, lv=lv: diff(key(seq, "kitti", s, "t_rel_truth"), key(seq, lv, s, "t_rel_truth")))
+                  for lv, name in effects]
+        lines.append(("the reference (kitti less kitti scans)",
+                      lambda s, seq: diff(key(seq, "kitti", s, "t_rel"), key(seq, "kitti", s, "t_rel_truth"))))
+        for name, fn in lines:
+            print(f"| {name} | " + " | ".join(fmt(mean(s, lambda seq, s=s: fn(s, seq))) for s in systems) + " |")
+        base = [mean(s, lambda seq, s=s: key(seq, "kitti", s, "t_rel_truth")) for s in systems]
+        print("| (kitti scans: each system's own t_rel) | " + " | ".join("-" if v is None else f"{v:.3f}" for v in base) + " |")
 
 
 def refresh_reference(a, rows, rows_path):
