@@ -10,7 +10,7 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libpng-dev
 )
 # The training stack runs under Debian's /usr/bin/python3.
-PYTHON_PACKAGES=(python3-torch python3-numpy python3-pytest pybind11-dev python3-dev)
+PYTHON_PACKAGES=(python3-torch python3-numpy python3-pytest python3-yaml pybind11-dev python3-dev)
 
 # The libFuzzer targets (scripts/fuzz.sh) need clang and its runtime libraries.
 FUZZ_PACKAGES=(clang libclang-rt-14-dev)
