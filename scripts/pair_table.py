@@ -50,7 +50,7 @@ def main():
         sys.exit(f"pair_table.py: --bins '{a.bins}': at least two ascending edges")
     seqs = set(s for s in a.seqs.split(",") if s)
     bins = list(zip(edges, edges[1:]))
-    print("| weights | " + " | ".join(f"{lo:g}-{hi:g} m" for lo, hi in bins) + " |")
+    print("| pairs | " + " | ".join(f"{lo:g}-{hi:g} m" for lo, hi in bins) + " |")
     print("|---|" + "---|" * len(bins))
     for spec in a.files:
         path, _, label = spec.partition("=")
