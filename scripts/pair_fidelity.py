@@ -236,12 +236,14 @@ def prepare_sets(args):
         elif name in SIM or name == "urban_pgt":
             seq, profile, seed = SIM["urban" if name == "urban_pgt" else name]
             root = os.path.join(args.out, "sim")
-            truth = os.path.join(root, "poses", f"{seq}.txt")
-            if not os.path.exists(truth):
+            poses = os.path.join(root, "poses", f"{seq}.txt")
+            if not os.path.exists(poses):
                 run([os.path.join(args.bin_dir, "sp_simulate"), "--output", root, "--seq", seq, "--frames",
                      str(SIM_FRAMES), "--profile", profile, "--seed", str(seed), "--poses", need(kitti_poses00, "pose file"),
-                     "--threads", "1", "--quiet"])
-            ref = truth
+                     "--realism", args.realism, "--threads", "1", "--quiet"])
+            # Pair errors against the exact trajectory: truth/ where poses/ is a reference with errors (kitti).
+            truth = os.path.join(root, "truth", f"{seq}.txt")
+            ref = truth if os.path.exists(truth) else poses
             if name == "urban_pgt":
                 ref = make_pgt(args, root, seq, os.path.join(args.out, "ref", f"pgt_sim{seq}"))
             sets[name] = dict(root=root, seq=seq, ref=ref)
@@ -514,6 +516,8 @@ def main():
     ap.add_argument("--shared", default=os.path.join(REPO, "..", "shared"))
     ap.add_argument("--weights", default=os.path.join(REPO, "models", "stickypillars.safetensors"))
     ap.add_argument("--config", default="", help="matcher YAML for sp (configs/matcher.yaml's keys)")
+    ap.add_argument("--realism", default="basic", choices=("clean", "basic", "kitti"),
+                    help="level of the simulated sets (basic: the level of docs/pair_fidelity.md's numbers)")
     ap.add_argument("--fresh", action="store_true", help="delete OUT/rows.jsonl first instead of resuming")
     args = ap.parse_args()
     args.sets = parse_list(args.sets, ALL_SETS, "sets")
