@@ -62,8 +62,10 @@ def sequence():
         vel.symlink_to((seq / "velodyne").resolve(), target_is_directory=True)
     scans = [read_bin(p) for p in sorted((seq / "velodyne").glob("*.bin"))]
     assert len(scans) == FRAMES
-    return {"base": base, "sim": sim, "lidar_root": lidar_root, "scans": scans,
-            "Tr": read_tr(seq / "calib.txt"), "gt_camera": read_kitti_poses(sim / "poses" / "00.txt")}
+    # The exact trajectory: truth/ where poses/ is a reference with errors (the default `kitti` level).
+    exact = sim / "truth" / "00.txt"
+    return {"base": base, "sim": sim, "lidar_root": lidar_root, "scans": scans, "Tr": read_tr(seq / "calib.txt"),
+            "gt_camera": read_kitti_poses(exact if exact.exists() else sim / "poses" / "00.txt")}
 
 
 def sp_odom_poses(sequence, skip):
