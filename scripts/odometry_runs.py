@@ -59,6 +59,13 @@ def odometry(build, kiss, system, root, seq, delta, out, prog):
     return poses, frames
 
 
+def exact_trajectory(root, seq):
+    """The exact trajectory of a simulated sequence: truth/SEQ.txt where its poses/ is a reference with
+    errors (the `kitti` level), poses/SEQ.txt itself where that is exact (clean, basic)."""
+    truth = os.path.join(root, "truth", seq + ".txt")
+    return truth if os.path.exists(truth) else os.path.join(root, "poses", seq + ".txt")
+
+
 def run_dir(root, seq, system, delta):
     """Where one run of `system` at `delta` on ROOT/SEQ keeps its outputs."""
     return os.path.join(root, "runs", seq, f"{system}_d{delta}")

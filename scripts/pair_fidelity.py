@@ -47,6 +47,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
 from kitti_poses import read_pose_rows  # noqa: E402
+import odometry_runs  # noqa: E402
 
 PROG = "pair_fidelity.py"
 RIGHT_T_M = 2.0    # the paper's recall thresholds (Table 1), as sp_register_bench and pair_sweep.py
@@ -236,14 +237,11 @@ def prepare_sets(args):
         elif name in SIM or name == "urban_pgt":
             seq, profile, seed = SIM["urban" if name == "urban_pgt" else name]
             root = os.path.join(args.out, "sim")
-            poses = os.path.join(root, "poses", f"{seq}.txt")
-            if not os.path.exists(poses):
+            if not os.path.exists(os.path.join(root, "poses", f"{seq}.txt")):
                 run([os.path.join(args.bin_dir, "sp_simulate"), "--output", root, "--seq", seq, "--frames",
                      str(SIM_FRAMES), "--profile", profile, "--seed", str(seed), "--poses", need(kitti_poses00, "pose file"),
                      "--realism", args.realism, "--threads", "1", "--quiet"])
-            # Pair errors against the exact trajectory: truth/ where poses/ is a reference with errors (kitti).
-            truth = os.path.join(root, "truth", f"{seq}.txt")
-            ref = truth if os.path.exists(truth) else poses
+            ref = odometry_runs.exact_trajectory(root, seq)  # pair errors against the exact trajectory
             if name == "urban_pgt":
                 ref = make_pgt(args, root, seq, os.path.join(args.out, "ref", f"pgt_sim{seq}"))
             sets[name] = dict(root=root, seq=seq, ref=ref)

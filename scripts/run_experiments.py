@@ -114,17 +114,23 @@ def kiss_cmd(args, root, seq, delta, out):
                   else ["--no-kitti-correction"])
 
 
-def simulated_bias_deg(root, seq):
-    """sensor.elevation_bias_deg of a simulated sequence (its sequences/NN/simulator.yaml); KITTI's when the
-    file or the key is absent."""
+def simulator_value(root, seq, name):
+    """The value (text) of the key `name` in a simulated sequence's effective config (sequences/NN/
+    simulator.yaml, one key a line, each name used once); None when the file or the key is absent."""
     path = os.path.join(root, "sequences", seq, "simulator.yaml")
     if os.path.exists(path):
         with open(path) as f:
             for line in f:
                 key, _, value = line.partition(":")
-                if key.strip() == "elevation_bias_deg":
-                    return float(value.split("#")[0])
-    return KITTI_ELEVATION_BIAS_DEG
+                if key.strip() == name:
+                    return value.split("#")[0].strip()
+    return None
+
+
+def simulated_bias_deg(root, seq):
+    """sensor.elevation_bias_deg of a simulated sequence; KITTI's when the file or the key is absent."""
+    value = simulator_value(root, seq, "elevation_bias_deg")
+    return KITTI_ELEVATION_BIAS_DEG if value is None else float(value)
 
 
 def eval_cmd(args, root, out, seq, json_path):
@@ -456,11 +462,10 @@ def simulated_levels(root, seqs):
     """The realism level of each simulated sequence (its sequences/NN/simulator.yaml), by level."""
     levels = {}
     for seq in seqs:
-        path, level = os.path.join(root, "sequences", seq, "simulator.yaml"), "unknown"
-        if os.path.exists(path):
-            with open(path) as f:
-                level = next((line.split(":", 1)[1].split("#")[0].strip() for line in f if line.startswith("realism:")),
-                             "basic")  # files written before the key existed were the basic level
+        if not os.path.exists(os.path.join(root, "sequences", seq, "simulator.yaml")):
+            level = "unknown"
+        else:  # files written before the key existed were the basic level
+            level = simulator_value(root, seq, "realism") or "basic"
         levels.setdefault(level, []).append(seq)
     return levels
 

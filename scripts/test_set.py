@@ -112,9 +112,7 @@ def main():
                 simulate(a, by_id[wid], root)
                 out = odometry_runs.run_dir(root, wid, system, delta)
                 poses, frames = odometry_runs.odometry(a.build, a.kiss, system, root, wid, delta, out, PROG)
-                truth = os.path.join(root, "truth", wid + ".txt")
-                if not os.path.exists(truth):  # an exact reference (clean, basic): the poses are the truth
-                    truth = os.path.join(root, "poses", wid + ".txt")
+                truth = odometry_runs.exact_trajectory(root, wid)
                 row = {"world": wid, "profile": by_id[wid][1], "system": system, "delta": delta, "realism": a.realism}
                 row["t_rel"], row["r_rel"] = odometry_runs.evaluate(
                     a.build, os.path.join(root, "poses", wid + ".txt"), poses, frames, out + ".reference.json", PROG)
