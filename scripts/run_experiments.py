@@ -114,16 +114,23 @@ def kiss_cmd(args, root, seq, delta, out):
                   else ["--no-kitti-correction"])
 
 
+def config_value(lines, name):
+    """The value (text) of the key `name` in the lines of an effective simulator config (one key a line,
+    each name used once, as sp_simulate writes it); None when absent."""
+    for line in lines:
+        key, _, value = line.partition(":")
+        if key.strip() == name:
+            return value.split("#")[0].strip()
+    return None
+
+
 def simulator_value(root, seq, name):
-    """The value (text) of the key `name` in a simulated sequence's effective config (sequences/NN/
-    simulator.yaml, one key a line, each name used once); None when the file or the key is absent."""
+    """The value of the key `name` in a simulated sequence's effective config (sequences/NN/simulator.yaml);
+    None when the file or the key is absent."""
     path = os.path.join(root, "sequences", seq, "simulator.yaml")
     if os.path.exists(path):
         with open(path) as f:
-            for line in f:
-                key, _, value = line.partition(":")
-                if key.strip() == name:
-                    return value.split("#")[0].strip()
+            return config_value(f, name)
     return None
 
 
@@ -171,18 +178,33 @@ def run_kiss(cmd, out, seq, log):
 _FILE_SHA = {}
 
 
-def stamp(args, *cmds):
-    """What a finished result depends on: its commands, and the programs and weights they read (hashed by
-    content), so that a rebuilt program or other weights never leave a stale result marked finished."""
+def stamp(args, *cmds, inputs=()):
+    """What a finished result depends on: its commands, the programs and weights they read, and the data
+    files named in inputs (all hashed by content), so that a rebuilt program, other weights or a sequence
+    made anew never leave a stale result marked finished."""
     h = hashlib.sha256()
+
+    def file_hash(path):
+        if os.path.exists(path):
+            if path not in _FILE_SHA:
+                _FILE_SHA[path] = sha256_12(path)
+            h.update(_FILE_SHA[path].encode())
+
     for cmd in cmds:
         h.update(("\0".join(cmd) + "\n").encode())
         for path in (cmd[0], args.weights):
-            if os.path.exists(path):
-                if path not in _FILE_SHA:
-                    _FILE_SHA[path] = sha256_12(path)
-                h.update(_FILE_SHA[path].encode())
+            file_hash(path)
+    for path in inputs:
+        h.update(path.encode())
+        file_hash(path)
     return h.hexdigest()[:16]
+
+
+def sequence_inputs(root, seq):
+    """The files that identify a sequence: its reference, exact trajectory, times and simulator config (a
+    sequence made anew changes them)."""
+    return [os.path.join(root, "poses", f"{seq}.txt"), os.path.join(root, "truth", f"{seq}.txt"),
+            os.path.join(root, "sequences", seq, "times.txt"), os.path.join(root, "sequences", seq, "simulator.yaml")]
 
 
 def stamped(path, value):
@@ -215,7 +237,7 @@ def one_run(args, root, system, seq, delta):
     evaluate = eval_cmd(args, root, out, seq, eval_json + ".tmp")
     exact_json = os.path.join(out, f"{seq}_eval_exact.json")
     evaluate_exact = exact_eval_cmd(args, root, out, seq, exact_json) if has_truth(root, seq) else None
-    want = stamp(args, cmd, evaluate, *([evaluate_exact] if evaluate_exact else []))
+    want = stamp(args, cmd, evaluate, *([evaluate_exact] if evaluate_exact else []), inputs=sequence_inputs(root, seq))
     stamp_path = os.path.join(out, f"{seq}_stamp.txt")
     if not stamped(stamp_path, want):
         remove_stale(eval_json, exact_json, stamp_path)
@@ -266,11 +288,11 @@ def registration_cmd(args, root, seqs, methods):
     return cmd + (["--weights", args.weights] if args.weights_flag else [])
 
 
-def registration_run(args, cmd):
-    """Table 1; sp_register_bench itself skips the pairs its CSV already holds, so a CSV of other programs
-    or weights (another stamp) is removed first."""
+def registration_run(args, cmd, inputs):
+    """Table 1; sp_register_bench itself skips the pairs its CSV already holds, so a CSV of other programs,
+    weights or sequences (another stamp) is removed first."""
     out = os.path.join(args.output, "registration")
-    want, stamp_path = stamp(args, cmd), os.path.join(out, "stamp.txt")
+    want, stamp_path = stamp(args, cmd, inputs=inputs), os.path.join(out, "stamp.txt")
     if os.path.isdir(out) and not stamped(stamp_path, want):
         shutil.rmtree(out)
     os.makedirs(out, exist_ok=True)
@@ -298,10 +320,36 @@ def build_peers(args):
     return None
 
 
+def sequence_level(root, seq):
+    """The realism level a simulated sequence was made at (files written before the key existed: basic)."""
+    return simulator_value(root, seq, "realism") or "basic"
+
+
+def default_level(args):
+    """The realism level sp_simulate makes by default (its --print-config)."""
+    p = subprocess.run([app(args, "sp_simulate"), "--print-config"], capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit(f"run_experiments: {app(args, 'sp_simulate')} --print-config failed: {p.stderr.strip()}")
+    return config_value(p.stdout.splitlines(), "realism")
+
+
 def simulate(args, root, seqs):
+    """The simulated set, made where missing. On the default set a sequence of another realism level than
+    sp_simulate's default (one made by an older build, or by the quickstart's other level) is made anew, so
+    that the tables never mix levels."""
     missing = [s for s in seqs if not os.path.isdir(os.path.join(root, "sequences", s, "velodyne"))]
     if missing and args.kitti_root:
         sys.exit(f"run_experiments: {root} lacks sequences {','.join(missing)}")
+    if not args.kitti_root:
+        level = default_level(args)
+        for s in seqs:
+            if s not in missing and sequence_level(root, s) != level:
+                print(f"sequence {s} under {root} is of the {sequence_level(root, s)} level, not {level}: made anew",
+                      flush=True)
+                shutil.rmtree(os.path.join(root, "sequences", s))
+                for sub in ("poses", "truth"):
+                    remove_stale(os.path.join(root, sub, f"{s}.txt"))
+                missing.append(s)
     if missing:
         cmd = [app(args, "sp_simulate"), "--output", root, "--dataset", "--only", ",".join(missing), "--quiet"]
         if args.sim_frames:
@@ -464,8 +512,8 @@ def simulated_levels(root, seqs):
     for seq in seqs:
         if not os.path.exists(os.path.join(root, "sequences", seq, "simulator.yaml")):
             level = "unknown"
-        else:  # files written before the key existed were the basic level
-            level = simulator_value(root, seq, "realism") or "basic"
+        else:
+            level = sequence_level(root, seq)
         levels.setdefault(level, []).append(seq)
     return levels
 
@@ -903,7 +951,8 @@ def main():
     status = {}
     total = len(jobs) + len(real_jobs) + (reg_cmd is not None)
     with cf.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futures = [pool.submit(registration_run, args, reg_cmd)] if reg_cmd else []  # the longest first
+        futures = [pool.submit(registration_run, args, reg_cmd,
+                                  [f for s in reg_seqs for f in sequence_inputs(root, s)])] if reg_cmd else []  # the longest first
         futures += [pool.submit(one_run, args, root, f, s, d) for f, s, d in jobs]
         futures += [pool.submit(real_run, args, f, s, d) for f, s, d in real_jobs]
         for k, fut in enumerate(cf.as_completed(futures), 1):
