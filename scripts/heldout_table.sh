@@ -7,7 +7,9 @@
 # usage: scripts/heldout_table.sh ROOT SEQ OUT [--deltas "1 3 5 10"] [--last L] [--build DIR] [--kiss BIN]
 #        [--frontends "stickypillars loam"] [--no-kiss] [--config FILE]
 #   Without ROOT/poses/SEQ.txt (a real drive with no ground truth) KISS-ICP at delta 1 is the reference
-#   and no t_rel is given.
+#   and no t_rel is given. With ROOT/truth/SEQ.txt (a simulated `kitti`-level world, whose poses/ is a
+#   reference with errors) each row also gives t_rel against that exact trajectory, and the largest step
+#   error is measured against it.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)
 [ $# -ge 3 ] || { sed -n 2,10p "$0"; exit 2; }
@@ -24,8 +26,9 @@ done
 mkdir -p "$out"
 range=()
 [ "$last" -ge 0 ] && range=(--last "$last")
-gt="$root/poses/$seq.txt"
+gt="$root/poses/$seq.txt" truth="$root/truth/$seq.txt"
 ref="$gt" ref_frames=""
+[ -f "$truth" ] && ref="$truth"
 if [ ! -f "$gt" ]; then
   "$kiss" --root "$root" --seq "$seq" "${range[@]}" --out "$out/kiss_ref.txt" --frames "$out/kiss_ref_frames.txt" \
     > "$out/kiss_ref.log" 2>&1
@@ -35,7 +38,7 @@ t_rel_of() {  # eval.json -> "t_rel r_rel"
   python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); print("%.2f %.2f" % (j["t_rel"], j["r_rel"]))' "$1"
 }
 row() {  # name delta poses frames [summary] [delta-1 poses] [delta-1 frames]
-  local name=$1 d=$2 poses=$3 frames=$4 summary=${5:-} d1_poses=${6:-} d1_frames=${7:-} trel="-" rrel="-" fb="-" same=""
+  local name=$1 d=$2 poses=$3 frames=$4 summary=${5:-} d1_poses=${6:-} d1_frames=${7:-} trel="-" rrel="-" fb="-" same="" exact=""
   if [ -f "$gt" ]; then
     "$build/apps/sp_eval" --gt "$gt" --result "$poses" --frames "$frames" --json "$poses.eval.json" > /dev/null
     read -r trel rrel < <(t_rel_of "$poses.eval.json")
@@ -46,10 +49,14 @@ row() {  # name delta poses frames [summary] [delta-1 poses] [delta-1 frames]
 print("delta1_same_starts %.2f %% ratio %s" % (b, "%.2f" % (a / b) if b > 0 else "-"))' "$poses.eval.json" "$poses.delta1_same_starts.json")
     fi
   fi
+  if [ -f "$truth" ]; then
+    "$build/apps/sp_eval" --gt "$truth" --result "$poses" --frames "$frames" --json "$poses.exact.json" > /dev/null
+    exact="exact $(t_rel_of "$poses.exact.json" | sed 's/ / \/ /')"
+  fi
   [ -n "$summary" ] && fb=$(python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); print("%d/%d" % (j["fallbacks"], j["frames"]))' "$summary")
   local step
   step=$(python3 "$here/scripts/step_error.py" "$poses" "$frames" "$ref" $ref_frames)
-  printf "%-14s delta %-3s t_rel %6s %%  r_rel %6s  %s  fallbacks %s  %s\n" "$name" "$d" "$trel" "$rrel" "$step" "$fb" "$same"
+  printf "%-14s delta %-3s t_rel %6s %%  r_rel %6s  %s  fallbacks %s  %s%s\n" "$name" "$d" "$trel" "$rrel" "$step" "$fb" "$same" "${exact:+  $exact}"
 }
 d1=""  # the delta-1 runs of this invocation, once made (never an earlier one's)
 for d in $deltas; do
