@@ -682,6 +682,10 @@ def match_picture(args):
 
 # ---------------------------------------------------------------- the document
 
+def runs_at_a_time(jobs):
+    return f"{jobs} run{'' if jobs == 1 else 's'} at a time"
+
+
 def write_doc(args, ctx):
     """docs/results.md: provenance, Tables 1-3 with KISS-ICP, rates, the real drive, figures."""
     doc_dir = os.path.dirname(os.path.abspath(args.doc))
@@ -699,7 +703,7 @@ def write_doc(args, ctx):
                                          + (" ..." if len(p["changed"]) > 6 else "") + ")" if p["changed"] else "") + " |",
          f"| weights | `{p['weights']}` (sha256 `{p['weights_sha256']}`) |",
          f"| date | {p['date']} |",
-         f"| machine | {p['machine']}; {p['jobs']} runs at a time; load average {p['load']} (1/5/15 min) when "
+         f"| machine | {p['machine']}; {runs_at_a_time(p['jobs'])}; load average {p['load']} (1/5/15 min) when "
          "this file was written |",
          f"| dataset | {p['dataset']} |",
          f"| peer | KISS-ICP: {ctx['kiss_absent'] or '`' + rel(args.kiss) + '` built by ' + args.shared_label + '/peers/build.sh'} |",
@@ -727,7 +731,7 @@ def write_doc(args, ctx):
     o += ["", "### Pipeline rate at delta 1", "",
           "Frames a second without I/O: `pipeline_hz` of sp_odom's `NN_summary.json` (features, front-end, "
           "mapping), KISS-ICP's printed `mean_ms_per_frame` (RegisterFrame); each system's rate as a ratio to "
-          f"KISS-ICP's in the same run ({p['jobs']} runs at a time on this machine, so absolute rates are "
+          f"KISS-ICP's in the same run ({runs_at_a_time(p['jobs'])} on this machine, so absolute rates are "
           "lower than on a quiet one; the ratio is the number to compare). Runs of one sequence do not run at the same "
           "time, so a load that changes during the run (other work on the machine: see the load average above) "
           "scatters the per-sequence ratios; the peer's README gives the quiet, back-to-back figures.", ""]
