@@ -14,6 +14,7 @@ const std::array<const char*, SurfaceStats::kRangeBins> SurfaceStats::kRangeBinN
 namespace {
 
 int range_bin(double r) { return r < 10 ? 0 : r < 20 ? 1 : r < 40 ? 2 : 3; }
+int incidence_bin(double cos_incidence) { return cos_incidence >= 0.7 ? 0 : cos_incidence >= 0.3 ? 1 : 2; }
 
 using stats_table::median;
 
@@ -29,6 +30,7 @@ void neighbourhood_stats(const PointCloud& cloud, const std::vector<int>& ring_o
   std::vector<float> d2(k);
   std::array<std::vector<double>, SurfaceStats::kRangeBins> residuals;
   std::array<double, SurfaceStats::kRangeBins> linear{}, planar{}, scattered{};
+  std::array<std::vector<double>, SurfaceStats::kIncidenceBins> by_incidence;
   for (std::size_t i = 0; i < cloud.size(); i += std::size_t(std::max(1, cfg.query_stride))) {
     const double r = range_of(cloud[i]);
     const double radius = std::max(cfg.min_radius, cfg.radius_per_metre * r);
@@ -48,10 +50,8 @@ void neighbourhood_stats(const PointCloud& cloud, const std::vector<int>& ring_o
       const Eigen::Vector3d d = cloud[idx[j]].xyzd() - mean;
       cov += d * d.transpose();
     }
-    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov / double(n), Eigen::EigenvaluesOnly)
-                                   .eigenvalues()
-                                   .cwiseMax(0.0)
-                                   .cwiseSqrt();  // ascending: s3, s2, s1
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov / double(n));
+    const Eigen::Vector3d ev = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();  // ascending: s3, s2, s1
     const double s1 = std::max(ev[2], 1e-9), s2 = ev[1], s3 = ev[0];
     const double a1 = (s1 - s2) / s1, a2 = (s2 - s3) / s1, a3 = s3 / s1;
     const int b = range_bin(r);
@@ -59,6 +59,11 @@ void neighbourhood_stats(const PointCloud& cloud, const std::vector<int>& ring_o
     if (a2 >= a1 && a2 >= a3) {
       planar[std::size_t(b)] += 1;
       residuals[std::size_t(b)].push_back(s3);
+      if (r >= SurfaceStats::kIncidenceNear && r < SurfaceStats::kIncidenceFar) {
+        // The beam's incidence on the local plane: |cos| of the angle between the ray and the normal.
+        const double c = std::abs(eig.eigenvectors().col(0).dot(cloud[i].xyzd() / std::max(r, 1e-9)));
+        by_incidence[std::size_t(incidence_bin(c))].push_back(s3);
+      }
     } else if (a1 >= a3) {
       linear[std::size_t(b)] += 1;
     } else {
@@ -71,6 +76,10 @@ void neighbourhood_stats(const PointCloud& cloud, const std::vector<int>& ring_o
     s.linear_share[b] = linear[b] / q;
     s.scattered_share[b] = scattered[b] / q;
     s.plane_residual_median[b] = median(residuals[b]);
+  }
+  for (std::size_t b = 0; b < SurfaceStats::kIncidenceBins; ++b) {
+    s.residual_by_incidence[b] = median(by_incidence[b]);
+    s.incidence_planes[b] = double(by_incidence[b].size());
   }
 }
 
@@ -210,6 +219,18 @@ std::string format_surface_stats(const std::vector<SurfaceStats>& stats) {
              fmt("%.0f %%", 100 * s.scattered_share[b]);
     });
   }
+  row("plane residual median (cm) at 10-40 m by incidence: facing / oblique / grazing", [&](const SurfaceStats& s) {
+    std::string cell;
+    for (std::size_t b = 0; b < SurfaceStats::kIncidenceBins; ++b)
+      cell += (b ? " / " : "") + fmt("%.2f", 100 * s.residual_by_incidence[b]);
+    return cell;
+  });
+  row("planes at 10-40 m by incidence: facing / oblique / grazing", [&](const SurfaceStats& s) {
+    std::string cell;
+    for (std::size_t b = 0; b < SurfaceStats::kIncidenceBins; ++b)
+      cell += (b ? " / " : "") + fmt("%.0f", s.incidence_planes[b]);
+    return cell;
+  });
   row("road: ring offset std / scatter in a ring (cm)", [&](const SurfaceStats& s) {
     return fmt("%.2f", 100 * s.ring_offset_std) + " / " + fmt("%.2f", 100 * s.ring_scatter) + " (" +
            std::to_string(s.road_rings) + " rings)";

@@ -46,6 +46,13 @@ struct SurfaceStats {
   std::array<double, kRangeBins> plane_residual_median{};
   std::array<double, kRangeBins> planar_share{}, linear_share{}, scattered_share{};
   std::array<double, kRangeBins> queries{};  // query points with a neighbourhood, per bin
+  // The planar neighbourhoods' residual median at kIncidenceNear-kIncidenceFar by the beam's incidence on
+  // the plane (|cos| of the ray against the normal: facing >= 0.7, oblique 0.3-0.7, grazing < 0.3), and
+  // how many there are: a residual that grows with range alone is the sensor's noise, one that grows
+  // towards grazing the beam's footprint, one that is alike at every incidence the surfaces themselves.
+  static constexpr int kIncidenceBins = 3;
+  static constexpr double kIncidenceNear = 10.0, kIncidenceFar = 40.0;
+  std::array<double, kIncidenceBins> residual_by_incidence{}, incidence_planes{};
   // Ground: the standard deviation across rings of each ring's median height over the road plane, and the
   // median over rings of the spread within a ring (1.4826 x the median absolute deviation).
   double ring_offset_std = 0, ring_scatter = 0;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <random>
 
+#include <Eigen/Core>
+
 #include "data/surface_stats.hpp"
 
 namespace sp {
@@ -71,6 +73,32 @@ TEST(SurfaceStats, GapsAndMixedPixelsAlongARing) {
   EXPECT_NEAR(s.single_gaps * double(cloud.size()), 1.0, 1e-9);
   EXPECT_NEAR(s.depth_edges * double(cloud.size()), 2.0, 1e-9);  // in at 500 (mixed), out at 600
   EXPECT_NEAR(s.mixed_pixel_share, 0.5, 1e-9);
+}
+
+TEST(SurfaceStats, ResidualsByIncidenceSeparateAFacingWallFromTheGround) {
+  // A wall across the road 15 m ahead (x = 15, |y| < 3 m) in the rings that reach it before the ground,
+  // its returns noisy by 2 cm along the beam: a facing plane whose residual is that noise. The ground is
+  // never seen facing.
+  const double sigma = 0.02, wall_x = 15.0, half_width = 3.0;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  PointCloud cloud = flat_ground_sweep(std::vector<double>(64, 0.0), 0.005, 1);
+  const SurfaceStats ground = compute_surface_stats(cloud);
+  for (int k = 0; k < 64; ++k) {
+    const double el = (-3.0 - 21.9 * k / 63.0) * M_PI / 180.0;
+    if (1.73 / std::tan(-el) < wall_x) continue;  // this ring meets the ground first
+    for (int c = 0; c < 2016; ++c) {
+      const double az = 2 * M_PI * (c + 0.5) / 2016.0;
+      if (std::cos(az) <= 0 || std::abs(wall_x * std::tan(az)) > half_width) continue;
+      const Eigen::Vector3d dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      const Eigen::Vector3d x = (wall_x / dir.x() + sigma * n01(rng)) * dir;
+      cloud[std::size_t(k * 2016 + c)] = {float(x.x()), float(x.y()), float(x.z()), 0.3f};
+    }
+  }
+  const SurfaceStats wall = compute_surface_stats(cloud);
+  EXPECT_EQ(ground.incidence_planes[0], 0.0);
+  EXPECT_GT(wall.incidence_planes[0], 100.0);
+  EXPECT_NEAR(wall.residual_by_incidence[0], sigma, 0.25 * sigma);
 }
 
 }  // namespace
