@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The held-out (development) worlds at one realism level, every system at several frame deltas: the worlds
+# made by scripts/make_heldout.sh under ROOT, then per world scripts/heldout_table.sh twice, once for
+# StickyPillars, A-LOAM's step under the same gate and map, and KISS-ICP (OUT/runs_NN.txt), once for the
+# A-LOAM baseline (configs/aloam_baseline.yaml, OUT/runs_baseline_NN.txt). A world whose two files are
+# there is skipped, so a second call resumes. scripts/heldout_summary.py OUT prints the table.
+# usage: scripts/heldout_set.sh ROOT OUT [--worlds "21 22 ..."] [--deltas "1 5 10"] [--realism kitti]
+#        [--build DIR] [--kiss BIN]
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+[ $# -ge 2 ] || { sed -n 2,8p "$0"; exit 2; }
+root=$1 out=$2; shift 2
+worlds="21 22 23 24 25 26 27 28 29 30" deltas="1 5 10" realism=kitti build="$here/build" kiss=()
+while [ $# -gt 0 ]; do
+  case $1 in
+    --worlds) worlds=$2; shift 2 ;; --deltas) deltas=$2; shift 2 ;; --realism) realism=$2; shift 2 ;;
+    --build) build=$2; shift 2 ;; --kiss) kiss=(--kiss "$2"); shift 2 ;;
+    *) echo "heldout_set.sh: unknown option $1" >&2; exit 2 ;;
+  esac
+done
+bash "$here/scripts/make_heldout.sh" "$root" --worlds "$worlds" --realism "$realism" --build "$build"
+mkdir -p "$out"
+for w in $worlds; do
+  [ -s "$out/runs_$w.txt" ] && [ -s "$out/runs_baseline_$w.txt" ] && continue
+  bash "$here/scripts/heldout_table.sh" "$root" "$w" "$out/runs/$w" --deltas "$deltas" --build "$build" "${kiss[@]}" \
+    > "$out/runs_$w.txt.tmp"
+  mv "$out/runs_$w.txt.tmp" "$out/runs_$w.txt"
+  bash "$here/scripts/heldout_table.sh" "$root" "$w" "$out/runs_baseline/$w" --deltas "$deltas" --build "$build" \
+    --frontends loam --config "$here/configs/aloam_baseline.yaml" --no-kiss > "$out/runs_baseline_$w.txt.tmp"
+  mv "$out/runs_baseline_$w.txt.tmp" "$out/runs_baseline_$w.txt"
+done
