@@ -65,6 +65,14 @@ grep -q "not measured: $work/no-shared/peers absent" "$work/doc2.md"
 grep -q "not measured: $work/no-shared/kitti_raw absent" "$work/doc2.md"
 grep -q "not measured: --no-registration" "$work/doc2.md"
 
+# A sequence made anew (another seed: other scans, reference and exact trajectory) changes the stamps too.
+rm -rf "$work/root"
+"$build/apps/sp_simulate" --output "$work/root" --seq 10 --frames 40 --profile country --seed 2 --quiet >/dev/null
+python3 "$src/scripts/run_experiments.py" --kitti-root "$work/root" --seqs 10 --deltas 1,3 --frontends aloam \
+  --build "$build" --output "$work/exp" --shared "$work/no-shared" --no-registration --no-doc > "$work/anew.txt"
+test "$(grep -c ': cached' "$work/anew.txt")" -eq 0
+grep -q "aloam seq 10 delta 1: done" "$work/anew.txt"
+
 # Other weights (or a rebuilt program) change the runs' stamps: nothing stale is reported as cached.
 cp "$src/models/stickypillars.safetensors" "$work/other.safetensors"
 printf 'x' >> "$work/other.safetensors"
