@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The Markdown table of a scripts/heldout_set.sh run: per held-out world and frame delta, each system's t_rel
 [%] against the exact trajectory (truth/, where the world has one) with the reference's in brackets (poses/,
-what KITTI's devkit reads), "lost" where a step is more than 1 m off the exact trajectory.
+what KITTI's devkit reads), "lost" where a step is more than 1 m off the exact trajectory; then per system and
+delta the worlds held (no step lost) of those run and the median t_rel over the held ones.
 
 usage: heldout_summary.py OUT [--root ROOT] [--worlds "21 22 ..."]
   OUT holds runs_NN.txt (StickyPillars, A-LOAM's step under the same gate and map, KISS-ICP) and
@@ -69,11 +70,28 @@ def main():
              for w in worlds}
     print("| world | profile | delta | " + " | ".join(c[2] for c in COLUMNS) + " |")
     print("|---|---|---|" + "---|" * len(COLUMNS))
+    all_deltas = sorted({d for w in worlds for rows in files[w].values() for (_, d) in rows})
     for w in worlds:
         deltas = sorted({d for rows in files[w].values() for (_, d) in rows})
         for d in deltas:
             cells = [cell(files[w][kind].get((name, d))) for kind, name, _ in COLUMNS]
             print(f"| {w} | {profile(root, w)} | {d} | " + " | ".join(cells) + " |")
+    # Per system and delta over the worlds run at that delta: how many held, and the median t_rel of those.
+    print()
+    print("| delta | " + " | ".join(c[2] for c in COLUMNS) + " |")
+    print("|---|" + "---|" * len(COLUMNS))
+    for d in all_deltas:
+        cells = []
+        for kind, name, _ in COLUMNS:
+            runs = [files[w][kind][(name, d)] for w in worlds if (name, d) in files[w][kind]]
+            held = sorted(r[1] if r[1] is not None else r[0] for r in runs if r[2] <= LOST_M)
+            text = f"{len(held)} of {len(runs)}"
+            if held:
+                mid = len(held) // 2
+                median = held[mid] if len(held) % 2 else 0.5 * (held[mid - 1] + held[mid])
+                text += f", {median:.2f}"
+            cells.append(text)
+        print(f"| {d} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":
