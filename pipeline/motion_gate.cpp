@@ -55,6 +55,7 @@ MotionGate::Decision MotionGate::decide(FrontEnd& front_end, const FrontEndResul
   rec.kinematic_bound_m = kinematic_bound_m();
   rec.trusted = cfg_.enabled && trusted_;
   d.alternatives = measured.alternatives;
+  d.local_front_end = !front_end.global();
   const auto stand_in = [&](GateDecision decision, const std::string& why) {
     d.T_last_curr = T_last_curr_;
     rec.decision = decision;
@@ -132,12 +133,25 @@ MappingGuesses MotionGate::guesses(Decision& d, const Pose& T_w_guess, const Pos
   const Pose T_w_predicted = predict(T_w_last);
   // The first motion is the front-end's alone, with no refined motion to check it against: the map refines it
   // with the wider basin, from it alone (the hypotheses predict nothing yet, and zero motion, which lays the
-  // scan onto the first, is what guard rails that run with the car favour).
+  // scan onto the first, is what guard rails that run with the car favour), and for a front-end that is not
+  // global from guesses along the heading too (HypothesisConfig::first_motion_speed): its step saw the
+  // motion only within its basin of the identity.
   const bool first_motion = !predicts();
   rec.wide = hypotheses_.enabled &&
              (first_motion || rec.fallback() || rec.decision == GateDecision::uncertain || last_poor_fit_);
   if (first_motion) {
     g.wide = rec.wide;
+    const double spacing = 2 * basin_.metres;
+    if (cfg_.enabled && rec.wide && d.local_front_end && hypotheses_.first_motion_speed > 0 && std::isfinite(spacing)) {
+      const int n = int(std::ceil(hypotheses_.first_motion_speed * step_time_s_ / spacing));
+      for (int k = 1; k <= n; ++k) {
+        Pose forward = Pose::Identity();
+        forward.translation() = Eigen::Vector3d(k * spacing, 0, 0);  // the sensor's x: the car's heading
+        g.others.push_back(T_w_last * forward);
+        d.guess_names.push_back("forward");
+      }
+      g.merge_gap_m = hypotheses_.duplicate_gap_m, g.merge_gap_deg = hypotheses_.duplicate_gap_deg;
+    }
     return g;
   }
   if (!rec.wide && rec.decision == GateDecision::second_guess) {

@@ -61,6 +61,10 @@ struct HypothesisConfig {
   // Zero motion (the last pose): a stop, or a fresh run whose prior is zero anyway (deduplicated then), when
   // a car can stop within the step (MotionGateConfig::max_acceleration).
   bool zero_motion = true;
+  // m/s; > 0 and the gate enabled: a front-end that is not global (FrontEnd::global) has its first motion
+  // scored beside guesses along the heading, two fine basins apart, up to this speed x the step time: a car
+  // moves along its heading, and every such motion then lies within the fine basin of one guess.
+  double first_motion_speed = 25.0;
   // Guesses closer than these to an earlier one are dropped (refining both would give the same pose).
   double duplicate_gap_m = 0.02;
   double duplicate_gap_deg = 0.1;
@@ -70,6 +74,7 @@ struct HypothesisConfig {
     v("enabled", enabled);
     v("constant_translation", constant_translation);
     v("zero_motion", zero_motion);
+    v("first_motion_speed", first_motion_speed, {0, 1e3});
     v("duplicate_gap_m", duplicate_gap_m, {0, 1e6});
     v("duplicate_gap_deg", duplicate_gap_deg, {0, 360});
     for (const char* key : {"uncertain_gap_m", "uncertain_gap_deg", "uncertain_acceleration",
@@ -131,6 +136,7 @@ class MotionGate {
     Pose T_last_curr = Pose::Identity();  // the motion the odometry takes
     std::vector<Pose> alternatives;       // other motions offered to the map when widened
     std::optional<Pose> refit;            // the front-end's step again from the prediction (refit_near)
+    bool local_front_end = false;         // the front-end is not global: a first motion is searched for
     GateRecord record;
     // The guesses given to the map, by name, in LaserMapping::process's order (guess 0 first).
     std::vector<std::string> guess_names;

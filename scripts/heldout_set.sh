@@ -2,8 +2,8 @@
 # The held-out (development) worlds at one realism level, every system at several frame deltas: the worlds
 # made by scripts/make_heldout.sh under ROOT, then per world scripts/heldout_table.sh twice, once for
 # StickyPillars, A-LOAM's step under the same gate and map, and KISS-ICP (OUT/runs_NN.txt), once for the
-# A-LOAM baseline (configs/aloam_baseline.yaml, OUT/runs_baseline_NN.txt). A world whose two files are
-# there is skipped, so a second call resumes. scripts/heldout_summary.py OUT prints the table.
+# A-LOAM baseline (configs/aloam_baseline.yaml, OUT/runs_baseline_NN.txt). A file already there is not
+# made again, so a second call resumes (remove a file to run its systems again). scripts/heldout_summary.py OUT prints the table.
 # usage: scripts/heldout_set.sh ROOT OUT [--worlds "21 22 ..."] [--deltas "1 5 10"] [--realism kitti]
 #        [--build DIR] [--kiss BIN]
 set -euo pipefail
@@ -21,11 +21,14 @@ done
 bash "$here/scripts/make_heldout.sh" "$root" --worlds "$worlds" --realism "$realism" --build "$build"
 mkdir -p "$out"
 for w in $worlds; do
-  [ -s "$out/runs_$w.txt" ] && [ -s "$out/runs_baseline_$w.txt" ] && continue
-  bash "$here/scripts/heldout_table.sh" "$root" "$w" "$out/runs/$w" --deltas "$deltas" --build "$build" "${kiss[@]}" \
-    > "$out/runs_$w.txt.tmp"
-  mv "$out/runs_$w.txt.tmp" "$out/runs_$w.txt"
-  bash "$here/scripts/heldout_table.sh" "$root" "$w" "$out/runs_baseline/$w" --deltas "$deltas" --build "$build" \
-    --frontends loam --config "$here/configs/aloam_baseline.yaml" --no-kiss > "$out/runs_baseline_$w.txt.tmp"
-  mv "$out/runs_baseline_$w.txt.tmp" "$out/runs_baseline_$w.txt"
+  if [ ! -s "$out/runs_$w.txt" ]; then
+    bash "$here/scripts/heldout_table.sh" "$root" "$w" "$out/runs/$w" --deltas "$deltas" --build "$build" "${kiss[@]}" \
+      > "$out/runs_$w.txt.tmp"
+    mv "$out/runs_$w.txt.tmp" "$out/runs_$w.txt"
+  fi
+  if [ ! -s "$out/runs_baseline_$w.txt" ]; then
+    bash "$here/scripts/heldout_table.sh" "$root" "$w" "$out/runs_baseline/$w" --deltas "$deltas" --build "$build" \
+      --frontends loam --config "$here/configs/aloam_baseline.yaml" --no-kiss > "$out/runs_baseline_$w.txt.tmp"
+    mv "$out/runs_baseline_$w.txt.tmp" "$out/runs_baseline_$w.txt"
+  fi
 done
