@@ -168,6 +168,38 @@ TEST(MotionGate, TheFirstMotionIsNotCheckedAgainstAnUnmeasuredPrediction) {
   EXPECT_TRUE(d.record.trusted);
 }
 
+// A local front-end's first motion (its step saw only its basin of the identity) is scored beside guesses
+// along the heading, two fine basins apart up to first_motion_speed x the step time; a global one's is not,
+// nor any with the gate off.
+TEST(MotionGate, ALocalFrontEndsFirstMotionIsSearchedAlongTheHeading) {
+  struct GlobalFrontEnd : ScriptedFrontEnd {
+    bool global() const override { return true; }
+  };
+  const sp::PoseGap basin{1.0, 5.7};
+  const auto first_guesses = [&](sp::FrontEnd& fe, sp::MotionGateConfig cfg, sp::HypothesisConfig hyp) {
+    sp::MotionGate gate(cfg, hyp, 5, basin);
+    sp::MotionGate::Decision d0 = gate.decide(fe, result(sp::FrontEndStatus::initialising));
+    gate.guesses(d0, sp::Pose::Identity(), sp::Pose::Identity(), 0);
+    sp::MappingResult r0;
+    gate.observe(d0, sp::Pose::Identity(), r0);
+    sp::MotionGate::Decision d = gate.decide(fe, tracked(motion(0.3, 0)));
+    return gate.guesses(d, motion(0.3, 0), sp::Pose::Identity(), 1);
+  };
+  ScriptedFrontEnd local;
+  const sp::MappingGuesses g = first_guesses(local, {}, {});
+  EXPECT_TRUE(g.wide);
+  ASSERT_EQ(g.others.size(), 7u);  // 25 m/s x 0.5 s = 12.5 m in steps of 2 m
+  for (int k = 1; k <= 7; ++k) EXPECT_TRUE(holds(g.others, motion(2.0 * k, 0))) << k;
+  GlobalFrontEnd global;
+  EXPECT_TRUE(first_guesses(global, {}, {}).others.empty());
+  sp::MotionGateConfig off;
+  off.enabled = false;
+  EXPECT_TRUE(first_guesses(local, off, {}).others.empty());
+  sp::HypothesisConfig none;
+  none.first_motion_speed = 0;
+  EXPECT_TRUE(first_guesses(local, {}, none).others.empty());
+}
+
 // A front-end that starts from its own last estimate (A-LOAM) is asked for its step again from the
 // prediction when it deviates beyond the noise; the map gets that refit as one more guess.
 TEST(MotionGate, ADeviatingFrontEndIsRefittedFromThePrediction) {
