@@ -219,18 +219,17 @@ std::string format_surface_stats(const std::vector<SurfaceStats>& stats) {
              fmt("%.0f %%", 100 * s.scattered_share[b]);
     });
   }
-  row("plane residual median (cm) at 10-40 m by incidence: facing / oblique / grazing", [&](const SurfaceStats& s) {
+  // One value an incidence bin, " / " between them.
+  const auto by_incidence = [&](const std::array<double, SurfaceStats::kIncidenceBins>& v, const char* format,
+                                double scale) {
     std::string cell;
-    for (std::size_t b = 0; b < SurfaceStats::kIncidenceBins; ++b)
-      cell += (b ? " / " : "") + fmt("%.2f", 100 * s.residual_by_incidence[b]);
+    for (std::size_t b = 0; b < v.size(); ++b) cell += (b ? " / " : "") + fmt(format, scale * v[b]);
     return cell;
-  });
-  row("planes at 10-40 m by incidence: facing / oblique / grazing", [&](const SurfaceStats& s) {
-    std::string cell;
-    for (std::size_t b = 0; b < SurfaceStats::kIncidenceBins; ++b)
-      cell += (b ? " / " : "") + fmt("%.0f", s.incidence_planes[b]);
-    return cell;
-  });
+  };
+  row("plane residual median (cm) at 10-40 m by incidence: facing / oblique / grazing",
+      [&](const SurfaceStats& s) { return by_incidence(s.residual_by_incidence, "%.2f", 100); });
+  row("planes at 10-40 m by incidence: facing / oblique / grazing",
+      [&](const SurfaceStats& s) { return by_incidence(s.incidence_planes, "%.0f", 1); });
   row("road: ring offset std / scatter in a ring (cm)", [&](const SurfaceStats& s) {
     return fmt("%.2f", 100 * s.ring_offset_std) + " / " + fmt("%.2f", 100 * s.ring_scatter) + " (" +
            std::to_string(s.road_rings) + " rings)";

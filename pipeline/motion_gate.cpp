@@ -137,6 +137,7 @@ MappingGuesses MotionGate::guesses(Decision& d, const Pose& T_w_guess, const Pos
   // global from guesses along the heading too (HypothesisConfig::first_motion_speed): its step saw the
   // motion only within its basin of the identity.
   const bool first_motion = !predicts();
+  if (hypotheses_.enabled) g.merge_gap_m = hypotheses_.duplicate_gap_m, g.merge_gap_deg = hypotheses_.duplicate_gap_deg;
   rec.wide = hypotheses_.enabled &&
              (first_motion || rec.fallback() || rec.decision == GateDecision::uncertain || last_poor_fit_);
   if (first_motion) {
@@ -150,7 +151,6 @@ MappingGuesses MotionGate::guesses(Decision& d, const Pose& T_w_guess, const Pos
         g.others.push_back(T_w_last * forward);
         d.guess_names.push_back("forward");
       }
-      g.merge_gap_m = hypotheses_.duplicate_gap_m, g.merge_gap_deg = hypotheses_.duplicate_gap_deg;
     }
     return g;
   }
@@ -164,7 +164,6 @@ MappingGuesses MotionGate::guesses(Decision& d, const Pose& T_w_guess, const Pos
     }
   }
   if (!hypotheses_.enabled) return g;
-  g.merge_gap_m = hypotheses_.duplicate_gap_m, g.merge_gap_deg = hypotheses_.duplicate_gap_deg;
   std::vector<Pose> all;
   std::vector<std::string> names;
   add_distinct(hypotheses_, T_w_guess, all, names, T_w_predicted, "prediction");

@@ -8,20 +8,13 @@ usage: delta_table.py BEFORE_DIR AFTER_DIR [--frontends "stickypillars loam cv"]
 import argparse
 import json
 import os
-import re
 
-LINE = re.compile(r"^(\S+)\s+delta (\d+)\s+t_rel\s+(\S+) %\s+r_rel\s+(\S+)\s+max_step_m (\S+)")
+from heldout_summary import read_rows
 
 
 def table_rows(path):
     """(name, delta) -> max_step_m from a heldout_table.sh output file."""
-    rows = {}
-    if os.path.exists(path):
-        for line in open(path):
-            m = LINE.match(line)
-            if m:
-                rows[(m.group(1), int(m.group(2)))] = float(m.group(5))
-    return rows
+    return {key: step for key, (_, _, step) in read_rows(path).items()}
 
 
 def t_rel(run_dir, seq, name, delta):

@@ -20,15 +20,14 @@ while [ $# -gt 0 ]; do
 done
 bash "$here/scripts/make_heldout.sh" "$root" --worlds "$worlds" --realism "$realism" --build "$build"
 mkdir -p "$out"
+table() {  # NAME WORLD [heldout_table.sh options]: OUT/NAME_WORLD.txt, written whole once its runs end
+  local name=$1 w=$2; shift 2
+  [ -s "$out/${name}_$w.txt" ] && return
+  bash "$here/scripts/heldout_table.sh" "$root" "$w" "$out/$name/$w" --deltas "$deltas" --build "$build" "$@" \
+    > "$out/${name}_$w.txt.tmp"
+  mv "$out/${name}_$w.txt.tmp" "$out/${name}_$w.txt"
+}
 for w in $worlds; do
-  if [ ! -s "$out/runs_$w.txt" ]; then
-    bash "$here/scripts/heldout_table.sh" "$root" "$w" "$out/runs/$w" --deltas "$deltas" --build "$build" "${kiss[@]}" \
-      > "$out/runs_$w.txt.tmp"
-    mv "$out/runs_$w.txt.tmp" "$out/runs_$w.txt"
-  fi
-  if [ ! -s "$out/runs_baseline_$w.txt" ]; then
-    bash "$here/scripts/heldout_table.sh" "$root" "$w" "$out/runs_baseline/$w" --deltas "$deltas" --build "$build" \
-      --frontends loam --config "$here/configs/aloam_baseline.yaml" --no-kiss > "$out/runs_baseline_$w.txt.tmp"
-    mv "$out/runs_baseline_$w.txt.tmp" "$out/runs_baseline_$w.txt"
-  fi
+  table runs "$w" "${kiss[@]}"
+  table runs_baseline "$w" --frontends loam --config "$here/configs/aloam_baseline.yaml" --no-kiss
 done

@@ -14,10 +14,12 @@ import os
 import re
 import sys
 
+import odometry_runs
+from run_experiments import simulator_value
+
 LINE = re.compile(r"^(\S+)\s+delta (\d+)\s+t_rel\s+(\S+) %\s+r_rel\s+(\S+)\s+max_step_m (\S+).*?(?:exact (\S+) / (\S+))?\s*$")
 COLUMNS = [("runs", "stickypillars", "A-LOAM + StickyPillars"), ("runs_baseline", "loam", "A-LOAM"),
            ("runs", "loam", "A-LOAM's step, same gate and map"), ("runs", "kiss-icp", "KISS-ICP")]
-LOST_M = 1.0
 
 
 def read_rows(path):
@@ -33,16 +35,6 @@ def read_rows(path):
     return rows
 
 
-def profile(root, world):
-    path = os.path.join(root, "sequences", world, "simulator.yaml")
-    if os.path.exists(path):
-        for line in open(path):
-            key, _, value = line.partition(":")
-            if key.strip() == "profile":
-                return value.split("#")[0].strip()
-    return "?"
-
-
 def cell(row):
     if row is None:
         return "-"
@@ -51,7 +43,7 @@ def cell(row):
     text = "-" if main is None else f"{main:.2f}"
     if exact is not None and t is not None:
         text += f" ({t:.2f})"
-    return text + (" lost" if step > LOST_M else "")
+    return text + (" lost" if step > odometry_runs.LOST_M else "")
 
 
 def main():
@@ -75,7 +67,8 @@ def main():
         deltas = sorted({d for rows in files[w].values() for (_, d) in rows})
         for d in deltas:
             cells = [cell(files[w][kind].get((name, d))) for kind, name, _ in COLUMNS]
-            print(f"| {w} | {profile(root, w)} | {d} | " + " | ".join(cells) + " |")
+            profile = simulator_value(root, w, "profile") or "?"
+            print(f"| {w} | {profile} | {d} | " + " | ".join(cells) + " |")
     # Per system and delta over the worlds run at that delta: how many held, and the median t_rel of those.
     print()
     print("| delta | " + " | ".join(c[2] for c in COLUMNS) + " |")
@@ -83,14 +76,10 @@ def main():
     for d in all_deltas:
         cells = []
         for kind, name, _ in COLUMNS:
-            runs = [files[w][kind][(name, d)] for w in worlds if (name, d) in files[w][kind]]
-            held = sorted(r[1] if r[1] is not None else r[0] for r in runs if r[2] <= LOST_M)
-            text = f"{len(held)} of {len(runs)}"
-            if held:
-                mid = len(held) // 2
-                median = held[mid] if len(held) % 2 else 0.5 * (held[mid - 1] + held[mid])
-                text += f", {median:.2f}"
-            cells.append(text)
+            runs = [(exact if exact is not None else t, t, step)
+                    for w in worlds if (name, d) in files[w][kind] for t, exact, step in [files[w][kind][(name, d)]]]
+            held, total, median, _ = odometry_runs.held_medians([(main, main, step) for main, _, step in runs])
+            cells.append(f"{held} of {total}" + (f", {median:.2f}" if held else ""))
         print(f"| {d} | " + " | ".join(cells) + " |")
 
 

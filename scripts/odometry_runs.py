@@ -3,6 +3,7 @@
 (sp_odom with a front-end, or KISS-ICP) at a frame delta."""
 import json
 import os
+import statistics
 import subprocess
 import sys
 
@@ -64,6 +65,19 @@ def exact_trajectory(root, seq):
     errors (the `kitti` level), poses/SEQ.txt itself where that is exact (clean, basic)."""
     truth = os.path.join(root, "truth", seq + ".txt")
     return truth if os.path.exists(truth) else os.path.join(root, "poses", seq + ".txt")
+
+
+LOST_M = 1.0  # a run is lost where a step is more than this off the exact trajectory
+
+
+def held_medians(runs):
+    """runs: (t_rel against the exact trajectory, t_rel against the reference, largest step error m) of one
+    system over worlds. Returns (held, total, median exact t_rel, median reference t_rel) over the held runs
+    (the medians None when none held)."""
+    held = [r for r in runs if r[2] <= LOST_M]
+    if not held:
+        return 0, len(runs), None, None
+    return len(held), len(runs), statistics.median(r[0] for r in held), statistics.median(r[1] for r in held)
 
 
 def run_dir(root, seq, system, delta):

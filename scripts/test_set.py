@@ -139,7 +139,7 @@ def print_table(rows, ids, systems, deltas):
                 if r is None:
                     cells.append("-")
                     continue
-                lost = " lost" if r["max_step_m"] > 1.0 else ""
+                lost = " lost" if r["max_step_m"] > odometry_runs.LOST_M else ""
                 cells.append(f"{r['t_rel']:.2f} / {r['t_rel_truth']:.2f}{lost}")
                 sums[s].append(r)
             profile = next((r["profile"] for r in rows if r["world"] == wid), "")
@@ -150,6 +150,18 @@ def print_table(rows, ids, systems, deltas):
             mean.append("-" if not v else f"{sum(r['t_rel'] for r in v) / len(v):.2f} / "
                                           f"{sum(r['t_rel_truth'] for r in v) / len(v):.2f}")
         print("| mean | | " + " | ".join(mean) + " |")
+    print("\nWorlds held (no step > 1 m off) and over those the median t_rel % against the exact trajectory "
+          "(against the reference)\n")
+    print("| delta | " + " | ".join(systems) + " |")
+    print("|---|" + "---|" * len(systems))
+    for delta in deltas:
+        cells = []
+        for s in systems:
+            runs = [(r["t_rel_truth"], r["t_rel"], r["max_step_m"]) for wid in ids
+                    for r in [by.get((wid, s, delta))] if r is not None]
+            held, total, exact, ref = odometry_runs.held_medians(runs)
+            cells.append(f"{held} of {total}" + (f", {exact:.2f} ({ref:.2f})" if held else ""))
+        print(f"| {delta} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":
