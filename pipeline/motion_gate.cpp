@@ -124,6 +124,39 @@ bool stood_in(GateDecision decision) {
 
 }  // namespace
 
+std::vector<Pose> MotionGate::first_motion_arcs() const {
+  // Arcs of length s (two fine basins apart, up to first_motion_speed x dt) turning by theta (two fine
+  // basins of rotation apart, each covering its half-spacing either side): |theta| at most the yaw rate x dt
+  // and the lateral acceleration's bound, (s / dt) (theta / dt) <= max_acceleration, so that a fast guess
+  // does not turn like a slow one. Every such motion lies within the fine basin of one arc in translation
+  // and in yaw; the arc's chord is its translation.
+  std::vector<Pose> arcs;
+  const double spacing = 2 * basin_.metres;
+  const double yaw_spacing = 2 * basin_.degrees * M_PI / 180.0;
+  if (hypotheses_.first_motion_speed <= 0 || !std::isfinite(spacing) || !(spacing > 0) || !std::isfinite(yaw_spacing))
+    return arcs;
+  const double dt = step_time_s_;
+  const int n = int(std::ceil(hypotheses_.first_motion_speed * dt / spacing));
+  const double max_yaw = hypotheses_.first_motion_yaw_rate_deg * M_PI / 180.0 * dt;
+  for (int k = 1; k <= n; ++k) {
+    const double s = k * spacing;
+    const double theta_max = std::min(max_yaw, cfg_.max_acceleration * dt * dt / s);
+    // The last turn whose half-spacing still reaches theta_max.
+    const int m = yaw_spacing > 0 ? int(std::floor(theta_max / yaw_spacing + 0.5)) : 0;
+    for (int j = 0; j <= 2 * m; ++j) {
+      const int turn = (j + 1) / 2 * (j % 2 == 1 ? 1 : -1);  // 0, +1, -1, +2, -2, ...
+      const double theta = turn * yaw_spacing;
+      const double chord = theta == 0 ? s : s * std::sin(theta / 2) / (theta / 2);
+      Pose arc = Pose::Identity();
+      arc.linear() = Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      // The sensor's x is the heading.
+      arc.translation() = chord * Eigen::Vector3d(std::cos(theta / 2), std::sin(theta / 2), 0);
+      arcs.push_back(arc);
+    }
+  }
+  return arcs;
+}
+
 MappingGuesses MotionGate::guesses(Decision& d, const Pose& T_w_guess, const Pose& T_w_last,
                                    std::size_t mapped_frames) const {
   d.guess_names = {stood_in(d.record.decision) ? "prediction" : "front-end"};
@@ -134,24 +167,19 @@ MappingGuesses MotionGate::guesses(Decision& d, const Pose& T_w_guess, const Pos
   // The first motion is the front-end's alone, with no refined motion to check it against: the map refines it
   // with the wider basin, from it alone (the hypotheses predict nothing yet, and zero motion, which lays the
   // scan onto the first, is what guard rails that run with the car favour), and for a front-end that is not
-  // global from guesses along the heading too (HypothesisConfig::first_motion_speed): its step saw the
-  // motion only within its basin of the identity.
+  // global from guesses on the arcs a car can drive too (first_motion_arcs): its step saw the motion only
+  // within its basin of the identity.
   const bool first_motion = !predicts();
   if (hypotheses_.enabled) g.merge_gap_m = hypotheses_.duplicate_gap_m, g.merge_gap_deg = hypotheses_.duplicate_gap_deg;
   rec.wide = hypotheses_.enabled &&
              (first_motion || rec.fallback() || rec.decision == GateDecision::uncertain || last_poor_fit_);
   if (first_motion) {
     g.wide = rec.wide;
-    const double spacing = 2 * basin_.metres;
-    if (cfg_.enabled && rec.wide && d.local_front_end && hypotheses_.first_motion_speed > 0 && std::isfinite(spacing)) {
-      const int n = int(std::ceil(hypotheses_.first_motion_speed * step_time_s_ / spacing));
-      for (int k = 1; k <= n; ++k) {
-        Pose forward = Pose::Identity();
-        forward.translation() = Eigen::Vector3d(k * spacing, 0, 0);  // the sensor's x: the car's heading
-        g.others.push_back(T_w_last * forward);
+    if (cfg_.enabled && rec.wide && d.local_front_end)
+      for (const Pose& T : first_motion_arcs()) {
+        g.others.push_back(T_w_last * T);
         d.guess_names.push_back("forward");
       }
-    }
     return g;
   }
   if (!rec.wide && rec.decision == GateDecision::second_guess) {

@@ -65,6 +65,9 @@ struct HypothesisConfig {
   // scored beside guesses along the heading, two fine basins apart, up to this speed x the step time: a car
   // moves along its heading, and every such motion then lies within the fine basin of one guess.
   double first_motion_speed = 25.0;
+  // deg/s; those guesses also turn, at most this fast (KITTI 00-10's reference turns at up to 48 deg/s) and
+  // within the lateral acceleration MotionGateConfig::max_acceleration: a sequence may start in a bend.
+  double first_motion_yaw_rate_deg = 45.0;
   // Guesses closer than these to an earlier one are dropped (refining both would give the same pose).
   double duplicate_gap_m = 0.02;
   double duplicate_gap_deg = 0.1;
@@ -75,6 +78,7 @@ struct HypothesisConfig {
     v("constant_translation", constant_translation);
     v("zero_motion", zero_motion);
     v("first_motion_speed", first_motion_speed, {0, 1e3});
+    v("first_motion_yaw_rate_deg", first_motion_yaw_rate_deg, {0, 1e3});
     v("duplicate_gap_m", duplicate_gap_m, {0, 1e6});
     v("duplicate_gap_deg", duplicate_gap_deg, {0, 360});
     for (const char* key : {"uncertain_gap_m", "uncertain_gap_deg", "uncertain_acceleration",
@@ -152,6 +156,8 @@ class MotionGate {
   void observe_unmapped(const Pose& T_w_last, const Pose& T_w_curr);
 
  private:
+  // A local front-end's first-motion guesses in the last scan's frame (HypothesisConfig::first_motion_speed).
+  std::vector<Pose> first_motion_arcs() const;
   bool predicts() const { return motions_ > 0; }  // a motion has been refined: the prediction predicts
   // For a measured motion beyond the deviation bound: the front-end's refit from the prediction (Decision::refit).
   void refit_near_prediction(FrontEnd& front_end, Decision& d) const;

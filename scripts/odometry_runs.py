@@ -1,6 +1,6 @@
 """Shared steps of the experiment scripts that simulate worlds and run every system on them
-(realism_check.py, test_set.py): a command with its log, sp_eval's t_rel / r_rel, and one odometry run
-(sp_odom with a front-end, or KISS-ICP) at a frame delta."""
+(realism_check.py, test_set.py, run_experiments.py): a command with its log, sp_simulate's effective config,
+sp_eval's t_rel / r_rel, and one odometry run (sp_odom with a front-end, or KISS-ICP) at a frame delta."""
 import json
 import os
 import statistics
@@ -25,6 +25,15 @@ def run(cmd, log, prog):
         r = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT)
     if r.returncode != 0:
         sys.exit(f"{prog}: failed (see {log}): {' '.join(cmd)}")
+
+
+def simulator_config(exe, flags, prog):
+    """sp_simulate's effective config for `flags` (its --print-config), as text; exits naming the command
+    when it fails."""
+    p = subprocess.run([exe, *flags, "--print-config"], capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit(f"{prog}: {exe} --print-config failed: {p.stderr.strip()}")
+    return p.stdout
 
 
 def evaluate(build, gt, poses, frames, out_json, prog):

@@ -24,7 +24,6 @@ Prints a Markdown table of t_rel (%) per sequence and the mean over the sequence
 """
 import argparse
 import os
-import subprocess
 import sys
 
 import yaml
@@ -56,10 +55,7 @@ def level_flags(a, level, root):
     if effect not in ABLATIONS:
         sys.exit(f"realism_check.py: --levels: '{level}': no effect '{effect}' (one of {', '.join(ABLATIONS)})")
     exe = os.path.join(a.build, "apps", "sp_simulate")
-    p = subprocess.run([exe, "--realism", "basic", "--print-config"], capture_output=True, text=True)
-    if p.returncode != 0:
-        sys.exit(f"realism_check.py: {exe} --print-config failed: {p.stderr.strip()}")
-    basic = yaml.safe_load(p.stdout)["sensor"]
+    basic = yaml.safe_load(odometry_runs.simulator_config(exe, ["--realism", "basic"], PROG))["sensor"]
     path = os.path.join(root, "ablation.yaml")
     with open(path, "w") as f:
         yaml.safe_dump({"sensor": {k: basic[k] for k in ABLATIONS[effect]}}, f)

@@ -35,6 +35,9 @@ import shutil
 import subprocess
 import sys
 
+import odometry_runs
+
+PROG = "run_experiments"
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_SEQS, DEFAULT_DELTAS, DEFAULT_FRONTENDS = "07,08,09,10", "1,3,5", "aloam,loam,cv,stickypillars"
 REG_SEQS = ("08", "09", "10")  # KITTI's registration test sequences (the paper's Table 1)
@@ -327,10 +330,7 @@ def sequence_level(root, seq):
 
 def default_level(args):
     """The realism level sp_simulate makes by default (its --print-config)."""
-    p = subprocess.run([app(args, "sp_simulate"), "--print-config"], capture_output=True, text=True)
-    if p.returncode != 0:
-        sys.exit(f"run_experiments: {app(args, 'sp_simulate')} --print-config failed: {p.stderr.strip()}")
-    return config_value(p.stdout.splitlines(), "realism")
+    return config_value(odometry_runs.simulator_config(app(args, "sp_simulate"), [], PROG).splitlines(), "realism")
 
 
 def simulate(args, root, seqs):

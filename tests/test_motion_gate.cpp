@@ -169,9 +169,10 @@ TEST(MotionGate, TheFirstMotionIsNotCheckedAgainstAnUnmeasuredPrediction) {
 }
 
 // A local front-end's first motion (its step saw only its basin of the identity) is scored beside guesses
-// along the heading, two fine basins apart up to first_motion_speed x the step time; a global one's is not,
-// nor any with the gate off.
-TEST(MotionGate, ALocalFrontEndsFirstMotionIsSearchedAlongTheHeading) {
+// on the arcs a car can drive: two fine basins apart in length up to first_motion_speed x the step time, and
+// two fine basins of rotation apart in yaw up to first_motion_yaw_rate x the step time and the lateral
+// acceleration's bound; a global front-end's is not, nor any with the gate off.
+TEST(MotionGate, ALocalFrontEndsFirstMotionIsSearchedAlongTheArcsACarDrives) {
   struct GlobalFrontEnd : ScriptedFrontEnd {
     bool global() const override { return true; }
   };
@@ -185,10 +186,32 @@ TEST(MotionGate, ALocalFrontEndsFirstMotionIsSearchedAlongTheHeading) {
     sp::MotionGate::Decision d = gate.decide(fe, tracked(motion(0.3, 0)));
     return gate.guesses(d, motion(0.3, 0), sp::Pose::Identity(), 1);
   };
+  // An arc of length s turning by yaw_deg: its chord, at half the turn.
+  const auto arc = [](double s, double yaw_deg) {
+    const double theta = yaw_deg * M_PI / 180;
+    sp::Pose T = motion(0, yaw_deg);
+    const double chord = s * std::sin(theta / 2) / (theta / 2);
+    T.translation() = chord * Eigen::Vector3d(std::cos(theta / 2), std::sin(theta / 2), 0);
+    return T;
+  };
   ScriptedFrontEnd local;
-  const sp::MappingGuesses g = first_guesses(local, {}, {});
+  sp::MappingGuesses g = first_guesses(local, {}, {});
   EXPECT_TRUE(g.wide);
-  ASSERT_EQ(g.others.size(), 7u);  // 25 m/s x 0.5 s = 12.5 m in steps of 2 m
+  // 25 m/s x 0.5 s = 12.5 m in steps of 2 m; yaw in steps of 11.4 deg, each covering 5.7 either side, up to
+  // 45 deg/s x 0.5 s = 22.5 deg, and up to 8 m/s^2 x 0.25 s^2 / s (rad) laterally: 5 turns at 2-6 m
+  // (57, 29, 19 deg), 3 at 8-14 m (14, 11, 9.5, 8.2 deg).
+  ASSERT_EQ(g.others.size(), 3u * 5u + 4u * 3u);
+  for (int k = 1; k <= 7; ++k) EXPECT_TRUE(holds(g.others, motion(2.0 * k, 0))) << k;
+  for (double yaw : {-11.4, 11.4}) EXPECT_TRUE(holds(g.others, arc(14, yaw))) << yaw;
+  for (double yaw : {-22.8, 22.8}) {
+    EXPECT_TRUE(holds(g.others, arc(6, yaw))) << yaw;
+    EXPECT_FALSE(holds(g.others, arc(8, yaw))) << yaw;  // 22.8 deg over 8 m in 0.5 s: 11 m/s^2 laterally
+  }
+  for (const sp::Pose& T : g.others) EXPECT_LE(sp::pose_gap(sp::Pose::Identity(), T).degrees, 22.8 + 1e-6);
+  sp::HypothesisConfig straight;
+  straight.first_motion_yaw_rate_deg = 0;
+  g = first_guesses(local, {}, straight);
+  ASSERT_EQ(g.others.size(), 7u);
   for (int k = 1; k <= 7; ++k) EXPECT_TRUE(holds(g.others, motion(2.0 * k, 0))) << k;
   GlobalFrontEnd global;
   EXPECT_TRUE(first_guesses(global, {}, {}).others.empty());
