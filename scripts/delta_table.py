@@ -43,14 +43,15 @@ def main():
     seqs = sorted(s[:-6] for s in os.listdir(args.after) if s.endswith(".table"))
     for seq in seqs:
         before, after = table_rows(os.path.join(args.before, seq + ".table")), table_rows(os.path.join(args.after, seq + ".table"))
-        has_gt = t_rel(args.after, seq, "kiss-icp", 1) is not None
+        deltas = sorted({d for (_, d) in after})
+        # A sequence with ground truth has an evaluation of some run (KISS-ICP's may not have run: --no-kiss).
+        has_gt = any(t_rel(args.after, seq, name, d) is not None for name in frontends + ["kiss-icp"] for d in deltas)
         unit = "%" if has_gt else "m"
         what = "t_rel %" if has_gt else "largest step error against KISS-ICP at delta 1, m"
         print("\n### %s (%s)\n" % (seq, what))
         head = ["delta"] + ["%s %s -> %s" % (fe, args.labels[0], args.labels[1]) for fe in frontends] + ["KISS-ICP"]
         print("| " + " | ".join(head) + " |")
         print("|" + "---|" * len(head))
-        deltas = sorted({d for (_, d) in after})
         for d in deltas:
             cells = [str(d)]
             for fe in frontends:
