@@ -111,7 +111,7 @@ hypotheses:            # the guesses the map decides among when the gate widens 
   enabled: true        # false: the front-end's pose alone (plus the gate's second guess)
   constant_translation: true # guess: the last translation without its rotation (a turn's end)
   zero_motion: true          # guess: the last pose (a stop)
-  first_motion_speed: 25.0   # m/s; a local front-end's first motion also from guesses along the heading up to this x the step time (0: none; with the gate)
+  first_motion_speed: 25.0   # m/s; the first motion also from guesses along the heading up to this x the step time (0: none; with the gate)
   first_motion_yaw_rate_deg: 45.0  # deg/s; ... turning at up to this x the step time, within gate.max_acceleration laterally
   duplicate_gap_m: 0.02      # guesses closer than this to an earlier one are dropped
   duplicate_gap_deg: 0.1

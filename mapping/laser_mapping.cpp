@@ -141,17 +141,42 @@ void LaserMapping::add_to(PoseProblem& problem, const Associations& found) {
   for (const Associations::Plane& pl : found.planes) problem.add_point_to_plane(pl.p, pl.n, pl.d);
 }
 
+double LaserMapping::squared_residual(const Associations::Line& line, const Pose& T_w_curr) {
+  const Eigen::Vector3d x = T_w_curr * line.p;
+  return ((x - line.a).cross(x - line.b)).squaredNorm() / (line.a - line.b).squaredNorm();
+}
+
+double LaserMapping::squared_residual(const Associations::Plane& plane, const Pose& T_w_curr) {
+  return std::pow(plane.n.dot(T_w_curr * plane.p) + plane.d, 2);
+}
+
 // MSAC-like: each residual counts min(r^2, c^2), each unmatched point c^2.
 double LaserMapping::truncated_cost(const Associations& found, const Pose& T_w_curr, std::size_t points) const {
   const double c2 = cfg_.score_truncation * cfg_.score_truncation;
   double cost = double(points - found.planes.size() - found.lines.size()) * c2;
-  for (const auto& pl : found.planes)
-    cost += std::min(c2, std::pow(pl.n.dot(T_w_curr * pl.p) + pl.d, 2));
-  for (const auto& ln : found.lines) {
-    const Eigen::Vector3d x = T_w_curr * ln.p;
-    cost += std::min(c2, ((x - ln.a).cross(x - ln.b)).squaredNorm() / (ln.a - ln.b).squaredNorm());
-  }
+  for (const auto& pl : found.planes) cost += std::min(c2, squared_residual(pl, T_w_curr));
+  for (const auto& ln : found.lines) cost += std::min(c2, squared_residual(ln, T_w_curr));
   return cost;
+}
+
+int LaserMapping::best_on_common_points(const std::vector<Associations>& found, const std::vector<Pose>& starts,
+                                        const std::vector<char>& kept, std::size_t corners) const {
+  const double c2 = cfg_.score_truncation * cfg_.score_truncation;
+  // A point's truncated squared residual under one guess (corners first, as associate() keeps them).
+  const auto residual = [&](std::size_t guess, std::size_t k) {
+    return std::min(c2, k < corners ? squared_residual(found[guess].line_of[k], starts[guess])
+                                    : squared_residual(found[guess].plane_of[k - corners], starts[guess]));
+  };
+  std::size_t best = 0;
+  while (best < kept.size() && !kept[best]) ++best;
+  for (std::size_t k = best + 1; k < kept.size(); ++k) {
+    if (!kept[k]) continue;
+    double cost_best = 0, cost_k = 0;
+    for (std::size_t p = 0; p < found[best].matched.size(); ++p)
+      if (found[best].matched[p] && found[k].matched[p]) cost_best += residual(best, p), cost_k += residual(k, p);
+    if (cost_k < cost_best) best = k;
+  }
+  return int(best);
 }
 
 // The smallest eigenvalue of J'J / rows and the number of eigenvalues below min_observability.
@@ -213,7 +238,7 @@ std::vector<Pose> LaserMapping::basin_merged(const ScanPoints& scan, const std::
 }
 
 MappingResult LaserMapping::decide(const ScanPoints& scan, const std::vector<Pose>& guesses, bool matchable,
-                                   bool wide, const PoseGap& merge_gap) const {
+                                   bool wide, const PoseGap& merge_gap, bool on_common_points) const {
   const PointCloud& corners = scan.corners;
   const PointCloud& surfs = scan.surfs;
   const int n = int(guesses.size());
@@ -239,7 +264,8 @@ MappingResult LaserMapping::decide(const ScanPoints& scan, const std::vector<Pos
       found[i] = associate(first_corners, first_surfs, starts[i], cfg_.max_neighbour_dist_sq);
       cost[i] = truncated_cost(found[i], starts[i], points);
     }
-    const int best = int(std::min_element(cost.begin(), cost.end()) - cost.begin());  // ties: the earlier
+    const int best = on_common_points ? best_on_common_points(found, starts, kept, first_corners.size())
+                                      : int(std::min_element(cost.begin(), cost.end()) - cost.begin());  // ties: the earlier
     MappingResult r = refine(scan, starts[std::size_t(best)], matchable, false, &found[std::size_t(best)]);
     r.widened = widen;
     r.merged_guesses = int(std::count(kept.begin(), kept.end(), 0));
@@ -293,7 +319,7 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   std::vector<Pose> guesses{T_w_guess};
   if (matchable) guesses.insert(guesses.end(), g.others.begin(), g.others.end());
   const PoseGap merge_gap{g.merge_gap_m, g.merge_gap_deg};
-  MappingResult r = decide(scan, guesses, matchable, g.wide, merge_gap);
+  MappingResult r = decide(scan, guesses, matchable, g.wide, merge_gap, g.on_common_points);
   if (matchable && r.poor_fit && !g.wide && !g.rescue.empty()) {
     guesses.insert(guesses.end(), g.rescue.begin(), g.rescue.end());
     if (basin) with_coarse_points();

@@ -158,6 +158,10 @@ struct MappingGuesses {
   // Widened guesses whose coarse rounds bring them within these of an earlier guess's are dropped there
   // (0: none dropped); the hypotheses' duplicate gap (pipeline/motion_gate.hpp).
   double merge_gap_m = 0, merge_gap_deg = 0;
+  // The guesses are ranked two by two on the feature points both match, not by their truncated costs over
+  // all points: with one scan in the map (the first motion) a short motion along a road overlays more of
+  // the scan on it, and a cost that counts each unmatched point at the truncation prefers it.
+  bool on_common_points = false;
 };
 
 struct MappingResult {
@@ -224,6 +228,9 @@ class LaserMapping {
   Associations associate(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_curr,
                          double max_dist_sq, const Associations* previous = nullptr) const;
   static void add_to(PoseProblem& problem, const Associations& found);
+  // A matched point's squared distance to its line or plane at T_w_curr.
+  static double squared_residual(const Associations::Line& line, const Pose& T_w_curr);
+  static double squared_residual(const Associations::Plane& plane, const Pose& T_w_curr);
   // The truncated cost of associations at T_w_curr over `points` feature points (MappingResult::score).
   double truncated_cost(const Associations& found, const Pose& T_w_curr, std::size_t points) const;
   // A scan's feature points as the rounds use them: the fine rounds' and the wider basin's (basin_leaf;
@@ -236,9 +243,14 @@ class LaserMapping {
   MappingResult refine(const ScanPoints& scan, const Pose& T_w_guess, bool matchable, bool wide,
                        const Associations* first = nullptr) const;
   // Refines every guess (in parallel) and returns the lowest score's, its index in MappingResult::hypothesis;
-  // with preselect_guesses, scores each where its fine rounds start and refines the best alone.
+  // with preselect_guesses, scores each where its fine rounds start and refines the best alone (ranked on
+  // common points with `on_common_points`, MappingGuesses).
   MappingResult decide(const ScanPoints& scan, const std::vector<Pose>& guesses, bool matchable, bool wide,
-                       const PoseGap& merge_gap = {}) const;
+                       const PoseGap& merge_gap = {}, bool on_common_points = false) const;
+  // The best of the kept guesses, each at its start with its associations, ranked two by two on the points
+  // both match (the earlier on a tie).
+  int best_on_common_points(const std::vector<Associations>& found, const std::vector<Pose>& starts,
+                            const std::vector<char>& kept, std::size_t corners) const;
   std::vector<Pose> basin_merged(const ScanPoints& scan, const std::vector<Pose>& guesses, const PoseGap& merge_gap,
                                  std::vector<char>& kept, std::vector<int>& rounds) const;
   bool basin_round(const ScanPoints& scan, int round, Pose& T_w_curr) const;

@@ -84,9 +84,6 @@ class FrontEnd {
   // Whether prepare() or match() read the scan's ring split (StickyPillars' key-points): without such a
   // front-end and with A-LOAM's vertical-angle rings the pipeline does not split the scan by azimuth.
   virtual bool reads_rings() const { return false; }
-  // Whether a measured motion does not depend on where the step starts (StickyPillars' match starts from no
-  // pose); a local step (A-LOAM's) or none (constant velocity) cannot see a first motion beyond its basin.
-  virtual bool global() const { return false; }
   // Drops the reference scan (e.g. after a degenerate scan).
   virtual void reset() = 0;
 };

@@ -66,7 +66,6 @@ class StickyPillarsFrontEnd : public FrontEnd {
   FrontEndResult refit_near(const Pose& T_last_curr) override;
   void prepare(const PointCloud& points, const RingSplit& rings) override;  // describes the scan (key-points + pillars)
   void match(const Scan& scan) override;             // matches it with the last scan (and runs the fallback)
-  bool global() const override { return true; }
   bool reads_rings() const override { return true; }  // the key-points are selected along the rings
   bool reads_features() const override { return loam_ != nullptr; }
   void reset() override;

@@ -55,7 +55,6 @@ MotionGate::Decision MotionGate::decide(FrontEnd& front_end, const FrontEndResul
   rec.kinematic_bound_m = kinematic_bound_m();
   rec.trusted = cfg_.enabled && trusted_;
   d.alternatives = measured.alternatives;
-  d.local_front_end = !front_end.global();
   const auto stand_in = [&](GateDecision decision, const std::string& why) {
     d.T_last_curr = T_last_curr_;
     rec.decision = decision;
@@ -164,18 +163,19 @@ MappingGuesses MotionGate::guesses(Decision& d, const Pose& T_w_guess, const Pos
   if (mapped_frames == 0) return g;  // the first scan starts the map
   GateRecord& rec = d.record;
   const Pose T_w_predicted = predict(T_w_last);
-  // The first motion is the front-end's alone, with no refined motion to check it against: the map refines it
-  // with the wider basin, from it alone (the hypotheses predict nothing yet, and zero motion, which lays the
-  // scan onto the first, is what guard rails that run with the car favour), and for a front-end that is not
-  // global from guesses on the arcs a car can drive too (first_motion_arcs): its step saw the motion only
-  // within its basin of the identity.
+  // The first motion has no refined motion to check it against: the map refines it with the wider basin, from
+  // the front-end's and from guesses on the arcs a car can drive (first_motion_arcs), not from the hypotheses
+  // (they predict nothing yet, and zero motion, which lays the scan onto the first, is what guard rails that
+  // run with the car favour). A local step saw the motion only within its basin of the identity, a matcher's
+  // pair may be aliased; the map, of one scan, ranks the guesses on their common points.
   const bool first_motion = !predicts();
   if (hypotheses_.enabled) g.merge_gap_m = hypotheses_.duplicate_gap_m, g.merge_gap_deg = hypotheses_.duplicate_gap_deg;
   rec.wide = hypotheses_.enabled &&
              (first_motion || rec.fallback() || rec.decision == GateDecision::uncertain || last_poor_fit_);
   if (first_motion) {
     g.wide = rec.wide;
-    if (cfg_.enabled && rec.wide && d.local_front_end)
+    g.on_common_points = true;  // the map holds one scan
+    if (cfg_.enabled && rec.wide)
       for (const Pose& T : first_motion_arcs()) {
         g.others.push_back(T_w_last * T);
         d.guess_names.push_back("forward");

@@ -61,9 +61,10 @@ struct HypothesisConfig {
   // Zero motion (the last pose): a stop, or a fresh run whose prior is zero anyway (deduplicated then), when
   // a car can stop within the step (MotionGateConfig::max_acceleration).
   bool zero_motion = true;
-  // m/s; > 0 and the gate enabled: a front-end that is not global (FrontEnd::global) has its first motion
-  // scored beside guesses along the heading, two fine basins apart, up to this speed x the step time: a car
-  // moves along its heading, and every such motion then lies within the fine basin of one guess.
+  // m/s; > 0 and the gate enabled: the first motion is scored beside guesses along the heading, two fine
+  // basins apart, up to this speed x the step time: a car moves along its heading, and every such motion then
+  // lies within the fine basin of one guess. A local step (A-LOAM's) or none (constant velocity) cannot see
+  // a first motion beyond its basin, and a matcher's first pair may be aliased along guard rails.
   double first_motion_speed = 25.0;
   // deg/s; those guesses also turn, at most this fast (KITTI 00-10's reference turns at up to 48 deg/s) and
   // within the lateral acceleration MotionGateConfig::max_acceleration: a sequence may start in a bend.
@@ -140,7 +141,6 @@ class MotionGate {
     Pose T_last_curr = Pose::Identity();  // the motion the odometry takes
     std::vector<Pose> alternatives;       // other motions offered to the map when widened
     std::optional<Pose> refit;            // the front-end's step again from the prediction (refit_near)
-    bool local_front_end = false;         // the front-end is not global: a first motion is searched for
     GateRecord record;
     // The guesses given to the map, by name, in LaserMapping::process's order (guess 0 first).
     std::vector<std::string> guess_names;
@@ -156,7 +156,7 @@ class MotionGate {
   void observe_unmapped(const Pose& T_w_last, const Pose& T_w_curr);
 
  private:
-  // A local front-end's first-motion guesses in the last scan's frame (HypothesisConfig::first_motion_speed).
+  // The first motion's guesses in the last scan's frame (HypothesisConfig::first_motion_speed).
   std::vector<Pose> first_motion_arcs() const;
   bool predicts() const { return motions_ > 0; }  // a motion has been refined: the prediction predicts
   // For a measured motion beyond the deviation bound: the front-end's refit from the prediction (Decision::refit).

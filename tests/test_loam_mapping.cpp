@@ -287,6 +287,28 @@ TEST(LoamMapping, TheMapDecidesBetweenTwoGuesses) {
   EXPECT_GT((w.T_w_curr.inverse() * truth).translation().norm(), 0.2);
 }
 
+// Ranked on the points both guesses match (MappingGuesses::on_common_points, the first motion): the good
+// guess of two is kept whichever comes first, widened or not, and the wrong one alone is not recovered.
+TEST(LoamMapping, GuessesRankedOnTheirCommonPointsKeepTheGoodOne) {
+  const auto [features_a, features_b, truth] = street_pair();
+  const sp::Pose wrong = truth * perturbation(2.0, 8.0), good = truth * perturbation(0.1, 0.5);
+  for (const bool wide : {false, true})
+    for (const bool good_first : {false, true}) {
+      sp::LaserMapping mapping(sp::MappingConfig{});
+      mapping.process(features_a, sp::Pose::Identity());
+      sp::MappingGuesses g;
+      g.others.push_back(good_first ? wrong : good);
+      g.wide = wide;
+      g.on_common_points = true;
+      const sp::MappingResult r = mapping.process(features_b, good_first ? good : wrong, g);
+      ASSERT_TRUE(r.matched);
+      EXPECT_EQ(r.hypothesis, good_first ? 0 : 1) << wide;
+      const sp::Pose E = r.T_w_curr.inverse() * truth;
+      EXPECT_LT(E.translation().norm(), 0.05) << wide << good_first;
+      EXPECT_LT(rotation_deg(E), 0.1) << wide << good_first;
+    }
+}
+
 // Two guesses without the wider basin (StickyPillars' second guess): each is scored at its start and the
 // better alone refined, its first association reused: the same pose, to the last bit, as refining it alone,
 // whichever order the guesses come in. Without preselection both are refined and the better kept.

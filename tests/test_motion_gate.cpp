@@ -168,14 +168,11 @@ TEST(MotionGate, TheFirstMotionIsNotCheckedAgainstAnUnmeasuredPrediction) {
   EXPECT_TRUE(d.record.trusted);
 }
 
-// A local front-end's first motion (its step saw only its basin of the identity) is scored beside guesses
-// on the arcs a car can drive: two fine basins apart in length up to first_motion_speed x the step time, and
-// two fine basins of rotation apart in yaw up to first_motion_yaw_rate x the step time and the lateral
-// acceleration's bound; a global front-end's is not, nor any with the gate off.
-TEST(MotionGate, ALocalFrontEndsFirstMotionIsSearchedAlongTheArcsACarDrives) {
-  struct GlobalFrontEnd : ScriptedFrontEnd {
-    bool global() const override { return true; }
-  };
+// The first motion (nothing predicts it, and the map holds one scan) is scored beside guesses on the arcs a
+// car can drive: two fine basins apart in length up to first_motion_speed x the step time, and two fine
+// basins of rotation apart in yaw up to first_motion_yaw_rate x the step time and the lateral
+// acceleration's bound; the map ranks them on their common points. None with the gate off.
+TEST(MotionGate, TheFirstMotionIsSearchedAlongTheArcsACarDrives) {
   const sp::PoseGap basin{1.0, 5.7};
   const auto first_guesses = [&](sp::FrontEnd& fe, sp::MotionGateConfig cfg, sp::HypothesisConfig hyp) {
     sp::MotionGate gate(cfg, hyp, 5, basin);
@@ -197,6 +194,7 @@ TEST(MotionGate, ALocalFrontEndsFirstMotionIsSearchedAlongTheArcsACarDrives) {
   ScriptedFrontEnd local;
   sp::MappingGuesses g = first_guesses(local, {}, {});
   EXPECT_TRUE(g.wide);
+  EXPECT_TRUE(g.on_common_points);
   // 25 m/s x 0.5 s = 12.5 m in steps of 2 m; yaw in steps of 11.4 deg, each covering 5.7 either side, up to
   // 45 deg/s x 0.5 s = 22.5 deg, and up to 8 m/s^2 x 0.25 s^2 / s (rad) laterally: 5 turns at 2-6 m
   // (57, 29, 19 deg), 3 at 8-14 m (14, 11, 9.5, 8.2 deg).
@@ -213,8 +211,6 @@ TEST(MotionGate, ALocalFrontEndsFirstMotionIsSearchedAlongTheArcsACarDrives) {
   g = first_guesses(local, {}, straight);
   ASSERT_EQ(g.others.size(), 7u);
   for (int k = 1; k <= 7; ++k) EXPECT_TRUE(holds(g.others, motion(2.0 * k, 0))) << k;
-  GlobalFrontEnd global;
-  EXPECT_TRUE(first_guesses(global, {}, {}).others.empty());
   sp::MotionGateConfig off;
   off.enabled = false;
   EXPECT_TRUE(first_guesses(local, off, {}).others.empty());
@@ -233,6 +229,7 @@ TEST(MotionGate, ADeviatingFrontEndIsRefittedFromThePrediction) {
   sp::MappingGuesses g;
   sp::MotionGate::Decision d = run.frame(tracked(step * motion(-0.2, 0)), nullptr, false, &g);
   EXPECT_EQ(d.record.decision, sp::GateDecision::second_guess);
+  EXPECT_FALSE(g.on_common_points);  // a map of many scans: the truncated costs rank the guesses
   EXPECT_EQ(run.front_end.refits, 1);
   ASSERT_TRUE(d.refit.has_value());
   EXPECT_EQ(d.guess_names, (std::vector<std::string>{"front-end", "prediction", "refit", "prediction", "refit",

@@ -1,5 +1,5 @@
 # Ablation of the gate's first-motion search (docs/motion_gate.md#the-first-motion-search-at-every-delta):
-# a local front-end's first motion refined from its own estimate alone, everything else as shipped.
-# Use: sp_odom --frontend loam --config configs/ablations/no_first_motion_search.yaml
+# the first motion refined from the front-end's estimate alone, everything else as shipped.
+# Use: sp_odom --config configs/ablations/no_first_motion_search.yaml [--frontend loam]
 hypotheses:
   first_motion_speed: 0
