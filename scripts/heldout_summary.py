@@ -78,7 +78,7 @@ def main():
         for kind, name, _ in COLUMNS:
             runs = [(exact if exact is not None else t, t, step)
                     for w in worlds if (name, d) in files[w][kind] for t, exact, step in [files[w][kind][(name, d)]]]
-            held, total, median, _ = odometry_runs.held_medians([(main, main, step) for main, _, step in runs])
+            held, total, median, _ = odometry_runs.held_medians(runs)
             cells.append(f"{held} of {total}" + (f", {median:.2f}" if held else ""))
         print(f"| {d} | " + " | ".join(cells) + " |")
 
