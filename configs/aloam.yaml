@@ -13,7 +13,7 @@ frontend: loam         # loam (A-LOAM frame-to-frame) | cv (constant velocity, F
 min_feature_points: 100  # fewer less-sharp + less-flat points: degenerate scan, pose predicted, warning counted
 elevation_correction_deg: 0.205  # not A-LOAM: KITTI's HDL-64E reports points too low by this elevation (IMLS-SLAM,
                        # KISS-ICP); every scan is corrected first (data/elevation_correction.hpp). 0: another sensor
-threads: 2             # 2: the front-end's preparation (StickyPillars' key-points, pillars) beside feature extraction
+threads: 2             # 2: the next scan's features and match beside this scan's mapping (frame pipelining; 1: in turn)
 
 features:              # scan registration (section 1)
   minimum_range: 5     # m, KITTI launch value (the code default is 0.1)

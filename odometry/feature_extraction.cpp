@@ -155,7 +155,8 @@ Features extract_features(const PointCloud& cloud, const FeatureConfig& cfg) {
   return extract_features(cloud, cfg.ring_method == "azimuth" ? split_rings_by_azimuth(cloud) : RingSplit{}, cfg);
 }
 
-Features extract_features(const PointCloud& cloud, const RingSplit& split, const FeatureConfig& cfg) {
+Features extract_features(const PointCloud& cloud, const RingSplit& split, const FeatureConfig& cfg,
+                          WorkShare* share) {
   validate(cfg);
   const bool azimuth = cfg.ring_method == "azimuth";
   if (azimuth) require_split_of(split, cloud, "features");
@@ -177,10 +178,23 @@ Features extract_features(const PointCloud& cloud, const RingSplit& split, const
     rings[std::size_t(ring)].push_back({p.x, p.y, p.z, float(ring)});
     ++out.used_points;
   }
-  for (const PointCloud& ring : rings) {
-    RingSelector selector(ring, cfg);
-    if (selector.usable()) selector.select(out);
-  }
+  // Each ring selects on its own (section 1); the clouds are then joined in ring order, as A-LOAM's are.
+  std::vector<Features> by_ring(rings.size());
+  const auto select_ring = [&](int r) {
+    RingSelector selector(rings[std::size_t(r)], cfg);
+    if (selector.usable()) selector.select(by_ring[std::size_t(r)]);
+  };
+  if (share != nullptr) share->run(int(rings.size()), select_ring);
+  else for (int r = 0; r < int(rings.size()); ++r) select_ring(r);
+  const auto join = [&](PointCloud Features::*cloud_of) {
+    std::size_t n = 0;
+    for (const Features& f : by_ring) n += (f.*cloud_of).size();
+    PointCloud& joined = out.*cloud_of;
+    joined.reserve(n);
+    for (const Features& f : by_ring) joined.insert(joined.end(), (f.*cloud_of).begin(), (f.*cloud_of).end());
+  };
+  for (PointCloud Features::*cloud_of : {&Features::sharp, &Features::less_sharp, &Features::flat, &Features::less_flat})
+    join(cloud_of);
   return out;
 }
 

@@ -7,6 +7,7 @@
 
 #include "common/config.hpp"
 #include "common/point_cloud.hpp"
+#include "common/work_share.hpp"
 #include "data/rings.hpp"
 
 namespace sp {
@@ -88,7 +89,9 @@ void validate(const FeatureConfig& cfg);
 // Throws sp::Error on an unknown ring_method. Any cloud (also an empty one) is accepted.
 Features extract_features(const PointCloud& cloud, const FeatureConfig& cfg);
 // The same with the scan's rings split already (used by ring_method azimuth; vertical_angle assigns its own).
-Features extract_features(const PointCloud& cloud, const RingSplit& rings, const FeatureConfig& cfg);
+// With `share`, the rings' selections run as its loop (WorkShare::run): the same features on any thread.
+Features extract_features(const PointCloud& cloud, const RingSplit& rings, const FeatureConfig& cfg,
+                          WorkShare* share = nullptr);
 
 // Per-point ring index by `cfg.ring_method`; -1 for points the method rejects (outside its angle range).
 std::vector<int> assign_rings(const PointCloud& cloud, const FeatureConfig& cfg);

@@ -65,7 +65,7 @@ bool OdometryPipeline::ScanId::operator==(const ScanId& o) const {
   return size == o.size && first.xyz() == o.first.xyz() && last.xyz() == o.last.xyz();
 }
 
-OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud) {
+OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud, WorkShare* beside_mapping) {
   ScanWork w;
   w.id = ScanId::of(cloud);
   Stopwatch stage;
@@ -74,15 +74,39 @@ OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud) {
   // One ring split for the features and the key-points (both need the rings; their curvatures differ:
   // A-LOAM's and the paper's Eq. 1), when either reads it.
   if (split_rings_) w.rings = split_rings_by_azimuth(w.points);
-  // Two independent parts of the scan's work side by side; an exception of either is rethrown here, never
-  // lost inside the parallel region.
+  const Scan scan{w.points, w.features, split_rings_ ? &w.rings : nullptr};
+  const auto extract = [&](WorkShare* share) {
+    w.features = extract_features(w.points, w.rings, cfg_.features, share);
+    w.degenerate = w.features.less_sharp.size() + w.features.less_flat.size() < std::size_t(cfg_.min_feature_points);
+  };
+  // The match, or for a degenerate scan (empty, tiny, or blinded) the front-end's reset: it restarts its
+  // reference on the next good scan.
+  const auto match = [&] {
+    const Stopwatch sw;
+    if (w.degenerate) front_end_->reset();
+    else front_end_->match(scan);
+    w.ms_match += sw.elapsed_ms();
+  };
+  if (beside_mapping != nullptr && !front_end_->reads_features()) {
+    // On the worker beside the mapping, for a match that reads no features: the front-end's own work first,
+    // then the features, whose rings the main thread shares once it has mapped its scan (the end of this
+    // work is what it waits for); a degenerate scan's reset follows the match.
+    front_end_->prepare(w.points, w.rings);
+    match();
+    extract(beside_mapping);
+    if (w.degenerate) front_end_->reset();
+    w.ms_features = stage.elapsed_ms() - w.ms_match;
+    return w;
+  }
+  // The features first (the match reads them, or nobody waits to share them), and beside them the
+  // front-end's own work; an exception of either is rethrown here, never lost inside the parallel region.
   std::exception_ptr failure[2];
 #pragma omp parallel sections num_threads(2) if (cfg_.threads > 1)
   {
 #pragma omp section
     {
       try {
-        w.features = extract_features(w.points, w.rings, cfg_.features);
+        extract(nullptr);
       } catch (...) {
         failure[0] = std::current_exception();
       }
@@ -99,17 +123,12 @@ OdometryPipeline::ScanWork OdometryPipeline::work_on(const PointCloud& cloud) {
   for (const std::exception_ptr& e : failure)
     if (e) std::rethrow_exception(e);
   w.ms_features = stage.elapsed_ms();
-  stage.reset();
-  // Degenerate scan (empty, tiny, or blinded): the front-end restarts its reference on the next good scan.
-  w.degenerate = w.features.less_sharp.size() + w.features.less_flat.size() < std::size_t(cfg_.min_feature_points);
-  if (w.degenerate) front_end_->reset();
-  else front_end_->match(Scan{w.points, w.features, split_rings_ ? &w.rings : nullptr});
-  w.ms_match = stage.elapsed_ms();
+  match();
   return w;
 }
 
 OdometryPipeline::ScanWork OdometryPipeline::take_work(const PointCloud& cloud) {
-  if (!ahead_) return work_on(cloud);
+  if (!ahead_) return work_on(cloud, nullptr);
   ScanWork work = std::move(*ahead_);
   ahead_.reset();
   if (work.failure) std::rethrow_exception(work.failure);
@@ -209,9 +228,14 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
   } wait_for_next{next_done};
   if (next != nullptr && cfg_.threads > 1) {
     if (!worker_) worker_ = std::make_unique<Worker>();
+    share_.begin();
     next_done = worker_->submit([this, next, &next_work] {
+      struct End {
+        WorkShare& share;
+        ~End() { share.end(); }
+      } end{share_};
       try {
-        next_work = work_on(*next);
+        next_work = work_on(*next, &share_);
       } catch (...) {
         ScanWork failed;
         failed.failure = std::current_exception();
@@ -229,6 +253,7 @@ FrameResult OdometryPipeline::process(const PointCloud& cloud, const PointCloud*
   timings_.front_end.add(r.ms_front_end);
   timings_.mapping.add(r.ms_mapping);
   if (next_done.valid()) {
+    share_.help();  // the next scan's rings, until its work ends
     next_done.get();
     ahead_ = std::move(next_work);
   }

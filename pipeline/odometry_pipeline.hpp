@@ -12,6 +12,7 @@
 
 #include "common/pose.hpp"
 #include "common/timing.hpp"
+#include "common/work_share.hpp"
 #include "mapping/laser_mapping.hpp"
 #include "mapping/point_map.hpp"
 #include "odometry/front_end.hpp"
@@ -115,8 +116,8 @@ class OdometryPipeline {
     static ScanId of(const PointCloud& cloud);
     bool operator==(const ScanId& o) const;
   };
-  // A scan's work that needs neither the map nor the motion model: A-LOAM's features, beside them the
-  // front-end's preparation (PipelineConfig::threads), then its match (or its reset, for a degenerate scan).
+  // A scan's work that needs neither the map nor the motion model: A-LOAM's features, the front-end's
+  // preparation and its match (or its reset, for a degenerate scan); work_on has their order.
   struct ScanWork {
     ScanId id;
     PointCloud points;  // the scan, its elevation corrected (PipelineConfig::elevation_correction_deg)
@@ -126,7 +127,9 @@ class OdometryPipeline {
     double ms_features = 0, ms_match = 0;
     std::exception_ptr failure;  // thrown by the work ahead; rethrown where the scan is processed
   };
-  ScanWork work_on(const PointCloud& cloud);
+  // beside_mapping: on the worker, sharing the features' loop with the main thread where the match does not
+  // read them (nullptr: alone, on this thread).
+  ScanWork work_on(const PointCloud& cloud, WorkShare* beside_mapping);
   ScanWork take_work(const PointCloud& cloud);  // worked ahead (checked to be this scan) or now
   // The front-end's measurement of a good scan and the gate's decision on it.
   MotionGate::Decision decide(const ScanWork& work, FrameResult& r);
@@ -145,6 +148,7 @@ class OdometryPipeline {
   std::optional<PointMap> kept_map_;  // keep_map()
   std::optional<ScanWork> ahead_;  // the next scan's work, done beside this one's mapping
   std::unique_ptr<Worker> worker_;  // the thread that does it (started with the first scan worked ahead)
+  WorkShare share_;                 // the loops of that work the main thread takes part in once it has mapped
   PipelineTimings timings_;
 };
 

@@ -20,8 +20,9 @@ struct PipelineConfig {
   // Beyond A-LOAM: KITTI's elevation artefact undone before anything reads the scan (data/elevation_correction.hpp;
   // IMLS-SLAM's and KISS-ICP's 0.205 deg, which the simulator's sensor reproduces). 0 for a sensor without it.
   double elevation_correction_deg = 0.205;
-  // 2: the front-end's preparation (StickyPillars: key-points and pillars) runs beside feature extraction, on
-  // a second core; 1: one after the other (the same poses).
+  // 2: the next scan's own work (features, the front-end's preparation and match) on a second core beside
+  // this scan's mapping, which then helps with the features' rings (frame pipelining); the front-end's
+  // preparation beside feature extraction; 1: one after the other (the same poses).
   int threads = 2;
   FeatureConfig features;
   LaserOdometryConfig odometry;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <optional>
+#include <thread>
 
 #include "common/error.hpp"
 #include "odometry/feature_extraction.hpp"
@@ -145,6 +146,38 @@ TEST(LoamFeatures, VerticalAngleFormulaMatchesTheUpperBlock) {
   cfg.ring_method = "azimuth";
   const std::vector<int> by_azimuth = sp::assign_rings(cloud, cfg);
   for (std::size_t i = 0; i < cloud.size(); i += 97) EXPECT_EQ(by_azimuth[i], int(i / kColumns));
+}
+
+// Frame pipelining shares the rings' selections with a helper thread (WorkShare): the same clouds, point for
+// point and in the same order, as one thread's.
+TEST(LoamFeatures, RingsSharedWithAHelperGiveTheSameFeatures) {
+  const sp::FeatureConfig cfg;
+  const sp::PointCloud cloud =
+      scan([](const Eigen::Vector3d& d) { return nearest(hit_ground(d), kBox.hit(d)); });
+  const sp::RingSplit rings = sp::split_rings_by_azimuth(cloud);
+  const sp::Features alone = sp::extract_features(cloud, rings, cfg);
+  ASSERT_GT(alone.sharp.size(), 0u);
+  ASSERT_GT(alone.less_flat.size(), 100u);
+  sp::WorkShare share;
+  share.begin();
+  sp::Features shared;
+  std::thread owner([&] {
+    shared = sp::extract_features(cloud, rings, cfg, &share);
+    share.end();
+  });
+  share.help();
+  owner.join();
+  const auto same = [](const sp::PointCloud& a, const sp::PointCloud& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (a[i].xyz() != b[i].xyz() || a[i].intensity != b[i].intensity) return false;
+    return true;
+  };
+  EXPECT_TRUE(same(alone.sharp, shared.sharp));
+  EXPECT_TRUE(same(alone.less_sharp, shared.less_sharp));
+  EXPECT_TRUE(same(alone.flat, shared.flat));
+  EXPECT_TRUE(same(alone.less_flat, shared.less_flat));
+  EXPECT_EQ(alone.used_points, shared.used_points);
 }
 
 TEST(LoamFeatures, EmptyAndTinyScansAndBadConfig) {
