@@ -409,9 +409,28 @@ def path_length(pts):
     return sum(math.dist(a, b) for a, b in zip(pts, pts[1:]))
 
 
-def rate_hz(args, system, seq, delta=1):
-    """Pipeline rate without I/O: sp_odom's pipeline_hz, KISS-ICP's RegisterFrame time."""
-    out = run_dir(args, system, delta)
+def rate_round(args, root, systems, seqs):
+    """The rate at delta 1, measured anew in every invocation: each system in turn on the first
+    --rate-frames frames of each sequence, one program at a time whatever --jobs says. Never cached, so the
+    ratios compare runs of one round (a cached run of another day measured another machine state)."""
+    for s in seqs:
+        scans = len([n for n in os.listdir(os.path.join(root, "sequences", s, "velodyne")) if n.endswith(".bin")])
+        rng = ["--first", "0", "--last", str(min(args.rate_frames, scans) - 1)]
+        for f in systems:
+            out = os.path.join(args.output, "rate", f)
+            os.makedirs(out, exist_ok=True)
+            log = os.path.join(out, f"{s}.log")
+            remove_stale(os.path.join(out, f"{s}_kiss.json"), os.path.join(out, f"{s}_summary.json"), log)
+            if f == KISS:
+                err = run_kiss(kiss_cmd(args, root, s, 1, out) + rng, out, s, log)
+            else:
+                err = f"sp_odom failed (see {log})" if run(odom_cmd(args, root, f, s, 1, out) + rng, log) != 0 else None
+            print(f"rate {f} seq {s}: {err or 'done'}", flush=True)
+
+
+def rate_hz(args, system, seq):
+    """Pipeline rate without I/O from rate_round: sp_odom's pipeline_hz, KISS-ICP's RegisterFrame time."""
+    out = os.path.join(args.output, "rate", system)
     if system == KISS:
         j = load_json(os.path.join(out, f"{seq}_kiss.json"))
         return 1000.0 / j["mean_ms_per_frame"] if j and j["mean_ms_per_frame"] > 0 else None
@@ -731,10 +750,11 @@ def write_doc(args, ctx):
     o += ["", "### Pipeline rate at delta 1", "",
           "Frames a second without I/O: `pipeline_hz` of sp_odom's `NN_summary.json` (features, front-end, "
           "mapping), KISS-ICP's printed `mean_ms_per_frame` (RegisterFrame); each system's rate as a ratio to "
-          f"KISS-ICP's in the same run ({runs_at_a_time(p['jobs'])} on this machine, so absolute rates are "
-          "lower than on a quiet one; the ratio is the number to compare). Runs of one sequence do not run at the same "
-          "time, so a load that changes during the run (other work on the machine: see the load average above) "
-          "scatters the per-sequence ratios; the peer's README gives the quiet, back-to-back figures.", ""]
+          f"KISS-ICP's. Measured anew by every run of the command, never cached: frames 0-{args.rate_frames - 1} "
+          "of each sequence at delta 1, every system in turn, one program at a time (`--rate-frames`), so the "
+          "ratios compare runs of one round. A load that changes during the round (other work on the machine: "
+          "see the load average above) still scatters the per-sequence ratios; `scripts/rate_ratio.sh --repeat` "
+          "gives medians of interleaved rounds.", ""]
     o += ctx["rate_lines"]
     o += [""] + real_section(args, ctx)
     o += [""] + figures_section(args, ctx, fig_dir)
@@ -885,6 +905,8 @@ def parse_args():
     ap.add_argument("--reg-pairs", type=int, default=40, help="Table 1: pairs a sequence (even subsample; 0: all)")
     ap.add_argument("--reg-methods", default="icp_p2p,icp_p2plane,gicp,ndt,loam,stickypillars")
     ap.add_argument("--no-registration", action="store_true", help="leave Table 1 out")
+    ap.add_argument("--rate-frames", type=int, default=200,
+                    help="the rate round: frames 0..N-1 of each sequence, every system in turn (0: not measured)")
     ap.add_argument("--real-seqs", default="81", help="real drives without ground truth under SHARED/kitti_raw")
     ap.add_argument("--real-deltas", default="1,5,10")
     args = ap.parse_args()
@@ -896,7 +918,7 @@ def parse_args():
         ap.error(f"--deltas / --real-deltas take comma-separated integers ({e})")
     if not args.seq_list or not args.delta_list or min(args.delta_list + args.real_deltas + [1]) < 1:
         ap.error("--seqs and --deltas need at least one entry; deltas are >= 1")
-    if args.jobs < 1 or args.reg_pairs < 0:
+    if args.jobs < 1 or args.reg_pairs < 0 or args.rate_frames < 0:
         ap.error("--jobs >= 1 and --reg-pairs >= 0")
     if not os.path.exists(app(args, "sp_odom")):
         ap.error(f"{app(args, 'sp_odom')} missing: build first (cmake --build {args.build}) or pass --build DIR")
@@ -978,7 +1000,10 @@ def main():
     lines += odometry_tables(res, systems, seqs, deltas, "")
     if res_exact:
         lines += [""] + odometry_tables(res_exact, systems, seqs, deltas, "", against=EXACT_TITLE)
-    rate_lines, rates = rate_table(args, systems, seqs, kiss_absent) if 1 in deltas else (["delta 1 not run"], {})
+    if args.rate_frames > 0:
+        rate_round(args, root, systems, seqs)
+    rate_lines, rates = (rate_table(args, systems, seqs, kiss_absent) if args.rate_frames > 0
+                         else ([f"not measured: --rate-frames 0"], {}))
     lines += ["", "## Pipeline rate at delta 1", ""] + rate_lines
     failed = [f"{f} {s} d{d}: {st}" for (f, s, d), st in sorted(status.items()) if st not in ("done", "cached")]
     if failed:

@@ -15,6 +15,7 @@ python3 "$src/scripts/run_experiments.py" --kitti-root "$work/root" --seqs 10 --
 grep -q "front-end nonsense unavailable" "$work/first.txt"
 grep -q "aloam seq 10 delta 1: done" "$work/first.txt"
 grep -q "aloam seq 10 delta 3: done" "$work/first.txt"
+grep -q "rate aloam seq 10: done" "$work/first.txt"   # the rate round, on all 40 frames of the sequence
 test -s "$work/exp/tables.md" && grep -q "## Table 3: frame skipping" "$work/exp/tables.md"
 test -s "$work/exp/plots/10_d3.svg"
 test "$(wc -l < "$work/exp/runs/aloam/d3/10_frames.txt")" -eq 14   # frames 0, 3, ..., 39
@@ -60,6 +61,7 @@ python3 "$src/scripts/run_experiments.py" --kitti-root "$work/root" --seqs 10 --
   --build "$build" --output "$work/exp" --shared "$work/no-shared" --no-registration --doc "$work/doc2.md" \
   > "$work/second.txt"
 test "$(grep -c ': cached' "$work/second.txt")" -eq 2
+grep -q "rate aloam seq 10: done" "$work/second.txt"  # the rate is measured anew, never cached
 grep -q "KISS-ICP not measured: $work/no-shared/peers absent" "$work/second.txt"
 grep -q "not measured: $work/no-shared/peers absent" "$work/doc2.md"
 grep -q "not measured: $work/no-shared/kitti_raw absent" "$work/doc2.md"
