@@ -750,8 +750,9 @@ def write_doc(args, ctx):
     o += ["", "### Pipeline rate at delta 1", "",
           "Frames a second without I/O: `pipeline_hz` of sp_odom's `NN_summary.json` (features, front-end, "
           "mapping), KISS-ICP's printed `mean_ms_per_frame` (RegisterFrame); each system's rate as a ratio to "
-          f"KISS-ICP's. Measured anew by every run of the command, never cached: frames 0-{args.rate_frames - 1} "
-          "of each sequence at delta 1, every system in turn, one program at a time (`--rate-frames`), so the "
+          "KISS-ICP's. Measured anew by every run of the command, never cached: "
+          + (f"frames 0-{args.rate_frames - 1}" if args.rate_frames > 0 else "no frames (`--rate-frames 0`)")
+          + " of each sequence at delta 1, every system in turn, one program at a time (`--rate-frames`), so the "
           "ratios compare runs of one round. A load that changes during the round (other work on the machine: "
           "see the load average above) still scatters the per-sequence ratios; `scripts/rate_ratio.sh --repeat` "
           "gives medians of interleaved rounds.", ""]
@@ -776,7 +777,7 @@ def summary_section(ctx):
         o.append(f"| {LABELS.get(f, f)} | " + " | ".join(pair(mean_of(res, f, seqs, d)) for d in deltas)
                  + f" | {fmt(hz, 1)} | {fmt(hz / kiss) if hz and kiss else '-'} |")
     if ctx["kiss_absent"]:
-        o.append(f"| KISS-ICP | " + " | ".join(ctx["kiss_absent"] for _ in deltas) + " | - | - |")
+        o.append("| KISS-ICP | " + " | ".join(ctx["kiss_absent"] for _ in deltas) + " | - | - |")
     return o + [""]
 
 
@@ -919,7 +920,7 @@ def parse_args():
     if not args.seq_list or not args.delta_list or min(args.delta_list + args.real_deltas + [1]) < 1:
         ap.error("--seqs and --deltas need at least one entry; deltas are >= 1")
     if args.jobs < 1 or args.reg_pairs < 0 or args.rate_frames < 0:
-        ap.error("--jobs >= 1 and --reg-pairs >= 0")
+        ap.error("--jobs >= 1, --reg-pairs >= 0 and --rate-frames >= 0")
     if not os.path.exists(app(args, "sp_odom")):
         ap.error(f"{app(args, 'sp_odom')} missing: build first (cmake --build {args.build}) or pass --build DIR")
     args.weights_flag = os.path.abspath(args.weights) != os.path.join(REPO, "models", "stickypillars.safetensors")
@@ -1003,7 +1004,7 @@ def main():
     if args.rate_frames > 0:
         rate_round(args, root, systems, seqs)
     rate_lines, rates = (rate_table(args, systems, seqs, kiss_absent) if args.rate_frames > 0
-                         else ([f"not measured: --rate-frames 0"], {}))
+                         else (["not measured: --rate-frames 0"], {}))
     lines += ["", "## Pipeline rate at delta 1", ""] + rate_lines
     failed = [f"{f} {s} d{d}: {st}" for (f, s, d), st in sorted(status.items()) if st not in ("done", "cached")]
     if failed:
