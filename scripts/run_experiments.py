@@ -373,10 +373,15 @@ def probe_frontends(args, root, seq, frontends):
     return available
 
 
+def scan_count(root, seq):
+    """The scans (.bin files) of ROOT/sequences/SEQ/velodyne; 0 when it is missing."""
+    velo = os.path.join(root, "sequences", seq, "velodyne")
+    return len([f for f in os.listdir(velo) if f.endswith(".bin")]) if os.path.isdir(velo) else 0
+
+
 def real_deltas(args, seq):
     """The real-drive deltas that leave at least 3 poses on the drive."""
-    velo = os.path.join(args.real_root, "sequences", seq, "velodyne")
-    n = len([f for f in os.listdir(velo) if f.endswith(".bin")]) if os.path.isdir(velo) else 0
+    n = scan_count(args.real_root, seq)
     return [d for d in args.real_deltas if (n - 1) // d + 1 >= 3]
 
 
@@ -414,8 +419,7 @@ def rate_round(args, root, systems, seqs):
     --rate-frames frames of each sequence, one program at a time whatever --jobs says. Never cached, so the
     ratios compare runs of one round (a cached run of another day measured another machine state)."""
     for s in seqs:
-        scans = len([n for n in os.listdir(os.path.join(root, "sequences", s, "velodyne")) if n.endswith(".bin")])
-        rng = ["--first", "0", "--last", str(min(args.rate_frames, scans) - 1)]
+        rng = ["--first", "0", "--last", str(min(args.rate_frames, scan_count(root, s)) - 1)]
         for f in systems:
             out = os.path.join(args.output, "rate", f)
             os.makedirs(out, exist_ok=True)
