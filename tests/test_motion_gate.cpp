@@ -191,8 +191,8 @@ TEST(MotionGate, TheFirstMotionIsSearchedAlongTheArcsACarDrives) {
     T.translation() = chord * Eigen::Vector3d(std::cos(theta / 2), std::sin(theta / 2), 0);
     return T;
   };
-  ScriptedFrontEnd local;
-  sp::MappingGuesses g = first_guesses(local, {}, {});
+  ScriptedFrontEnd front_end;
+  sp::MappingGuesses g = first_guesses(front_end, {}, {});
   EXPECT_TRUE(g.wide);
   EXPECT_TRUE(g.on_common_points);
   // 25 m/s x 0.5 s = 12.5 m in steps of 2 m; yaw in steps of 11.4 deg, each covering 5.7 either side, up to
@@ -208,15 +208,15 @@ TEST(MotionGate, TheFirstMotionIsSearchedAlongTheArcsACarDrives) {
   for (const sp::Pose& T : g.others) EXPECT_LE(sp::pose_gap(sp::Pose::Identity(), T).degrees, 22.8 + 1e-6);
   sp::HypothesisConfig straight;
   straight.first_motion_yaw_rate_deg = 0;
-  g = first_guesses(local, {}, straight);
+  g = first_guesses(front_end, {}, straight);
   ASSERT_EQ(g.others.size(), 7u);
   for (int k = 1; k <= 7; ++k) EXPECT_TRUE(holds(g.others, motion(2.0 * k, 0))) << k;
   sp::MotionGateConfig off;
   off.enabled = false;
-  EXPECT_TRUE(first_guesses(local, off, {}).others.empty());
+  EXPECT_TRUE(first_guesses(front_end, off, {}).others.empty());
   sp::HypothesisConfig none;
   none.first_motion_speed = 0;
-  EXPECT_TRUE(first_guesses(local, {}, none).others.empty());
+  EXPECT_TRUE(first_guesses(front_end, {}, none).others.empty());
 }
 
 // A front-end that starts from its own last estimate (A-LOAM) is asked for its step again from the
