@@ -110,6 +110,7 @@ gate:                  # the motion gate: every decision against the constant-ve
 hypotheses:            # the guesses the map decides among when the gate widens a frame or rescues a poor fit
   enabled: true        # false: the front-end's pose alone (plus the gate's second guess)
   constant_translation: true # guess: the last translation without its rotation (a turn's end)
+  constant_acceleration: true # guesses where the front-end measured nothing: the length changed as over the last two motions, and along the heading
   zero_motion: true          # guess: the last pose (a stop)
   first_motion_speed: 25.0   # m/s; the first motion also from guesses along the heading up to this x the step time (0: none; with the gate)
   first_motion_yaw_rate_deg: 45.0  # deg/s; ... turning at up to this x the step time, within gate.max_acceleration laterally

@@ -207,6 +207,25 @@ MappingGuesses MotionGate::guesses(Decision& d, const Pose& T_w_guess, const Pos
     straight.translation() = T_last_curr_.translation();
     add_distinct(hypotheses_, T_w_guess, all, names, T_w_last * straight, "straight");
   }
+  // Where the front-end measured nothing, the stand-in is constant velocity; a car also changes its speed
+  // and ends its turns, by metres over a step of a second or more, beyond the map's basin: the last length
+  // and the length changed as over the last two motions (constant acceleration), each turning as the last
+  // motion did and straight along the heading (the sensor's x).
+  if (hypotheses_.constant_acceleration && rec.fallback() && motions_ >= 2) {
+    const double last = T_last_curr_.translation().norm();
+    const double length = 2 * last - T_before_last_.translation().norm();
+    if (last > 0 && length > 0) {
+      Pose accelerating = T_last_curr_;
+      accelerating.translation() *= length / last;
+      add_distinct(hypotheses_, T_w_guess, all, names, T_w_last * accelerating, "accelerating");
+    }
+    for (const double s : {last, length}) {
+      if (!(s > 0)) continue;
+      Pose ahead = Pose::Identity();
+      ahead.translation() = s * Eigen::Vector3d::UnitX();
+      add_distinct(hypotheses_, T_w_guess, all, names, T_w_last * ahead, "ahead");
+    }
+  }
   // In a corridor the map cannot tell an along-track shift, and zero motion, which lays the scan onto the
   // last one mapped, would win there: offered only when a car could have stopped within the step.
   const double stop_m = cfg_.max_acceleration * step_time_s_ * step_time_s_;
@@ -237,6 +256,7 @@ void MotionGate::observe(Decision& d, const Pose& T_w_last, const MappingResult&
     // Learnt from trusted predictions only: a wrong one (after a wrong first step) is no deviation of a car.
     if (checked && trusted_ && m.matched && !m.poor_fit) learn(pose_gap(T_last_curr_, motion));
     trusted_ = checked && rec.decision != GateDecision::refused && !m.poor_fit;
+    T_before_last_ = T_last_curr_;
     T_last_curr_ = motion;
     ++motions_;
   }
@@ -248,6 +268,7 @@ void MotionGate::observe_unmapped(const Pose& T_w_last, const Pose& T_w_curr) {
   // The scan after an unmapped one may be anywhere (a scan after a featureless one): nothing is trusted.
   trusted_ = false;
   if (frames_ > 0) {
+    T_before_last_ = T_last_curr_;
     T_last_curr_ = T_w_last.inverse() * T_w_curr;
     ++motions_;
   }

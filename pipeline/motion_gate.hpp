@@ -61,6 +61,11 @@ struct HypothesisConfig {
   // Zero motion (the last pose): a stop, or a fresh run whose prior is zero anyway (deduplicated then), when
   // a car can stop within the step (MotionGateConfig::max_acceleration).
   bool zero_motion = true;
+  // Where the front-end measured nothing (refused, held): the last length changed as over the last two
+  // motions (constant acceleration) turning as the last motion did, and the last and that length along the
+  // heading without a turn. Over a step of a second or more a car that changes its speed or ends a turn is
+  // metres off constant velocity, beyond the map's basin (docs/frontend_settings.md#hypotheses).
+  bool constant_acceleration = true;
   // m/s; > 0 and the gate enabled: the first motion is scored beside guesses along the heading, two fine
   // basins apart, up to this speed x the step time: a car moves along its heading, and every such motion then
   // lies within the fine basin of one guess. A local step (A-LOAM's) or none (constant velocity) cannot see
@@ -78,6 +83,7 @@ struct HypothesisConfig {
     v("enabled", enabled);
     v("constant_translation", constant_translation);
     v("zero_motion", zero_motion);
+    v("constant_acceleration", constant_acceleration);
     v("first_motion_speed", first_motion_speed, {0, 1e3});
     v("first_motion_yaw_rate_deg", first_motion_yaw_rate_deg, {0, 1e3});
     v("duplicate_gap_m", duplicate_gap_m, {0, 1e6});
@@ -117,7 +123,9 @@ struct GateRecord {
   bool trusted = false;     // the prediction was trusted (a refusal possible)
   bool wide = false;        // the map decided among the hypotheses with the wider basin
   bool rescued = false;     // refined again, widened, after a poor fit
-  std::string kept = "-";   // the guess the map kept: front-end, prediction, alternative, straight, zero
+  // The guess the map kept: front-end, prediction, refit, alternative, straight, accelerating, ahead, zero,
+  // forward (the first motion's arcs).
+  std::string kept = "-";
   int guesses = 0;          // guesses the map was given (the first one included; 0: not mapped)
 
   bool fallback() const { return decision == GateDecision::held || decision == GateDecision::refused; }
@@ -168,6 +176,7 @@ class MotionGate {
   double step_time_s_ = 0.1;
   PoseGap basin_;
   Pose T_last_curr_ = Pose::Identity();
+  Pose T_before_last_ = Pose::Identity();  // the motion before T_last_curr_ (when motions_ >= 2)
   std::size_t frames_ = 0;    // scans observed
   std::size_t motions_ = 0;   // refined motions observed
   bool trusted_ = false;      // the last refined motion was checked against a prediction and fit the map

@@ -1,6 +1,7 @@
 """Shared steps of the experiment scripts that simulate worlds and run every system on them
 (realism_check.py, test_set.py, run_experiments.py): a command with its log, sp_simulate's effective config,
 sp_eval's t_rel / r_rel, and one odometry run (sp_odom with a front-end, or KISS-ICP) at a frame delta."""
+import hashlib
 import json
 import os
 import statistics
@@ -17,6 +18,15 @@ def add_run_arguments(ap, out_default):
     ap.add_argument("--build", default=os.path.join(REPO, "build"))
     ap.add_argument("--kiss", default="/tmp/sp-peers/kiss_kitti")
     ap.add_argument("--poses-dir", default=os.path.join(REPO, "..", "shared", "kitti", "poses"))
+
+
+def sha256_12(path):
+    """The first 12 hex digits of a file's SHA-256 (what a cached result was made by or from)."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()[:12]
 
 
 def run(cmd, log, prog):

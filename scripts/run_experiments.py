@@ -190,7 +190,7 @@ def stamp(args, *cmds, inputs=()):
     def file_hash(path):
         if os.path.exists(path):
             if path not in _FILE_SHA:
-                _FILE_SHA[path] = sha256_12(path)
+                _FILE_SHA[path] = odometry_runs.sha256_12(path)
             h.update(_FILE_SHA[path].encode())
 
     for cmd in cmds:
@@ -477,14 +477,6 @@ def git_version(own=()):
     return head + ("-dirty" if changed else ""), changed
 
 
-def sha256_12(path):
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()[:12]
-
-
 def cpu_model():
     try:
         with open("/proc/cpuinfo") as f:
@@ -504,7 +496,7 @@ def provenance(args, root):
                                                              if os.path.abspath(sys.argv[0]).startswith(REPO)
                                                              else sys.argv[0]] + sys.argv[1:]),
             "commit": version, "changed": changed,
-            "weights": rel(args.weights), "weights_sha256": sha256_12(args.weights) if os.path.exists(args.weights) else "missing",
+            "weights": rel(args.weights), "weights_sha256": odometry_runs.sha256_12(args.weights) if os.path.exists(args.weights) else "missing",
             "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
             "machine": f"{os.cpu_count()} cores (nproc), {cpu_model()}, {platform.system()} {platform.release()}",
             "load": "/".join(f"{x:.1f}" for x in os.getloadavg()),

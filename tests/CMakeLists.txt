@@ -76,6 +76,7 @@ sp_test(test_registration sp_registration sp_simulator)
 add_test(NAME pseudo_gt_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pseudo_gt_cli.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME realism_ablation_levels COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_realism_ablation.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME step_bias_script COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_step_bias.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME offset_sweep_script COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_offset_sweep.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME experiments_runner COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_experiments.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 
 # StickyPillars matcher (matcher/, sp_match).

@@ -383,6 +383,48 @@ TEST(MotionGate, ZeroMotionOnlyWhenTheCarCanStopWithinAStep) {
   EXPECT_FALSE(holds(g.others, last_fast));
 }
 
+// Delta 10 (1 s): a car leaving a bend while speeding up, 5 then 8 m a step turning 20 deg each; the
+// matcher refuses the next pair. Constant velocity stands in; the map also scores the length changed as over
+// the last two motions (11 m), turning as the last motion did and along the heading without a turn.
+TEST(MotionGate, ARefusalAlsoScoresASpeedChangeAndTheTurnsEnd) {
+  GateRun run(10);
+  run.frame(result(sp::FrontEndStatus::initialising));
+  run.frame(tracked(motion(5.0, -20)));
+  run.frame(tracked(motion(8.0, -20)));
+  sp::MappingGuesses g;
+  const sp::Pose T_w_last = run.T_w_last;
+  const sp::MotionGate::Decision d = run.frame(result(sp::FrontEndStatus::refused), nullptr, false, &g);
+  EXPECT_TRUE(same(d.T_last_curr, motion(8.0, -20)));
+  EXPECT_TRUE(g.wide);
+  // The last length along the heading is the constant translation already (motion() translates along x).
+  EXPECT_EQ(d.guess_names, (std::vector<std::string>{"prediction", "straight", "accelerating", "ahead", "zero"}));
+  EXPECT_TRUE(holds(g.others, T_w_last * motion(11.0, -20)));
+  EXPECT_TRUE(holds(g.others, T_w_last * motion(11.0, 0)));
+  // Only where the front-end measured nothing, and only with two motions to extrapolate from.
+  GateRun measured(10);
+  measured.frame(result(sp::FrontEndStatus::initialising));
+  measured.frame(tracked(motion(5.0, -20)));
+  measured.frame(tracked(motion(8.0, -20)));
+  const sp::Pose T_w_before = measured.T_w_last;
+  const sp::MotionGate::Decision m = measured.frame(tracked(motion(9.0, -15)), nullptr, false, &g);
+  EXPECT_EQ(m.record.decision, sp::GateDecision::uncertain);
+  EXPECT_FALSE(holds(g.others, T_w_before * motion(11.0, 0)));
+  EXPECT_EQ(std::count(m.guess_names.begin(), m.guess_names.end(), "ahead"), 0);
+  GateRun once(10);
+  once.frame(result(sp::FrontEndStatus::initialising));
+  once.frame(tracked(motion(5.0, -20)));
+  EXPECT_EQ(once.frame(result(sp::FrontEndStatus::refused), nullptr, false, &g).guess_names,
+            (std::vector<std::string>{"prediction", "straight", "zero"}));
+  sp::HypothesisConfig off;
+  off.constant_acceleration = false;
+  GateRun without(10, {}, off);
+  without.frame(result(sp::FrontEndStatus::initialising));
+  without.frame(tracked(motion(5.0, -20)));
+  without.frame(tracked(motion(8.0, -20)));
+  EXPECT_EQ(without.frame(result(sp::FrontEndStatus::refused), nullptr, false, &g).guess_names,
+            (std::vector<std::string>{"prediction", "straight", "zero"}));
+}
+
 TEST(MotionGate, APoorFitOrAnUnmappedScanWidensTheNextFrameAndDropsTrust) {
   GateRun run(1);
   const sp::Pose step = motion(1.0, 0);
