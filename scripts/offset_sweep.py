@@ -30,6 +30,7 @@ PROG = "offset_sweep.py"
 
 
 def offsets_of(delta, n):
+    """The first frames of delta's runs: n of 0..delta-1, evenly spread (all of them when n >= delta)."""
     return sorted({round(i * delta / n) for i in range(min(n, delta))})
 
 
@@ -49,7 +50,8 @@ def one_run(system, build, kiss, frontend, config, root, seq, delta, first, out,
                "--frames", frames]
     else:
         cmd = [os.path.join(build, "apps", "sp_odom"), "--kitti-root", root, "--seq", seq, "--skip", str(delta),
-               "--first", str(first), "--frontend", frontend, "--output", out, "--quiet"] + (["--config", config] if config else [])
+               "--first", str(first), "--frontend", frontend, "--output", out, "--quiet"]
+        cmd += ["--config", config] if config else []
     odometry_runs.run(cmd, out + ".log", PROG)
     t_rel, r_rel = odometry_runs.evaluate(eval_build, reference, poses, frames, os.path.join(out, "eval.json"), PROG)
     return t_rel, r_rel, largest_step_m(poses, frames, reference)
@@ -57,8 +59,8 @@ def one_run(system, build, kiss, frontend, config, root, seq, delta, first, out,
 
 def made_by_stamp(label, build, kiss, frontend, reference, config=None):
     """What a row was made by: the program (sp_odom with the front-end, the weights and its --config, or
-    KISS-ICP) and the reference, by content. A row counts as finished only with the same stamp: a rebuilt build under the same
-    label runs again."""
+    KISS-ICP) and the reference, by content. A row counts as finished only with the same stamp: a rebuilt
+    build under the same label runs again."""
     if label == "kiss-icp":
         programs = [kiss]
     else:
