@@ -10,7 +10,8 @@ usage: offset_sweep.py ROOT SEQ [--deltas "10 15 20"] [--offsets 5] [--build LAB
                         [--config LABEL=FILE ...] [--frontend NAME]
                         [--kiss BIN | --no-kiss] [--out DIR] [--eval-build DIR]
   Offsets: round(i D / N) for i < N (every first frame where N >= D). Each --build (default: this checkout's
-  build/) runs sp_odom with --frontend (and that label's --config: an ablation); KISS-ICP (../shared/peers, its KITTI defaults) runs the same frames.
+  build/) runs sp_odom with --frontend (and that label's --config: an ablation); KISS-ICP (../shared/peers,
+  its KITTI defaults) runs the same frames.
   The reference is ROOT/truth/SEQ.txt where it exists (a `kitti`-level world's exact trajectory), else
   ROOT/poses/SEQ.txt; a sequence without either is refused. Rows go to OUT/rows.jsonl as they are produced
   and a finished row is not run again (unless its program, the front-end, the weights or the reference
@@ -156,7 +157,8 @@ def main():
           f"mean +- standard error (min-max), and how many were lost; a ratio to {builds[0][0]} is over the first "
           f"frames both held")
     print()
-    print("| delta | first frames | " + " | ".join(labels) + "".join(f" | {c} / {builds[0][0]}" for c in compared) + " |")
+    ratios = "".join(f" | {c} / {builds[0][0]}" for c in compared)
+    print("| delta | first frames | " + " | ".join(labels) + ratios + " |")
     print("|---|---|" + "---|" * (len(labels) + len(compared)))
     for delta in deltas:
         rows = {label: {f: done[(label, delta, f)] for f in offsets_of(delta, a.offsets)} for label in labels}
@@ -173,7 +175,8 @@ def main():
         for label in compared:
             both = sorted(set(held[label]) & set(held[builds[0][0]]))
             base = sum(held[builds[0][0]][f] for f in both)
-            cells.append(f"{sum(held[label][f] for f in both) / base:.2f} x ({len(both)})" if both and base > 0 else "-")
+            ratio = sum(held[label][f] for f in both) / base if both and base > 0 else None
+            cells.append(f"{ratio:.2f} x ({len(both)})" if ratio is not None else "-")
         print(f"| {delta} | {','.join(map(str, rows[labels[0]]))} | " + " | ".join(cells) + " |")
 
 if __name__ == "__main__":

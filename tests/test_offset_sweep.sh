@@ -14,7 +14,8 @@ sweep() { python3 "$src/scripts/offset_sweep.py" "$work/root" 10 --deltas 3 --of
 sweep --build a="$build" --build b="$build" > "$work/table.md" 2> "$work/log.txt"
 test "$(wc -l < "$work/out/rows.jsonl")" -eq 4                       # first frames 0 and 2, two labels
 grep -q "^a delta 3 first 2: t_rel" "$work/log.txt"
-grep -q "^| 3 | 0,2 | [0-9.]* +- [0-9.]* ([0-9.]*-[0-9.]*) | [0-9.]* +- [0-9.]* ([0-9.]*-[0-9.]*) | 1.00 x (2) |$" "$work/table.md" \
+cell="[0-9.]* +- [0-9.]* ([0-9.]*-[0-9.]*)"
+grep -q "^| 3 | 0,2 | $cell | $cell | 1.00 x (2) |$" "$work/table.md" \
   || { cat "$work/table.md"; echo "offset_sweep: unexpected table"; exit 1; }
 python3 - "$work/out/rows.jsonl" <<'PY'
 import json, sys
@@ -28,12 +29,16 @@ sweep --build a="$build" --build b="$build" > /dev/null 2> "$work/again.txt"
 if grep -q "first" "$work/again.txt"; then echo "offset_sweep: a finished row ran again"; exit 1; fi
 sweep --build a="$build" --frontend loam > /dev/null 2> "$work/loam.txt"
 test "$(grep -c "^a delta 3 first" "$work/loam.txt")" -eq 2
-sweep --build a="$build" --config a="$src/configs/ablations/no_constant_acceleration.yaml" > /dev/null 2> "$work/abl.txt"
-test "$(grep -c "^a delta 3 first" "$work/abl.txt")" -eq 2                # an ablation's config: other runs
+# An ablation's config: other runs.
+sweep --build a="$build" --config a="$src/configs/ablations/no_constant_acceleration.yaml" \
+  > /dev/null 2> "$work/abl.txt"
+test "$(grep -c "^a delta 3 first" "$work/abl.txt")" -eq 2
 # Bad input: a clear error and a non-zero exit.
 expect_error() {  # message, then the arguments
   local message=$1; shift
-  if python3 "$src/scripts/offset_sweep.py" --eval-build "$build" "$@" > /dev/null 2> "$work/err.txt"; then echo "accepted: $*"; exit 1; fi
+  if python3 "$src/scripts/offset_sweep.py" --eval-build "$build" "$@" > /dev/null 2> "$work/err.txt"; then
+    echo "accepted: $*"; exit 1
+  fi
   grep -qF -- "$message" "$work/err.txt" || { cat "$work/err.txt"; echo "no '$message' for: $*"; exit 1; }
 }
 expect_error "--deltas '3,x'" "$work/root" 10 --deltas 3,x --no-kiss
