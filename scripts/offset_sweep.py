@@ -121,9 +121,8 @@ def main():
         if not os.path.isfile(path):
             sys.exit(f"{PROG}: --config '{c}': {path} not found")
         configs[label] = os.path.abspath(path)
-    reference = next((p for p in (os.path.join(a.root, "truth", a.seq + ".txt"),
-                                  os.path.join(a.root, "poses", a.seq + ".txt")) if os.path.isfile(p)), None)
-    if reference is None:
+    reference = odometry_runs.exact_trajectory(a.root, a.seq)
+    if not os.path.isfile(reference):
         sys.exit(f"{PROG}: {a.root}: neither truth/{a.seq}.txt nor poses/{a.seq}.txt: a reference is needed")
     with_kiss = not a.no_kiss and os.path.isfile(a.kiss)
     if not a.no_kiss and not with_kiss:
@@ -162,7 +161,8 @@ def main():
     print("|---|---|" + "---|" * (len(labels) + len(compared)))
     for delta in deltas:
         rows = {label: {f: done[(label, delta, f)] for f in offsets_of(delta, a.offsets)} for label in labels}
-        held = {label: {f: r["t_rel"] for f, r in rows[label].items() if r["max_step_m"] <= 1.0} for label in labels}
+        held = {label: {f: r["t_rel"] for f, r in rows[label].items() if r["max_step_m"] <= odometry_runs.LOST_M}
+                for label in labels}
         cells = []
         for label in labels:
             lost = len(rows[label]) - len(held[label])
@@ -178,6 +178,7 @@ def main():
             ratio = sum(held[label][f] for f in both) / base if both and base > 0 else None
             cells.append(f"{ratio:.2f} x ({len(both)})" if ratio is not None else "-")
         print(f"| {delta} | {','.join(map(str, rows[labels[0]]))} | " + " | ".join(cells) + " |")
+
 
 if __name__ == "__main__":
     main()
