@@ -60,6 +60,7 @@ mapping:               # laserMapping (section 3); every frame is mapped
   max_neighbour_dist_sq: 1   # m^2, the farthest of the 5 neighbours
   edge_eigen_ratio: 3
   edge_half_length: 0.1      # m
+  edge_min_slope_deg: 30     # not A-LOAM: a flatter map line may be a ring's trace, which moves with the sensor (0: every line)
   plane_max_deviation: 0.2   # m
   plane_min_spread: 0.05     # not A-LOAM: nearly collinear neighbours (middle / largest eigenvalue below it) fit no plane
   min_map_edges: 10

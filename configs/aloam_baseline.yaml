@@ -7,5 +7,6 @@ gate:
   enabled: false       # no refusal, no second guess (pipeline/motion_gate.hpp)
 mapping:
   map_plane_leaf: 0    # the map's planes at the scan's leaf
+  edge_min_slope_deg: 0  # every map line an edge, a ring's trace too
   min_plane_leaf: 0.8  # = plane_leaf: the leaf does not shrink with the step
   rounds_per_skipped_frame: 0

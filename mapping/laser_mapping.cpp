@@ -57,7 +57,8 @@ void NormalEquations::add(const Eigen::Vector3d& Rp, const Eigen::Vector3d& u) {
   ++rows;
 }
 
-LaserMapping::LaserMapping(const MappingConfig& cfg) : cfg_(cfg), map_(cfg.grid) {}
+LaserMapping::LaserMapping(const MappingConfig& cfg)
+    : cfg_(cfg), map_(cfg.grid), min_edge_sine_(std::sin(cfg.edge_min_slope_deg * M_PI / 180.0)) {}
 
 // Edges (section 3): a line when the neighbours' covariance has one dominant eigenvalue; the residual
 // uses two points on the line around the centroid.
@@ -72,6 +73,7 @@ bool LaserMapping::edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doubl
   eig.computeDirect(covariance);  // closed form (3 x 3), eigenvalues ascending
   if (eig.eigenvalues()[2] <= cfg_.edge_eigen_ratio * eig.eigenvalues()[1]) return false;
   const Eigen::Vector3d direction = eig.eigenvectors().col(2);
+  if (std::abs(direction.z()) < min_edge_sine_) return false;  // a ring's trace (MappingConfig::edge_min_slope_deg)
   line = {p, centre + cfg_.edge_half_length * direction, centre - cfg_.edge_half_length * direction};
   return true;
 }

@@ -45,6 +45,11 @@ struct MappingConfig {
   double max_neighbour_dist_sq = 1.0;  // m^2; the farthest of the neighbours must be closer
   double edge_eigen_ratio = 3.0;       // a line when the largest eigenvalue > ratio x the middle one
   double edge_half_length = 0.1;       // m; the line residual uses centroid +- this x direction
+  // deg; beyond A-LOAM: a map line flatter than this is no edge. A ring's trace on any surface lies on the
+  // laser's cone, so it rises at most as steeply as the laser's elevation (the HDL-64E's lowest: -24.9 deg),
+  // and the sensor's points along it move with the sensor; a steeper line (a pole, a corner, a post) is the
+  // scene's; 30: the lowest laser and a few degrees of the car's pitch. 0: every line (A-LOAM).
+  double edge_min_slope_deg = 30.0;
   double plane_max_deviation = 0.2;    // m; any neighbour farther from the fitted plane rejects it
   // Beyond A-LOAM: neighbours nearly on one line (a far ring's row) fit any plane through it, tilted by
   // noise; rejected when the covariance's middle eigenvalue is below this x the largest (0: no test).
@@ -104,6 +109,7 @@ struct MappingConfig {
     v("max_neighbour_dist_sq", max_neighbour_dist_sq, {0, 1e6});
     v("edge_eigen_ratio", edge_eigen_ratio, {1, 1e6});
     v("edge_half_length", edge_half_length, {1e-3, 100});
+    v("edge_min_slope_deg", edge_min_slope_deg, {0, 90});
     v("plane_max_deviation", plane_max_deviation, {0, 100});
     v("plane_min_spread", plane_min_spread, {0, 1});
     v("min_map_edges", min_map_edges, {0, 1000000});
@@ -269,6 +275,7 @@ class LaserMapping {
 
   MappingConfig cfg_;
   CubeMap map_;
+  double min_edge_sine_ = 0;  // sin(cfg_.edge_min_slope_deg)
   Pose T_wmap_wodom_ = Pose::Identity();
   double fit_average_ = 0;  // recent fit_fraction (0: none yet)
   std::size_t map_edges_ = 0, map_planes_ = 0;  // points of the selected neighbourhood

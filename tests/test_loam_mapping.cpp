@@ -435,6 +435,56 @@ TEST(LoamMapping, TheWiderBasinRecoversAGuessFarOff) {
   EXPECT_LT(rotation_deg(Es), 0.1);
 }
 
+namespace {
+
+// A corridor (ground and two walls along x, which leave x unobserved), vertical poles every 8 m on both
+// sides (edges that fix x), and a ring's trace: edge points on a circle of 8 m about the sensor on the
+// ground, which move with it (the same in every scan). Features of the scan taken at x = `sensor_x`.
+sp::Features corridor_scan(double sensor_x) {
+  sp::Features f;
+  const auto add = [&](sp::PointCloud& cloud, double x, double y, double z) {
+    cloud.push_back({float(x - sensor_x), float(y), float(z), 0.f});
+  };
+  for (double x = -30; x <= 30; x += 0.5)
+    for (double w = -10; w <= 10; w += 0.5) {
+      add(f.less_flat, x, w, -1.73);                          // the ground
+      if (w >= -1.7 && w <= 3) add(f.less_flat, x, 10, w), add(f.less_flat, x, -10, w);  // the walls
+    }
+  for (double x = -20; x <= 20; x += 8)
+    for (double z = -1.7; z <= 1.5; z += 0.1) add(f.less_sharp, x, 6, z), add(f.less_sharp, x, -6, z);
+  for (double a = 0; a < 360; a += 0.2) {
+    const double r = a * M_PI / 180.0;
+    f.less_sharp.push_back({float(8 * std::cos(r)), float(8 * std::sin(r)), -1.73f, 0.f});
+  }
+  return f;
+}
+
+}  // namespace
+
+// A ring's trace rises at most as steeply as its laser's elevation (MappingConfig::edge_min_slope_deg): its
+// points, which move with the sensor, pull a scan 0.5 m on towards the last one as lines; with the flat
+// lines left out the poles alone place it.
+TEST(LoamMapping, ARingsTraceIsNoEdge) {
+  const sp::Features a = corridor_scan(0.0), b = corridor_scan(0.5);
+  sp::Pose truth = sp::Pose::Identity();
+  truth.translation().x() = 0.5;
+  const auto refined_x = [&](double min_slope_deg) {
+    sp::MappingConfig cfg;
+    cfg.edge_min_slope_deg = min_slope_deg;
+    sp::LaserMapping mapping(cfg);
+    mapping.process(a, sp::Pose::Identity());
+    const sp::MappingResult r = mapping.process(b, truth);
+    EXPECT_TRUE(r.matched);
+    EXPECT_GT(r.edge_matches, 10);  // the poles
+    return r.T_w_curr.translation().x();
+  };
+  EXPECT_DOUBLE_EQ(sp::MappingConfig{}.edge_min_slope_deg, 30.0);
+  const double every_line = refined_x(0.0), steep_lines = refined_x(30.0);
+  std::printf("refined x (truth 0.5 m): every line %.4f m, lines steeper than 30 deg %.4f m\n", every_line, steep_lines);
+  EXPECT_LT(every_line, 0.45);                   // pulled back by the trace
+  EXPECT_NEAR(steep_lines, 0.5, 0.005);
+}
+
 TEST(LoamCubeMap, ShiftsAndClearsTheFarSlice) {
   sp::CubeGridConfig cfg;  // 21 x 21 x 11 cubes of 50 m, origin in cube (10, 10, 5)
   sp::CubeMap map(cfg);
