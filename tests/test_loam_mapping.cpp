@@ -480,7 +480,8 @@ TEST(LoamMapping, ARingsTraceIsNoEdge) {
   };
   EXPECT_DOUBLE_EQ(sp::MappingConfig{}.edge_min_slope_deg, 30.0);
   const double every_line = refined_x(0.0), steep_lines = refined_x(30.0);
-  std::printf("refined x (truth 0.5 m): every line %.4f m, lines steeper than 30 deg %.4f m\n", every_line, steep_lines);
+  std::printf("refined x (truth 0.5 m): every line %.4f m, lines steeper than 30 deg %.4f m\n", every_line,
+              steep_lines);
   EXPECT_LT(every_line, 0.45);                   // pulled back by the trace
   EXPECT_NEAR(steep_lines, 0.5, 0.005);
 }
