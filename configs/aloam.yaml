@@ -61,7 +61,7 @@ mapping:               # laserMapping (section 3); every frame is mapped
   edge_eigen_ratio: 3
   edge_half_length: 0.1      # m
   edge_min_slope_deg: 30     # not A-LOAM: a flatter map line may be a ring's trace, which moves with the sensor (0: every line)
-  plane_max_deviation: 0.2   # m
+  plane_max_deviation: 0.05  # m; not A-LOAM (0.2): 2.5 x the sensor's 2 cm noise; a neighbourhood across a step is no plane
   plane_min_spread: 0.05     # not A-LOAM: nearly collinear neighbours (middle / largest eigenvalue below it) fit no plane
   min_map_edges: 10
   min_map_planes: 50

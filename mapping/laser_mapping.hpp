@@ -50,7 +50,11 @@ struct MappingConfig {
   // and the sensor's points along it move with the sensor; a steeper line (a pole, a corner, a post) is the
   // scene's; 30: the lowest laser and a few degrees of the car's pitch. 0: every line (A-LOAM).
   double edge_min_slope_deg = 30.0;
-  double plane_max_deviation = 0.2;    // m; any neighbour farther from the fitted plane rejects it
+  // m; any neighbour farther from the fitted plane rejects it. A-LOAM: 0.2, which takes a neighbourhood across
+  // a step (a kerb, the foot of a wall or a car) for a plane, tilted towards the step; such planes bias the
+  // pitch, most where the map holds few scans (large steps). 0.05: 2.5 x the HDL-64E's 2 cm range noise
+  // (as solver.huber_delta), above what noise alone leaves around a true plane's 5-point fit.
+  double plane_max_deviation = 0.05;
   // Beyond A-LOAM: neighbours nearly on one line (a far ring's row) fit any plane through it, tilted by
   // noise; rejected when the covariance's middle eigenvalue is below this x the largest (0: no test).
   double plane_min_spread = 0.05;

@@ -291,7 +291,7 @@ TEST(LoamMapping, TheMapDecidesBetweenTwoGuesses) {
 // guess of two is kept whichever comes first, widened or not, and the wrong one alone is not recovered.
 TEST(LoamMapping, GuessesRankedOnTheirCommonPointsKeepTheGoodOne) {
   const auto [features_a, features_b, truth] = street_pair();
-  const sp::Pose wrong = truth * perturbation(2.0, 8.0), good = truth * perturbation(0.1, 0.5);
+  const sp::Pose wrong = truth * perturbation(2.0, 15.0), good = truth * perturbation(0.1, 0.5);
   for (const bool wide : {false, true})
     for (const bool good_first : {false, true}) {
       sp::LaserMapping mapping(sp::MappingConfig{});
@@ -307,6 +307,13 @@ TEST(LoamMapping, GuessesRankedOnTheirCommonPointsKeepTheGoodOne) {
       EXPECT_LT(E.translation().norm(), 0.05) << wide << good_first;
       EXPECT_LT(rotation_deg(E), 0.1) << wide << good_first;
     }
+  // The premise: widened, the wrong guess alone ends wrong (2 m / 8 deg the wider basin recovers).
+  sp::LaserMapping alone(sp::MappingConfig{});
+  alone.process(features_a, sp::Pose::Identity());
+  sp::MappingGuesses widened;
+  widened.wide = true;
+  const sp::MappingResult w = alone.process(features_b, wrong, widened);
+  EXPECT_GT((w.T_w_curr.inverse() * truth).translation().norm(), 0.5);
 }
 
 // Two guesses without the wider basin (StickyPillars' second guess): each is scored at its start and the
