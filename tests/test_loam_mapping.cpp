@@ -493,6 +493,44 @@ TEST(LoamMapping, ARingsTraceIsNoEdge) {
   EXPECT_NEAR(steep_lines, 0.5, 0.005);
 }
 
+// A neighbourhood across a step (a kerb, the foot of a wall or of a car) fits a plane tilted towards the
+// step; A-LOAM's 0.2 m test keeps it (MappingConfig::plane_max_deviation). Over a map of few scans such
+// planes pitch the car up: 30 steps of 10 frames on an exact (`clean`) residential street, each refined
+// from the exact frame-to-frame motion, the mapping at its 10-frame settings (for_step).
+TEST(LoamMapping, ANeighbourhoodAcrossAStepIsNoPlane) {
+  sp::SimulatorConfig sim_cfg = sp::load_simulator_config("", "residential", "clean");
+  sim_cfg.frames = 301;
+  sim_cfg.seed = 5;
+  const auto sim = sp::ScanSimulator::procedural(sim_cfg);
+  const auto& T_w_lidar = sim->route().T_w_lidar;
+  std::vector<sp::Features> scans;
+  for (int k = 0; k <= 300; k += 10) scans.push_back(sp::extract_features(sim->render(k), sp::FeatureConfig{}));
+  struct EndError {
+    double height_m, pitch_deg;
+  };
+  const auto end_error = [&](double max_deviation) {
+    sp::MappingConfig cfg;
+    cfg.plane_max_deviation = max_deviation;
+    sp::LaserMapping mapping(sp::for_step(cfg, 10));
+    sp::Pose T_w_curr = sp::Pose::Identity();
+    mapping.process(scans[0], T_w_curr);
+    for (std::size_t k = 1; k < scans.size(); ++k) {
+      const sp::Pose T_last_curr = T_w_lidar[10 * k - 10].inverse() * T_w_lidar[10 * k];
+      T_w_curr = mapping.process(scans[k], T_w_curr * T_last_curr).T_w_curr;
+    }
+    const sp::Pose E = (T_w_lidar[0].inverse() * T_w_lidar[300]).inverse() * T_w_curr;  // in the last scan's frame
+    const Eigen::AngleAxisd r(E.linear());
+    return EndError{E.translation().z(), r.angle() * r.axis().y() * 180.0 / M_PI};
+  };
+  EXPECT_DOUBLE_EQ(sp::MappingConfig{}.plane_max_deviation, 0.05);
+  const EndError aloam = end_error(0.2), product = end_error(0.05);
+  std::printf("after 247 m at 10-frame steps, up / pitch: A-LOAM's 0.2 m %+.3f m / %+.3f deg, 0.05 m %+.3f m / %+.3f deg\n",
+              aloam.height_m, aloam.pitch_deg, product.height_m, product.pitch_deg);
+  EXPECT_GT(aloam.height_m, 0.2);  // measured 0.32 m, 0.14 deg against 0.14 m, 0.055 deg
+  EXPECT_LT(std::abs(product.height_m), 0.5 * aloam.height_m);
+  EXPECT_LT(std::abs(product.pitch_deg), 0.5 * std::abs(aloam.pitch_deg));
+}
+
 TEST(LoamCubeMap, ShiftsAndClearsTheFarSlice) {
   sp::CubeGridConfig cfg;  // 21 x 21 x 11 cubes of 50 m, origin in cube (10, 10, 5)
   sp::CubeMap map(cfg);
