@@ -524,7 +524,7 @@ TEST(LoamMapping, ANeighbourhoodAcrossAStepIsNoPlane) {
   };
   EXPECT_DOUBLE_EQ(sp::MappingConfig{}.plane_max_deviation, 0.05);
   const EndError aloam = end_error(0.2), product = end_error(0.05);
-  std::printf("after 247 m at 10-frame steps, up / pitch: A-LOAM's 0.2 m %+.3f m / %+.3f deg, 0.05 m %+.3f m / %+.3f deg\n",
+  std::printf("247 m at 10-frame steps, up / pitch: A-LOAM's 0.2 m %+.3f m / %+.3f deg, 0.05 m %+.3f m / %+.3f deg\n",
               aloam.height_m, aloam.pitch_deg, product.height_m, product.pitch_deg);
   EXPECT_GT(aloam.height_m, 0.2);  // measured 0.32 m, 0.14 deg against 0.14 m, 0.055 deg
   EXPECT_LT(std::abs(product.height_m), 0.5 * aloam.height_m);
