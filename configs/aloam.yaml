@@ -97,16 +97,19 @@ mapping:               # laserMapping (section 3); every frame is mapped
     max_points: 500000       # map bound (16 B a point, ~70 more for the voxel sets and search cells): the farthest cubes are emptied first; 0: none (A-LOAM)
     voxel_update: first      # first: a voxel keeps its first point (KISS-ICP) | centroid: A-LOAM's re-filtered cubes
 
-gate:                  # the motion gate: every decision against the constant-velocity prediction (beyond A-LOAM;
+gate:                  # the motion gate: every decision against the prediction (beyond A-LOAM;
                        # pipeline/motion_gate.hpp), the same for every front-end; dt = frame_period_s x frame delta
   enabled: true        # false: every measured motion taken as it is (no refusal, no second guess, no refit)
   frame_period_s: 0.1  # s between two frames of the sequence (KITTI: 10 Hz)
   max_acceleration: 8.0  # m/s^2: a motion changes by at most this x dt^2 in a step (beyond: held to the prediction);
-                       # zero motion is a guess only when the car could stop within the step
+                       # zero motion is a guess only when the car could stop within the step and within the
+                       # map's fine basin (braking distance v^2 / (2 x this))
   noise_m: 0.1         # the estimates' noise: beyond it the map scores the prediction beside (second guess) ...
   noise_deg: 0.5
   deviation_sigmas: 3  # ... beyond this x max(noise, the learnt RMS deviation of the refined motions) the frame is
                        # uncertain: all guesses widened (KISS-ICP's adaptive threshold)
+  predict_acceleration: true # the prediction keeps the last change of the step's length beyond the deviation bound
+                       # (constant acceleration; false: constant velocity)
 
 hypotheses:            # the guesses the map decides among when the gate widens a frame or rescues a poor fit
   enabled: true        # false: the front-end's pose alone (plus the gate's second guess)

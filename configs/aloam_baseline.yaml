@@ -5,6 +5,7 @@
 frontend: loam
 gate:
   enabled: false       # no refusal, no second guess (pipeline/motion_gate.hpp)
+  predict_acceleration: false  # a stand-in (a degenerate scan) is the last motion, as A-LOAM's
 mapping:
   map_plane_leaf: 0    # the map's planes at the scan's leaf
   edge_min_slope_deg: 0  # every map line an edge, a ring's trace too

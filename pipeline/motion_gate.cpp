@@ -43,7 +43,7 @@ void MotionGate::refit_near_prediction(FrontEnd& front_end, Decision& d) const {
   // A front-end that starts from its own last estimate (A-LOAM) stays in a wrong basin once it has left the
   // right one; its step again from the prediction is one more hypothesis for the map.
   if (!cfg_.enabled) return;
-  const FrontEndResult near = front_end.refit_near(T_last_curr_);
+  const FrontEndResult near = front_end.refit_near(T_pred_);
   if (sp::measured(near.status)) d.refit = near.T_last_curr();
 }
 
@@ -56,7 +56,7 @@ MotionGate::Decision MotionGate::decide(FrontEnd& front_end, const FrontEndResul
   rec.trusted = cfg_.enabled && trusted_;
   d.alternatives = measured.alternatives;
   const auto stand_in = [&](GateDecision decision, const std::string& why) {
-    d.T_last_curr = T_last_curr_;
+    d.T_last_curr = T_pred_;
     rec.decision = decision;
     rec.why = why;
     return d;
@@ -69,8 +69,8 @@ MotionGate::Decision MotionGate::decide(FrontEnd& front_end, const FrontEndResul
       // The prediction picks the branch, the scans place it; within the bound it is as good as a measured
       // motion, else the trusted prediction stands in, still trusted (the scans did not contradict it).
       if (!rec.trusted) return stand_in(GateDecision::refused, measured.reason);
-      const FrontEndResult near = front_end.refit_near(T_last_curr_);
-      const PoseGap gap = pose_gap(T_last_curr_, near.T_last_curr());
+      const FrontEndResult near = front_end.refit_near(T_pred_);
+      const PoseGap gap = pose_gap(T_pred_, near.T_last_curr());
       if (!sp::measured(near.status) || gap.exceeds(rec.bound.metres, rec.bound.degrees))
         return stand_in(GateDecision::held, measured.reason + ", not placed near the prediction");
       d.T_last_curr = near.T_last_curr();
@@ -82,7 +82,7 @@ MotionGate::Decision MotionGate::decide(FrontEnd& front_end, const FrontEndResul
     case FrontEndStatus::few_correspondences: break;
   }
   d.T_last_curr = measured.T_last_curr();
-  if (predicts()) rec.deviation = pose_gap(T_last_curr_, d.T_last_curr);
+  if (predicts()) rec.deviation = pose_gap(T_pred_, d.T_last_curr);
   const PoseGap noise{rec.bound.metres / cfg_.deviation_sigmas, rec.bound.degrees / cfg_.deviation_sigmas};
   if (rec.trusted && rec.deviation.metres > rec.kinematic_bound_m) {
     // Guard rails that run with the car make a matcher's motion come out near zero on a highway: metres
@@ -200,25 +200,24 @@ MappingGuesses MotionGate::guesses(Decision& d, const Pose& T_w_guess, const Pos
   // itself may be wrong.
   const double bound = rec.kinematic_bound_m;
   for (const Pose& T : d.alternatives)
-    if (!rec.trusted || last_poor_fit_ || (T.translation() - T_last_curr_.translation()).norm() <= bound)
+    if (!rec.trusted || last_poor_fit_ || (T.translation() - T_pred_.translation()).norm() <= bound)
       add_distinct(hypotheses_, T_w_guess, all, names, T_w_last * T, "alternative");
   if (hypotheses_.constant_translation) {
     Pose straight = Pose::Identity();
-    straight.translation() = T_last_curr_.translation();
+    straight.translation() = T_pred_.translation();
     add_distinct(hypotheses_, T_w_guess, all, names, T_w_last * straight, "straight");
   }
-  // Where the front-end measured nothing, the stand-in is constant velocity; a car also changes its speed
+  // Where the front-end measured nothing, the stand-in is the prediction; a car also changes its speed
   // and ends its turns, by metres over a step of a second or more, beyond the map's basin: the last length
-  // and the length changed as over the last two motions (constant acceleration), each turning as the last
-  // motion did and straight along the heading (the sensor's x).
+  // (constant velocity) and the length changed as over the last two motions (constant acceleration),
+  // whichever the prediction is not, each turning as the last motion did and straight along the heading
+  // (the sensor's x).
   if (hypotheses_.constant_acceleration && rec.fallback() && motions_ >= 2) {
     const double last = T_last_curr_.translation().norm();
     const double length = 2 * last - T_before_last_.translation().norm();
-    if (last > 0 && length > 0) {
-      Pose accelerating = T_last_curr_;
-      accelerating.translation() *= length / last;
-      add_distinct(hypotheses_, T_w_guess, all, names, T_w_last * accelerating, "accelerating");
-    }
+    if (const std::optional<Pose> accelerating = accelerated())
+      add_distinct(hypotheses_, T_w_guess, all, names, T_w_last * *accelerating, "accelerating");
+    add_distinct(hypotheses_, T_w_guess, all, names, T_w_last * T_last_curr_, "steady");
     for (const double s : {last, length}) {
       if (!(s > 0)) continue;
       Pose ahead = Pose::Identity();
@@ -227,9 +226,13 @@ MappingGuesses MotionGate::guesses(Decision& d, const Pose& T_w_guess, const Pos
     }
   }
   // In a corridor the map cannot tell an along-track shift, and zero motion, which lays the scan onto the
-  // last one mapped, would win there: offered only when a car could have stopped within the step.
+  // last one mapped, would win there: offered only when a car could have stopped within the step (speed v
+  // at most max_acceleration x dt) and would have stopped within the fine basin of where it was (braking
+  // distance v^2 / (2 max_acceleration)); a faster car that brakes still moves on, beyond that basin.
   const double stop_m = cfg_.max_acceleration * step_time_s_ * step_time_s_;
-  if (hypotheses_.zero_motion && T_last_curr_.translation().norm() <= stop_m)
+  const double v = T_last_curr_.translation().norm() / step_time_s_;
+  const double braking_m = v * v / (2 * cfg_.max_acceleration);
+  if (hypotheses_.zero_motion && T_last_curr_.translation().norm() <= stop_m && !(braking_m > basin_.metres))
     add_distinct(hypotheses_, T_w_guess, all, names, T_w_last, "zero");
   (rec.wide ? g.others : g.rescue) = std::move(all);
   g.wide = rec.wide;
@@ -254,11 +257,12 @@ void MotionGate::observe(Decision& d, const Pose& T_w_last, const MappingResult&
     const bool checked = predicts() && rec.decision != GateDecision::initialising;
     const Pose motion = T_w_last.inverse() * m.T_w_curr;
     // Learnt from trusted predictions only: a wrong one (after a wrong first step) is no deviation of a car.
-    if (checked && trusted_ && m.matched && !m.poor_fit) learn(pose_gap(T_last_curr_, motion));
+    if (checked && trusted_ && m.matched && !m.poor_fit) learn(pose_gap(T_pred_, motion));
     trusted_ = checked && rec.decision != GateDecision::refused && !m.poor_fit;
     T_before_last_ = T_last_curr_;
     T_last_curr_ = motion;
     ++motions_;
+    update_prediction();
   }
   last_poor_fit_ = m.poor_fit;
   ++frames_;
@@ -271,8 +275,26 @@ void MotionGate::observe_unmapped(const Pose& T_w_last, const Pose& T_w_curr) {
     T_before_last_ = T_last_curr_;
     T_last_curr_ = T_w_last.inverse() * T_w_curr;
     ++motions_;
+    update_prediction();
   }
   ++frames_;
+}
+
+std::optional<Pose> MotionGate::accelerated() const {
+  if (motions_ < 2) return std::nullopt;
+  const double last = T_last_curr_.translation().norm();
+  const double length = 2 * last - T_before_last_.translation().norm();
+  if (!(last > 0) || !(length > 0)) return std::nullopt;
+  Pose T = T_last_curr_;
+  T.translation() *= length / last;
+  return T;
+}
+
+void MotionGate::update_prediction() {
+  T_pred_ = T_last_curr_;
+  if (!cfg_.predict_acceleration) return;
+  const std::optional<Pose> T = accelerated();
+  if (T && (T->translation() - T_last_curr_.translation()).norm() > deviation_bound().metres) T_pred_ = *T;
 }
 
 }  // namespace sp

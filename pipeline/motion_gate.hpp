@@ -40,6 +40,12 @@ struct MotionGateConfig {
   double noise_m = 0.1;
   double noise_deg = 0.5;
   double deviation_sigmas = 3.0;  // the deviation bound in learnt deviations (KISS-ICP: 3 sigma)
+  // The prediction keeps the last motion's change of length (constant acceleration along the path) when that
+  // change exceeds the deviation bound, where constant velocity would leave the next frame uncertain: a car
+  // that accelerates by a changes its step by a x dt^2 (1.5 m/s^2: 1.5 cm at 10 Hz, 1.5 m over a second),
+  // beyond the map's fine basin at a large frame delta. Within the bound the change may be the estimates'
+  // own (a highway's along-track noise), which extrapolated would double, and constant velocity predicts.
+  bool predict_acceleration = true;
 
   template <class V>
   void visit(V& v) {
@@ -49,6 +55,7 @@ struct MotionGateConfig {
     v("noise_m", noise_m, {1e-6, 1e6});
     v("noise_deg", noise_deg, {1e-6, 360});
     v("deviation_sigmas", deviation_sigmas, {1, 100});
+    v("predict_acceleration", predict_acceleration);
   }
 };
 
@@ -141,9 +148,10 @@ class MotionGate {
   double step_time_s() const { return step_time_s_; }
   PoseGap deviation_bound() const;
   double kinematic_bound_m() const;
-  // The prediction of the next scan's motion (the last refined motion; the identity before the first).
-  const Pose& T_last_curr() const { return T_last_curr_; }
-  Pose predict(const Pose& T_w_last) const { return T_w_last * T_last_curr_; }
+  // The prediction of the next scan's motion (the last refined motion, its length changed as over the last two
+  // with MotionGateConfig::predict_acceleration; the identity before the first).
+  const Pose& T_pred() const { return T_pred_; }
+  Pose predict(const Pose& T_w_last) const { return T_w_last * T_pred_; }
 
   struct Decision {
     Pose T_last_curr = Pose::Identity();  // the motion the odometry takes
@@ -167,6 +175,10 @@ class MotionGate {
   // The first motion's guesses in the last scan's frame (HypothesisConfig::first_motion_speed).
   std::vector<Pose> first_motion_arcs() const;
   bool predicts() const { return motions_ > 0; }  // a motion has been refined: the prediction predicts
+  // The last motion with its length changed as over the last two (T_before_last_ -> T_last_curr_); none when
+  // either is no motion or the length would not be positive.
+  std::optional<Pose> accelerated() const;
+  void update_prediction();
   // For a measured motion beyond the deviation bound: the front-end's refit from the prediction (Decision::refit).
   void refit_near_prediction(FrontEnd& front_end, Decision& d) const;
   void learn(const PoseGap& deviation);
@@ -177,6 +189,7 @@ class MotionGate {
   PoseGap basin_;
   Pose T_last_curr_ = Pose::Identity();
   Pose T_before_last_ = Pose::Identity();  // the motion before T_last_curr_ (when motions_ >= 2)
+  Pose T_pred_ = Pose::Identity();         // the prediction (T_last_curr_, or accelerated())
   std::size_t frames_ = 0;    // scans observed
   std::size_t motions_ = 0;   // refined motions observed
   bool trusted_ = false;      // the last refined motion was checked against a prediction and fit the map

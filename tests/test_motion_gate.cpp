@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "common/config.hpp"
@@ -59,7 +60,10 @@ struct GateRun {
   sp::Pose T_w_last = sp::Pose::Identity();
   std::size_t mapped = 0;
 
-  explicit GateRun(std::size_t skip, sp::MotionGateConfig cfg = {}, sp::HypothesisConfig hyp = {}) : gate(cfg, hyp, skip) {}
+  explicit GateRun(std::size_t skip, sp::MotionGateConfig cfg = {}, sp::HypothesisConfig hyp = {},
+                   const sp::PoseGap& basin = {std::numeric_limits<double>::infinity(),
+                                               std::numeric_limits<double>::infinity()})
+      : gate(cfg, hyp, skip, basin) {}
 
   // Decides on `m`, builds the guesses, and lets the map refine to `T_refined` (default: the decided motion).
   sp::MotionGate::Decision frame(const sp::FrontEndResult& m, const sp::Pose* T_refined = nullptr,
@@ -280,7 +284,12 @@ TEST(MotionGate, AMotionACarCannotReachIsHeldToTheTrustedPrediction) {
 // KISS-ICP's adaptive threshold: the bound is deviation_sigmas x the RMS deviation of the refined motions from
 // their predictions, never below deviation_sigmas x the noise.
 TEST(MotionGate, TheDeviationBoundLearnsHowWellConstantVelocityPredicts) {
-  GateRun run(10);
+  sp::MotionGateConfig constant_velocity;
+  constant_velocity.predict_acceleration = false;
+  GateRun run(10, constant_velocity);
+  GateRun accelerating(10);  // the default prediction keeps the speed change
+  accelerating.frame(result(sp::FrontEndStatus::initialising));
+  accelerating.frame(tracked(motion(10.0, 0)));
   run.frame(result(sp::FrontEndStatus::initialising));
   run.frame(tracked(motion(10.0, 0)));
   EXPECT_NEAR(run.gate.deviation_bound().metres, 0.3, 1e-12);
@@ -291,7 +300,11 @@ TEST(MotionGate, TheDeviationBoundLearnsHowWellConstantVelocityPredicts) {
     x += 1.0, yaw += 2.0;
     const sp::Pose refined = motion(x, yaw);
     run.frame(tracked(refined), &refined);
+    accelerating.frame(tracked(refined), &refined);
   }
+  // Its deviations: the first speed change alone (1 m), then none (the lengths' change is extrapolated).
+  EXPECT_LT(accelerating.gate.deviation_bound().metres, 3.0 * 1.2 / std::sqrt(7.0));
+  EXPECT_NEAR(accelerating.gate.deviation_bound().degrees, 6.0, 1e-6);  // it turns as the last motion did
   const sp::PoseGap bound = run.gate.deviation_bound();
   EXPECT_NEAR(bound.degrees, 6.0, 1e-6);  // 3 x 2 deg
   EXPECT_GT(bound.metres, 3.0 * 0.99);    // 3 x ~1 m (the translation in the rotated frame: a little over)
@@ -305,8 +318,9 @@ TEST(MotionGate, TheDeviationBoundStopsAtTheMapsFineBasin) {
   const sp::PoseGap basin = sp::fine_basin(sp::MappingConfig{});
   EXPECT_NEAR(basin.metres, 1.0, 1e-12);                   // sqrt(max_neighbour_dist_sq 1 m^2)
   EXPECT_NEAR(basin.degrees, 0.1 * 180 / M_PI, 1e-9);      // 1 m at the 10 m lever
-  GateRun run(10, {}, {});
-  run.gate = sp::MotionGate({}, {}, 10, basin);
+  sp::MotionGateConfig constant_velocity;
+  constant_velocity.predict_acceleration = false;
+  GateRun run(10, constant_velocity, {}, basin);
   run.frame(result(sp::FrontEndStatus::initialising));
   run.frame(tracked(motion(10.0, 0)));
   double x = 10.0, yaw = 0;
@@ -384,10 +398,13 @@ TEST(MotionGate, ZeroMotionOnlyWhenTheCarCanStopWithinAStep) {
 }
 
 // Delta 10 (1 s): a car leaving a bend while speeding up, 5 then 8 m a step turning 20 deg each; the
-// matcher refuses the next pair. Constant velocity stands in; the map also scores the length changed as over
-// the last two motions (11 m), turning as the last motion did and along the heading without a turn.
+// matcher refuses the next pair. With a constant-velocity prediction (gate.predict_acceleration off) that
+// stands in; the map also scores the length changed as over the last two motions (11 m), turning as the
+// last motion did and along the heading without a turn.
 TEST(MotionGate, ARefusalAlsoScoresASpeedChangeAndTheTurnsEnd) {
-  GateRun run(10);
+  sp::MotionGateConfig constant_velocity;
+  constant_velocity.predict_acceleration = false;
+  GateRun run(10, constant_velocity);
   run.frame(result(sp::FrontEndStatus::initialising));
   run.frame(tracked(motion(5.0, -20)));
   run.frame(tracked(motion(8.0, -20)));
@@ -401,7 +418,7 @@ TEST(MotionGate, ARefusalAlsoScoresASpeedChangeAndTheTurnsEnd) {
   EXPECT_TRUE(holds(g.others, T_w_last * motion(11.0, -20)));
   EXPECT_TRUE(holds(g.others, T_w_last * motion(11.0, 0)));
   // Only where the front-end measured nothing, and only with two motions to extrapolate from.
-  GateRun measured(10);
+  GateRun measured(10, constant_velocity);
   measured.frame(result(sp::FrontEndStatus::initialising));
   measured.frame(tracked(motion(5.0, -20)));
   measured.frame(tracked(motion(8.0, -20)));
@@ -417,12 +434,64 @@ TEST(MotionGate, ARefusalAlsoScoresASpeedChangeAndTheTurnsEnd) {
             (std::vector<std::string>{"prediction", "straight", "zero"}));
   sp::HypothesisConfig off;
   off.constant_acceleration = false;
-  GateRun without(10, {}, off);
+  GateRun without(10, constant_velocity, off);
   without.frame(result(sp::FrontEndStatus::initialising));
   without.frame(tracked(motion(5.0, -20)));
   without.frame(tracked(motion(8.0, -20)));
   EXPECT_EQ(without.frame(result(sp::FrontEndStatus::refused), nullptr, false, &g).guess_names,
             (std::vector<std::string>{"prediction", "straight", "zero"}));
+}
+
+// The same car with the default prediction: 5 then 8 m a step predict 11 m, turning as the last motion did
+// (1.5 m/s^2 changes a 1 s step by 1.5 m, beyond the map's 1 m fine basin); constant velocity is then one of
+// the refusal's guesses ("steady"). A change within the deviation bound (0.3 m: 3 x gate.noise_m until more
+// is learnt) may be the estimates' own: constant velocity predicts.
+TEST(MotionGate, ThePredictionKeepsASpeedChangeBeyondTheDeviationBound) {
+  GateRun run(10);
+  run.frame(result(sp::FrontEndStatus::initialising));
+  run.frame(tracked(motion(5.0, -20)));
+  EXPECT_TRUE(same(run.gate.T_pred(), motion(5.0, -20)));  // one motion: nothing to extrapolate
+  run.frame(tracked(motion(8.0, -20)));
+  EXPECT_TRUE(same(run.gate.T_pred(), motion(11.0, -20)));
+  sp::MappingGuesses g;
+  const sp::Pose T_w_last = run.T_w_last;
+  const sp::MotionGate::Decision d = run.frame(result(sp::FrontEndStatus::refused), nullptr, false, &g);
+  EXPECT_TRUE(same(d.T_last_curr, motion(11.0, -20)));
+  EXPECT_EQ(d.guess_names, (std::vector<std::string>{"prediction", "straight", "steady", "ahead", "zero"}));
+  EXPECT_TRUE(holds(g.others, T_w_last * motion(8.0, -20)));
+  EXPECT_TRUE(holds(g.others, T_w_last * motion(8.0, 0)));
+  // A measured motion is checked against the accelerated prediction: 11.05 m is accepted, 8 m is not.
+  GateRun again(10);
+  again.frame(result(sp::FrontEndStatus::initialising));
+  again.frame(tracked(motion(5.0, -20)));
+  again.frame(tracked(motion(8.0, -20)));
+  EXPECT_EQ(again.gate.decide(again.front_end, tracked(motion(11.05, -20))).record.decision,
+            sp::GateDecision::accepted);
+  EXPECT_NEAR(again.gate.decide(again.front_end, tracked(motion(8.0, -20))).record.deviation.metres, 3.0, 1e-9);
+  // 8.0 then 8.25 m: within the bound, so the prediction is the last motion; 8.0 then 8.35 m is not.
+  for (const double second : {8.25, 8.35}) {
+    GateRun steady(10);
+    steady.frame(result(sp::FrontEndStatus::initialising));
+    steady.frame(tracked(motion(8.0, -2)));
+    steady.frame(tracked(motion(second, -2)));
+    EXPECT_NEAR(steady.gate.T_pred().translation().norm(), second < 8.3 ? second : 2 * second - 8.0, 1e-9);
+  }
+}
+
+// Zero motion needs a car that stops within the step and within the map's fine basin of where it was: at
+// delta 10 (1 s, 8 m/s^2) a car at 3 m/s brakes to a stop in 0.56 m, one at 7 m/s could stop within the
+// second too but moves 3.1 m doing so, so zero motion is no guess for it.
+TEST(MotionGate, ZeroMotionOnlyWhenABrakingCarStopsWithinTheBasin) {
+  const sp::PoseGap basin{1.0, 5.7};
+  for (const double length : {3.0, 7.0}) {
+    GateRun run(10, {}, {}, basin);
+    run.cruise(motion(length, 0));
+    const sp::Pose T_w_last = run.T_w_last;
+    sp::MappingGuesses g;
+    const sp::MotionGate::Decision d = run.frame(result(sp::FrontEndStatus::refused), nullptr, false, &g);
+    EXPECT_EQ(holds(g.others, T_w_last), length < 4.0) << length << " m a step";
+    EXPECT_EQ(std::count(d.guess_names.begin(), d.guess_names.end(), "zero"), length < 4.0 ? 1 : 0);
+  }
 }
 
 TEST(MotionGate, APoorFitOrAnUnmappedScanWidensTheNextFrameAndDropsTrust) {
@@ -439,7 +508,7 @@ TEST(MotionGate, APoorFitOrAnUnmappedScanWidensTheNextFrameAndDropsTrust) {
   EXPECT_TRUE(run.gate.decide(run.front_end, tracked(step)).record.trusted);
   run.gate.observe_unmapped(run.T_w_last, run.gate.predict(run.T_w_last));  // a degenerate scan
   EXPECT_FALSE(run.gate.decide(run.front_end, tracked(step)).record.trusted);
-  EXPECT_TRUE(same(run.gate.T_last_curr(), step));  // its predicted pose keeps the motion
+  EXPECT_TRUE(same(run.gate.T_pred(), step));  // its predicted pose keeps the motion
 }
 
 // Both plane leaves shrink as 1 / frames down to min_plane_leaf, rounds grow by one a skipped frame:
