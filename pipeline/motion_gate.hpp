@@ -1,5 +1,6 @@
 #pragma once
-// The motion gate: the odometry's one motion model (constant velocity in the refined trajectory) and every
+// The motion gate: the odometry's one motion model (constant velocity in the refined trajectory, or constant
+// acceleration along the path beyond the deviation bound: MotionGateConfig::predict_acceleration) and every
 // decision that compares a measured motion with its prediction. Front-ends measure (odometry/front_end.hpp);
 // the gate decides which motion the odometry takes, whether the map scores the prediction beside it, when
 // the map decides among all hypotheses with the wider basin, and when the prediction stands in. The same gate
