@@ -131,8 +131,8 @@ struct GateRecord {
   bool trusted = false;     // the prediction was trusted (a refusal possible)
   bool wide = false;        // the map decided among the hypotheses with the wider basin
   bool rescued = false;     // refined again, widened, after a poor fit
-  // The guess the map kept: front-end, prediction, refit, alternative, straight, accelerating, ahead, zero,
-  // forward (the first motion's arcs).
+  // The guess the map kept: front-end, prediction, refit, alternative, straight, accelerating, steady, ahead,
+  // zero, forward (the first motion's arcs).
   std::string kept = "-";
   int guesses = 0;          // guesses the map was given (the first one included; 0: not mapped)
 
