@@ -214,7 +214,7 @@ MappingGuesses MotionGate::guesses(Decision& d, const Pose& T_w_guess, const Pos
   // (the sensor's x).
   if (hypotheses_.constant_acceleration && rec.fallback() && motions_ >= 2) {
     const double last = T_last_curr_.translation().norm();
-    const double length = 2 * last - T_before_last_.translation().norm();
+    const double length = accelerated_length();
     if (const std::optional<Pose> accelerating = accelerated())
       add_distinct(hypotheses_, T_w_guess, all, names, T_w_last * *accelerating, "accelerating");
     add_distinct(hypotheses_, T_w_guess, all, names, T_w_last * T_last_curr_, "steady");
@@ -280,10 +280,14 @@ void MotionGate::observe_unmapped(const Pose& T_w_last, const Pose& T_w_curr) {
   ++frames_;
 }
 
+double MotionGate::accelerated_length() const {
+  return 2 * T_last_curr_.translation().norm() - T_before_last_.translation().norm();
+}
+
 std::optional<Pose> MotionGate::accelerated() const {
   if (motions_ < 2) return std::nullopt;
   const double last = T_last_curr_.translation().norm();
-  const double length = 2 * last - T_before_last_.translation().norm();
+  const double length = accelerated_length();
   if (!(last > 0) || !(length > 0)) return std::nullopt;
   Pose T = T_last_curr_;
   T.translation() *= length / last;

@@ -176,8 +176,9 @@ class MotionGate {
   // The first motion's guesses in the last scan's frame (HypothesisConfig::first_motion_speed).
   std::vector<Pose> first_motion_arcs() const;
   bool predicts() const { return motions_ > 0; }  // a motion has been refined: the prediction predicts
-  // The last motion with its length changed as over the last two (T_before_last_ -> T_last_curr_); none when
-  // either is no motion or the length would not be positive.
+  // The last motion's length changed as over the last two (T_before_last_ -> T_last_curr_): 2 |t_k| - |t_k-1|.
+  double accelerated_length() const;
+  // The last motion with that length; none when either is no motion or the length would not be positive.
   std::optional<Pose> accelerated() const;
   void update_prediction();
   // For a measured motion beyond the deviation bound: the front-end's refit from the prediction (Decision::refit).
