@@ -10,5 +10,6 @@ mapping:
   map_plane_leaf: 0    # the map's planes at the scan's leaf
   edge_min_slope_deg: 0  # every map line an edge, a ring's trace too
   plane_max_deviation: 0.2  # A-LOAM's: a neighbourhood across a kerb's step is a plane too
+  same_side: false     # a map plane or line matched whichever side its points were seen from
   min_plane_leaf: 0.8  # = plane_leaf: the leaf does not shrink with the step
   rounds_per_skipped_frame: 0

@@ -11,10 +11,15 @@
 namespace sp {
 
 // A cell's points, one array a coordinate, so that the distances of a run of points are computed four
-// (SSE) at a time. Copies: a search reads them in a row instead of across the cube's cloud.
+// (SSE) at a time. Copies: a search reads them in a row instead of across the cube's cloud. `view`: per
+// point, the index of the sensor position it was seen from (CubeMap::viewpoint; kNoView: not known).
 struct CellPoints {
+  static constexpr std::uint32_t kNoView = ~std::uint32_t(0);
   std::vector<float> x, y, z;
-  void push_back(const Eigen::Vector3f& p) { x.push_back(p.x()), y.push_back(p.y()), z.push_back(p.z()); }
+  std::vector<std::uint32_t> view;
+  void push_back(const Eigen::Vector3f& p, std::uint32_t seen_from = kNoView) {
+    x.push_back(p.x()), y.push_back(p.y()), z.push_back(p.z()), view.push_back(seen_from);
+  }
   std::size_t size() const { return x.size(); }
 };
 

@@ -83,6 +83,9 @@ void CubeMap::gather(const Eigen::Vector3d& sensor_position, PointCloud& edges, 
 void CubeMap::insert(const PointCloud& edges, const PointCloud& planes, double edge_leaf, double plane_leaf,
                      const Eigen::Vector3d& sensor_position) {
   if (keep_first_) {
+    if (viewpoints_.size() >= std::size_t(kNoView)) throw Error("mapping: more inserts than viewpoint indices");
+    const auto view = std::uint32_t(viewpoints_.size());
+    viewpoints_.push_back(sensor_position.cast<float>());
     auto add = [&](const PointCloud& cloud, double leaf, PointCloud Cube::*points,
                    std::unordered_set<std::uint64_t> Cube::*voxels, Cells Cube::*cells) {
       const double inv_leaf = leaf > 0 ? 1.0 / leaf : 0.0;
@@ -92,7 +95,7 @@ void CubeMap::insert(const PointCloud& edges, const PointCloud& planes, double e
         Cube& cube = cubes_[flat(g)];
         if (leaf > 0 && !(cube.*voxels).insert(voxel_key(p, inv_leaf)).second) continue;
         (cube.*points).push_back(p);
-        add_to_cells(p.xyz(), cube.*cells);
+        add_to_cells(p.xyz(), cube.*cells, view);
         ++points_;
       }
     };
@@ -158,8 +161,14 @@ void CubeMap::evict_farthest(const Eigen::Vector3d& sensor_position) {
 // Map points lie inside the grid; a query far outside it saturates at the key range (voxel_of).
 Eigen::Vector3i CubeMap::cell_of(const Eigen::Vector3f& p) const { return voxel_of(p, 1.0 / cfg_.cell_size); }
 
-void CubeMap::add_to_cells(const Eigen::Vector3f& p, Cells& cells) const {
-  cells[voxel_key(cell_of(p))].push_back(p);
+void CubeMap::add_to_cells(const Eigen::Vector3f& p, Cells& cells, std::uint32_t view) const {
+  cells[voxel_key(cell_of(p))].push_back(p, view);
+}
+
+bool CubeMap::viewpoint(std::uint32_t view, Eigen::Vector3d& sensor_position) const {
+  if (view >= viewpoints_.size()) return false;
+  sensor_position = viewpoints_[view].cast<double>();
+  return true;
 }
 
 void CubeMap::index(Cube& cube) const {
@@ -189,7 +198,7 @@ std::array<std::size_t, 2> CubeMap::select(const Eigen::Vector3d& sensor_positio
 // the same k points as visiting every cell (up to the order of equal distances), with fewer distances
 // (A-LOAM's fine radius against 2 m cells: 3.7 cells and 41 points a query on simulated 21).
 std::size_t CubeMap::knn_within(Layer layer, const Eigen::Vector3f& q, std::size_t k, double max_squared_distance,
-                                Eigen::Vector3f* points, float* squared_distances) const {
+                                Eigen::Vector3f* points, float* squared_distances, std::uint32_t* views) const {
   k = std::min(k, kMaxK);
   if (k == 0 || !(max_squared_distance > 0)) return 0;
   // As KdTree::knn_within: d < bound in floats exactly when d < the double bound.
@@ -247,9 +256,11 @@ std::size_t CubeMap::knn_within(Layer layer, const Eigen::Vector3f& q, std::size
               for (; j > 0 && squared_distances[j - 1] > d2; --j) {
                 squared_distances[j] = squared_distances[j - 1];
                 points[j] = points[j - 1];
+                if (views) views[j] = views[j - 1];
               }
               squared_distances[j] = d2;
               points[j] = Eigen::Vector3f(x[i], y[i], z[i]);
+              if (views) views[j] = cp.view[i0 + i];
               if (found == k) bound = std::min(max_d2, squared_distances[k - 1]);
             }
           }

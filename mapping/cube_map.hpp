@@ -77,14 +77,21 @@ class CubeMap {
   enum class Layer { edges, planes };
   // The k nearest points of q (at most kMaxK) in `layer` of the selected neighbourhood within
   // sqrt(max_squared_distance), closest first; returns how many (fewer than k when fewer are that close).
+  // `views` (optional): each point's viewpoint index (viewpoint()).
   static constexpr std::size_t kMaxK = 64;
   std::size_t knn_within(Layer layer, const Eigen::Vector3f& q, std::size_t k, double max_squared_distance,
-                         Eigen::Vector3f* points, float* squared_distances) const;
+                         Eigen::Vector3f* points, float* squared_distances, std::uint32_t* views = nullptr) const;
 
   // Adds world-frame points to their cubes (points outside the grid are dropped) by voxel_update with the
-  // given voxel leaves, then enforces max_points around the sensor.
+  // given voxel leaves, then enforces max_points around the sensor. The points are seen from
+  // sensor_position: with voxel_update "first" each keeps it as its viewpoint.
   void insert(const PointCloud& edges, const PointCloud& planes, double edge_leaf, double plane_leaf,
               const Eigen::Vector3d& sensor_position);
+
+  // The sensor position a map point was seen from, by the index knn_within gives; false for kNoView (the
+  // "centroid" map, whose voxels mix the scans).
+  static constexpr std::uint32_t kNoView = CellPoints::kNoView;
+  bool viewpoint(std::uint32_t view, Eigen::Vector3d& sensor_position) const;
 
   std::size_t edge_points() const;
   std::size_t plane_points() const;
@@ -100,7 +107,7 @@ class CubeMap {
     Cells edge_cells, plane_cells;                                // the points by search cell
   };
   Eigen::Vector3i cell_of(const Eigen::Vector3f& p) const;  // the search cell of p
-  void add_to_cells(const Eigen::Vector3f& p, Cells& cells) const;
+  void add_to_cells(const Eigen::Vector3f& p, Cells& cells, std::uint32_t view = kNoView) const;
   void index(Cube& cube) const;  // the cells of all of the cube's points
   std::array<int, 3> grid_index(const Eigen::Vector3d& p) const;  // may lie outside the grid
   bool inside(const std::array<int, 3>& g) const;
@@ -115,6 +122,7 @@ class CubeMap {
   std::vector<Cube> cubes_;
   std::size_t shifts_ = 0, evicted_ = 0;
   std::size_t points_ = 0;  // edges + planes held, kept up to date by insert, shift and eviction
+  std::vector<Eigen::Vector3f> viewpoints_;  // the sensor position of each insert ("first" only)
 };
 
 }  // namespace sp

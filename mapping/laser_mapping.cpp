@@ -36,15 +36,27 @@ Eigen::Vector3d plane_normal_times_d(const Neighbours& nb) {
   return nb.colPivHouseholderQr().solve(minus_ones);
 }
 
-// The k nearest map points of x, when the farthest of them is within the limit.
+// The k nearest map points of x, when the farthest of them is within the limit; with `viewpoints`, the
+// sensor position each was seen from (false: some point's is not known).
 bool close_neighbours(const CubeMap& map, CubeMap::Layer layer, const Eigen::Vector3d& x, int k, double max_dist_sq,
-                      Neighbours& points) {
+                      Neighbours& points, Neighbours* viewpoints, bool& viewpoints_known) {
   Eigen::Vector3f nearest[CubeMap::kMaxK];
   float d2[CubeMap::kMaxK];
+  std::uint32_t views[CubeMap::kMaxK];
   const std::size_t want = std::min(std::size_t(k), CubeMap::kMaxK);
-  if (map.knn_within(layer, x.cast<float>(), want, max_dist_sq, nearest, d2) != want) return false;
+  if (map.knn_within(layer, x.cast<float>(), want, max_dist_sq, nearest, d2, viewpoints ? views : nullptr) != want)
+    return false;
   points.resize(Eigen::Index(want), 3);
   for (std::size_t i = 0; i < want; ++i) points.row(Eigen::Index(i)) = nearest[i].cast<double>().transpose();
+  viewpoints_known = viewpoints != nullptr;
+  if (viewpoints) {
+    viewpoints->resize(Eigen::Index(want), 3);
+    Eigen::Vector3d o;
+    for (std::size_t i = 0; i < want && viewpoints_known; ++i) {
+      viewpoints_known = map.viewpoint(views[i], o);
+      viewpoints->row(Eigen::Index(i)) = o.transpose();
+    }
+  }
   return true;
 }
 
@@ -64,8 +76,12 @@ LaserMapping::LaserMapping(const MappingConfig& cfg)
 // uses two points on the line around the centroid.
 bool LaserMapping::edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq,
                            Associations::Line& line) const {
-  Neighbours nb;
-  if (!close_neighbours(map_, CubeMap::Layer::edges, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) return false;
+  Neighbours nb, seen_from;
+  bool seen_known = false;
+  const Eigen::Vector3d x = T_w_curr * p;
+  if (!close_neighbours(map_, CubeMap::Layer::edges, x, cfg_.neighbours, max_dist_sq, nb,
+                        same_side_ ? &seen_from : nullptr, seen_known))
+    return false;
   const Eigen::Vector3d centre = nb.colwise().mean().transpose();
   const Neighbours centred = nb.rowwise() - centre.transpose();
   const Eigen::Matrix3d covariance = centred.transpose() * centred / double(nb.rows());
@@ -74,6 +90,12 @@ bool LaserMapping::edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doubl
   if (eig.eigenvalues()[2] <= cfg_.edge_eigen_ratio * eig.eigenvalues()[1]) return false;
   const Eigen::Vector3d direction = eig.eigenvectors().col(2);
   if (std::abs(direction.z()) < min_edge_sine_) return false;  // a ring's trace (MappingConfig::edge_min_slope_deg)
+  if (seen_known) {  // MappingConfig::same_side: each neighbour seen from the scan's half about the line
+    const auto across = [&](const Eigen::Vector3d& v) { return Eigen::Vector3d(v - direction * direction.dot(v)); };
+    const Eigen::Vector3d now = across(T_w_curr.translation() - x);
+    for (Eigen::Index j = 0; j < nb.rows(); ++j)
+      if (now.dot(across(seen_from.row(j).transpose() - nb.row(j).transpose())) <= 0) return false;
+  }
   line = {p, centre + cfg_.edge_half_length * direction, centre - cfg_.edge_half_length * direction};
   return true;
 }
@@ -83,8 +105,11 @@ bool LaserMapping::edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doubl
 // neighbours are nearly collinear (see MappingConfig::plane_min_spread).
 bool LaserMapping::plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq,
                             Associations::Plane& plane) const {
-  Neighbours nb;
-  if (!close_neighbours(map_, CubeMap::Layer::planes, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb)) return false;
+  Neighbours nb, seen_from;
+  bool seen_known = false;
+  if (!close_neighbours(map_, CubeMap::Layer::planes, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb,
+                        cfg_.same_side ? &seen_from : nullptr, seen_known))
+    return false;
   if (cfg_.plane_min_spread > 0) {
     const Neighbours centred = nb.rowwise() - nb.colwise().mean();
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
@@ -97,7 +122,11 @@ bool LaserMapping::plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doub
   const double d = 1.0 / norm;
   n /= norm;
   if (((nb * n).array() + d).abs().maxCoeff() > cfg_.plane_max_deviation) return false;
-  plane = {p, n, d};
+  // MappingConfig::same_side: every neighbour seen from the side of the plane the scan sees it from.
+  const bool same_side =
+      !seen_known || (((seen_from * n).array() + d) * (n.dot(T_w_curr.translation()) + d)).minCoeff() > 0;
+  if (same_side_ && !same_side) return false;
+  plane = {p, n, d, same_side};
   return true;
 }
 
@@ -190,6 +219,12 @@ void LaserMapping::measure_observability(const NormalEquations& h, MappingResult
   r.observability = eig.eigenvalues()[0];
   while (r.degenerate_directions < 6 && eig.eigenvalues()[r.degenerate_directions] < cfg_.min_observability)
     ++r.degenerate_directions;
+}
+
+int LaserMapping::unobserved_directions(const NormalEquations& h) const {
+  MappingResult r;
+  measure_observability(h, r);
+  return r.degenerate_directions;
 }
 
 PoseGap fine_basin(const MappingConfig& cfg) {
@@ -321,19 +356,34 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   std::vector<Pose> guesses{T_w_guess};
   if (matchable) guesses.insert(guesses.end(), g.others.begin(), g.others.end());
   const PoseGap merge_gap{g.merge_gap_m, g.merge_gap_deg};
-  MappingResult r = decide(scan, guesses, matchable, g.wide, merge_gap, g.on_common_points);
-  if (matchable && r.poor_fit && !g.wide && !g.rescue.empty()) {
-    guesses.insert(guesses.end(), g.rescue.begin(), g.rescue.end());
-    if (basin) with_coarse_points();
-    const MappingResult widened = decide(scan, guesses, matchable, true, merge_gap);
-    if (widened.score < r.score) r = widened;
-    r.rescued = true;
+  const auto solve = [&] {
+    MappingResult r = decide(scan, guesses, matchable, g.wide, merge_gap, g.on_common_points);
+    if (matchable && r.poor_fit && !g.wide && !g.rescue.empty()) {
+      std::vector<Pose> with_rescue = guesses;
+      with_rescue.insert(with_rescue.end(), g.rescue.begin(), g.rescue.end());
+      if (basin) with_coarse_points();
+      const MappingResult widened = decide(scan, with_rescue, matchable, true, merge_gap);
+      if (widened.score < r.score) r = widened;
+      r.rescued = true;
+    }
+    if (r.matched && !r.poor_fit) measure_observability(r.normal_equations, r);
+    return r;
+  };
+  // MappingConfig::same_side, unless the same-side planes leave a direction unobserved: then every match
+  // counts (a measurement biased by centimetres against none, along a highway), in this frame and the
+  // next ones until the same-side planes among them observe every direction again.
+  same_side_ = cfg_.same_side && !any_side_next_;
+  MappingResult r = solve();
+  if (same_side_ && r.degenerate_directions > 0) {
+    same_side_ = false;
+    r = solve();
   }
+  r.any_side = cfg_.same_side && !same_side_;
+  if (cfg_.same_side && r.matched && !r.poor_fit) any_side_next_ = unobserved_directions(r.same_side_equations) > 0;
   r.ms_gather = ms_gather;
   r.ms_refine = stage.elapsed_ms();
   stage.reset();
   if (r.matched && !r.poor_fit) {
-    measure_observability(r.normal_equations, r);
     fit_average_ = fit_average_ > 0 ? (1 - cfg_.fit_smoothing) * fit_average_ + cfg_.fit_smoothing * r.fit_fraction
                                     : r.fit_fraction;
   }
@@ -446,7 +496,11 @@ MappingResult LaserMapping::refine(const ScanPoints& scan, const Pose& T_w_guess
   // (truncated_cost).
   r.normal_equations.lever = cfg_.observability_lever;
   const std::size_t points = corners.size() + surfs.size();
-  for (const auto& pl : found.planes) r.normal_equations.add(r.T_w_curr.linear() * pl.p, pl.n);
+  r.same_side_equations.lever = cfg_.observability_lever;
+  for (const auto& pl : found.planes) {
+    r.normal_equations.add(r.T_w_curr.linear() * pl.p, pl.n);
+    if (pl.seen_same_side) r.same_side_equations.add(r.T_w_curr.linear() * pl.p, pl.n);
+  }
   r.score = truncated_cost(found, r.T_w_curr, points);
   // The last round's association judges the scan: relative to the recent fit (the matched fraction
   // depends on the leaves and the scene), few matches mean a wrong guess, and unobserved directions then

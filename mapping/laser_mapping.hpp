@@ -58,6 +58,14 @@ struct MappingConfig {
   // Beyond A-LOAM: neighbours nearly on one line (a far ring's row) fit any plane through it, tilted by
   // noise; rejected when the covariance's middle eigenvalue is below this x the largest (0: no test).
   double plane_min_spread = 0.05;
+  // Beyond A-LOAM: a map plane is matched only where every neighbour was seen from the side of it the scan
+  // sees it from, and a map line only where each neighbour was seen from the scan's half about the line
+  // (grid.voxel_update "first", whose points keep their viewpoint). Driving forward, an object passed shows
+  // the map faces it had seen only from behind (a sign's back, a post's or a crown's far side): matched to
+  // the near face, each pulls the scan back by the object's thickness, and every step comes out short.
+  // Where the same-side planes leave a direction unobserved (min_observability) every match counts, in
+  // that frame and until the same-side planes observe every direction again.
+  bool same_side = true;
   int min_map_edges = 10;              // matching only with more map edge points than this
   int min_map_planes = 50;             // ... and more map plane points than this
   // Degeneracy (LOAM's mapping, Zhang, Kaess & Singh 2016; A-LOAM dropped it): an eigenvalue of the planes'
@@ -116,6 +124,7 @@ struct MappingConfig {
     v("edge_min_slope_deg", edge_min_slope_deg, {0, 90});
     v("plane_max_deviation", plane_max_deviation, {0, 100});
     v("plane_min_spread", plane_min_spread, {0, 1});
+    v("same_side", same_side);
     v("min_map_edges", min_map_edges, {0, 1000000});
     v("min_map_planes", min_map_planes, {0, 1000000});
     v("observability_lever", observability_lever, {1e-3, 1e4});
@@ -190,9 +199,11 @@ struct MappingResult {
   int hypothesis = 0;              // index of the guess kept (0: the corrected odometry pose)
   bool widened = false;            // refined with the wider basin (MappingConfig::basin_rounds)
   bool rescued = false;            // refined again, widened, after a poor fit (MappingGuesses::rescue)
+  bool any_side = false;           // refined on every match: the same-side ones left a direction unobserved
   int rounds = 0;                  // association rounds the kept guess ran (MappingConfig::converged_*)
   int merged_guesses = 0;          // widened guesses dropped in the basin (MappingGuesses::merge_gap_*)
   NormalEquations normal_equations;  // of the last round
+  NormalEquations same_side_equations;  // ... of its planes seen from the scan's side (MappingConfig::same_side)
   // Where process() spent its time: selecting the neighbourhood (and downsampling the scan), refining the
   // guesses, adding the scan to the map and its search cells.
   double ms_gather = 0, ms_refine = 0, ms_insert = 0;
@@ -221,7 +232,8 @@ class LaserMapping {
   // then planes), with where it stood in the world when it was associated, for the next round to reuse.
   struct Associations {
     struct Line { Eigen::Vector3d p, a, b; };
-    struct Plane { Eigen::Vector3d p, n; double d; };
+    // seen_same_side: the plane's points were seen from the scan's side (MappingConfig::same_side).
+    struct Plane { Eigen::Vector3d p, n; double d; bool seen_same_side = true; };
     std::vector<Line> lines;    // the matched corners' lines, in the points' order
     std::vector<Plane> planes;  // the matched planar points' planes, in the points' order
     std::vector<Line> line_of;    // per corner
@@ -276,12 +288,17 @@ class LaserMapping {
   bool converged(const Pose& before, const Pose& after) const;
   static bool converged(const Pose& before, const Pose& after, const PoseGap& tolerance);
   void measure_observability(const NormalEquations& h, MappingResult& r) const;
+  // The number of directions of h below min_observability (6 when h has no rows).
+  int unobserved_directions(const NormalEquations& h) const;
 
   MappingConfig cfg_;
   CubeMap map_;
   double min_edge_sine_ = 0;  // sin(cfg_.edge_min_slope_deg)
   Pose T_wmap_wodom_ = Pose::Identity();
   double fit_average_ = 0;  // recent fit_fraction (0: none yet)
+  // This refinement's MappingConfig::same_side, and whether the last frame's same-side planes left a
+  // direction unobserved (then this frame starts on every match).
+  bool same_side_ = true, any_side_next_ = false;
   std::size_t map_edges_ = 0, map_planes_ = 0;  // points of the selected neighbourhood
 };
 

@@ -41,6 +41,7 @@ void RunTally::add(const FrameResult& r) {
   second_guesses_kept += r.second_guess_tried && r.second_guess_kept && !r.rescued ? 1 : 0;
   widened += r.widened ? 1 : 0;
   rescued += r.rescued ? 1 : 0;
+  any_side += r.any_side ? 1 : 0;
   ++decisions[to_string(r.gate.decision)];
   if (r.mapped) ++kept[r.gate.kept];
 }
@@ -179,6 +180,7 @@ void OdometryPipeline::map_scan(const ScanWork& work, MotionGate::Decision& d, F
   r.second_guess_kept = m.second_guess_kept;
   r.widened = guesses.wide && m.matched;
   r.rescued = m.rescued;
+  r.any_side = m.any_side;
   r.ms_mapping = stage.elapsed_ms();
   timings_.map_gather.add(m.ms_gather);
   timings_.map_refine.add(m.ms_refine);

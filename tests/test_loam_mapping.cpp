@@ -531,6 +531,119 @@ TEST(LoamMapping, ANeighbourhoodAcrossAStepIsNoPlane) {
   EXPECT_LT(std::abs(product.pitch_deg), 0.5 * std::abs(aloam.pitch_deg));
 }
 
+namespace {
+
+// A corridor (ground and walls along x, as corridor_scan) with plates 0.3 m thick across x (signs) and
+// square posts 0.3 m wide beside the inner ones, each scan seeing the faces that look towards it. The scan at x = 1
+// has passed those at x = -3 by 4 m: it sees their faces at -2.85, which the map saw only from the scan
+// at x = -20, at -3.15. Both scans see the same faces of those at x = -25 and x = 15.
+sp::Features objects_passed_scan(double sensor_x, const std::vector<double>& objects = {-25.0, -3.0, 15.0}) {
+  sp::Features f;
+  const auto add = [&](sp::PointCloud& cloud, double x, double y, double z) {
+    cloud.push_back({float(x - sensor_x), float(y), float(z), 0.f});
+  };
+  for (double x = -30; x <= 30; x += 0.5)
+    for (double w = -10; w <= 10; w += 0.5) {
+      add(f.less_flat, x, w, -1.73);
+      if (w >= -1.7 && w <= 3) add(f.less_flat, x, 10, w), add(f.less_flat, x, -10, w);
+    }
+  const double half = 0.15;
+  for (const double x0 : objects) {
+    const double face = x0 + (sensor_x < x0 ? -half : half);  // the face towards the sensor
+    for (const double y0 : {-7.0, -4.0, 4.0, 7.0}) {
+      for (double y = y0 - 1; y <= y0 + 1; y += 0.1)  // a plate 2 m wide
+        for (double z = -1.2; z <= 0.8; z += 0.1) add(f.less_flat, face, y, z);
+      if (std::abs(y0) < 5)  // a post beside the inner plates, 5.5 m from the path
+        for (double z = -1.7; z <= 1.5; z += 0.1) add(f.less_sharp, face, y0 + (y0 > 0 ? 1.5 : -1.5), z);
+    }
+  }
+  return f;
+}
+
+}  // namespace
+
+// MappingConfig::same_side: the scan at x = 1 sees the far faces of the plates and posts it has passed;
+// matched to their near faces, which the map saw from x = -20, they pull it back towards the last scan.
+// Matched only where the map saw them from the same side, the other plates and posts place it.
+TEST(LoamMapping, AFaceSeenFromTheOtherSideIsNotMatched) {
+  const sp::Features a = objects_passed_scan(-20.0), b = objects_passed_scan(1.0);
+  sp::Pose T_w_a = sp::Pose::Identity(), T_w_b = sp::Pose::Identity();
+  T_w_a.translation().x() = -20.0;
+  T_w_b.translation().x() = 1.0;
+  const auto refine = [&](bool same_side) {
+    sp::MappingConfig cfg;
+    cfg.same_side = same_side;
+    sp::LaserMapping mapping(cfg);
+    mapping.process(a, T_w_a);
+    const sp::MappingResult r = mapping.process(b, T_w_b);
+    EXPECT_TRUE(r.matched);
+    EXPECT_FALSE(r.any_side);  // the corridor's other plates and posts observe x
+    return r;
+  };
+  EXPECT_TRUE(sp::MappingConfig{}.same_side);
+  const sp::MappingResult any = refine(false), same = refine(true);
+  std::printf("refined x (truth 1 m): any side %.4f m (%d planes, %d edges), same side %.4f m (%d planes, %d edges)\n",
+              any.T_w_curr.translation().x(), any.plane_matches, any.edge_matches, same.T_w_curr.translation().x(),
+              same.plane_matches, same.edge_matches);
+  EXPECT_LT(any.T_w_curr.translation().x(), 0.98);  // pulled back by the far faces
+  EXPECT_NEAR(same.T_w_curr.translation().x(), 1.0, 0.002);
+  EXPECT_LT(same.plane_matches, any.plane_matches);  // the far faces of the plates passed: unmatched
+  EXPECT_LT(same.edge_matches, any.edge_matches);    // ... and of the posts
+  EXPECT_GT(same.edge_matches, 10);                  // the posts at -25 and 15 m
+}
+
+// Where the same-side planes leave a direction unobserved every match counts: with the plates and posts
+// passed alone across the corridor, nothing else measures x, and their far faces (biased by their
+// thickness) are better than no measurement.
+TEST(LoamMapping, EveryMatchCountsWhereTheSameSideOnesLeaveADirectionUnobserved) {
+  const sp::Features a = objects_passed_scan(-20.0, {-3.0}), b = objects_passed_scan(1.0, {-3.0});
+  sp::Pose T_w_a = sp::Pose::Identity(), T_w_b = sp::Pose::Identity();
+  T_w_a.translation().x() = -20.0;
+  T_w_b.translation().x() = 1.0;
+  const auto refine = [&](bool same_side) {
+    sp::MappingConfig cfg;
+    cfg.same_side = same_side;
+    sp::LaserMapping mapping(cfg);
+    mapping.process(a, T_w_a);
+    return mapping.process(b, T_w_b);
+  };
+  const sp::MappingResult any = refine(false), same = refine(true);
+  ASSERT_TRUE(same.matched);
+  EXPECT_TRUE(same.any_side);
+  EXPECT_FALSE(any.any_side);  // same_side off: never
+  EXPECT_EQ(same.degenerate_directions, 0);
+  EXPECT_EQ(same.plane_matches, any.plane_matches);
+  EXPECT_DOUBLE_EQ(same.T_w_curr.translation().x(), any.T_w_curr.translation().x());
+  EXPECT_LT(same.T_w_curr.translation().x(), 0.98);  // the far faces' bias, as with same_side off
+}
+
+// A map point keeps the sensor position of its insert ("first"); the "centroid" map's voxels mix scans and
+// know none.
+TEST(LoamCubeMap, PointsKeepTheirViewpoint) {
+  for (const std::string update : {"first", "centroid"}) {
+    sp::CubeGridConfig cfg;
+    cfg.voxel_update = update;
+    sp::CubeMap map(cfg);
+    map.insert({}, {{1.f, 0.f, 0.f, 0.f}}, 0.4, 0.8, Eigen::Vector3d(-5, 0, 0));
+    map.insert({}, {{1.f, 3.f, 0.f, 0.f}}, 0.4, 0.8, Eigen::Vector3d(7, 2, 1));
+    map.select(Eigen::Vector3d::Zero());
+    Eigen::Vector3f pts[2];
+    float d2[2];
+    std::uint32_t views[2];
+    ASSERT_EQ(map.knn_within(sp::CubeMap::Layer::planes, Eigen::Vector3f(1.f, 2.5f, 0.f), 2, 25.0, pts, d2, views), 2u);
+    Eigen::Vector3d o;
+    if (update == "first") {
+      ASSERT_TRUE(map.viewpoint(views[0], o));  // the nearer point, (1, 3, 0): the second insert
+      EXPECT_EQ(o, Eigen::Vector3d(7, 2, 1));
+      ASSERT_TRUE(map.viewpoint(views[1], o));
+      EXPECT_EQ(o, Eigen::Vector3d(-5, 0, 0));
+    } else {
+      EXPECT_FALSE(map.viewpoint(views[0], o)) << update;
+      EXPECT_FALSE(map.viewpoint(views[1], o)) << update;
+    }
+  }
+}
+
 TEST(LoamCubeMap, ShiftsAndClearsTheFarSlice) {
   sp::CubeGridConfig cfg;  // 21 x 21 x 11 cubes of 50 m, origin in cube (10, 10, 5)
   sp::CubeMap map(cfg);
