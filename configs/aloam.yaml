@@ -95,7 +95,7 @@ mapping:               # laserMapping (section 3); every frame is mapped
     search_half_width: 2     # matching neighbourhood 5 x 5 x 3
     search_half_height: 2
     search_half_depth: 1
-    max_points: 500000       # map bound (16 B a point, ~70 more for the voxel sets and search cells): the farthest cubes are emptied first; 0: none (A-LOAM)
+    max_points: 500000       # map bound (16 B a point, ~74 more for the voxel sets, search cells and viewpoints): the farthest cubes are emptied first; 0: none (A-LOAM)
     voxel_update: first      # first: a voxel keeps its first point (KISS-ICP) | centroid: A-LOAM's re-filtered cubes
 
 gate:                  # the motion gate: every decision against the prediction (beyond A-LOAM;

@@ -560,28 +560,28 @@ sp::Features objects_passed_scan(double sensor_x, const std::vector<double>& obj
   return f;
 }
 
+// The scan at x = 1 refined against the map of the scan at x = -20, each guessed at its true pose.
+sp::MappingResult refined_after_passing(bool same_side, const std::vector<double>& objects = {-25.0, -3.0, 15.0}) {
+  sp::Pose T_w_a = sp::Pose::Identity(), T_w_b = sp::Pose::Identity();
+  T_w_a.translation().x() = -20.0;
+  T_w_b.translation().x() = 1.0;
+  sp::MappingConfig cfg;
+  cfg.same_side = same_side;
+  sp::LaserMapping mapping(cfg);
+  mapping.process(objects_passed_scan(-20.0, objects), T_w_a);
+  return mapping.process(objects_passed_scan(1.0, objects), T_w_b);
+}
+
 }  // namespace
 
 // MappingConfig::same_side: the scan at x = 1 sees the far faces of the plates and posts it has passed;
 // matched to their near faces, which the map saw from x = -20, they pull it back towards the last scan.
 // Matched only where the map saw them from the same side, the other plates and posts place it.
 TEST(LoamMapping, AFaceSeenFromTheOtherSideIsNotMatched) {
-  const sp::Features a = objects_passed_scan(-20.0), b = objects_passed_scan(1.0);
-  sp::Pose T_w_a = sp::Pose::Identity(), T_w_b = sp::Pose::Identity();
-  T_w_a.translation().x() = -20.0;
-  T_w_b.translation().x() = 1.0;
-  const auto refine = [&](bool same_side) {
-    sp::MappingConfig cfg;
-    cfg.same_side = same_side;
-    sp::LaserMapping mapping(cfg);
-    mapping.process(a, T_w_a);
-    const sp::MappingResult r = mapping.process(b, T_w_b);
-    EXPECT_TRUE(r.matched);
-    EXPECT_FALSE(r.any_side);  // the corridor's other plates and posts observe x
-    return r;
-  };
   EXPECT_TRUE(sp::MappingConfig{}.same_side);
-  const sp::MappingResult any = refine(false), same = refine(true);
+  const sp::MappingResult any = refined_after_passing(false), same = refined_after_passing(true);
+  ASSERT_TRUE(any.matched && same.matched);
+  EXPECT_FALSE(same.any_side);  // the corridor's other plates and posts observe x
   std::printf("refined x (truth 1 m): any side %.4f m (%d planes, %d edges), same side %.4f m (%d planes, %d edges)\n",
               any.T_w_curr.translation().x(), any.plane_matches, any.edge_matches, same.T_w_curr.translation().x(),
               same.plane_matches, same.edge_matches);
@@ -596,18 +596,7 @@ TEST(LoamMapping, AFaceSeenFromTheOtherSideIsNotMatched) {
 // passed alone across the corridor, nothing else measures x, and their far faces (biased by their
 // thickness) are better than no measurement.
 TEST(LoamMapping, EveryMatchCountsWhereTheSameSideOnesLeaveADirectionUnobserved) {
-  const sp::Features a = objects_passed_scan(-20.0, {-3.0}), b = objects_passed_scan(1.0, {-3.0});
-  sp::Pose T_w_a = sp::Pose::Identity(), T_w_b = sp::Pose::Identity();
-  T_w_a.translation().x() = -20.0;
-  T_w_b.translation().x() = 1.0;
-  const auto refine = [&](bool same_side) {
-    sp::MappingConfig cfg;
-    cfg.same_side = same_side;
-    sp::LaserMapping mapping(cfg);
-    mapping.process(a, T_w_a);
-    return mapping.process(b, T_w_b);
-  };
-  const sp::MappingResult any = refine(false), same = refine(true);
+  const sp::MappingResult any = refined_after_passing(false, {-3.0}), same = refined_after_passing(true, {-3.0});
   ASSERT_TRUE(same.matched);
   EXPECT_TRUE(same.any_side);
   EXPECT_FALSE(any.any_side);  // same_side off: never
