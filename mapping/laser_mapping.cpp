@@ -211,20 +211,12 @@ int LaserMapping::best_on_common_points(const std::vector<Associations>& found, 
 }
 
 // The smallest eigenvalue of J'J / rows and the number of eigenvalues below min_observability.
-void LaserMapping::measure_observability(const NormalEquations& h, MappingResult& r) const {
-  r.observability = 0;
-  r.degenerate_directions = h.rows == 0 ? 6 : 0;
-  if (h.rows == 0) return;
+LaserMapping::Observability LaserMapping::observability_of(const NormalEquations& h) const {
+  if (h.rows == 0) return {0, 6};
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(h.JtJ / double(h.rows));  // ascending
-  r.observability = eig.eigenvalues()[0];
-  while (r.degenerate_directions < 6 && eig.eigenvalues()[r.degenerate_directions] < cfg_.min_observability)
-    ++r.degenerate_directions;
-}
-
-int LaserMapping::unobserved_directions(const NormalEquations& h) const {
-  MappingResult r;
-  measure_observability(h, r);
-  return r.degenerate_directions;
+  Observability o{eig.eigenvalues()[0], 0};
+  while (o.unobserved < 6 && eig.eigenvalues()[o.unobserved] < cfg_.min_observability) ++o.unobserved;
+  return o;
 }
 
 PoseGap fine_basin(const MappingConfig& cfg) {
@@ -366,7 +358,11 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
       if (widened.score < r.score) r = widened;
       r.rescued = true;
     }
-    if (r.matched && !r.poor_fit) measure_observability(r.normal_equations, r);
+    if (r.matched && !r.poor_fit) {
+      const Observability o = observability_of(r.normal_equations);
+      r.observability = o.smallest;
+      r.degenerate_directions = o.unobserved;
+    }
     return r;
   };
   // MappingConfig::same_side, unless the same-side planes leave a direction unobserved: then every match
@@ -379,7 +375,7 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
     r = solve();
   }
   r.any_side = cfg_.same_side && !same_side_;
-  if (cfg_.same_side && r.matched && !r.poor_fit) any_side_next_ = unobserved_directions(r.same_side_equations) > 0;
+  if (cfg_.same_side && r.matched && !r.poor_fit) any_side_next_ = observability_of(r.same_side_equations).unobserved > 0;
   r.ms_gather = ms_gather;
   r.ms_refine = stage.elapsed_ms();
   stage.reset();

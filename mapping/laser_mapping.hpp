@@ -287,9 +287,13 @@ class LaserMapping {
   // A round moved the pose less than MappingConfig::converged_* (or the tolerance; 0 m: never converged).
   bool converged(const Pose& before, const Pose& after) const;
   static bool converged(const Pose& before, const Pose& after, const PoseGap& tolerance);
-  void measure_observability(const NormalEquations& h, MappingResult& r) const;
-  // The number of directions of h below min_observability (6 when h has no rows).
-  int unobserved_directions(const NormalEquations& h) const;
+  // h's smallest eigenvalue (MappingResult::observability) and its directions below min_observability
+  // (MappingResult::degenerate_directions; 6 when h has no rows).
+  struct Observability {
+    double smallest = 0;
+    int unobserved = 6;
+  };
+  Observability observability_of(const NormalEquations& h) const;
 
   MappingConfig cfg_;
   CubeMap map_;
