@@ -1,5 +1,6 @@
 // sp_match: StickyPillars on two KITTI scans.
 //   sp_match A.bin B.bin [--weights FILE] [--config FILE] [--json OUT.json] [--svg OUT.svg] [--gt-pose FILE]
+//                        [--elevation-correction DEG]
 // Prints the matches' summary and the pose T_a_b (maps B's points into A's frame). The JSON holds
 // status ("ok" when a pose is returned), matches (kept matches), inliers, T_a_b (4x4 row-major) and more.
 // Exit status 0 when the matcher ran (a refusal is a result, see status), 1 on errors.
@@ -10,6 +11,7 @@
 #include <sstream>
 
 #include "common/error.hpp"
+#include "data/elevation_correction.hpp"
 #include "data/kitti_io.hpp"
 #include "matcher/analysis/match_svg.hpp"
 #include "matcher/stickypillars.hpp"
@@ -42,6 +44,7 @@ int main(int argc, char** argv) {
   CLI::App app{"StickyPillars: key-points, pillars, graph attention, optimal transport, pose of scan B in scan A"};
   std::string path_a, path_b, weights, config_path, json_path, svg_path, gt_path;
   int threads = -1;
+  double elevation_correction = sp::kKittiElevationCorrectionDeg;
   app.add_option("A", path_a, "scan A (KITTI velodyne .bin)")->required()->check(CLI::ExistingFile);
   app.add_option("B", path_b, "scan B (KITTI velodyne .bin)")->required()->check(CLI::ExistingFile);
   app.add_option("--weights", weights, "safetensors weight file (default: the shipped models/stickypillars.safetensors)");
@@ -50,6 +53,10 @@ int main(int argc, char** argv) {
   app.add_option("--svg", svg_path, "write both scans from above with the match lines");
   app.add_option("--gt-pose", gt_path, "ground-truth T_a_b (file, 12 or 16 numbers row-major): colours the SVG");
   app.add_option("--threads", threads, "OpenMP threads (overrides the config; 0: default)");
+  app.add_option("--elevation-correction", elevation_correction,
+                 "raise every point by DEG before matching: KITTI's artefact, as sp_odom corrects it (default 0.205; "
+                 "0: the scans as stored, for a sensor without it)")
+      ->check(CLI::Range(-2.0, 2.0));
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -57,7 +64,9 @@ int main(int argc, char** argv) {
     if (threads >= 0) cfg.threads = threads;
     weights = sp::weights_or_default(weights, "--weights FILE");
     sp::StickyPillarsMatcher matcher(cfg, weights);
-    const sp::PointCloud a = sp::read_velodyne_bin(path_a), b = sp::read_velodyne_bin(path_b);
+    sp::PointCloud a = sp::read_velodyne_bin(path_a), b = sp::read_velodyne_bin(path_b);
+    sp::correct_elevation(a, elevation_correction);
+    sp::correct_elevation(b, elevation_correction);
     const sp::MatchResult r = matcher.match(a, b);
     std::optional<sp::Pose> gt;
     if (!gt_path.empty()) gt = read_pose_file(gt_path);
@@ -93,6 +102,7 @@ int main(int argc, char** argv) {
       j["keypoints_b"] = r.keypoints_b.size();
       j["sinkhorn_log_domain"] = r.sinkhorn_log_domain;
       j["weights"] = weights;
+      j["elevation_correction_deg"] = elevation_correction;
       j["timings_ms"] = {{"keypoints", t.keypoints}, {"pillars", t.pillars}, {"network", t.network},
                          {"sinkhorn", t.sinkhorn}, {"matching", t.matching}, {"pose", t.pose}, {"total", t.total}};
       nlohmann::json list = nlohmann::json::array();

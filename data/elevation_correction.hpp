@@ -9,6 +9,11 @@
 
 namespace sp {
 
+// KITTI's artefact as IMLS-SLAM and KISS-ICP correct it: the default of every reader of KITTI scans (sp_odom's
+// pipeline.elevation_correction_deg, sp_match's --elevation-correction, the registration benchmarks' and
+// the pseudo ground truth's dataset.elevation_correction_deg). 0 for a sensor without it.
+inline constexpr double kKittiElevationCorrectionDeg = 0.205;
+
 // Rotates every point by `degrees` about the horizontal axis normalize(p x z), raising it (the correction of
 // IMLS-SLAM and KISS-ICP); points on the z axis are left as they are. 0: the cloud unchanged.
 void correct_elevation(PointCloud& cloud, double degrees);

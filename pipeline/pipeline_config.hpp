@@ -3,6 +3,7 @@
 #include <string>
 
 #include "common/config.hpp"
+#include "data/elevation_correction.hpp"
 #include "mapping/laser_mapping.hpp"
 #include "odometry/feature_extraction.hpp"
 #include "odometry/laser_odometry.hpp"
@@ -19,7 +20,7 @@ struct PipelineConfig {
   int min_feature_points = 100;
   // Beyond A-LOAM: KITTI's elevation artefact undone before anything reads the scan (data/elevation_correction.hpp;
   // IMLS-SLAM's and KISS-ICP's 0.205 deg, which the simulator's sensor reproduces). 0 for a sensor without it.
-  double elevation_correction_deg = 0.205;
+  double elevation_correction_deg = kKittiElevationCorrectionDeg;
   // 2: the next scan's own work (features, the front-end's preparation and match) on a second core beside
   // this scan's mapping, which then helps with the features' rings (frame pipelining); the front-end's
   // preparation beside feature extraction; 1: one after the other (the same poses).

@@ -330,7 +330,8 @@ def run_sp(args, sname, S, rows, state):
         if reuse_estimate(rows, sname, S, "sp", s, t, d):
             continue
         t0 = time.time()
-        r = m.match(q.cloud(s), q.cloud(t))
+        # KITTI's elevation artefact undone, as sp_register_bench's GICP and KISS-ICP read the scans
+        r = m.match(c.correct_elevation(q.cloud(s)), c.correct_elevation(q.cloud(t)))
         sec = time.time() - t0
         rows.add(make_row(sname, S, "sp", s, t, d, r["status"] == "ok", r["status"], np.asarray(r["T_a_b"]), seconds=round(sec, 3)))
 

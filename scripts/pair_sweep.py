@@ -5,14 +5,15 @@ each, and the mean errors over the right ones; the rotation error also split int
 sensor's z) and its tilt (the angle between the two z axes: roll and pitch, which the ground step sets).
 
   /usr/bin/python3 scripts/pair_sweep.py [SPEC ...] [--config C] [--weights W] [--out rows.jsonl] [--seed 11]
-                                        [--delta D]
+                                        [--delta D] [--elevation-correction DEG]
 
 SPEC is ROOT,SEQ[,POSES][,N]: N pairs drawn uniformly over 0-16 m of displacement (--max-displacement), or every pair when N is
 absent; POSES a KITTI pose file (camera frame; the sequence's own poses/SEQ.txt when absent). Without a SPEC:
 every pair of ../shared/kitti_raw 81 against build/ref/pgt/poses/81.txt (`sp_pseudo_gt ../shared/kitti_raw
 --seq 81 --chain gicp --refine --output build/ref/pgt`, the reference of the documented numbers), and 96 draws each of
 the unseen world build/data/unseen 20 and the held-out build/heldout 22 (models/README.md makes them).
-With --delta D the pairs are every other pair D frames apart instead. The step length (the right pairs'
+With --delta D the pairs are every other pair D frames apart instead. The scans are matched with KITTI's
+elevation artefact undone first (--elevation-correction, 0.205 deg as sp_odom and sp_match read them). The step length (the right pairs'
 translation lengths against the truth's, summed) shows a scale bias that the mean errors hide.
 Rows are appended to --out as they are produced (JSON lines).
 """
@@ -80,11 +81,14 @@ def main():
     ap.add_argument("--max-displacement", type=float, default=16.0, help="m; drawn pairs are 0 to this apart")
     ap.add_argument("--delta", type=int, default=0,
                     help="instead of N draws: every other pair D frames apart (i, i + D for i = 0, 2D, 4D, ...)")
+    ap.add_argument("--elevation-correction", type=float, default=None,
+                    help="deg, every point raised by it before matching (default: KITTI's, as sp_odom; 0: as stored)")
     args = ap.parse_args()
     if args.delta < 0:
         raise SystemExit(f"pair_sweep: --delta {args.delta}: a frame delta is 1 or more (0: drawn pairs)")
     c = core()
     matcher = c.Matcher(args.weights, args.config)
+    correction = c.KITTI_ELEVATION_CORRECTION_DEG if args.elevation_correction is None else args.elevation_correction
     rng = random.Random(args.seed)
     out = open(args.out, "a") if args.out else None
     summary = []
@@ -106,7 +110,7 @@ def main():
         rows = []
         for i, j in pairs:
             T = np.linalg.inv(P[i]) @ P[j]
-            r = matcher.match(s.cloud(i), s.cloud(j))
+            r = matcher.match(c.correct_elevation(s.cloud(i), correction), c.correct_elevation(s.cloud(j), correction))
             te = float(np.linalg.norm(r["T_a_b"][:3, 3] - T[:3, 3]))
             re = float(rotation_error_deg(r["T_a_b"], T))
             yaw, tilt = yaw_and_tilt_error_deg(r["T_a_b"], T)

@@ -12,6 +12,7 @@
 
 #include "common/config.hpp"
 #include "common/error.hpp"
+#include "data/elevation_correction.hpp"
 #include "data/kitti_io.hpp"
 #include "data/sequence.hpp"
 #include "matcher/analysis/ground_truth.hpp"
@@ -161,6 +162,8 @@ py::dict match_result_to_dict(const MatchResult& r) {
   d["ground_cells"] = r.ground_cells;
   d["keypoints_a"] = RowMatrixXf(r.keypoints_a.xyz.transpose());
   d["keypoints_b"] = RowMatrixXf(r.keypoints_b.xyz.transpose());
+  d["keypoint_index_a"] = r.keypoints_a.index;  // -1: a constructed (structure) key-point
+  d["keypoint_index_b"] = r.keypoints_b.index;
   d["network_ms"] = r.timings.network;
   d["sinkhorn_ms"] = r.timings.sinkhorn;
   return d;
@@ -214,6 +217,13 @@ PYBIND11_MODULE(_spcore, m) {
       .def("gt_lidar", [](const KittiSequence& s, std::size_t i) { return Eigen::Matrix4d(s.gt_lidar(i).matrix()); });
 
   m.def("read_bin", [](const std::string& path) { return cloud_to_numpy(read_velodyne_bin(path)); }, py::arg("path"));
+  m.attr("KITTI_ELEVATION_CORRECTION_DEG") = kKittiElevationCorrectionDeg;
+  m.def("correct_elevation", [](const Points& points, double degrees) {
+    PointCloud c = cloud_from_numpy(points);
+    correct_elevation(c, degrees);
+    return cloud_to_numpy(c);
+  }, py::arg("points"), py::arg("degrees") = kKittiElevationCorrectionDeg,
+        "(N, 4) points raised by `degrees` (data/elevation_correction.hpp; KITTI's artefact, as sp_odom corrects it)");
   // The devkit files through the C++ parsers (rigidity and line checks included), not a second parser.
   m.def("read_poses", [](const std::string& path) {
     std::vector<Eigen::Matrix4d> out;

@@ -137,7 +137,9 @@ DisplacementReport run_displacement_bench(const std::string& root, const std::st
 #pragma omp for schedule(dynamic, 1)
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       const DisplacementPair& p = pairs[k];
-      const PointCloud a = seq.cloud(p.source), b = seq.cloud(p.target);
+      PointCloud a = seq.cloud(p.source), b = seq.cloud(p.target);
+      correct_elevation(a, mcfg.elevation_correction_deg);
+      correct_elevation(b, mcfg.elevation_correction_deg);
       Pose T_gt = relative_pose(poses[p.source], poses[p.target]);
       if (cfg.refine_reference) {
         const RegistrationOutput r = pcl_align("gicp", cfg.refine, a, b, T_gt);

@@ -4,9 +4,14 @@
 
 namespace sp {
 
-PseudoGroundTruth pseudo_ground_truth(std::size_t frames, const std::function<PointCloud(std::size_t)>& scan,
+PseudoGroundTruth pseudo_ground_truth(std::size_t frames, const std::function<PointCloud(std::size_t)>& load,
                                       const PseudoGroundTruthConfig& cfg, const std::function<void(std::size_t)>& progress,
                                       const std::vector<Pose>* chain) {
+  const auto scan = [&](std::size_t i) {
+    PointCloud c = load(i);
+    correct_elevation(c, cfg.elevation_correction_deg);
+    return c;
+  };
   if (frames == 0) throw Error("pseudo ground truth of an empty sequence");
   if (chain != nullptr && chain->size() != frames)
     throw Error("pseudo ground truth: the chain has " + std::to_string(chain->size()) + " poses for " +

@@ -36,9 +36,13 @@ struct PseudoGroundTruthConfig {
   std::string method = "gicp";   // PCL method of the GICP chain and the refinement (registration_method.hpp)
   double max_refine_change = 0.3;  // m; a refinement moving the pair pose more than this is rejected (the
                                    // chained pose stays): from a good guess a precise method should not jump
+  // The scans are registered with KITTI's elevation artefact undone (data/elevation_correction.hpp), as the
+  // benchmarks' methods read them (RegistrationMethodsConfig::elevation_correction_deg).
+  double elevation_correction_deg = kKittiElevationCorrectionDeg;
 
   template <class V>
   void visit(V& v) {
+    v("elevation_correction_deg", elevation_correction_deg, {-2, 2});
     v.section("chain", chain);
     v("refine_pairs", refine_pairs);
     v.section("refine", refine);
@@ -53,7 +57,7 @@ struct PseudoGroundTruth {
   int refined = 0, kept_chained = 0;  // pairs whose refinement was accepted / rejected (refine_pairs)
 };
 
-// scan(i) loads scan i of `frames`. progress(i) is called after each registered pair (may be empty). With
+// scan(i) loads scan i of `frames` (as stored: cfg.elevation_correction_deg is applied here). progress(i) is called after each registered pair (may be empty). With
 // `chain` (LiDAR poses of the same frames from any odometry, e.g. sp_odom's pipeline), its consecutive steps
 // replace the GICP chaining pass (refined as a chained GICP step would be, with refine_pairs).
 PseudoGroundTruth pseudo_ground_truth(std::size_t frames, const std::function<PointCloud(std::size_t)>& scan,

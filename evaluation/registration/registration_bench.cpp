@@ -97,7 +97,11 @@ std::vector<BenchRow> run_registration_bench(const std::string& root, const std:
             if (it != done.end()) r = it->second, have = true;
           }
           if (!have) {
-            if (!loaded) a = seq.cloud(src), b = seq.cloud(tgt), loaded = true;
+            if (!loaded) {
+              a = seq.cloud(src), b = seq.cloud(tgt), loaded = true;
+              correct_elevation(a, cfg.methods.elevation_correction_deg);
+              correct_elevation(b, cfg.methods.elevation_correction_deg);
+            }
             const Pose T_gt = relative_pose(gt[src], gt[tgt]);
             Stopwatch sw;
             const RegistrationOutput out = mine[mi]->align(a, b);

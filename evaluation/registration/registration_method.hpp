@@ -9,6 +9,7 @@
 
 #include "common/point_cloud.hpp"
 #include "common/pose.hpp"
+#include "data/elevation_correction.hpp"
 #include "odometry/feature_extraction.hpp"
 #include "matcher/matcher_config.hpp"
 #include "odometry/laser_odometry.hpp"
@@ -53,9 +54,14 @@ struct RegistrationMethodsConfig {
   }();
   MatcherConfig matcher;
   std::string stickypillars_weights;  // empty: the shipped models/stickypillars.safetensors
+  // Every method registers the scans with KITTI's elevation artefact undone first (data/elevation_correction.hpp),
+  // as sp_odom and KISS-ICP read them: uncorrected, two scans' ground bends down by range x 0.0036 about
+  // two different centres, and a pair's roll and pitch take up about 0.01 deg a metre between them.
+  double elevation_correction_deg = kKittiElevationCorrectionDeg;
 
   template <class V>
   void visit(V& v) {
+    v("elevation_correction_deg", elevation_correction_deg, {-2, 2});
     v.section("pcl", pcl);
     v.section("features", features);
     v.section("loam", loam);
