@@ -154,6 +154,10 @@ TEST(MatcherEndToEnd, CommandLineContract) {
   EXPECT_TRUE(j["ground_applied"].is_boolean());
   EXPECT_TRUE(j["ground_cells"].is_number_integer());
   EXPECT_TRUE(std::filesystem::file_size(svg) > 1000);
+  EXPECT_EQ(j["elevation_correction_deg"].get<double>(), 0.205);  // KITTI's artefact undone, as sp_odom does
+  ASSERT_EQ(run(bin + " " + a + " " + b + " --weights " + w + " --json " + json + " --elevation-correction 0 --threads 1"), 0);
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(json))["elevation_correction_deg"].get<double>(), 0.0);
+  EXPECT_NE(run(bin + " " + a + " " + b + " --weights " + w + " --elevation-correction 5"), 0);  // beyond +-2 deg
   // Errors: a broken weight file, no weights, a missing scan.
   std::ofstream(dir / "broken.safetensors") << "not a model";
   EXPECT_NE(run(bin + " " + a + " " + b + " --weights " + (dir / "broken.safetensors").string()), 0);

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "common/error.hpp"
+#include "data/elevation_correction.hpp"
 #include "data/frames.hpp"
 #include "data/sequence.hpp"
 #include <nlohmann/json.hpp>
@@ -11,6 +12,7 @@
 #include "evaluation/registration/displacement_bench.hpp"
 #include "evaluation/registration/pseudo_ground_truth.hpp"
 #include "evaluation/registration/registration_bench.hpp"
+#include "matcher/ground.hpp"
 #include "matcher/model.hpp"
 #include "matcher/safetensors.hpp"
 #include "matcher/stickypillars.hpp"
@@ -50,6 +52,41 @@ TEST(RegistrationMethods, RecoverTheMotionOfAConsecutivePair) {
   if (default_weights_path().empty()) {  // a tree without models/: a clear error, not a random pose
     EXPECT_THROW(make_registration_method("stickypillars", mc), Error);
   }
+}
+
+// Why every reader of KITTI scans corrects the elevation artefact (data/elevation_correction.hpp) before it
+// registers a pair: the simulator's sensor has KITTI's 0.205 deg, under which the ground of two scans 12 m apart
+// bends down about two different centres, and the matcher's ground step, started from the true pose, tilts it
+// by about 0.01 deg a metre (measured 0.13 deg at 10-15 m over 77 pairs of the development worlds). On the
+// corrected scans it stays at the truth.
+TEST(ElevationCorrection, KeepsAPairsGroundStepLevel) {
+  SimulatorConfig cfg = load_simulator_config("", "residential");
+  cfg.frames = 160;
+  ASSERT_NEAR(cfg.sensor.elevation_bias_deg, kKittiElevationCorrectionDeg, 1e-12);
+  auto sim = ScanSimulator::procedural(cfg);
+  const auto& T_w = sim->route().T_w_lidar;
+  std::size_t j = 100;
+  while (j + 1 < T_w.size() && (T_w[j].translation() - T_w[100].translation()).norm() < 12.0) ++j;
+  const Pose T_true = relative_pose(T_w[100], T_w[j]);
+  ASSERT_GT(T_true.translation().norm(), 11.5);
+  const GroundAlignConfig gcfg;
+  auto tilt_from_truth = [&](double correction_deg) {
+    PointCloud a = sim->render(100), b = sim->render(j);
+    correct_elevation(a, correction_deg);
+    correct_elevation(b, correction_deg);
+    const GroundAlignment g = align_ground(ground_heights(a, gcfg), ground_heights(b, gcfg), T_true, gcfg);
+    EXPECT_TRUE(g.applied) << correction_deg;
+    const Eigen::Vector3d z = g.T_a_b.linear().col(2), z_true = T_true.linear().col(2);
+    return std::acos(std::min(1.0, z.dot(z_true))) * 180.0 / M_PI;
+  };
+  const double raw = tilt_from_truth(0), corrected = tilt_from_truth(kKittiElevationCorrectionDeg);
+  std::printf("ground step from the truth, %.1f m apart: tilt %.3f deg as stored, %.3f deg corrected\n",
+              T_true.translation().norm(), raw, corrected);
+  EXPECT_GT(raw, 0.06);
+  EXPECT_LT(corrected, 0.04);
+  EXPECT_LT(corrected, 0.5 * raw);
+  EXPECT_EQ(RegistrationMethodsConfig{}.elevation_correction_deg, kKittiElevationCorrectionDeg);
+  EXPECT_EQ(PseudoGroundTruthConfig{}.elevation_correction_deg, kKittiElevationCorrectionDeg);
 }
 
 TEST(RegistrationBench, WritesPairsAsProducedAndResumes) {

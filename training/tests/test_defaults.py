@@ -40,3 +40,16 @@ def test_validation_uses_the_matchers_threshold(c, monkeypatch):
     assert signature_defaults(train.validate)["iterations"] == cpp["sinkhorn_iterations"]
     monkeypatch.setattr(sys, "argv", ["train.py"])
     assert train.parse().val_min_confidence == cpp["min_confidence"]
+
+
+def test_elevation_correction_raises_each_point_by_the_angle(c):
+    import numpy as np
+    assert c.KITTI_ELEVATION_CORRECTION_DEG == 0.205  # sp_odom's pipeline.elevation_correction_deg
+    pts = np.array([[10.0, 0.0, 0.0, 0.5], [0.0, -20.0, -1.73, 0.1], [0.0, 0.0, 2.0, 0.0]], dtype=np.float32)
+    out = c.correct_elevation(pts)
+    elev = lambda p: np.degrees(np.arctan2(p[:, 2], np.hypot(p[:, 0], p[:, 1])))
+    assert np.allclose(elev(out[:2]) - elev(pts[:2]), 0.205, atol=1e-4)
+    assert np.allclose(np.linalg.norm(out[:, :3], axis=1), np.linalg.norm(pts[:, :3], axis=1), atol=1e-5)  # ranges kept
+    assert np.array_equal(out[2], pts[2])  # on the z axis: unchanged
+    assert np.array_equal(out[:, 3], pts[:, 3])  # intensity kept
+    assert np.array_equal(c.correct_elevation(pts, 0.0), pts)
