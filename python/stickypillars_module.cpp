@@ -3,7 +3,7 @@
 //   odo = stickypillars.Odometry(config=None, weights=None, frame_skip=1, map_leaf=0.2)
 //   T = odo.register_frame(points)   # (N, 4) or (N, 3) float32; 4x4 float64 T_w_curr, LiDAR frame of scan 0
 //   odo.poses, odo.map()             # (K, 4, 4) float64, (M, 4) float32
-//   stickypillars.match(a, b, weights=None, config=None)  # dict: status, matches, inliers, T_a_b, ...
+//   stickypillars.match(a, b, weights=None, config=None, elevation_correction=0.205)  # dict: status, matches, inliers, T_a_b, ...
 // The GIL is released while the C++ computes. A bad array or argument raises ValueError naming it; the
 // pipeline's own sp::Error while computing raises RuntimeError with its message.
 #include <pybind11/numpy.h>
@@ -19,6 +19,7 @@
 #include "apps/odom_config.hpp"
 #include "common/config.hpp"
 #include "common/error.hpp"
+#include "data/elevation_correction.hpp"
 #include "matcher/stickypillars.hpp"
 #include "pipeline/odometry_pipeline.hpp"
 
@@ -153,9 +154,14 @@ class Odometry {
   std::vector<sp::Pose> poses_;
 };
 
-// sp_match A B [--weights W] [--config C] --json: the same result, as a dict.
-py::dict match(const py::handle& a_obj, const py::handle& b_obj, const py::object& weights, const py::object& config) {
-  const sp::PointCloud a = to_cloud(a_obj, "a"), b = to_cloud(b_obj, "b");
+// sp_match A B [--weights W] [--config C] [--elevation-correction DEG] --json: the same result, as a dict.
+py::dict match(const py::handle& a_obj, const py::handle& b_obj, const py::object& weights, const py::object& config,
+               double elevation_correction) {
+  if (!(std::abs(elevation_correction) <= 2.0))
+    throw py::value_error("elevation_correction: " + std::to_string(elevation_correction) + " deg is outside -2..2");
+  sp::PointCloud a = to_cloud(a_obj, "a"), b = to_cloud(b_obj, "b");
+  sp::correct_elevation(a, elevation_correction);
+  sp::correct_elevation(b, elevation_correction);
   std::unique_ptr<sp::StickyPillarsMatcher> matcher;
   try {
     const sp::MatcherConfig cfg = sp::load_config<sp::MatcherConfig>(path_arg(config));
@@ -209,7 +215,10 @@ PYBIND11_MODULE(stickypillars, m) {
            "one a map_leaf voxel");
 
   m.def("match", &match, py::arg("a"), py::arg("b"), py::arg("weights") = py::none(), py::arg("config") = py::none(),
+        py::arg("elevation_correction") = sp::kKittiElevationCorrectionDeg,
         "StickyPillars on two scans, as sp_match: a dict with status ('ok' when T_a_b holds a pose), matches, "
         "inliers, T_a_b (4x4 float64, maps b's points into a's frame), inlier_rmse, keypoints_a, keypoints_b. "
-        "weights: a safetensors file (None: the shipped weights); config: a matcher YAML (configs/matcher.yaml).");
+        "weights: a safetensors file (None: the shipped weights); config: a matcher YAML (configs/matcher.yaml); "
+        "elevation_correction: degrees every point is raised by first (KITTI's artefact, as sp_match and the "
+        "odometry correct it; 0: the points as given).");
 }

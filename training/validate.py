@@ -80,7 +80,8 @@ def main():
             for _ in range(a.pairs):
                 i = rng.randrange(len(s) - delta)
                 T = np.linalg.inv(s.gt_lidar(i)) @ s.gt_lidar(i + delta)
-                rows.append(pair_row(matcher, s.cloud(i), s.cloud(i + delta), T))
+                # the scans as sp_match reads them (KITTI's elevation artefact undone)
+                rows.append(pair_row(matcher, c.correct_elevation(s.cloud(i)), c.correct_elevation(s.cloud(i + delta)), T))
         all_rows += rows
         result["deltas"][delta] = summarise(rows)
         print(fmt(f"simulated delta {delta}", result["deltas"][delta]), flush=True)
@@ -95,7 +96,8 @@ def main():
         result["real"] = {}
         for i, j in ((0, 1), (0, 2), (1, 2)):
             T = np.linalg.inv(lidar[i]) @ lidar[j]
-            row = pair_row(matcher, c.read_bin(f"{velo}/{i:06d}.bin"), c.read_bin(f"{velo}/{j:06d}.bin"), T)
+            row = pair_row(matcher, c.correct_elevation(c.read_bin(f"{velo}/{i:06d}.bin")),
+                           c.correct_elevation(c.read_bin(f"{velo}/{j:06d}.bin")), T)
             result["real"][f"{i}-{j}"] = row
             print(fmt(f"real KITTI 00 {i}-{j}", summarise([row])))
     if a.json:

@@ -137,6 +137,14 @@ def test_match_agrees_with_sp_match_and_ground_truth(sequence, tmp_path):
           f"{angle:.4f} deg over {np.linalg.norm(gt[:3, 3]):.2f} m")
     assert np.linalg.norm(gt[:3, 3]) > 1.0
     assert np.linalg.norm(err[:3, 3]) < 0.1 and angle < 0.5
+    # Both read the scans with KITTI's elevation artefact undone; with it off they agree as well.
+    subprocess.run([tool("SP_MATCH_BIN"), str(seq / f"{ia:06d}.bin"), str(seq / f"{ib:06d}.bin"), "--json",
+                    str(json_path), "--elevation-correction", "0"], check=True, stdout=subprocess.DEVNULL)
+    raw = sp.match(sequence["scans"][ia], sequence["scans"][ib], elevation_correction=0)
+    np.testing.assert_allclose(raw["T_a_b"], np.array(json.loads(json_path.read_text())["T_a_b"]), rtol=0, atol=1e-9)
+    assert not np.allclose(raw["T_a_b"], T, rtol=0, atol=1e-6)
+    with pytest.raises(ValueError, match="elevation_correction"):
+        sp.match(sequence["scans"][ia], sequence["scans"][ib], elevation_correction=5)
 
 
 def test_float64_and_lists_are_converted(sequence):

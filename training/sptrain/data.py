@@ -93,7 +93,9 @@ class PairSource:
         self.keypoints = keypoints
 
     def features(self, seq, i, R, dropout, jitter, seed):
-        return self.c.describe(self.seqs[seq].cloud(i), R, dropout, jitter, seed, self.points_per_pillar, self.config)
+        # The scan as sp_odom and sp_match hand it to the matcher: KITTI's elevation artefact undone.
+        cloud = self.c.correct_elevation(self.seqs[seq].cloud(i), self.c.KITTI_ELEVATION_CORRECTION_DEG)
+        return self.c.describe(cloud, R, dropout, jitter, seed, self.points_per_pillar, self.config)
 
     def pair(self, seq, i, delta, rng=None, aug=None):
         """Features and ground truth of frames i and i + delta (delta may be negative) of sequence `seq`
