@@ -788,7 +788,8 @@ def table1_section(args, ctx):
         table = f.read().rstrip("\n").split("\n")
     o += [f"The paper's protocol (DeepVCP's): sequences {','.join(ctx['reg_seqs'])}, a source every 30 frames, "
           "every other frame within 5 m as target, every method from identity, errors against ground truth, "
-          "recall at (2 m, 5 deg); times a pair on one core. "
+          "recall at (2 m, 5 deg); times a pair on one core. Every method reads the scans with KITTI's 0.205 deg "
+          "elevation artefact undone, as sp_odom and KISS-ICP do (`bench.methods.elevation_correction_deg`). "
           + (f"An even subsample of {args.reg_pairs} pairs a sequence. " if args.reg_pairs else "")
           + "Command: `" + show(args, ctx["reg_cmd"]) + "`.", ""]
     return o + table + [""]
