@@ -10,8 +10,9 @@
 namespace sp {
 
 // KITTI's artefact as IMLS-SLAM and KISS-ICP correct it: the default of every reader of KITTI scans (sp_odom's
-// pipeline.elevation_correction_deg, sp_match's --elevation-correction, the registration benchmarks' and
-// the pseudo ground truth's dataset.elevation_correction_deg). 0 for a sensor without it.
+// pipeline.elevation_correction_deg, sp_match's --elevation-correction, the registration benchmarks'
+// bench.methods.elevation_correction_deg, the pseudo ground truth's elevation_correction_deg). 0 for a sensor
+// without it.
 inline constexpr double kKittiElevationCorrectionDeg = 0.205;
 
 // Rotates every point by `degrees` about the horizontal axis normalize(p x z), raising it (the correction of

@@ -3,7 +3,8 @@
 //   odo = stickypillars.Odometry(config=None, weights=None, frame_skip=1, map_leaf=0.2)
 //   T = odo.register_frame(points)   # (N, 4) or (N, 3) float32; 4x4 float64 T_w_curr, LiDAR frame of scan 0
 //   odo.poses, odo.map()             # (K, 4, 4) float64, (M, 4) float32
-//   stickypillars.match(a, b, weights=None, config=None, elevation_correction=0.205)  # dict: status, matches, inliers, T_a_b, ...
+//   stickypillars.match(a, b, weights=None, config=None, elevation_correction=0.205)
+//                                    # dict: status, matches, inliers, T_a_b, ...
 // The GIL is released while the C++ computes. A bad array or argument raises ValueError naming it; the
 // pipeline's own sp::Error while computing raises RuntimeError with its message.
 #include <pybind11/numpy.h>

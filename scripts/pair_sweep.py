@@ -13,8 +13,9 @@ every pair of ../shared/kitti_raw 81 against build/ref/pgt/poses/81.txt (`sp_pse
 --seq 81 --chain gicp --refine --output build/ref/pgt`, the reference of the documented numbers), and 96 draws each of
 the unseen world build/data/unseen 20 and the held-out build/heldout 22 (models/README.md makes them).
 With --delta D the pairs are every other pair D frames apart instead. The scans are matched with KITTI's
-elevation artefact undone first (--elevation-correction, 0.205 deg as sp_odom and sp_match read them). The step length (the right pairs'
-translation lengths against the truth's, summed) shows a scale bias that the mean errors hide.
+elevation artefact undone first (--elevation-correction, 0.205 deg as sp_odom and sp_match read them). The
+step length (the right pairs' translation lengths against the truth's, summed) shows a scale bias that the
+mean errors hide.
 Rows are appended to --out as they are produced (JSON lines).
 """
 import argparse

@@ -55,10 +55,9 @@ TEST(RegistrationMethods, RecoverTheMotionOfAConsecutivePair) {
 }
 
 // Why every reader of KITTI scans corrects the elevation artefact (data/elevation_correction.hpp) before it
-// registers a pair: the simulator's sensor has KITTI's 0.205 deg, under which the ground of two scans 12 m apart
-// bends down about two different centres, and the matcher's ground step, started from the true pose, tilts it
-// by about 0.01 deg a metre (measured 0.13 deg at 10-15 m over 77 pairs of the development worlds). On the
-// corrected scans it stays at the truth.
+// registers a pair: the simulator's sensor has KITTI's 0.205 deg, under which the ground of two scans 12 m
+// apart bends down about two different centres, and the matcher's ground step, started from the true pose,
+// tilts it by about 0.01 deg a metre (docs/matcher.md#sp_match). On the corrected scans it stays level.
 TEST(ElevationCorrection, KeepsAPairsGroundStepLevel) {
   SimulatorConfig cfg = load_simulator_config("", "residential");
   cfg.frames = 160;

@@ -57,8 +57,8 @@ struct PseudoGroundTruth {
   int refined = 0, kept_chained = 0;  // pairs whose refinement was accepted / rejected (refine_pairs)
 };
 
-// scan(i) loads scan i of `frames` (as stored: cfg.elevation_correction_deg is applied here). progress(i) is called after each registered pair (may be empty). With
-// `chain` (LiDAR poses of the same frames from any odometry, e.g. sp_odom's pipeline), its consecutive steps
+// scan(i) loads scan i of `frames` as stored (cfg.elevation_correction_deg is applied here). progress(i) is
+// called after each registered pair (may be empty). With `chain` (LiDAR poses of the same frames from any odometry, e.g. sp_odom's pipeline), its consecutive steps
 // replace the GICP chaining pass (refined as a chained GICP step would be, with refine_pairs).
 PseudoGroundTruth pseudo_ground_truth(std::size_t frames, const std::function<PointCloud(std::size_t)>& scan,
                                       const PseudoGroundTruthConfig& cfg,
