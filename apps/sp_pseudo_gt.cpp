@@ -3,13 +3,16 @@
 // pair refined by GICP from the chained pose.
 //   sp_pseudo_gt ROOT --seq NN [--output DIR] [--last L] [--config FILE] [--chain odometry|gicp]
 //                [--chain-frontend loam|stickypillars|cv] [--chain-config FILE] [--refine] [--quiet]
+//                [--elevation-correction DEG]
 // Writes DIR/poses/NN.txt (KITTI format, camera frame through the sequence's calib Tr, first pose
-// identity: a drop-in poses/ file for --poses of sp_register_bench, sp_eval --gt, training) and
-// DIR/NN_chained.txt (the chaining pass alone, for comparison).
+// identity: a drop-in poses/ file for --poses of sp_register_bench, sp_eval --gt, training),
+// DIR/NN_chained.txt (the chaining pass alone, for comparison) and DIR/config.yaml (the effective config).
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 
 #include "common/config.hpp"
 #include "common/error.hpp"
@@ -62,10 +65,17 @@ int main(int argc, char** argv) {
   bool refine = false;
   app.add_flag("--refine", refine, "refine each consecutive pair by GICP from the chain (the config's refine_pairs)");
   app.add_flag("--quiet", quiet, "no progress bar");
+  double elevation_correction = std::numeric_limits<double>::quiet_NaN();
+  app.add_option("--elevation-correction", elevation_correction,
+                 "raise every point by DEG before it is registered, in the chain and the refinement (overrides the "
+                 "config's elevation_correction_deg and the odometry chain's pipeline.elevation_correction_deg; "
+                 "default 0.205, KITTI's artefact; 0: the scans as stored)")
+      ->check(CLI::Range(-2.0, 2.0));
   CLI11_PARSE(app, argc, argv);
   try {
     auto cfg = sp::load_config<sp::PseudoGroundTruthConfig>(config);
     cfg.refine_pairs = cfg.refine_pairs || refine;
+    if (!std::isnan(elevation_correction)) cfg.elevation_correction_deg = elevation_correction;
     const sp::KittiSequence seq(root, seq_id);
     if (!seq.has_calib()) std::fprintf(stderr, "sp_pseudo_gt: %s has no calib.txt: poses written in the LiDAR frame\n", seq_id.c_str());
     const std::size_t frames = last >= 0 ? std::min(seq.size(), std::size_t(last) + 1) : seq.size();
@@ -74,6 +84,7 @@ int main(int argc, char** argv) {
     if (chain == "odometry") {
       sp::OdomConfig odom = sp::load_config<sp::OdomConfig>(chain_config);
       odom.pipeline.frontend = chain_frontend;
+      if (!std::isnan(elevation_correction)) odom.pipeline.elevation_correction_deg = elevation_correction;
       odometry = odometry_chain(seq, frames, odom.pipeline, bar);
     }
     const auto pg = sp::pseudo_ground_truth(
@@ -84,6 +95,7 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(out / "poses");
     sp::write_poses((out / "poses" / (seq_id + ".txt")).string(), sp::camera_poses_from_lidar(pg.poses, seq.Tr()));
     sp::write_poses((out / (seq_id + "_chained.txt")).string(), sp::camera_poses_from_lidar(pg.chained, seq.Tr()));
+    sp::write_text_file((out / "config.yaml").string(), sp::config_to_yaml(cfg));  // the effective config
     double length = 0;
     for (std::size_t i = 1; i < pg.poses.size(); ++i)
       length += (pg.poses[i].translation() - pg.poses[i - 1].translation()).norm();
@@ -91,9 +103,9 @@ int main(int argc, char** argv) {
                             (cfg.refine_pairs ? "; " + std::to_string(pg.refined) + " pairs refined, " +
                                                     std::to_string(pg.kept_chained) + " kept the chained pose"
                                               : std::string("; pairs not refined"));
-    std::printf("sequence %s: %zu frames, %.1f m; chain %s\nwritten: %s/poses/%s.txt, %s/%s_chained.txt\n",
+    std::printf("sequence %s: %zu frames, %.1f m; chain %s\nwritten: %s/poses/%s.txt, %s/%s_chained.txt, %s/config.yaml\n",
                 seq_id.c_str(), frames, length, how.c_str(), output.c_str(), seq_id.c_str(),
-                output.c_str(), seq_id.c_str());
+                output.c_str(), seq_id.c_str(), output.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sp_pseudo_gt: error: %s\n", e.what());

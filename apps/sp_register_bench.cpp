@@ -3,7 +3,7 @@
 // every method from identity, errors against ground truth.
 //   sp_register_bench [--kitti-root ROOT] [--seqs 08,09,10] [--methods icp_p2p,icp_p2plane,gicp,ndt,loam]
 //                     [--max-pairs N] [--skip-first F] [--threads T] [--output DIR] [--config FILE]
-//                     [--weights FILE]   (StickyPillars: --methods ...,stickypillars)
+//                     [--weights FILE]   (StickyPillars: --methods ...,stickypillars) [--elevation-correction DEG]
 //   sp_register_bench --by-displacement [--kitti-root ROOT] --seqs NN [--poses REF.txt] [--bin-width 2]
 //                     [--max-displacement 16] [--pairs-per-bin 12] [--selectors smoothness,structure]
 //                     [--keypoint-selector NAME] [--refine-reference] [--methods ...]   (pairs binned by true
@@ -11,8 +11,10 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 
 #include "common/config.hpp"
 #include "common/error.hpp"
@@ -82,6 +84,11 @@ int main(int argc, char** argv) {
                "ground truth: chained poses drift by the size of the 0.1 m counterpart threshold)");
   app.add_option("--keypoint-selector", keypoint_selector,
                  "key-point selector of the StickyPillars method (overrides bench.methods.matcher.keypoints.selector)");
+  double elevation_correction = std::numeric_limits<double>::quiet_NaN();
+  app.add_option("--elevation-correction", elevation_correction,
+                 "raise every point by DEG before any method registers it (overrides "
+                 "bench.methods.elevation_correction_deg; default 0.205, KITTI's artefact; 0: the scans as stored)")
+      ->check(CLI::Range(-2.0, 2.0));
   CLI11_PARSE(app, argc, argv);
   try {
     BenchAppConfig cfg = sp::load_config<BenchAppConfig>(config);
@@ -93,6 +100,7 @@ int main(int argc, char** argv) {
     if (!weights.empty()) cfg.bench.methods.stickypillars_weights = weights;
     if (skip_first >= 0) cfg.bench.skip_first = skip_first;
     if (!keypoint_selector.empty()) cfg.bench.methods.matcher.keypoints.selector = keypoint_selector;
+    if (!std::isnan(elevation_correction)) cfg.bench.methods.elevation_correction_deg = elevation_correction;
     if (bin_width > 0) cfg.displacement.bin_width = bin_width;
     if (max_displacement > 0) cfg.displacement.max_displacement = max_displacement;
     if (pairs_per_bin > 0) cfg.displacement.pairs_per_bin = pairs_per_bin;

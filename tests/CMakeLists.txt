@@ -24,6 +24,11 @@ set_tests_properties(cli_pseudo_gt_missing_root PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli_register_bench_poses_without_displacement COMMAND sp_register_bench --kitti-root ${CMAKE_BINARY_DIR}
          --seqs 00 --selectors structure)
 set_tests_properties(cli_register_bench_poses_without_displacement PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli_register_bench_elevation_range COMMAND sp_register_bench --kitti-root ${CMAKE_BINARY_DIR}
+         --seqs 00 --elevation-correction 5)
+# refused for the value, not for the missing dataset
+set_tests_properties(cli_register_bench_elevation_range PROPERTIES PASS_REGULAR_EXPRESSION
+                     "--elevation-correction: Value 5 not in range")
 add_test(NAME cli_scan_stats_bad_file COMMAND sp_scan_stats ${CMAKE_BINARY_DIR}/no_such_scan.bin)
 set_tests_properties(cli_scan_stats_bad_file PROPERTIES WILL_FAIL TRUE)
 # Each --name names the next scan: two scans, two named columns (a scan after --name is not a name).
