@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
   app.add_option("--elevation-correction", elevation_correction,
                  "raise every point by DEG before matching: KITTI's artefact, as sp_odom corrects it (default 0.205; "
                  "0: the scans as stored, for a sensor without it)")
-      ->check(CLI::Range(-2.0, 2.0));
+      ->check(CLI::Range(-sp::kMaxElevationCorrectionDeg, sp::kMaxElevationCorrectionDeg));
   CLI11_PARSE(app, argc, argv);
 
   try {

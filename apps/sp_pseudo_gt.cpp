@@ -17,6 +17,7 @@
 #include "common/config.hpp"
 #include "common/error.hpp"
 #include "common/progress.hpp"
+#include "data/elevation_correction.hpp"
 #include "data/frames.hpp"
 #include "data/kitti_io.hpp"
 #include "data/sequence.hpp"
@@ -70,7 +71,7 @@ int main(int argc, char** argv) {
                  "raise every point by DEG before it is registered, in the chain and the refinement (overrides the "
                  "config's elevation_correction_deg and the odometry chain's pipeline.elevation_correction_deg; "
                  "default 0.205, KITTI's artefact; 0: the scans as stored)")
-      ->check(CLI::Range(-2.0, 2.0));
+      ->check(CLI::Range(-sp::kMaxElevationCorrectionDeg, sp::kMaxElevationCorrectionDeg));
   CLI11_PARSE(app, argc, argv);
   try {
     auto cfg = sp::load_config<sp::PseudoGroundTruthConfig>(config);

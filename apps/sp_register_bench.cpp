@@ -18,6 +18,7 @@
 
 #include "common/config.hpp"
 #include "common/error.hpp"
+#include "data/elevation_correction.hpp"
 #include "data/frames.hpp"
 #include "data/kitti_io.hpp"
 #include "data/sequence.hpp"
@@ -88,7 +89,7 @@ int main(int argc, char** argv) {
   app.add_option("--elevation-correction", elevation_correction,
                  "raise every point by DEG before any method registers it (overrides "
                  "bench.methods.elevation_correction_deg; default 0.205, KITTI's artefact; 0: the scans as stored)")
-      ->check(CLI::Range(-2.0, 2.0));
+      ->check(CLI::Range(-sp::kMaxElevationCorrectionDeg, sp::kMaxElevationCorrectionDeg));
   CLI11_PARSE(app, argc, argv);
   try {
     BenchAppConfig cfg = sp::load_config<BenchAppConfig>(config);

@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
   double correct_deg = 0.0;
   app.add_option("--correct-elevation", correct_deg,
                  "raise every point by DEG first (KITTI's 0.205 deg artefact; default 0: the scans as stored)")
-      ->check(CLI::Range(-2.0, 2.0));
+      ->check(CLI::Range(-sp::kMaxElevationCorrectionDeg, sp::kMaxElevationCorrectionDeg));
   std::string range_image;
   app.add_option("--range-image", range_image, "also write the scans as range images, one above the other (PNG)");
   CLI11_PARSE(app, argc, argv);

@@ -14,6 +14,8 @@ namespace sp {
 // bench.methods.elevation_correction_deg, the pseudo ground truth's elevation_correction_deg). 0 for a sensor
 // without it.
 inline constexpr double kKittiElevationCorrectionDeg = 0.205;
+// The largest correction any of them accepts (either sign): beyond it no sensor is mis-calibrated but mis-read.
+inline constexpr double kMaxElevationCorrectionDeg = 2.0;
 
 // Rotates every point by `degrees` about the horizontal axis normalize(p x z), raising it (the correction of
 // IMLS-SLAM and KISS-ICP); points on the z axis are left as they are. 0: the cloud unchanged.

@@ -36,7 +36,7 @@ struct PipelineConfig {
   void visit(V& v) {
     v("frontend", frontend);
     v("min_feature_points", min_feature_points, {0, 10000000});
-    v("elevation_correction_deg", elevation_correction_deg, {-2, 2});
+    v("elevation_correction_deg", elevation_correction_deg, {-kMaxElevationCorrectionDeg, kMaxElevationCorrectionDeg});
     v("threads", threads, {1, 2});
     v.moved("prior_known_after", "the motion gate trusts a motion once it was checked against a refined one");
     v.section("features", features);

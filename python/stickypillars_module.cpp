@@ -14,6 +14,7 @@
 #include <cstring>
 #include <limits>
 #include <mutex>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -158,8 +159,12 @@ class Odometry {
 // sp_match A B [--weights W] [--config C] [--elevation-correction DEG] --json: the same result, as a dict.
 py::dict match(const py::handle& a_obj, const py::handle& b_obj, const py::object& weights, const py::object& config,
                double elevation_correction) {
-  if (!(std::abs(elevation_correction) <= 2.0))
-    throw py::value_error("elevation_correction: " + std::to_string(elevation_correction) + " deg is outside -2..2");
+  if (!(std::abs(elevation_correction) <= sp::kMaxElevationCorrectionDeg)) {
+    std::ostringstream msg;
+    msg << "elevation_correction: " << elevation_correction << " deg is outside -" << sp::kMaxElevationCorrectionDeg
+        << ".." << sp::kMaxElevationCorrectionDeg;
+    throw py::value_error(msg.str());
+  }
   sp::PointCloud a = to_cloud(a_obj, "a"), b = to_cloud(b_obj, "b");
   sp::correct_elevation(a, elevation_correction);
   sp::correct_elevation(b, elevation_correction);

@@ -42,7 +42,7 @@ struct PseudoGroundTruthConfig {
 
   template <class V>
   void visit(V& v) {
-    v("elevation_correction_deg", elevation_correction_deg, {-2, 2});
+    v("elevation_correction_deg", elevation_correction_deg, {-kMaxElevationCorrectionDeg, kMaxElevationCorrectionDeg});
     v.section("chain", chain);
     v("refine_pairs", refine_pairs);
     v.section("refine", refine);

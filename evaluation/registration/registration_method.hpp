@@ -61,7 +61,7 @@ struct RegistrationMethodsConfig {
 
   template <class V>
   void visit(V& v) {
-    v("elevation_correction_deg", elevation_correction_deg, {-2, 2});
+    v("elevation_correction_deg", elevation_correction_deg, {-kMaxElevationCorrectionDeg, kMaxElevationCorrectionDeg});
     v.section("pcl", pcl);
     v.section("features", features);
     v.section("loam", loam);
