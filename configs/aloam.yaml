@@ -121,3 +121,4 @@ hypotheses:            # the guesses the map decides among when the gate widens 
   first_motion_yaw_rate_deg: 45.0  # deg/s; ... turning at up to this x the step time, within gate.max_acceleration laterally
   duplicate_gap_m: 0.02      # guesses closer than this to an earlier one are dropped
   duplicate_gap_deg: 0.1
+  rank_on_common_points: true  # a widened frame's guesses ranked on the points both match, not on the cost over all (which favours a shorter motion)

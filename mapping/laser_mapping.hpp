@@ -178,8 +178,9 @@ struct MappingGuesses {
   // (0: none dropped); the hypotheses' duplicate gap (pipeline/motion_gate.hpp).
   double merge_gap_m = 0, merge_gap_deg = 0;
   // The guesses are ranked two by two on the feature points both match, not by their truncated costs over
-  // all points: with one scan in the map (the first motion) a short motion along a road overlays more of
-  // the scan on it, and a cost that counts each unmatched point at the truncation prefers it.
+  // all points: a shorter motion along a road keeps more of the scan within what the map has seen (with one
+  // scan in the map, the first motion, most of all), and a cost that counts each unmatched point at the
+  // truncation prefers it.
   bool on_common_points = false;
 };
 

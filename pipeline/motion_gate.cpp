@@ -236,6 +236,7 @@ MappingGuesses MotionGate::guesses(Decision& d, const Pose& T_w_guess, const Pos
     add_distinct(hypotheses_, T_w_guess, all, names, T_w_last, "zero");
   (rec.wide ? g.others : g.rescue) = std::move(all);
   g.wide = rec.wide;
+  g.on_common_points = rec.wide && hypotheses_.rank_on_common_points;
   d.guess_names.insert(d.guess_names.end(), names.begin(), names.end());
   return g;
 }

@@ -85,6 +85,13 @@ struct HypothesisConfig {
   // Guesses closer than these to an earlier one are dropped (refining both would give the same pose).
   double duplicate_gap_m = 0.02;
   double duplicate_gap_deg = 0.1;
+  // A widened frame's guesses are ranked two by two on the feature points both match
+  // (MappingGuesses::on_common_points), as the first motion's are, not by the truncated cost over all points:
+  // that cost counts a point the map cannot hold under a guess (ahead of what the map has seen) as a misfit,
+  // so a guess that moves less is preferred, and where the map fixes little along the road (a highway) that
+  // alone picks it (docs/frontend_settings.md#rank_on_common_points). false: by the cost (the first motion
+  // still on common points).
+  bool rank_on_common_points = true;
 
   template <class V>
   void visit(V& v) {
@@ -96,6 +103,7 @@ struct HypothesisConfig {
     v("first_motion_yaw_rate_deg", first_motion_yaw_rate_deg, {0, 1e3});
     v("duplicate_gap_m", duplicate_gap_m, {0, 1e6});
     v("duplicate_gap_deg", duplicate_gap_deg, {0, 360});
+    v("rank_on_common_points", rank_on_common_points);
     for (const char* key : {"uncertain_gap_m", "uncertain_gap_deg", "uncertain_acceleration",
                             "uncertain_angular_acceleration", "uncertain_growth_until_s"})
       v.moved(key, "an uncertain frame is one beyond the motion gate's deviation bound (gate.noise_m, gate.noise_deg, "

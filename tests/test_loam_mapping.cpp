@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <random>
@@ -314,6 +315,65 @@ TEST(LoamMapping, GuessesRankedOnTheirCommonPointsKeepTheGoodOne) {
   widened.wide = true;
   const sp::MappingResult w = alone.process(features_b, wrong, widened);
   EXPECT_GT((w.T_w_curr.inverse() * truth).translation().norm(), 0.5);
+}
+
+namespace {
+
+// A highway as the map sees it (ground and two barriers along x, guard-rail posts every 4 m, none of which
+// fixes x) with three low mounds of the verge (0.5 m, 6 m long) that do, each scan reaching 30 m either side
+// of its sensor. Features of the scan taken at x = `sensor_x`.
+sp::Features highway_scan(double sensor_x) {
+  sp::Features f;
+  const auto add = [&](sp::PointCloud& cloud, double x, double y, double z) {
+    cloud.push_back({float(x - sensor_x), float(y), float(z), 0.f});
+  };
+  const auto ground = [](double x, double y) {
+    double z = -1.73;
+    if (y > 4)
+      for (const double mound : {-14.0, 5.0, 23.0}) z += 0.5 * std::exp(-(x - mound) * (x - mound) / 9.0);
+    return z;
+  };
+  const double first = std::ceil((sensor_x - 30) / 0.5) * 0.5;
+  for (double x = first; x <= sensor_x + 30; x += 0.5)
+    for (double y = -10; y <= 10; y += 0.5) {
+      add(f.less_flat, x, y, ground(x, y));
+      if (y >= -1.7 && y <= 1) add(f.less_flat, x, 10, y), add(f.less_flat, x, -10, y);  // the barriers
+    }
+  for (double x = std::ceil((sensor_x - 30) / 4) * 4; x <= sensor_x + 30; x += 4)
+    for (double z = -1.7; z <= -0.9; z += 0.1) add(f.less_sharp, x, 9, z), add(f.less_sharp, x, -9, z);
+  return f;
+}
+
+}  // namespace
+
+// MappingGuesses::on_common_points (the gate's widened frames): the scan 12 m ahead of the map's, guessed at
+// its true pose and at no motion. At the truth its last 12 m lie beyond what the map saw, unmatched; at no
+// motion all of it lies on the map, and only the mounds are off. The truncated cost over all points counts
+// those 12 m against the truth and keeps no motion; ranked on the points both match, the mounds decide,
+// whichever guess comes first.
+TEST(LoamMapping, WhatLiesAheadOfTheMapDoesNotCountAgainstAGuess) {
+  sp::Pose truth = sp::Pose::Identity();
+  truth.translation().x() = 12.0;
+  const sp::Pose zero = sp::Pose::Identity();
+  for (const bool common : {false, true})
+    for (const bool truth_first : {false, true}) {
+      sp::LaserMapping mapping(sp::MappingConfig{});
+      mapping.process(highway_scan(0.0), sp::Pose::Identity());
+      sp::MappingGuesses g;
+      g.others.push_back(truth_first ? zero : truth);
+      g.wide = true;
+      g.on_common_points = common;
+      const sp::MappingResult r = mapping.process(highway_scan(12.0), truth_first ? truth : zero, g);
+      ASSERT_TRUE(r.matched);
+      const double x = r.T_w_curr.translation().x();
+      if (common) {
+        EXPECT_EQ(r.hypothesis, truth_first ? 0 : 1) << truth_first;
+        EXPECT_NEAR(x, 12.0, 0.02) << truth_first;
+      } else {
+        EXPECT_EQ(r.hypothesis, truth_first ? 1 : 0) << truth_first;  // the premise: no motion kept
+        EXPECT_LT(x, 1.0) << truth_first;
+      }
+    }
 }
 
 // Two guesses without the wider basin (StickyPillars' second guess): each is scored at its start and the

@@ -242,9 +242,32 @@ TEST(MotionGate, ADeviatingFrontEndIsRefittedFromThePrediction) {
   d = run.frame(tracked(step * motion(-1.0, 0)), &step, false, &g);  // beyond the bound: widened with it
   EXPECT_EQ(d.record.decision, sp::GateDecision::uncertain);
   EXPECT_TRUE(g.wide);
+  // Widened, the guesses reach beyond each other's basins, and what lies ahead of the map under the longer
+  // one would count against it in the truncated cost: ranked on their common points
+  // (HypothesisConfig::rank_on_common_points).
+  EXPECT_TRUE(g.on_common_points);
   EXPECT_NE(std::find(d.guess_names.begin(), d.guess_names.end(), "refit"), d.guess_names.end());
   d = run.frame(tracked(step));  // agreeing: no refit
   EXPECT_EQ(run.front_end.refits, 2);
+}
+
+// rank_on_common_points off: a widened frame's guesses go back to the truncated cost (the first motion's
+// stay on their common points).
+TEST(MotionGate, RankingOnCommonPointsCanBeSwitchedOff) {
+  EXPECT_TRUE(sp::HypothesisConfig{}.rank_on_common_points);
+  sp::HypothesisConfig by_cost;
+  by_cost.rank_on_common_points = false;
+  GateRun run(5, {}, by_cost);
+  sp::MappingGuesses g;
+  run.frame(result(sp::FrontEndStatus::initialising));
+  run.frame(tracked(motion(3.0, 0.5)), nullptr, false, &g);
+  EXPECT_TRUE(g.wide && g.on_common_points);  // the first motion
+  const sp::Pose step = motion(3.0, 0.5);
+  for (int i = 0; i < 2; ++i) run.frame(tracked(step));
+  const sp::MotionGate::Decision d = run.frame(tracked(step * motion(-1.0, 0)), &step, false, &g);
+  EXPECT_EQ(d.record.decision, sp::GateDecision::uncertain);
+  EXPECT_TRUE(g.wide);
+  EXPECT_FALSE(g.on_common_points);
 }
 
 TEST(MotionGate, TheKinematicBoundGrowsWithTheSquareOfTheStepTime) {
