@@ -258,11 +258,11 @@ TEST(MotionGate, RankingOnCommonPointsCanBeSwitchedOff) {
   sp::HypothesisConfig by_cost;
   by_cost.rank_on_common_points = false;
   GateRun run(5, {}, by_cost);
+  const sp::Pose step = motion(3.0, 0.5);
   sp::MappingGuesses g;
   run.frame(result(sp::FrontEndStatus::initialising));
-  run.frame(tracked(motion(3.0, 0.5)), nullptr, false, &g);
+  run.frame(tracked(step), nullptr, false, &g);
   EXPECT_TRUE(g.wide && g.on_common_points);  // the first motion
-  const sp::Pose step = motion(3.0, 0.5);
   for (int i = 0; i < 2; ++i) run.frame(tracked(step));
   const sp::MotionGate::Decision d = run.frame(tracked(step * motion(-1.0, 0)), &step, false, &g);
   EXPECT_EQ(d.record.decision, sp::GateDecision::uncertain);
