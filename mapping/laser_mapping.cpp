@@ -7,6 +7,7 @@
 #include <limits>
 #include <vector>
 
+#include "common/kdtree.hpp"
 #include "odometry/voxel_filter.hpp"
 
 namespace sp {
@@ -60,6 +61,27 @@ bool close_neighbours(const CubeMap& map, CubeMap::Layer layer, const Eigen::Vec
   return true;
 }
 
+// A-LOAM's plane through the neighbours, n' x + d = 0 with |n| = 1; false when they are nearly collinear
+// (MappingConfig::plane_min_spread) or one lies farther than plane_max_deviation from it.
+bool fit_plane(const Neighbours& nb, const MappingConfig& cfg, Eigen::Vector3d& n, double& d) {
+  if (cfg.plane_min_spread > 0) {
+    const Neighbours centred = nb.rowwise() - nb.colwise().mean();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+    eig.computeDirect(centred.transpose() * centred, Eigen::EigenvaluesOnly);
+    if (eig.eigenvalues()[1] < cfg.plane_min_spread * eig.eigenvalues()[2]) return false;  // ascending
+  }
+  n = plane_normal_times_d(nb);
+  const double norm = n.norm();
+  if (!(norm > 0.0)) return false;
+  d = 1.0 / norm;
+  n /= norm;
+  return ((nb * n).array() + d).abs().maxCoeff() <= cfg.plane_max_deviation;
+}
+
+const std::vector<Eigen::Vector3f>* normals_of_points(const std::vector<Eigen::Vector3f>& normals) {
+  return normals.empty() ? nullptr : &normals;
+}
+
 }  // namespace
 
 void NormalEquations::add(const Eigen::Vector3d& Rp, const Eigen::Vector3d& u) {
@@ -70,7 +92,30 @@ void NormalEquations::add(const Eigen::Vector3d& Rp, const Eigen::Vector3d& u) {
 }
 
 LaserMapping::LaserMapping(const MappingConfig& cfg)
-    : cfg_(cfg), map_(cfg.grid), min_edge_sine_(std::sin(cfg.edge_min_slope_deg * M_PI / 180.0)) {}
+    : cfg_(cfg),
+      map_(cfg.grid),
+      min_edge_sine_(std::sin(cfg.edge_min_slope_deg * M_PI / 180.0)),
+      min_normal_cosine_(std::cos(cfg.plane_max_normal_angle_deg * M_PI / 180.0)) {}
+
+std::vector<Eigen::Vector3f> LaserMapping::own_normals(const PointCloud& surfs, const PointCloud& around) const {
+  std::vector<Eigen::Vector3f> normals(surfs.size(), Eigen::Vector3f::Zero());
+  KdTree tree;
+  tree.build(around);
+  const std::size_t want = std::min(std::size_t(cfg_.neighbours), CubeMap::kMaxK);
+#pragma omp parallel for num_threads(cfg_.threads) schedule(dynamic, 64) if (cfg_.threads > 1 && !omp_in_parallel())
+  for (int i = 0; i < int(surfs.size()); ++i) {
+    std::size_t idx[CubeMap::kMaxK];
+    float d2[CubeMap::kMaxK];
+    const PointXYZI& s = surfs[std::size_t(i)];
+    if (tree.knn_within(Eigen::Vector3f(s.x, s.y, s.z), want, cfg_.max_neighbour_dist_sq, idx, d2) != want) continue;
+    Neighbours nb(Eigen::Index(want), 3);
+    for (std::size_t j = 0; j < want; ++j) nb.row(Eigen::Index(j)) = around[idx[j]].xyzd().transpose();
+    Eigen::Vector3d n;
+    double d = 0;
+    if (fit_plane(nb, cfg_, n, d)) normals[std::size_t(i)] = n.cast<float>();
+  }
+  return normals;
+}
 
 // Edges (section 3): a line when the neighbours' covariance has one dominant eigenvalue; the residual
 // uses two points on the line around the centroid.
@@ -102,26 +147,21 @@ bool LaserMapping::edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doubl
 
 // Planes (section 3): least squares n' x = -1 over the neighbours (QR), d = 1/|n'|, n = n'/|n'|;
 // rejected when a neighbour lies farther than plane_max_deviation from it, and (beyond A-LOAM) when the
-// neighbours are nearly collinear (see MappingConfig::plane_min_spread).
+// neighbours are nearly collinear (see MappingConfig::plane_min_spread), and when the scan's own points
+// there make another plane (MappingConfig::plane_max_normal_angle_deg).
 bool LaserMapping::plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq,
-                            Associations::Plane& plane) const {
+                            Associations::Plane& plane, const Eigen::Vector3f& normal) const {
   Neighbours nb, seen_from;
   bool seen_known = false;
   if (!close_neighbours(map_, CubeMap::Layer::planes, T_w_curr * p, cfg_.neighbours, max_dist_sq, nb,
                         cfg_.same_side ? &seen_from : nullptr, seen_known))
     return false;
-  if (cfg_.plane_min_spread > 0) {
-    const Neighbours centred = nb.rowwise() - nb.colwise().mean();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-    eig.computeDirect(centred.transpose() * centred, Eigen::EigenvaluesOnly);
-    if (eig.eigenvalues()[1] < cfg_.plane_min_spread * eig.eigenvalues()[2]) return false;  // ascending
-  }
-  Eigen::Vector3d n = plane_normal_times_d(nb);
-  const double norm = n.norm();
-  if (!(norm > 0.0)) return false;
-  const double d = 1.0 / norm;
-  n /= norm;
-  if (((nb * n).array() + d).abs().maxCoeff() > cfg_.plane_max_deviation) return false;
+  Eigen::Vector3d n;
+  double d = 0;
+  if (!fit_plane(nb, cfg_, n, d)) return false;
+  if (normal.squaredNorm() > 0 &&
+      std::abs(n.dot(T_w_curr.linear() * normal.cast<double>())) < min_normal_cosine_)
+    return false;  // MappingConfig::plane_max_normal_angle_deg: not the plane the scan sees there
   // MappingConfig::same_side: every neighbour seen from the side of the plane the scan sees it from.
   const bool same_side =
       !seen_known || (((seen_from * n).array() + d) * (n.dot(T_w_curr.translation()) + d)).minCoeff() > 0;
@@ -135,7 +175,8 @@ bool LaserMapping::plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doub
 // solution, are the same on any number of threads.
 LaserMapping::Associations LaserMapping::associate(const PointCloud& corners, const PointCloud& surfs,
                                                    const Pose& T_w_curr, double max_dist_sq,
-                                                   const Associations* previous) const {
+                                                   const Associations* previous,
+                                                   const std::vector<Eigen::Vector3f>* surf_normals) const {
   const int nc = int(corners.size()), n = nc + int(surfs.size());
   Associations found;
   found.line_of.resize(corners.size());
@@ -158,7 +199,8 @@ LaserMapping::Associations LaserMapping::associate(const PointCloud& corners, co
     }
     found.world[k] = x;
     found.matched[k] = i < nc ? edge_of(p, T_w_curr, max_dist_sq, found.line_of[k])
-                              : plane_of(p, T_w_curr, max_dist_sq, found.plane_of[k - std::size_t(nc)]);
+                              : plane_of(p, T_w_curr, max_dist_sq, found.plane_of[k - std::size_t(nc)],
+                                         surf_normals ? (*surf_normals)[k - std::size_t(nc)] : Eigen::Vector3f::Zero());
   }
   for (int i = 0; i < nc; ++i)
     if (found.matched[std::size_t(i)]) found.lines.push_back(found.line_of[std::size_t(i)]);
@@ -290,7 +332,8 @@ MappingResult LaserMapping::decide(const ScanPoints& scan, const std::vector<Pos
     for (int k = 0; k < n; ++k) {
       const std::size_t i = std::size_t(k);
       if (!kept[i]) continue;
-      found[i] = associate(first_corners, first_surfs, starts[i], cfg_.max_neighbour_dist_sq);
+      found[i] = associate(first_corners, first_surfs, starts[i], cfg_.max_neighbour_dist_sq, nullptr,
+                           coarse_first ? nullptr : normals_of_points(scan.surf_normals));
       cost[i] = truncated_cost(found[i], starts[i], points);
     }
     const int best = on_common_points ? best_on_common_points(found, starts, kept, first_corners.size())
@@ -340,6 +383,11 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   if ((cfg_.coarse_to_fine && cfg_.basin_leaf > cfg_.plane_leaf) || (g.wide && basin)) with_coarse_points();
   const PointCloud& corners = scan.corners;
   const PointCloud& surfs = scan.surfs;
+  // The map's own plane leaf (MappingConfig::map_plane_leaf): the scan's planar points at that leaf.
+  const double map_leaf = cfg_.map_plane_leaf > 0 ? cfg_.map_plane_leaf : cfg_.plane_leaf;
+  const bool own_leaf = map_leaf != cfg_.plane_leaf;
+  const PointCloud finer = own_leaf ? voxel_downsample(features.less_flat, map_leaf) : PointCloud{};
+  if (cfg_.plane_max_normal_angle_deg > 0) scan.surf_normals = own_normals(surfs, own_leaf ? finer : surfs);
   const bool matchable = map_edges_ > std::size_t(cfg_.min_map_edges) && map_planes_ > std::size_t(cfg_.min_map_planes);
   const double ms_gather = stage.elapsed_ms();
   stage.reset();
@@ -384,10 +432,6 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
                                     : r.fit_fraction;
   }
   T_wmap_wodom_ = r.T_w_curr * T_wodom_curr.inverse();
-  // The map's own plane leaf (MappingConfig::map_plane_leaf): the scan's planar points at that leaf.
-  const double map_leaf = cfg_.map_plane_leaf > 0 ? cfg_.map_plane_leaf : cfg_.plane_leaf;
-  const bool own_leaf = map_leaf != cfg_.plane_leaf;
-  const PointCloud finer = own_leaf ? voxel_downsample(features.less_flat, map_leaf) : PointCloud{};
   map_.insert(transformed(corners, r.T_w_curr), transformed(own_leaf ? finer : surfs, r.T_w_curr), cfg_.line_leaf,
               map_leaf, r.T_w_curr.translation());
   r.ms_insert = stage.elapsed_ms();
@@ -444,7 +488,7 @@ bool LaserMapping::coarse_to_fine(const ScanPoints& scan) const {
 // first round's at T_w_start.
 Pose LaserMapping::rounds_on(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_start,
                              const Associations* first, const PoseGap& tolerance, Associations& found,
-                             int& rounds) const {
+                             int& rounds, const std::vector<Eigen::Vector3f>* surf_normals) const {
   Eigen::Quaterniond q_w_curr(T_w_start.rotation());
   Eigen::Vector3d t_w_curr = T_w_start.translation();
   for (int round = 0; round < cfg_.rounds; ++round) {
@@ -453,7 +497,8 @@ Pose LaserMapping::rounds_on(const PointCloud& corners, const PointCloud& surfs,
     // After the first round, the associations of the points that barely moved are reused.
     found = round == 0 && first != nullptr
                 ? *first
-                : associate(corners, surfs, T_w_curr, cfg_.max_neighbour_dist_sq, round > 0 ? &found : nullptr);
+                : associate(corners, surfs, T_w_curr, cfg_.max_neighbour_dist_sq, round > 0 ? &found : nullptr,
+                            surf_normals);
     add_to(problem, found);
     problem.solve();
     ++rounds;
@@ -483,7 +528,7 @@ MappingResult LaserMapping::refine(const ScanPoints& scan, const Pose& T_w_guess
     first = nullptr;
   }
   r.T_w_curr = rounds_on(corners, surfs, start, first, {cfg_.converged_translation, cfg_.converged_rotation_deg},
-                         found, r.rounds);
+                         found, r.rounds, normals_of_points(scan.surf_normals));
   r.edge_matches = int(found.lines.size());
   r.plane_matches = int(found.planes.size());
   r.matched = true;

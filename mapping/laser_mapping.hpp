@@ -66,6 +66,11 @@ struct MappingConfig {
   // Where the same-side planes leave a direction unobserved (min_observability) every match counts, in
   // that frame and until the same-side planes observe every direction again.
   bool same_side = true;
+  // deg; beyond A-LOAM: a map plane is matched only where the scan's own planar points about the point
+  // (its map_plane_leaf points, the same neighbours and tests as the map's) lie on a plane within this of
+  // the map's. A true surface is the same plane from any viewpoint; the neighbourhoods of an object's
+  // faces sampled from elsewhere (across a box's edge, a crown's facets) are not. 0: no test.
+  double plane_max_normal_angle_deg = 20.0;
   int min_map_edges = 10;              // matching only with more map edge points than this
   int min_map_planes = 50;             // ... and more map plane points than this
   // Degeneracy (LOAM's mapping, Zhang, Kaess & Singh 2016; A-LOAM dropped it): an eigenvalue of the planes'
@@ -125,6 +130,7 @@ struct MappingConfig {
     v("plane_max_deviation", plane_max_deviation, {0, 100});
     v("plane_min_spread", plane_min_spread, {0, 1});
     v("same_side", same_side);
+    v("plane_max_normal_angle_deg", plane_max_normal_angle_deg, {0, 90});
     v("min_map_edges", min_map_edges, {0, 1000000});
     v("min_map_planes", min_map_planes, {0, 1000000});
     v("observability_lever", observability_lever, {1e-3, 1e4});
@@ -244,12 +250,15 @@ class LaserMapping {
   };
   // The map's line or plane of one feature point at T_w_curr (false: none within the radius, or no fit).
   bool edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq, Associations::Line& line) const;
-  bool plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq, Associations::Plane& plane) const;
+  // `normal`: the scan's own plane normal at p in the scan frame (zero: none; MappingConfig::plane_max_normal_angle_deg).
+  bool plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, double max_dist_sq, Associations::Plane& plane,
+                const Eigen::Vector3f& normal = Eigen::Vector3f::Zero()) const;
   // One round's associations of every feature point, in the points' order; added to a problem in that order.
   // With `previous` (the last round's, of the same points and radius), a point that has moved less than
   // MappingConfig::reassociate_distance since it was associated keeps its association.
   Associations associate(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_curr,
-                         double max_dist_sq, const Associations* previous = nullptr) const;
+                         double max_dist_sq, const Associations* previous = nullptr,
+                         const std::vector<Eigen::Vector3f>* surf_normals = nullptr) const;
   static void add_to(PoseProblem& problem, const Associations& found);
   // A matched point's squared distance to its line or plane at T_w_curr.
   static double squared_residual(const Associations::Line& line, const Pose& T_w_curr);
@@ -260,7 +269,10 @@ class LaserMapping {
   // empty: the fine ones).
   struct ScanPoints {
     PointCloud corners, surfs, coarse_corners, coarse_surfs;
+    std::vector<Eigen::Vector3f> surf_normals;  // of surfs (empty: no test; MappingConfig::plane_max_normal_angle_deg)
   };
+  // The scan's own plane normal at each of `surfs` from its points `around` (zero where they make no plane).
+  std::vector<Eigen::Vector3f> own_normals(const PointCloud& surfs, const PointCloud& around) const;
   // `first`: the first round's associations at T_w_guess (the coarse round's with coarse_to_fine), when
   // already found (preselection).
   MappingResult refine(const ScanPoints& scan, const Pose& T_w_guess, bool matchable, bool wide,
@@ -282,7 +294,8 @@ class LaserMapping {
   // A-LOAM's rounds on these points from T_w_start until one moves the pose less than `tolerance`;
   // `found`: the last round's associations, `first`: the first's when already found; `rounds` counts them.
   Pose rounds_on(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_start,
-                 const Associations* first, const PoseGap& tolerance, Associations& found, int& rounds) const;
+                 const Associations* first, const PoseGap& tolerance, Associations& found, int& rounds,
+                 const std::vector<Eigen::Vector3f>* surf_normals = nullptr) const;
   // The wider basin's coarse rounds from T_w_guess: the pose they end at; `rounds` counts them.
   Pose basin(const ScanPoints& scan, const Pose& T_w_guess, int& rounds) const;
   // A round moved the pose less than MappingConfig::converged_* (or the tolerance; 0 m: never converged).
@@ -299,6 +312,7 @@ class LaserMapping {
   MappingConfig cfg_;
   CubeMap map_;
   double min_edge_sine_ = 0;  // sin(cfg_.edge_min_slope_deg)
+  double min_normal_cosine_ = 0;  // cos(cfg_.plane_max_normal_angle_deg)
   Pose T_wmap_wodom_ = Pose::Identity();
   double fit_average_ = 0;  // recent fit_fraction (0: none yet)
   // This refinement's MappingConfig::same_side, and whether the last frame's same-side planes left a

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <random>
 #include <string>
@@ -553,42 +554,86 @@ TEST(LoamMapping, ARingsTraceIsNoEdge) {
   EXPECT_NEAR(steep_lines, 0.5, 0.005);
 }
 
-// A neighbourhood across a step (a kerb, the foot of a wall or of a car) fits a plane tilted towards the
-// step; A-LOAM's 0.2 m test keeps it (MappingConfig::plane_max_deviation). Over a map of few scans such
-// planes pitch the car up: 30 steps of 10 frames on an exact (`clean`) residential street, each refined
-// from the exact frame-to-frame motion, the mapping at its 10-frame settings (for_step).
-TEST(LoamMapping, ANeighbourhoodAcrossAStepIsNoPlane) {
+namespace {
+
+// 30 steps of 10 frames on an exact (`clean`) residential street, each refined from the exact
+// frame-to-frame motion, the mapping at its 10-frame settings (for_step): how far up the last pose ends, and
+// how far it is pitched (about the sensor's y), in the last scan's frame.
+struct EndError {
+  double height_m, pitch_deg;
+};
+struct TenFrameSteps {
+  std::unique_ptr<sp::ScanSimulator> sim;
+  std::vector<sp::Features> scans;
+};
+// The street with its profile's parked cars, or with this many a 100 m of parking lane.
+const TenFrameSteps& ten_frame_steps(double parked_cars_per_100m) {
+  static std::map<double, TenFrameSteps> streets;
+  auto it = streets.find(parked_cars_per_100m);
+  if (it != streets.end()) return it->second;
   sp::SimulatorConfig sim_cfg = sp::load_simulator_config("", "residential", "clean");
   sim_cfg.frames = 301;
   sim_cfg.seed = 5;
-  const auto sim = sp::ScanSimulator::procedural(sim_cfg);
+  if (parked_cars_per_100m >= 0) sim_cfg.world.parked_cars_per_100m = parked_cars_per_100m;
+  TenFrameSteps street{sp::ScanSimulator::procedural(sim_cfg), {}};
+  for (int k = 0; k <= 300; k += 10) street.scans.push_back(sp::extract_features(street.sim->render(k), sp::FeatureConfig{}));
+  return streets.emplace(parked_cars_per_100m, std::move(street)).first->second;
+}
+EndError end_error_over_ten_frame_steps(const sp::MappingConfig& cfg, double parked_cars_per_100m = -1) {
+  const TenFrameSteps& street = ten_frame_steps(parked_cars_per_100m);
+  const auto& sim = street.sim;
+  const auto& scans = street.scans;
   const auto& T_w_lidar = sim->route().T_w_lidar;
-  std::vector<sp::Features> scans;
-  for (int k = 0; k <= 300; k += 10) scans.push_back(sp::extract_features(sim->render(k), sp::FeatureConfig{}));
-  struct EndError {
-    double height_m, pitch_deg;
-  };
-  const auto end_error = [&](double max_deviation) {
-    sp::MappingConfig cfg;
-    cfg.plane_max_deviation = max_deviation;
-    sp::LaserMapping mapping(sp::for_step(cfg, 10));
-    sp::Pose T_w_curr = sp::Pose::Identity();
-    mapping.process(scans[0], T_w_curr);
-    for (std::size_t k = 1; k < scans.size(); ++k) {
-      const sp::Pose T_last_curr = T_w_lidar[10 * k - 10].inverse() * T_w_lidar[10 * k];
-      T_w_curr = mapping.process(scans[k], T_w_curr * T_last_curr).T_w_curr;
-    }
-    const sp::Pose E = (T_w_lidar[0].inverse() * T_w_lidar[300]).inverse() * T_w_curr;  // in the last scan's frame
-    const Eigen::AngleAxisd r(E.linear());
-    return EndError{E.translation().z(), r.angle() * r.axis().y() * 180.0 / M_PI};
-  };
-  EXPECT_DOUBLE_EQ(sp::MappingConfig{}.plane_max_deviation, 0.05);
-  const EndError aloam = end_error(0.2), product = end_error(0.05);
+  sp::LaserMapping mapping(sp::for_step(cfg, 10));
+  sp::Pose T_w_curr = sp::Pose::Identity();
+  mapping.process(scans[0], T_w_curr);
+  for (std::size_t k = 1; k < scans.size(); ++k) {
+    const sp::Pose T_last_curr = T_w_lidar[10 * k - 10].inverse() * T_w_lidar[10 * k];
+    T_w_curr = mapping.process(scans[k], T_w_curr * T_last_curr).T_w_curr;
+  }
+  const sp::Pose E = (T_w_lidar[0].inverse() * T_w_lidar[300]).inverse() * T_w_curr;
+  const Eigen::AngleAxisd r(E.linear());
+  return EndError{E.translation().z(), r.angle() * r.axis().y() * 180.0 / M_PI};
+}
+
+}  // namespace
+
+// A neighbourhood across a step (a kerb, the foot of a wall or of a car) fits a plane tilted towards the
+// step; A-LOAM's 0.2 m test keeps it (MappingConfig::plane_max_deviation). Over a map of few scans such
+// planes pitch the car up.
+TEST(LoamMapping, ANeighbourhoodAcrossAStepIsNoPlane) {
+  sp::MappingConfig cfg;
+  cfg.plane_max_normal_angle_deg = 0;  // the deviation test alone
+  EXPECT_DOUBLE_EQ(cfg.plane_max_deviation, 0.05);
+  const EndError product = end_error_over_ten_frame_steps(cfg);
+  cfg.plane_max_deviation = 0.2;
+  const EndError aloam = end_error_over_ten_frame_steps(cfg);
   std::printf("247 m at 10-frame steps, up / pitch: A-LOAM's 0.2 m %+.3f m / %+.3f deg, 0.05 m %+.3f m / %+.3f deg\n",
               aloam.height_m, aloam.pitch_deg, product.height_m, product.pitch_deg);
-  EXPECT_GT(aloam.height_m, 0.2);  // measured 0.32 m, 0.14 deg against 0.14 m, 0.055 deg
+  EXPECT_GT(aloam.height_m, 0.2);  // measured 0.26 m, 0.11 deg against 0.10 m, 0.04 deg
   EXPECT_LT(std::abs(product.height_m), 0.5 * aloam.height_m);
   EXPECT_LT(std::abs(product.pitch_deg), 0.5 * std::abs(aloam.pitch_deg));
+}
+
+// The faces of parked cars (boxes) seen from far behind and from near: the map's neighbourhoods across a
+// box's edge pass the deviation test as a plane tilted between the faces, which the scan's own points there
+// do not make (MappingConfig::plane_max_normal_angle_deg). The street of the test above with 15 parked
+// cars a 100 m of parking lane, and with none.
+TEST(LoamMapping, APlaneTheScanDoesNotSeeThereIsNotMatched) {
+  sp::MappingConfig cfg;
+  EXPECT_DOUBLE_EQ(cfg.plane_max_normal_angle_deg, 20.0);
+  const EndError product = end_error_over_ten_frame_steps(cfg, 15);
+  cfg.plane_max_normal_angle_deg = 0;
+  const EndError without = end_error_over_ten_frame_steps(cfg, 15);
+  const EndError no_cars = end_error_over_ten_frame_steps(cfg, 0);
+  std::printf("247 m at 10-frame steps, up / pitch: without the normal test %+.3f m / %+.3f deg (no parked cars %+.3f m / "
+              "%+.3f deg), with it %+.3f m / %+.3f deg\n",
+              without.height_m, without.pitch_deg, no_cars.height_m, no_cars.pitch_deg, product.height_m,
+              product.pitch_deg);
+  // Measured: 0.24 m / 0.11 deg without the test (0.04 m / 0.02 deg without the cars), 0.15 m / 0.07 deg with it.
+  EXPECT_GT(without.height_m, 2 * std::abs(no_cars.height_m));  // the cars' faces are what tilts the fit
+  EXPECT_LT(std::abs(product.height_m), 0.7 * without.height_m);
+  EXPECT_LT(std::abs(product.pitch_deg), 0.7 * std::abs(without.pitch_deg));
 }
 
 namespace {
