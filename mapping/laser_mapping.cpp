@@ -125,7 +125,7 @@ bool LaserMapping::edge_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doubl
   bool seen_known = false;
   const Eigen::Vector3d x = T_w_curr * p;
   if (!close_neighbours(map_, CubeMap::Layer::edges, x, cfg_.neighbours, max_dist_sq, nb,
-                        same_side_ ? &seen_from : nullptr, seen_known))
+                        strict_ && cfg_.same_side ? &seen_from : nullptr, seen_known))
     return false;
   const Eigen::Vector3d centre = nb.colwise().mean().transpose();
   const Neighbours centred = nb.rowwise() - centre.transpose();
@@ -159,14 +159,14 @@ bool LaserMapping::plane_of(const Eigen::Vector3d& p, const Pose& T_w_curr, doub
   Eigen::Vector3d n;
   double d = 0;
   if (!fit_plane(nb, cfg_, n, d)) return false;
-  if (normal.squaredNorm() > 0 &&
-      std::abs(n.dot(T_w_curr.linear() * normal.cast<double>())) < min_normal_cosine_)
-    return false;  // MappingConfig::plane_max_normal_angle_deg: not the plane the scan sees there
   // MappingConfig::same_side: every neighbour seen from the side of the plane the scan sees it from.
   const bool same_side =
       !seen_known || (((seen_from * n).array() + d) * (n.dot(T_w_curr.translation()) + d)).minCoeff() > 0;
-  if (same_side_ && !same_side) return false;
-  plane = {p, n, d, same_side};
+  // MappingConfig::plane_max_normal_angle_deg: the plane the scan's own points make there, if they make one.
+  const bool same_plane = normal.squaredNorm() == 0 ||
+                          std::abs(n.dot(T_w_curr.linear() * normal.cast<double>())) >= min_normal_cosine_;
+  if (strict_ && !(same_side && same_plane)) return false;
+  plane = {p, n, d, same_side && same_plane};
   return true;
 }
 
@@ -413,17 +413,19 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
     }
     return r;
   };
-  // MappingConfig::same_side, unless the same-side planes leave a direction unobserved: then every match
-  // counts (a measurement biased by centimetres against none, along a highway), in this frame and the
-  // next ones until the same-side planes among them observe every direction again.
-  same_side_ = cfg_.same_side && !any_side_next_;
+  // The viewpoint tests (MappingConfig::same_side, plane_max_normal_angle_deg), unless the matches that pass
+  // them leave a direction unobserved: then every match counts (a measurement biased by centimetres
+  // against none, along a highway), in this frame and the next ones until the passing planes among them
+  // observe every direction again.
+  const bool viewpoint_tests = cfg_.same_side || cfg_.plane_max_normal_angle_deg > 0;
+  strict_ = viewpoint_tests && !any_side_next_;
   MappingResult r = solve();
-  if (same_side_ && r.degenerate_directions > 0) {
-    same_side_ = false;
+  if (strict_ && r.degenerate_directions > 0) {
+    strict_ = false;
     r = solve();
   }
-  r.any_side = cfg_.same_side && !same_side_;
-  if (cfg_.same_side && r.matched && !r.poor_fit) any_side_next_ = observability_of(r.same_side_equations).unobserved > 0;
+  r.any_side = viewpoint_tests && !strict_;
+  if (viewpoint_tests && r.matched && !r.poor_fit) any_side_next_ = observability_of(r.strict_equations).unobserved > 0;
   r.ms_gather = ms_gather;
   r.ms_refine = stage.elapsed_ms();
   stage.reset();
@@ -537,10 +539,10 @@ MappingResult LaserMapping::refine(const ScanPoints& scan, const Pose& T_w_guess
   // (truncated_cost).
   r.normal_equations.lever = cfg_.observability_lever;
   const std::size_t points = corners.size() + surfs.size();
-  r.same_side_equations.lever = cfg_.observability_lever;
+  r.strict_equations.lever = cfg_.observability_lever;
   for (const auto& pl : found.planes) {
     r.normal_equations.add(r.T_w_curr.linear() * pl.p, pl.n);
-    if (pl.seen_same_side) r.same_side_equations.add(r.T_w_curr.linear() * pl.p, pl.n);
+    if (pl.strict) r.strict_equations.add(r.T_w_curr.linear() * pl.p, pl.n);
   }
   r.score = truncated_cost(found, r.T_w_curr, points);
   // The last round's association judges the scan: relative to the recent fit (the matched fraction

@@ -63,13 +63,14 @@ struct MappingConfig {
   // (grid.voxel_update "first", whose points keep their viewpoint). Driving forward, an object passed shows
   // the map faces it had seen only from behind (a sign's back, a post's or a crown's far side): matched to
   // the near face, each pulls the scan back by the object's thickness, and every step comes out short.
-  // Where the same-side planes leave a direction unobserved (min_observability) every match counts, in
-  // that frame and until the same-side planes observe every direction again.
+  // Where the planes passing this test and the next leave a direction unobserved (min_observability) every
+  // match counts, in that frame and until the passing planes observe every direction again.
   bool same_side = true;
   // deg; beyond A-LOAM: a map plane is matched only where the scan's own planar points about the point
   // (its map_plane_leaf points, the same neighbours and tests as the map's) lie on a plane within this of
-  // the map's. A true surface is the same plane from any viewpoint; the neighbourhoods of an object's
-  // faces sampled from elsewhere (across a box's edge, a crown's facets) are not. 0: no test.
+  // the map's, or make none. A true surface is the same plane from any viewpoint; the neighbourhoods of an
+  // object's faces sampled from elsewhere (across a parked car's edge) are not. 20: more than two noisy fits
+  // of one plane differ, less than such a chord leans from either face. With same_side's exception. 0: no test.
   double plane_max_normal_angle_deg = 20.0;
   int min_map_edges = 10;              // matching only with more map edge points than this
   int min_map_planes = 50;             // ... and more map plane points than this
@@ -206,11 +207,11 @@ struct MappingResult {
   int hypothesis = 0;              // index of the guess kept (0: the corrected odometry pose)
   bool widened = false;            // refined with the wider basin (MappingConfig::basin_rounds)
   bool rescued = false;            // refined again, widened, after a poor fit (MappingGuesses::rescue)
-  bool any_side = false;           // refined on every match: the same-side ones left a direction unobserved
+  bool any_side = false;           // refined on every match: those passing the viewpoint tests left a direction unobserved
   int rounds = 0;                  // association rounds the kept guess ran (MappingConfig::converged_*)
   int merged_guesses = 0;          // widened guesses dropped in the basin (MappingGuesses::merge_gap_*)
   NormalEquations normal_equations;  // of the last round
-  NormalEquations same_side_equations;  // ... of its planes seen from the scan's side (MappingConfig::same_side)
+  NormalEquations strict_equations;  // ... of its planes passing the viewpoint tests (same_side, plane_max_normal_angle_deg)
   // Where process() spent its time: selecting the neighbourhood (and downsampling the scan), refining the
   // guesses, adding the scan to the map and its search cells.
   double ms_gather = 0, ms_refine = 0, ms_insert = 0;
@@ -239,8 +240,9 @@ class LaserMapping {
   // then planes), with where it stood in the world when it was associated, for the next round to reuse.
   struct Associations {
     struct Line { Eigen::Vector3d p, a, b; };
-    // seen_same_side: the plane's points were seen from the scan's side (MappingConfig::same_side).
-    struct Plane { Eigen::Vector3d p, n; double d; bool seen_same_side = true; };
+    // strict: the plane passes the viewpoint tests (its points seen from the scan's side, MappingConfig::same_side;
+    // the plane the scan's own points make there, plane_max_normal_angle_deg).
+    struct Plane { Eigen::Vector3d p, n; double d; bool strict = true; };
     std::vector<Line> lines;    // the matched corners' lines, in the points' order
     std::vector<Plane> planes;  // the matched planar points' planes, in the points' order
     std::vector<Line> line_of;    // per corner
@@ -315,9 +317,10 @@ class LaserMapping {
   double min_normal_cosine_ = 0;  // cos(cfg_.plane_max_normal_angle_deg)
   Pose T_wmap_wodom_ = Pose::Identity();
   double fit_average_ = 0;  // recent fit_fraction (0: none yet)
-  // This refinement's MappingConfig::same_side, and whether the last frame's same-side planes left a
-  // direction unobserved (then this frame starts on every match).
-  bool same_side_ = true, any_side_next_ = false;
+  // Whether this refinement applies the viewpoint tests (MappingConfig::same_side, plane_max_normal_angle_deg),
+  // and whether the last frame's planes passing them left a direction unobserved (then this frame starts
+  // on every match).
+  bool strict_ = true, any_side_next_ = false;
   std::size_t map_edges_ = 0, map_planes_ = 0;  // points of the selected neighbourhood
 };
 

@@ -672,6 +672,7 @@ sp::MappingResult refined_after_passing(bool same_side, const std::vector<double
   T_w_b.translation().x() = 1.0;
   sp::MappingConfig cfg;
   cfg.same_side = same_side;
+  cfg.plane_max_normal_angle_deg = 0;  // the side test alone
   sp::LaserMapping mapping(cfg);
   mapping.process(objects_passed_scan(-20.0, objects), T_w_a);
   return mapping.process(objects_passed_scan(1.0, objects), T_w_b);
