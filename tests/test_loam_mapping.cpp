@@ -576,7 +576,8 @@ const TenFrameSteps& ten_frame_steps(double parked_cars_per_100m) {
   sim_cfg.seed = 5;
   if (parked_cars_per_100m >= 0) sim_cfg.world.parked_cars_per_100m = parked_cars_per_100m;
   TenFrameSteps street{sp::ScanSimulator::procedural(sim_cfg), {}};
-  for (int k = 0; k <= 300; k += 10) street.scans.push_back(sp::extract_features(street.sim->render(k), sp::FeatureConfig{}));
+  for (int k = 0; k <= 300; k += 10)
+    street.scans.push_back(sp::extract_features(street.sim->render(k), sp::FeatureConfig{}));
   return streets.emplace(parked_cars_per_100m, std::move(street)).first->second;
 }
 EndError end_error_over_ten_frame_steps(const sp::MappingConfig& cfg, double parked_cars_per_100m = -1) {
