@@ -387,8 +387,9 @@ MappingResult LaserMapping::process(const Features& features, const Pose& T_wodo
   const double map_leaf = cfg_.map_plane_leaf > 0 ? cfg_.map_plane_leaf : cfg_.plane_leaf;
   const bool own_leaf = map_leaf != cfg_.plane_leaf;
   const PointCloud finer = own_leaf ? voxel_downsample(features.less_flat, map_leaf) : PointCloud{};
-  if (cfg_.plane_max_normal_angle_deg > 0) scan.surf_normals = own_normals(surfs, own_leaf ? finer : surfs);
   const bool matchable = map_edges_ > std::size_t(cfg_.min_map_edges) && map_planes_ > std::size_t(cfg_.min_map_planes);
+  // Only a scan that is matched compares its own planes with the map's.
+  if (matchable && cfg_.plane_max_normal_angle_deg > 0) scan.surf_normals = own_normals(surfs, own_leaf ? finer : surfs);
   const double ms_gather = stage.elapsed_ms();
   stage.reset();
   // With other guesses the map decides (the same neighbourhood: the guesses lie within its cubes): all are
