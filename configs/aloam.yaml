@@ -65,6 +65,7 @@ mapping:               # laserMapping (section 3); every frame is mapped
   plane_min_spread: 0.05     # not A-LOAM: nearly collinear neighbours (middle / largest eigenvalue below it) fit no plane
   same_side: true            # not A-LOAM: a map plane / line matched only where its points were seen from the scan's side (unless that leaves a direction unobserved)
   plane_max_normal_angle_deg: 20  # not A-LOAM: a map plane matched only within this of the plane the scan's own points make there (0: no test)
+  two_step_ground_deg: 10    # not A-LOAM: LeGO-LOAM's two steps a fine round: tilt and height from the planes within this of the sensor's up axis, then heading and position from all (0: one 6-DoF solve)
   min_map_edges: 10
   min_map_planes: 50
   observability_lever: 10    # m; rotation columns of J'J divided by it (a typical range)

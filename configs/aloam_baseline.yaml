@@ -12,5 +12,6 @@ mapping:
   plane_max_deviation: 0.2  # A-LOAM's: a neighbourhood across a kerb's step is a plane too
   same_side: false     # a map plane or line matched whichever side its points were seen from
   plane_max_normal_angle_deg: 0  # a map plane matched whatever plane the scan's own points make there
+  two_step_ground_deg: 0  # one 6-DoF solve a round
   min_plane_leaf: 0.8  # = plane_leaf: the leaf does not shrink with the step
   rounds_per_skipped_frame: 0

@@ -95,7 +95,8 @@ LaserMapping::LaserMapping(const MappingConfig& cfg)
     : cfg_(cfg),
       map_(cfg.grid),
       min_edge_sine_(std::sin(cfg.edge_min_slope_deg * M_PI / 180.0)),
-      min_normal_cosine_(std::cos(cfg.plane_max_normal_angle_deg * M_PI / 180.0)) {}
+      min_normal_cosine_(std::cos(cfg.plane_max_normal_angle_deg * M_PI / 180.0)),
+      min_ground_cosine_(std::cos(cfg.two_step_ground_deg * M_PI / 180.0)) {}
 
 std::vector<Eigen::Vector3f> LaserMapping::own_normals(const PointCloud& surfs, const PointCloud& around) const {
   std::vector<Eigen::Vector3f> normals(surfs.size(), Eigen::Vector3f::Zero());
@@ -491,23 +492,59 @@ bool LaserMapping::coarse_to_fine(const ScanPoints& scan) const {
 // first round's at T_w_start.
 Pose LaserMapping::rounds_on(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_start,
                              const Associations* first, const PoseGap& tolerance, Associations& found,
-                             int& rounds, const std::vector<Eigen::Vector3f>* surf_normals) const {
+                             int& rounds, const std::vector<Eigen::Vector3f>* surf_normals, bool* two_step) const {
   Eigen::Quaterniond q_w_curr(T_w_start.rotation());
   Eigen::Vector3d t_w_curr = T_w_start.translation();
   for (int round = 0; round < cfg_.rounds; ++round) {
     const Pose T_w_curr = pose_from(q_w_curr, t_w_curr);
-    PoseProblem problem(q_w_curr, t_w_curr, cfg_.solver);
     // After the first round, the associations of the points that barely moved are reused.
     found = round == 0 && first != nullptr
                 ? *first
                 : associate(corners, surfs, T_w_curr, cfg_.max_neighbour_dist_sq, round > 0 ? &found : nullptr,
                             surf_normals);
-    add_to(problem, found);
-    problem.solve();
+    const bool in_two_steps = solve_round(found, q_w_curr, t_w_curr, two_step != nullptr);
+    if (two_step != nullptr) *two_step = in_two_steps;
     ++rounds;
     if (converged(T_w_curr, pose_from(q_w_curr, t_w_curr), tolerance)) break;
   }
   return pose_from(q_w_curr, t_w_curr);
+}
+
+bool LaserMapping::solve_round(const Associations& found, Eigen::Quaterniond& q, Eigen::Vector3d& t,
+                               bool two_step) const {
+  if (two_step && cfg_.two_step_ground_deg > 0) {
+    // 1. The tilt and height from the ground: the planes about the sensor's up axis, when they observe them
+    // (their normal equations on the tilt's three directions, as observability_of judges all six).
+    const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
+    const MotionSubspace tilt = MotionSubspace::tilt(R);
+    PoseProblem ground(q, t, cfg_.solver, &tilt);
+    NormalEquations h;
+    h.lever = cfg_.observability_lever;
+    for (const Associations::Plane& pl : found.planes)
+      if (std::abs(pl.n.dot(R.col(2))) >= min_ground_cosine_) {
+        ground.add_point_to_plane(pl.p, pl.n, pl.d);
+        h.add(R * pl.p, pl.n);
+      }
+    Eigen::Matrix<double, 6, 3> P = Eigen::Matrix<double, 6, 3>::Zero();  // (height, tilt) in (t, rotation / lever)
+    P.block<3, 1>(0, 0) = tilt.translation;
+    P.block<3, 2>(3, 1) = tilt.rotation;
+    const bool observed =
+        h.rows > 0 && Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(P.transpose() * h.JtJ * P / double(h.rows))
+                              .eigenvalues()[0] >= cfg_.min_observability;
+    if (observed) {
+      ground.solve();
+      // 2. The heading and horizontal position from every match, about the up axis the ground left.
+      const MotionSubspace level = MotionSubspace::level(q.normalized().toRotationMatrix());
+      PoseProblem rest(q, t, cfg_.solver, &level);
+      add_to(rest, found);
+      rest.solve();
+      return true;
+    }
+  }
+  PoseProblem problem(q, t, cfg_.solver);
+  add_to(problem, found);
+  problem.solve();
+  return false;
 }
 
 // A-LOAM's rounds of association + Ceres solve from T_w_guess (after the wider basin's coarse rounds when
@@ -531,7 +568,7 @@ MappingResult LaserMapping::refine(const ScanPoints& scan, const Pose& T_w_guess
     first = nullptr;
   }
   r.T_w_curr = rounds_on(corners, surfs, start, first, {cfg_.converged_translation, cfg_.converged_rotation_deg},
-                         found, r.rounds, normals_of_points(scan.surf_normals));
+                         found, r.rounds, normals_of_points(scan.surf_normals), &r.two_step);
   r.edge_matches = int(found.lines.size());
   r.plane_matches = int(found.planes.size());
   r.matched = true;

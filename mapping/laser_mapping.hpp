@@ -72,6 +72,15 @@ struct MappingConfig {
   // object's faces sampled from elsewhere (across a parked car's edge) are not. 20: more than two noisy fits
   // of one plane differ, less than such a chord leans from either face. With same_side's exception. 0: no test.
   double plane_max_normal_angle_deg = 20.0;
+  // deg; beyond A-LOAM: LeGO-LOAM's two-step optimisation (Shan & Englot 2018) in each fine round. First the
+  // tilt (the rotation about the sensor's two horizontal axes) and the height from the planes whose normal
+  // lies within this of the sensor's up axis (the ground, mostly), then the heading and the horizontal
+  // position from every match, the tilt and height held. The faces of objects that the map saw from other
+  // viewpoints (a parked car's body, a fence, a crown) lean a little, and in one 6-DoF solve each pulls the
+  // pose's tilt; the ground is the same plane from any viewpoint. 10: the road's grade and crown beside the
+  // car's own pitch. Where those planes do not observe the tilt and height (min_observability), the round
+  // solves all six at once. 0: one 6-DoF solve (A-LOAM).
+  double two_step_ground_deg = 10.0;
   int min_map_edges = 10;              // matching only with more map edge points than this
   int min_map_planes = 50;             // ... and more map plane points than this
   // Degeneracy (LOAM's mapping, Zhang, Kaess & Singh 2016; A-LOAM dropped it): an eigenvalue of the planes'
@@ -132,6 +141,7 @@ struct MappingConfig {
     v("plane_min_spread", plane_min_spread, {0, 1});
     v("same_side", same_side);
     v("plane_max_normal_angle_deg", plane_max_normal_angle_deg, {0, 90});
+    v("two_step_ground_deg", two_step_ground_deg, {0, 90});
     v("min_map_edges", min_map_edges, {0, 1000000});
     v("min_map_planes", min_map_planes, {0, 1000000});
     v("observability_lever", observability_lever, {1e-3, 1e4});
@@ -208,6 +218,7 @@ struct MappingResult {
   bool widened = false;            // refined with the wider basin (MappingConfig::basin_rounds)
   bool rescued = false;            // refined again, widened, after a poor fit (MappingGuesses::rescue)
   bool any_side = false;           // refined on every match: those passing the viewpoint tests left a direction unobserved
+  bool two_step = false;           // the last round took the tilt and height from the ground (two_step_ground_deg)
   int rounds = 0;                  // association rounds the kept guess ran (MappingConfig::converged_*)
   int merged_guesses = 0;          // widened guesses dropped in the basin (MappingGuesses::merge_gap_*)
   NormalEquations normal_equations;  // of the last round
@@ -295,9 +306,14 @@ class LaserMapping {
   bool coarse_to_fine(const ScanPoints& scan) const;
   // A-LOAM's rounds on these points from T_w_start until one moves the pose less than `tolerance`;
   // `found`: the last round's associations, `first`: the first's when already found; `rounds` counts them.
+  // `two_step`: each round solves as MappingConfig::two_step_ground_deg says (the fine rounds); whether the
+  // last round did.
   Pose rounds_on(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_start,
                  const Associations* first, const PoseGap& tolerance, Associations& found, int& rounds,
-                 const std::vector<Eigen::Vector3f>* surf_normals = nullptr) const;
+                 const std::vector<Eigen::Vector3f>* surf_normals = nullptr, bool* two_step = nullptr) const;
+  // One round's solve of q, t on `found`: in two steps (MappingConfig::two_step_ground_deg) when asked and
+  // the ground planes observe the tilt and height, then true; else at once.
+  bool solve_round(const Associations& found, Eigen::Quaterniond& q, Eigen::Vector3d& t, bool two_step) const;
   // The wider basin's coarse rounds from T_w_guess: the pose they end at; `rounds` counts them.
   Pose basin(const ScanPoints& scan, const Pose& T_w_guess, int& rounds) const;
   // A round moved the pose less than MappingConfig::converged_* (or the tolerance; 0 m: never converged).
@@ -315,6 +331,7 @@ class LaserMapping {
   CubeMap map_;
   double min_edge_sine_ = 0;  // sin(cfg_.edge_min_slope_deg)
   double min_normal_cosine_ = 0;  // cos(cfg_.plane_max_normal_angle_deg)
+  double min_ground_cosine_ = 0;  // cos(cfg_.two_step_ground_deg)
   Pose T_wmap_wodom_ = Pose::Identity();
   double fit_average_ = 0;  // recent fit_fraction (0: none yet)
   // Whether this refinement applies the viewpoint tests (MappingConfig::same_side, plane_max_normal_angle_deg),

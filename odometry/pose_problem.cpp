@@ -37,16 +37,101 @@ class AnalyticCost final : public ceres::SizedCostFunction<kResiduals, 4, 3> {
   Factor factor_;
 };
 
+// A unit quaternion moved only by rotations about the world-frame axes in B's columns: Ceres' quaternion
+// manifold (a world-frame increment, q <- exp(delta) q) on the increments B delta.
+class QuaternionSubspace final : public ceres::Manifold {
+ public:
+  explicit QuaternionSubspace(const Eigen::Matrix<double, 3, Eigen::Dynamic>& B) : B_(B) {}
+  int AmbientSize() const override { return 4; }
+  int TangentSize() const override { return int(B_.cols()); }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
+    const Eigen::Vector3d d = B_ * Eigen::Map<const Eigen::VectorXd>(delta, B_.cols());
+    return full_.Plus(x, d.data(), x_plus_delta);
+  }
+  bool PlusJacobian(const double* x, double* jacobian) const override {
+    Eigen::Matrix<double, 4, 3, Eigen::RowMajor> J;
+    if (!full_.PlusJacobian(x, J.data())) return false;
+    RowMajor(jacobian, 4, B_.cols()) = J * B_;
+    return true;
+  }
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override {
+    Eigen::Vector3d d;
+    if (!full_.Minus(y, x, d.data())) return false;
+    Eigen::Map<Eigen::VectorXd>(y_minus_x, B_.cols()) = B_.transpose() * d;
+    return true;
+  }
+  bool MinusJacobian(const double* x, double* jacobian) const override {
+    Eigen::Matrix<double, 3, 4, Eigen::RowMajor> J;
+    if (!full_.MinusJacobian(x, J.data())) return false;
+    RowMajor(jacobian, B_.cols(), 4) = B_.transpose() * J;
+    return true;
+  }
+
+ private:
+  using RowMajor = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> B_;
+  ceres::EigenQuaternionManifold full_;
+};
+
+// A translation moved only along B's columns: t <- t + B delta.
+class TranslationSubspace final : public ceres::Manifold {
+ public:
+  explicit TranslationSubspace(const Eigen::Matrix<double, 3, Eigen::Dynamic>& B) : B_(B) {}
+  int AmbientSize() const override { return 3; }
+  int TangentSize() const override { return int(B_.cols()); }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
+    Eigen::Map<Eigen::Vector3d> out(x_plus_delta);
+    out = Eigen::Map<const Eigen::Vector3d>(x) + B_ * Eigen::Map<const Eigen::VectorXd>(delta, B_.cols());
+    return true;
+  }
+  bool PlusJacobian(const double*, double* jacobian) const override {
+    RowMajor(jacobian, 3, B_.cols()) = B_;
+    return true;
+  }
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override {
+    Eigen::Map<Eigen::VectorXd>(y_minus_x, B_.cols()) =
+        B_.transpose() * (Eigen::Map<const Eigen::Vector3d>(y) - Eigen::Map<const Eigen::Vector3d>(x));
+    return true;
+  }
+  bool MinusJacobian(const double*, double* jacobian) const override {
+    RowMajor(jacobian, B_.cols(), 3) = B_.transpose();
+    return true;
+  }
+
+ private:
+  using RowMajor = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> B_;
+};
+
 }  // namespace
 
+MotionSubspace MotionSubspace::tilt(const Eigen::Matrix3d& R) {
+  MotionSubspace m;
+  m.rotation = R.leftCols<2>();
+  m.translation = R.col(2);
+  return m;
+}
+
+MotionSubspace MotionSubspace::level(const Eigen::Matrix3d& R) {
+  MotionSubspace m;
+  m.rotation = R.col(2);
+  m.translation = R.leftCols<2>();
+  return m;
+}
+
 struct PoseProblem::Impl {
-  Impl(Eigen::Quaterniond& q_, Eigen::Vector3d& t_, const SolverConfig& cfg_)
+  Impl(Eigen::Quaterniond& q_, Eigen::Vector3d& t_, const SolverConfig& cfg_, const MotionSubspace* subspace)
       : q(q_), t(t_), cfg(cfg_), problem(problem_options()) {
     q.normalize();
-    // The problem owns the loss (shared by every block, deleted once) and the manifold.
+    // The problem owns the loss (shared by every block, deleted once) and the manifolds.
     loss = new ceres::HuberLoss(cfg.huber_delta);
-    problem.AddParameterBlock(q.coeffs().data(), 4, new ceres::EigenQuaternionManifold);
-    problem.AddParameterBlock(t.data(), 3);
+    if (subspace == nullptr) {
+      problem.AddParameterBlock(q.coeffs().data(), 4, new ceres::EigenQuaternionManifold);
+      problem.AddParameterBlock(t.data(), 3);
+    } else {
+      problem.AddParameterBlock(q.coeffs().data(), 4, new QuaternionSubspace(subspace->rotation));
+      problem.AddParameterBlock(t.data(), 3, new TranslationSubspace(subspace->translation));
+    }
   }
 
   template <class Factor, int kResiduals>
@@ -76,8 +161,9 @@ struct PoseProblem::Impl {
   ceres::LossFunction* loss = nullptr;
 };
 
-PoseProblem::PoseProblem(Eigen::Quaterniond& q, Eigen::Vector3d& t, const SolverConfig& cfg)
-    : impl_(std::make_unique<Impl>(q, t, cfg)) {}
+PoseProblem::PoseProblem(Eigen::Quaterniond& q, Eigen::Vector3d& t, const SolverConfig& cfg,
+                         const MotionSubspace* subspace)
+    : impl_(std::make_unique<Impl>(q, t, cfg, subspace)) {}
 
 PoseProblem::~PoseProblem() {
   // A loss never handed to a residual block is not owned by the problem.

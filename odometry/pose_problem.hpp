@@ -27,10 +27,23 @@ struct SolveReport {
   bool usable = false;  // Ceres produced a solution (not a failure)
 };
 
+// The part of the motion a solve may change: the rotation about the world-frame axes in `rotation`'s
+// columns and the translation along `translation`'s (orthonormal, 1 to 3 columns each). The split of
+// LeGO-LOAM's two-step optimisation (Shan & Englot 2018): tilt() is the rotation about the sensor's two
+// horizontal axes and the height, level() the rotation about its up axis and the horizontal position, for
+// the sensor's axes at rotation R (its columns). A rotation about the up axis leaves the tilt as it is.
+struct MotionSubspace {
+  Eigen::Matrix<double, 3, Eigen::Dynamic> rotation, translation;
+  static MotionSubspace tilt(const Eigen::Matrix3d& R);
+  static MotionSubspace level(const Eigen::Matrix3d& R);
+};
+
 class PoseProblem {
  public:
   // Optimises q and t in place on solve(); they must outlive the problem. q is normalised on entry.
-  PoseProblem(Eigen::Quaterniond& q, Eigen::Vector3d& t, const SolverConfig& cfg);
+  // `subspace` (optional): only that part of the motion changes.
+  PoseProblem(Eigen::Quaterniond& q, Eigen::Vector3d& t, const SolverConfig& cfg,
+              const MotionSubspace* subspace = nullptr);
   ~PoseProblem();
   PoseProblem(const PoseProblem&) = delete;
   PoseProblem& operator=(const PoseProblem&) = delete;

@@ -164,6 +164,59 @@ TEST(LoamPoseProblem, RecoversAPoseFromThreePlanesAndALine) {
   EXPECT_LT(q.angularDistance(q_true), 1e-4);
 }
 
+// LeGO-LOAM's two steps (sp::MotionSubspace): the tilt step moves only the rotation about the sensor's
+// horizontal axes and the height, the level step only the heading and the horizontal position; taken in
+// turns on the planes of the test above they reach the pose that one 6-DoF solve reaches.
+TEST(LoamPoseProblem, TheTiltAndLevelStepsMoveOnlyTheirPartOfThePose) {
+  const Quaterniond q_true(Eigen::AngleAxisd(0.05, Vector3d(0.3, -0.2, 1).normalized()));
+  const Vector3d t_true(0.3, -0.2, 0.1);
+  sp::SolverConfig cfg;
+  cfg.max_iterations = 20;
+  const auto add_planes = [&](sp::PoseProblem& problem) {
+    for (int a = 0; a < 3; ++a)
+      for (int k = 0; k < 12; ++k) {
+        Vector3d ref(1.0 + (k % 4), 2.0 - (k / 4), 0.5 * k);
+        ref[a] = 0;
+        problem.add_point_to_plane(q_true.inverse() * (ref - t_true), Vector3d::Unit(a), 0.0);
+      }
+  };
+  // A start tilted and turned: R's columns are the sensor's axes in the world.
+  Quaterniond q(Eigen::AngleAxisd(0.03, Vector3d(1, 0.5, 0).normalized()) * Eigen::AngleAxisd(-0.1, Vector3d::UnitZ()));
+  Vector3d t(0.1, 0.1, -0.1);
+  for (int turn = 0; turn < 60; ++turn) {
+    const Eigen::Matrix3d R = q.toRotationMatrix();
+    const Vector3d t_before = t;
+    const sp::MotionSubspace tilt = sp::MotionSubspace::tilt(R);
+    {
+      sp::PoseProblem problem(q, t, cfg, &tilt);
+      add_planes(problem);
+      EXPECT_TRUE(problem.solve().usable);
+    }
+    // The tilt step: the rotation moved about R's horizontal axes (its iterations compose such rotations,
+    // whose product turns about the up axis only to second order), the translation along R's up axis only.
+    const Eigen::AngleAxisd moved_tilt(q * Quaterniond(R).inverse());
+    if (moved_tilt.angle() > 1e-12) {
+      EXPECT_LT(std::abs(moved_tilt.axis().dot(R.col(2))), 0.01);
+    }
+    EXPECT_NEAR((t - t_before).dot(R.col(0)), 0.0, 1e-12);
+    EXPECT_NEAR((t - t_before).dot(R.col(1)), 0.0, 1e-12);
+    const Eigen::Matrix3d R_tilted = q.toRotationMatrix();
+    const Vector3d t_tilted = t;
+    const sp::MotionSubspace level = sp::MotionSubspace::level(R_tilted);
+    {
+      sp::PoseProblem problem(q, t, cfg, &level);
+      add_planes(problem);
+      EXPECT_TRUE(problem.solve().usable);
+    }
+    // The level step: the up axis and the height along it as the tilt step left them.
+    EXPECT_LT((q.toRotationMatrix().col(2) - R_tilted.col(2)).norm(), 1e-9);
+    EXPECT_NEAR((t - t_tilted).dot(R_tilted.col(2)), 0.0, 1e-12);
+    EXPECT_NEAR(q.norm(), 1.0, 1e-9);
+  }
+  EXPECT_LT((t - t_true).norm(), 1e-4);
+  EXPECT_LT(q.angularDistance(q_true), 1e-4);
+}
+
 TEST(LoamPoseProblem, NoResidualLeavesThePose) {
   Quaterniond q(Eigen::AngleAxisd(0.2, Vector3d::UnitZ()));
   Vector3d t(1, 2, 3);

@@ -605,6 +605,7 @@ EndError end_error_over_ten_frame_steps(const sp::MappingConfig& cfg, double par
 TEST(LoamMapping, ANeighbourhoodAcrossAStepIsNoPlane) {
   sp::MappingConfig cfg;
   cfg.plane_max_normal_angle_deg = 0;  // the deviation test alone
+  cfg.two_step_ground_deg = 0;
   EXPECT_DOUBLE_EQ(cfg.plane_max_deviation, 0.05);
   const EndError product = end_error_over_ten_frame_steps(cfg);
   cfg.plane_max_deviation = 0.2;
@@ -622,6 +623,7 @@ TEST(LoamMapping, ANeighbourhoodAcrossAStepIsNoPlane) {
 // cars a 100 m of parking lane, and with none.
 TEST(LoamMapping, APlaneTheScanDoesNotSeeThereIsNotMatched) {
   sp::MappingConfig cfg;
+  cfg.two_step_ground_deg = 0;  // the normal test alone
   EXPECT_DOUBLE_EQ(cfg.plane_max_normal_angle_deg, 20.0);
   const EndError product = end_error_over_ten_frame_steps(cfg, 15);
   cfg.plane_max_normal_angle_deg = 0;
@@ -637,20 +639,38 @@ TEST(LoamMapping, APlaneTheScanDoesNotSeeThereIsNotMatched) {
   EXPECT_LT(std::abs(product.pitch_deg), 0.7 * std::abs(without.pitch_deg));
 }
 
+// The same street and cars (MappingConfig::two_step_ground_deg): with the tilt and height taken from the
+// ground alone, the faces that lean (a car's bonnet and glass, its curved body, seen from far behind) no
+// longer tilt the fit; the heading and position still use them.
+TEST(LoamMapping, TheGroundAloneTiltsThePose) {
+  sp::MappingConfig cfg;
+  EXPECT_DOUBLE_EQ(cfg.two_step_ground_deg, 10.0);
+  const EndError product = end_error_over_ten_frame_steps(cfg, 15);
+  cfg.two_step_ground_deg = 0;
+  const EndError one_solve = end_error_over_ten_frame_steps(cfg, 15);
+  std::printf("247 m at 10-frame steps with parked cars, up / pitch: one 6-DoF solve %+.3f m / %+.3f deg, "
+              "two steps %+.3f m / %+.3f deg\n",
+              one_solve.height_m, one_solve.pitch_deg, product.height_m, product.pitch_deg);
+  // Measured: 0.145 m / 0.066 deg in one solve (the normal test on in both), 0.007 m / 0.008 deg in two steps.
+  EXPECT_LT(std::abs(product.height_m), 0.3 * std::abs(one_solve.height_m));
+  EXPECT_LT(std::abs(product.pitch_deg), 0.3 * std::abs(one_solve.pitch_deg));
+}
+
 namespace {
 
 // A corridor (ground and walls along x, as corridor_scan) with plates 0.3 m thick across x (signs) and
 // square posts 0.3 m wide beside the inner ones, each scan seeing the faces that look towards it. The scan at x = 1
 // has passed those at x = -3 by 4 m: it sees their faces at -2.85, which the map saw only from the scan
 // at x = -20, at -3.15. Both scans see the same faces of those at x = -25 and x = 15.
-sp::Features objects_passed_scan(double sensor_x, const std::vector<double>& objects = {-25.0, -3.0, 15.0}) {
+sp::Features objects_passed_scan(double sensor_x, const std::vector<double>& objects = {-25.0, -3.0, 15.0},
+                                 bool ground = true) {
   sp::Features f;
   const auto add = [&](sp::PointCloud& cloud, double x, double y, double z) {
     cloud.push_back({float(x - sensor_x), float(y), float(z), 0.f});
   };
   for (double x = -30; x <= 30; x += 0.5)
     for (double w = -10; w <= 10; w += 0.5) {
-      add(f.less_flat, x, w, -1.73);
+      if (ground) add(f.less_flat, x, w, -1.73);
       if (w >= -1.7 && w <= 3) add(f.less_flat, x, 10, w), add(f.less_flat, x, -10, w);
     }
   const double half = 0.15;
@@ -711,6 +731,27 @@ TEST(LoamMapping, EveryMatchCountsWhereTheSameSideOnesLeaveADirectionUnobserved)
   EXPECT_EQ(same.plane_matches, any.plane_matches);
   EXPECT_DOUBLE_EQ(same.T_w_curr.translation().x(), any.T_w_curr.translation().x());
   EXPECT_LT(same.T_w_curr.translation().x(), 0.98);  // the far faces' bias, as with same_side off
+}
+
+// The two steps need ground: where the planes about the sensor's up axis do not observe the tilt and the
+// height (the corridor above without its ground: walls and plates, all upright), a round solves all six
+// at once (MappingConfig::two_step_ground_deg).
+TEST(LoamMapping, WithoutGroundARoundSolvesAllSixAtOnce) {
+  const auto refined = [](bool ground) {
+    sp::Pose T_w_a = sp::Pose::Identity(), T_w_b = sp::Pose::Identity();
+    T_w_a.translation().x() = -20.0;
+    T_w_b.translation().x() = 1.0;
+    sp::LaserMapping mapping(sp::MappingConfig{});
+    mapping.process(objects_passed_scan(-20.0, {-25.0, -3.0, 15.0}, ground), T_w_a);
+    return mapping.process(objects_passed_scan(1.0, {-25.0, -3.0, 15.0}, ground), T_w_b);
+  };
+  const sp::MappingResult with_ground = refined(true), without = refined(false);
+  ASSERT_TRUE(with_ground.matched && without.matched);
+  EXPECT_TRUE(with_ground.two_step);
+  EXPECT_FALSE(without.two_step);
+  EXPECT_GT(without.degenerate_directions, 0);  // upright planes alone leave the height unobserved
+  EXPECT_NEAR(with_ground.T_w_curr.translation().x(), 1.0, 0.002);
+  EXPECT_NEAR(with_ground.T_w_curr.translation().z(), 0.0, 0.002);
 }
 
 // A map point keeps the sensor position of its insert ("first"); the "centroid" map's voxels mix scans and
