@@ -37,6 +37,9 @@ class AnalyticCost final : public ceres::SizedCostFunction<kResiduals, 4, 3> {
   Factor factor_;
 };
 
+// A Jacobian as Ceres lays it out (row-major), of a manifold's tangent size.
+using JacobianMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+
 // A unit quaternion moved only by rotations about the world-frame axes in B's columns: Ceres' quaternion
 // manifold (a world-frame increment, q <- exp(delta) q) on the increments B delta.
 class QuaternionSubspace final : public ceres::Manifold {
@@ -51,7 +54,7 @@ class QuaternionSubspace final : public ceres::Manifold {
   bool PlusJacobian(const double* x, double* jacobian) const override {
     Eigen::Matrix<double, 4, 3, Eigen::RowMajor> J;
     if (!full_.PlusJacobian(x, J.data())) return false;
-    RowMajor(jacobian, 4, B_.cols()) = J * B_;
+    JacobianMap(jacobian, 4, B_.cols()) = J * B_;
     return true;
   }
   bool Minus(const double* y, const double* x, double* y_minus_x) const override {
@@ -63,12 +66,11 @@ class QuaternionSubspace final : public ceres::Manifold {
   bool MinusJacobian(const double* x, double* jacobian) const override {
     Eigen::Matrix<double, 3, 4, Eigen::RowMajor> J;
     if (!full_.MinusJacobian(x, J.data())) return false;
-    RowMajor(jacobian, B_.cols(), 4) = B_.transpose() * J;
+    JacobianMap(jacobian, B_.cols(), 4) = B_.transpose() * J;
     return true;
   }
 
  private:
-  using RowMajor = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
   Eigen::Matrix<double, 3, Eigen::Dynamic> B_;
   ceres::EigenQuaternionManifold full_;
 };
@@ -85,7 +87,7 @@ class TranslationSubspace final : public ceres::Manifold {
     return true;
   }
   bool PlusJacobian(const double*, double* jacobian) const override {
-    RowMajor(jacobian, 3, B_.cols()) = B_;
+    JacobianMap(jacobian, 3, B_.cols()) = B_;
     return true;
   }
   bool Minus(const double* y, const double* x, double* y_minus_x) const override {
@@ -94,12 +96,11 @@ class TranslationSubspace final : public ceres::Manifold {
     return true;
   }
   bool MinusJacobian(const double*, double* jacobian) const override {
-    RowMajor(jacobian, B_.cols(), 3) = B_.transpose();
+    JacobianMap(jacobian, B_.cols(), 3) = B_.transpose();
     return true;
   }
 
  private:
-  using RowMajor = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
   Eigen::Matrix<double, 3, Eigen::Dynamic> B_;
 };
 

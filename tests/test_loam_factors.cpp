@@ -180,18 +180,18 @@ TEST(LoamPoseProblem, TheTiltAndLevelStepsMoveOnlyTheirPartOfThePose) {
         problem.add_point_to_plane(q_true.inverse() * (ref - t_true), Vector3d::Unit(a), 0.0);
       }
   };
+  const auto solve_in = [&](Quaterniond& q, Vector3d& t, const sp::MotionSubspace& part) {
+    sp::PoseProblem problem(q, t, cfg, &part);
+    add_planes(problem);
+    EXPECT_TRUE(problem.solve().usable);
+  };
   // A start tilted and turned: R's columns are the sensor's axes in the world.
   Quaterniond q(Eigen::AngleAxisd(0.03, Vector3d(1, 0.5, 0).normalized()) * Eigen::AngleAxisd(-0.1, Vector3d::UnitZ()));
   Vector3d t(0.1, 0.1, -0.1);
   for (int turn = 0; turn < 60; ++turn) {
     const Eigen::Matrix3d R = q.toRotationMatrix();
     const Vector3d t_before = t;
-    const sp::MotionSubspace tilt = sp::MotionSubspace::tilt(R);
-    {
-      sp::PoseProblem problem(q, t, cfg, &tilt);
-      add_planes(problem);
-      EXPECT_TRUE(problem.solve().usable);
-    }
+    solve_in(q, t, sp::MotionSubspace::tilt(R));
     // The tilt step: the rotation moved about R's horizontal axes (its iterations compose such rotations,
     // whose product turns about the up axis only to second order), the translation along R's up axis only.
     const Eigen::AngleAxisd moved_tilt(q * Quaterniond(R).inverse());
@@ -202,12 +202,7 @@ TEST(LoamPoseProblem, TheTiltAndLevelStepsMoveOnlyTheirPartOfThePose) {
     EXPECT_NEAR((t - t_before).dot(R.col(1)), 0.0, 1e-12);
     const Eigen::Matrix3d R_tilted = q.toRotationMatrix();
     const Vector3d t_tilted = t;
-    const sp::MotionSubspace level = sp::MotionSubspace::level(R_tilted);
-    {
-      sp::PoseProblem problem(q, t, cfg, &level);
-      add_planes(problem);
-      EXPECT_TRUE(problem.solve().usable);
-    }
+    solve_in(q, t, sp::MotionSubspace::level(R_tilted));
     // The level step: the up axis and the height along it as the tilt step left them.
     EXPECT_LT((q.toRotationMatrix().col(2) - R_tilted.col(2)).norm(), 1e-9);
     EXPECT_NEAR((t - t_tilted).dot(R_tilted.col(2)), 0.0, 1e-12);
