@@ -42,6 +42,7 @@ void RunTally::add(const FrameResult& r) {
   widened += r.widened ? 1 : 0;
   rescued += r.rescued ? 1 : 0;
   any_side += r.any_side ? 1 : 0;
+  two_step += r.two_step ? 1 : 0;
   ++decisions[to_string(r.gate.decision)];
   if (r.mapped) ++kept[r.gate.kept];
 }
@@ -181,6 +182,7 @@ void OdometryPipeline::map_scan(const ScanWork& work, MotionGate::Decision& d, F
   r.widened = guesses.wide && m.matched;
   r.rescued = m.rescued;
   r.any_side = m.any_side;
+  r.two_step = m.two_step;
   r.ms_mapping = stage.elapsed_ms();
   timings_.map_gather.add(m.ms_gather);
   timings_.map_refine.add(m.ms_refine);

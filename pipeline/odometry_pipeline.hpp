@@ -48,6 +48,7 @@ struct FrameResult {
   // The map decided among several guesses with the wider basin (uncertain), or after a poor fit (rescued).
   bool widened = false, rescued = false;
   bool any_side = false;  // the map matched every side (MappingResult::any_side)
+  bool two_step = false;  // the map took the tilt and height from the ground (MappingResult::two_step)
   std::size_t map_points = 0;           // held by the map after this scan
   int warnings = 0;                     // warnings logged for this frame
   std::size_t sharp = 0, flat = 0, less_sharp = 0, less_flat = 0;
@@ -59,6 +60,7 @@ struct FrameResult {
 struct RunTally {
   std::size_t frames = 0, warnings = 0, fallbacks = 0, ambiguous_placed = 0, geometry_degenerate = 0, poor_fits = 0;
   std::size_t second_guesses = 0, second_guesses_kept = 0, widened = 0, rescued = 0, any_side = 0;
+  std::size_t two_step = 0;
   std::map<std::string, std::size_t> decisions, kept;  // GateDecision names; the map's kept guesses by name
   void add(const FrameResult& r);
 };
@@ -99,6 +101,8 @@ class OdometryPipeline {
   std::size_t rescued() const { return tally_.rescued; }  // frames refined again after a poor fit
   // Frames refined again on every match: the same-side ones left a direction unobserved (MappingConfig::same_side).
   std::size_t any_side() const { return tally_.any_side; }
+  // Frames whose last round took the tilt and height from the ground (MappingConfig::two_step_ground_deg).
+  std::size_t two_step() const { return tally_.two_step; }
   const RunTally& tally() const { return tally_; }
   const MotionGate& gate() const { return gate_; }
   const PipelineTimings& timings() const { return timings_; }

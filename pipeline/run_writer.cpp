@@ -94,7 +94,7 @@ void RunWriter::write_summary(const OdometryPipeline& pipeline, double wall_s) {
       {"map_evicted_cubes", pipeline.mapping().map().evicted_cubes()},
       {"second_guesses", pipeline.second_guesses()}, {"second_guesses_kept", pipeline.second_guesses_kept()},
       {"widened_frames", pipeline.widened()}, {"rescued_frames", pipeline.rescued()},
-      {"any_side_frames", pipeline.any_side()},
+      {"any_side_frames", pipeline.any_side()}, {"two_step_frames", pipeline.two_step()},
       {"gate_decisions", pipeline.tally().decisions}, {"kept_guesses", pipeline.tally().kept},
       {"gate", {{"step_time_s", pipeline.gate().step_time_s()},
                 {"deviation_bound_m", pipeline.gate().deviation_bound().metres},

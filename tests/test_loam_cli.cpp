@@ -11,6 +11,8 @@
 #include <sstream>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "sim_helpers.hpp"
 
 namespace {
@@ -62,7 +64,10 @@ TEST_F(LoamCli, WritesDevkitPosesAndFrameIndices) {
   ASSERT_EQ(frames.size(), 5u);
   for (std::size_t k = 0; k < frames.size(); ++k) EXPECT_EQ(frames[k], std::vector<double>{double(1 + 2 * k)});
   EXPECT_TRUE(fs::exists(out / "07_config.yaml"));
-  EXPECT_TRUE(fs::exists(out / "07_summary.json"));
+  ASSERT_TRUE(fs::exists(out / "07_summary.json"));
+  // Every frame after the first was refined against the map, each in two steps on this street's ground.
+  const nlohmann::json summary = nlohmann::json::parse(std::ifstream(out / "07_summary.json"));
+  EXPECT_EQ(summary.at("two_step_frames").get<int>(), 4);
   // The effective config is a valid config again.
   EXPECT_EQ(run("--kitti-root " + root_.string() + " --seq 07 --last 1 --frontend cv --output " +
                 (root_ / "out2").string() + " --config " + (out / "07_config.yaml").string()), 0);
