@@ -514,23 +514,29 @@ bool LaserMapping::solve_round(const Associations& found, Eigen::Quaterniond& q,
                                bool two_step) const {
   if (two_step && cfg_.two_step_ground_deg > 0) {
     // 1. The tilt and height from the ground: the planes about the sensor's up axis, when they observe them
-    // (their normal equations on the tilt's three directions, as observability_of judges all six).
+    // (their normal equations on the tilt's three directions, as observability_of judges all six), and
+    // when the round's planes together observe every direction. Where they leave one unobserved (along a
+    // bare highway), the ground's own slight hold on it (its grade, its undulations) is most of what the
+    // map has there, and a tilt step taken first would spend it on the tilt and height.
     const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
     const MotionSubspace tilt = MotionSubspace::tilt(R);
     PoseProblem ground(q, t, cfg_.solver, &tilt);
-    NormalEquations h;
-    h.lever = cfg_.observability_lever;
-    for (const Associations::Plane& pl : found.planes)
+    NormalEquations h, every;
+    h.lever = every.lever = cfg_.observability_lever;
+    for (const Associations::Plane& pl : found.planes) {
+      every.add(R * pl.p, pl.n);
       if (std::abs(pl.n.dot(R.col(2))) >= min_ground_cosine_) {
         ground.add_point_to_plane(pl.p, pl.n, pl.d);
         h.add(R * pl.p, pl.n);
       }
+    }
     Eigen::Matrix<double, 6, 3> P = Eigen::Matrix<double, 6, 3>::Zero();  // (height, tilt) in (t, rotation / lever)
     P.block<3, 1>(0, 0) = tilt.translation;
     P.block<3, 2>(3, 1) = tilt.rotation;
     const bool observed =
-        h.rows > 0 && Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(P.transpose() * h.JtJ * P / double(h.rows))
-                              .eigenvalues()[0] >= cfg_.min_observability;
+        h.rows > 0 && observability_of(every).unobserved == 0 &&
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(P.transpose() * h.JtJ * P / double(h.rows)).eigenvalues()[0] >=
+            cfg_.min_observability;
     if (observed) {
       ground.solve();
       // 2. The heading and horizontal position from every match, about the up axis the ground left.

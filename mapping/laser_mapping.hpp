@@ -78,8 +78,8 @@ struct MappingConfig {
   // position from every match, the tilt and height held. The faces of objects that the map saw from other
   // viewpoints (a parked car's body, a fence, a crown) lean a little, and in one 6-DoF solve each pulls the
   // pose's tilt; the ground is the same plane from any viewpoint. 10: the road's grade and crown beside the
-  // car's own pitch. Where those planes do not observe the tilt and height (min_observability), the round
-  // solves all six at once. 0: one 6-DoF solve (A-LOAM).
+  // car's own pitch. Where those planes do not observe the tilt and height, or all the round's planes leave
+  // a direction unobserved (min_observability), the round solves all six at once. 0: one 6-DoF solve (A-LOAM).
   double two_step_ground_deg = 10.0;
   int min_map_edges = 10;              // matching only with more map edge points than this
   int min_map_planes = 50;             // ... and more map plane points than this

@@ -736,22 +736,43 @@ TEST(LoamMapping, EveryMatchCountsWhereTheSameSideOnesLeaveADirectionUnobserved)
 // The two steps need ground: where the planes about the sensor's up axis do not observe the tilt and the
 // height (the corridor above without its ground: walls and plates, all upright), a round solves all six
 // at once (MappingConfig::two_step_ground_deg).
+namespace {
+
+sp::MappingResult refined_in_corridor(bool ground) {
+  const std::vector<double> objects = {-25.0, -3.0, 15.0};
+  sp::Pose T_w_a = sp::Pose::Identity(), T_w_b = sp::Pose::Identity();
+  T_w_a.translation().x() = -20.0;
+  T_w_b.translation().x() = 1.0;
+  sp::LaserMapping mapping(sp::MappingConfig{});
+  mapping.process(objects_passed_scan(-20.0, objects, ground), T_w_a);
+  return mapping.process(objects_passed_scan(1.0, objects, ground), T_w_b);
+}
+
+}  // namespace
+
 TEST(LoamMapping, WithoutGroundARoundSolvesAllSixAtOnce) {
-  const auto refined = [](bool ground) {
-    sp::Pose T_w_a = sp::Pose::Identity(), T_w_b = sp::Pose::Identity();
-    T_w_a.translation().x() = -20.0;
-    T_w_b.translation().x() = 1.0;
-    sp::LaserMapping mapping(sp::MappingConfig{});
-    mapping.process(objects_passed_scan(-20.0, {-25.0, -3.0, 15.0}, ground), T_w_a);
-    return mapping.process(objects_passed_scan(1.0, {-25.0, -3.0, 15.0}, ground), T_w_b);
-  };
-  const sp::MappingResult with_ground = refined(true), without = refined(false);
+  const sp::MappingResult with_ground = refined_in_corridor(true), without = refined_in_corridor(false);
   ASSERT_TRUE(with_ground.matched && without.matched);
   EXPECT_TRUE(with_ground.two_step);
   EXPECT_FALSE(without.two_step);
   EXPECT_GT(without.degenerate_directions, 0);  // upright planes alone leave the height unobserved
   EXPECT_NEAR(with_ground.T_w_curr.translation().x(), 1.0, 0.002);
   EXPECT_NEAR(with_ground.T_w_curr.translation().z(), 0.0, 0.002);
+}
+
+// Nor where the round's planes together leave a direction unobserved (the corridor of ARingsTraceIsNoEdge:
+// ground and walls along x, poles the only hold on x), as along a bare highway: there the ground's slight
+// hold on that direction is much of what the map has, and a tilt step taken first would spend it on the tilt.
+TEST(LoamMapping, AlongAnUnobservedDirectionARoundSolvesAllSixAtOnce) {
+  sp::Pose truth = sp::Pose::Identity();
+  truth.translation().x() = 0.5;
+  sp::LaserMapping mapping(sp::MappingConfig{});
+  mapping.process(corridor_scan(0.0), sp::Pose::Identity());
+  const sp::MappingResult r = mapping.process(corridor_scan(0.5), truth);
+  ASSERT_TRUE(r.matched);
+  EXPECT_GT(r.degenerate_directions, 0);  // the planes leave x unobserved
+  EXPECT_FALSE(r.two_step);
+  EXPECT_NEAR(r.T_w_curr.translation().x(), 0.5, 0.005);  // the poles place it
 }
 
 // A map point keeps the sensor position of its insert ("first"); the "centroid" map's voxels mix scans and
