@@ -311,8 +311,9 @@ class LaserMapping {
   Pose rounds_on(const PointCloud& corners, const PointCloud& surfs, const Pose& T_w_start,
                  const Associations* first, const PoseGap& tolerance, Associations& found, int& rounds,
                  const std::vector<Eigen::Vector3f>* surf_normals = nullptr, bool* two_step = nullptr) const;
-  // One round's solve of q, t on `found`: in two steps (MappingConfig::two_step_ground_deg) when asked and
-  // the ground planes observe the tilt and height, then true; else at once.
+  // One round's solve of q, t on `found`: in two steps (MappingConfig::two_step_ground_deg) when asked, the
+  // ground planes observe the tilt and height and all its planes observe every direction, then true; else
+  // at once.
   bool solve_round(const Associations& found, Eigen::Quaterniond& q, Eigen::Vector3d& t, bool two_step) const;
   // The wider basin's coarse rounds from T_w_guess: the pose they end at; `rounds` counts them.
   Pose basin(const ScanPoints& scan, const Pose& T_w_guess, int& rounds) const;
