@@ -520,13 +520,13 @@ bool LaserMapping::solve_round(const Associations& found, Eigen::Quaterniond& q,
     // map has there, and a tilt step taken first would spend it on the tilt and height.
     const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
     const MotionSubspace tilt = MotionSubspace::tilt(R);
-    PoseProblem ground(q, t, cfg_.solver, &tilt);
+    std::vector<const Associations::Plane*> ground_planes;
     NormalEquations h, every;
     h.lever = every.lever = cfg_.observability_lever;
     for (const Associations::Plane& pl : found.planes) {
       every.add(R * pl.p, pl.n);
       if (std::abs(pl.n.dot(R.col(2))) >= min_ground_cosine_) {
-        ground.add_point_to_plane(pl.p, pl.n, pl.d);
+        ground_planes.push_back(&pl);
         h.add(R * pl.p, pl.n);
       }
     }
@@ -538,6 +538,9 @@ bool LaserMapping::solve_round(const Associations& found, Eigen::Quaterniond& q,
         Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(P.transpose() * h.JtJ * P / double(h.rows)).eigenvalues()[0] >=
             cfg_.min_observability;
     if (observed) {
+      // Built only once the ground is known to observe the tilt: a round that solves at once builds one problem.
+      PoseProblem ground(q, t, cfg_.solver, &tilt);
+      for (const Associations::Plane* pl : ground_planes) ground.add_point_to_plane(pl->p, pl->n, pl->d);
       ground.solve();
       // 2. The heading and horizontal position from every match, about the up axis the ground left.
       const MotionSubspace level = MotionSubspace::level(q.normalized().toRotationMatrix());
